@@ -1,0 +1,68 @@
+//! Centre of mass and its Jacobian, absolute or in a frame (eq. 5-6: the right foot).
+
+use nalgebra::{Dim, Matrix, StorageMut, Vector3};
+
+use crate::data::Data;
+use crate::jacobian::check_shape;
+use crate::kinematics::{joint_axis, KinematicsError};
+use crate::model::{FrameId, JointKind, Model};
+
+/// Whole-body CoM in `reference` (the root when `None`).
+pub fn com(data: &Data, reference: Option<FrameId>) -> Vector3<f64> {
+    match reference {
+        Some(r) => data.placements[r.0].inverse_transform_point(&data.com.into()).coords,
+        None => data.com,
+    }
+}
+
+/// Writes the 3 x nq Jacobian of the CoM seen from `reference`, expressed in it.
+///
+/// A joint moves the CoM by the share of mass downstream of it; a joint on the
+/// reference's chain moves the whole robot rigidly, i.e. the CoM by -w x (c - p).
+pub fn com_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    reference: Option<FrameId>,
+    out: &mut Matrix<f64, R, C, S>,
+) -> Result<(), KinematicsError> {
+    check_shape(out, 3, model.nq())?;
+    let total = data.subtree_mass[0];
+    let inv = if total > 0.0 { 1.0 / total } else { 0.0 };
+    for (j, &l) in model.joint_link.iter().enumerate() {
+        let Some((_, kind, axis, origin)) = joint_axis(model, data, l) else {
+            continue;
+        };
+        let m = data.subtree_mass[l];
+        let v = match kind {
+            JointKind::Prismatic => axis * (m * inv),
+            _ => axis.cross(&(data.subtree_mc[l] - origin * m)) * inv,
+        };
+        out[(0, j)] = v.x;
+        out[(1, j)] = v.y;
+        out[(2, j)] = v.z;
+    }
+    if let Some(r) = reference {
+        let c = data.com;
+        let mut cur = Some(r.0);
+        while let Some(l) = cur {
+            if let Some((j, kind, axis, origin)) = joint_axis(model, data, l) {
+                let v = match kind {
+                    JointKind::Prismatic => axis,
+                    _ => axis.cross(&(c - origin)),
+                };
+                for k in 0..3 {
+                    out[(k, j)] -= v[k];
+                }
+            }
+            cur = model.links[l].parent;
+        }
+        let rt = data.placements[r.0].rotation.inverse();
+        for mut col in out.column_iter_mut() {
+            let v = rt * Vector3::new(col[0], col[1], col[2]);
+            col[0] = v.x;
+            col[1] = v.y;
+            col[2] = v.z;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,44 @@
+//! The workspace of the kinematic algorithms: every buffer sized once from the model.
+
+use nalgebra::{Isometry3, Vector3};
+
+use crate::model::Model;
+
+/// Results of [`crate::kinematics::forward_kinematics`] for one configuration.
+#[derive(Debug, Clone)]
+pub struct Data {
+    /// Placement of every link frame in the root frame.
+    pub(crate) placements: Vec<Isometry3<f64>>,
+    /// Mass of each link's subtree (the link and its descendants); model-constant.
+    pub(crate) subtree_mass: Vec<f64>,
+    /// Sum over each subtree of mass x CoM position, in the root frame.
+    pub(crate) subtree_mc: Vec<Vector3<f64>>,
+    /// Whole-body CoM in the root frame.
+    pub(crate) com: Vector3<f64>,
+    pub(crate) valid: bool,
+}
+
+impl Data {
+    /// A workspace for `model`; the only allocation of the kinematics.
+    pub fn new(model: &Model) -> Data {
+        let n = model.links.len();
+        let mut subtree_mass: Vec<f64> = model.links.iter().map(|l| l.mass).collect();
+        for i in (1..n).rev() {
+            if let Some(p) = model.links[i].parent {
+                subtree_mass[p] += subtree_mass[i];
+            }
+        }
+        Data {
+            placements: vec![Isometry3::identity(); n],
+            subtree_mass,
+            subtree_mc: vec![Vector3::zeros(); n],
+            com: Vector3::zeros(),
+            valid: false,
+        }
+    }
+
+    /// Placements of all frames in the root frame, after forward kinematics.
+    pub fn placements(&self) -> &[Isometry3<f64>] {
+        &self.placements
+    }
+}

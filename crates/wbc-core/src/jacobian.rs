@@ -1,0 +1,78 @@
+//! Frame Jacobians, absolute or relative to another frame (eq. 4, 8 use the latter).
+
+use nalgebra::{Dim, Matrix, StorageMut, Vector3};
+
+use crate::data::Data;
+use crate::kinematics::{joint_axis, KinematicsError};
+use crate::model::{FrameId, JointKind, Model};
+
+pub(crate) fn check_shape<R: Dim, C: Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    out: &Matrix<f64, R, C, S>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), KinematicsError> {
+    let got = out.shape();
+    if got != (rows, cols) {
+        return Err(KinematicsError::OutputShape { expected: (rows, cols), got });
+    }
+    Ok(())
+}
+
+/// Writes the 6 x nq Jacobian of `frame` relative to `reference`, expressed in
+/// `reference` (the root when `None`): rows 0-2 the velocity of the frame origin
+/// seen from the reference, rows 3-5 the angular velocity.
+///
+/// A joint moving both frames moves neither relative to the other, so the
+/// reference's own chain enters with the opposite sign and common joints cancel.
+pub fn frame_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+    reference: Option<FrameId>,
+    out: &mut Matrix<f64, R, C, S>,
+) -> Result<(), KinematicsError> {
+    check_shape(out, 6, model.nq())?;
+    out.fill(0.0);
+    let p = data.placements[frame.0].translation.vector;
+    add_chain(model, data, frame.0, &p, 1.0, out);
+    if let Some(r) = reference {
+        add_chain(model, data, r.0, &p, -1.0, out);
+        let rt = data.placements[r.0].rotation.inverse();
+        for mut col in out.column_iter_mut() {
+            let v = rt * Vector3::new(col[0], col[1], col[2]);
+            let w = rt * Vector3::new(col[3], col[4], col[5]);
+            col[0] = v.x;
+            col[1] = v.y;
+            col[2] = v.z;
+            col[3] = w.x;
+            col[4] = w.y;
+            col[5] = w.z;
+        }
+    }
+    Ok(())
+}
+
+/// Adds `sign` x the twist each joint on the chain of `link` gives the point `p`.
+fn add_chain<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    link: usize,
+    p: &Vector3<f64>,
+    sign: f64,
+    out: &mut Matrix<f64, R, C, S>,
+) {
+    let mut cur = Some(link);
+    while let Some(l) = cur {
+        if let Some((j, kind, axis, origin)) = joint_axis(model, data, l) {
+            let (v, w) = match kind {
+                JointKind::Prismatic => (axis, Vector3::zeros()),
+                _ => (axis.cross(&(p - origin)), axis),
+            };
+            for k in 0..3 {
+                out[(k, j)] += sign * v[k];
+                out[(k + 3, j)] += sign * w[k];
+            }
+        }
+        cur = model.links[l].parent;
+    }
+}

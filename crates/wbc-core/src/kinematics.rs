@@ -1,0 +1,75 @@
+//! Forward kinematics: every link placement and the mass distribution, in one pass.
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use crate::data::Data;
+use crate::model::{FrameId, JointKind, Model};
+
+/// Why a kinematic query was refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum KinematicsError {
+    #[error("q has {got} entries, the model has {expected} joints")]
+    ConfigurationLength { expected: usize, got: usize },
+    #[error("q[{index}] ('{joint}') is not finite")]
+    NonFinite { index: usize, joint: String },
+    #[error("output has shape {got:?}, expected {expected:?}")]
+    OutputShape { expected: (usize, usize), got: (usize, usize) },
+}
+
+/// Computes every link placement and the CoM quantities for configuration `q`.
+pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), KinematicsError> {
+    if q.len() != model.nq() {
+        data.valid = false;
+        return Err(KinematicsError::ConfigurationLength { expected: model.nq(), got: q.len() });
+    }
+    if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+        data.valid = false;
+        return Err(KinematicsError::NonFinite { index, joint: model.joint_names[index].clone() });
+    }
+    for (i, link) in model.links.iter().enumerate() {
+        let local = match (link.kind, link.q_index) {
+            (JointKind::Revolute, Some(j)) => {
+                link.placement * UnitQuaternion::from_axis_angle(&link.axis, q[j])
+            }
+            (JointKind::Prismatic, Some(j)) => {
+                link.placement * Translation3::from(link.axis.into_inner() * q[j])
+            }
+            _ => link.placement,
+        };
+        data.placements[i] = match link.parent {
+            Some(p) => data.placements[p] * local,
+            None => local,
+        };
+    }
+    // Mass-weighted CoMs, summed from the leaves up (parents precede children).
+    for (i, link) in model.links.iter().enumerate() {
+        data.subtree_mc[i] = data.placements[i].transform_point(&link.com.into()).coords * link.mass;
+    }
+    for i in (1..model.links.len()).rev() {
+        if let Some(p) = model.links[i].parent {
+            let child = data.subtree_mc[i];
+            data.subtree_mc[p] += child;
+        }
+    }
+    let m = data.subtree_mass[0];
+    data.com = if m > 0.0 { data.subtree_mc[0] / m } else { Vector3::zeros() };
+    data.valid = true;
+    Ok(())
+}
+
+/// Placement of `frame` in `reference` (the root when `None`).
+pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Isometry3<f64> {
+    let of = data.placements[frame.0];
+    match reference {
+        Some(r) => data.placements[r.0].inv_mul(&of),
+        None => of,
+    }
+}
+
+/// World axis and origin of the joint that moves `link`, when it is movable.
+pub(crate) fn joint_axis(model: &Model, data: &Data, link: usize) -> Option<(usize, JointKind, Vector3<f64>, Vector3<f64>)> {
+    let l = &model.links[link];
+    let j = l.q_index?;
+    let m = &data.placements[link];
+    Some((j, l.kind, m.rotation * l.axis.into_inner(), m.translation.vector))
+}

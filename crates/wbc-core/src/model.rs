@@ -1,0 +1,143 @@
+//! The immutable robot model: a tree of links, each attached to its parent by one joint.
+
+use std::collections::HashMap;
+
+use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
+
+use crate::error::UnknownFrame;
+
+/// How a link moves relative to its parent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis (URDF revolute and continuous).
+    Revolute,
+    /// Translation along the axis.
+    Prismatic,
+    /// No motion; the link is a frame rigidly attached to its parent.
+    Fixed,
+}
+
+/// One link and the joint that attaches it to its parent.
+#[derive(Debug, Clone)]
+pub struct Link {
+    pub name: String,
+    /// Parent link index; `None` for the root. Parents come before children.
+    pub parent: Option<usize>,
+    /// Name of the joint from the parent (empty for the root).
+    pub joint_name: String,
+    pub kind: JointKind,
+    /// Joint origin in the parent link frame (the child frame at q = 0).
+    pub placement: Isometry3<f64>,
+    /// Joint axis in the child frame (equal in the parent's at q = 0).
+    pub axis: Unit<Vector3<f64>>,
+    /// Index in q of the joint, for movable joints.
+    pub q_index: Option<usize>,
+    pub mass: f64,
+    /// Centre of mass in the link frame.
+    pub com: Vector3<f64>,
+    /// Rotational inertia about the CoM, link-frame axes.
+    pub inertia: Matrix3<f64>,
+}
+
+/// A frame of the model: every link is one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FrameId(pub usize);
+
+/// Immutable robot model, built once (see [`crate::urdf`]) and shared by every workspace.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub name: String,
+    pub(crate) links: Vec<Link>,
+    pub(crate) joint_names: Vec<String>,
+    /// Link moved by each joint of q.
+    pub(crate) joint_link: Vec<usize>,
+    pub(crate) lower: Vec<f64>,
+    pub(crate) upper: Vec<f64>,
+    pub(crate) total_mass: f64,
+    pub(crate) by_name: HashMap<String, usize>,
+}
+
+impl Model {
+    /// Number of movable joints, the length of q.
+    pub fn nq(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// Movable joint names in the order of q.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// Index in q of a joint, by name.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joint_names.iter().position(|n| n == name)
+    }
+
+    pub fn lower_limits(&self) -> &[f64] {
+        &self.lower
+    }
+
+    pub fn upper_limits(&self) -> &[f64] {
+        &self.upper
+    }
+
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
+    }
+
+    /// Links in topological order (root first).
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// Number of frames (one per link).
+    pub fn nframes(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Frame names, in frame-index order.
+    pub fn frame_names(&self) -> impl Iterator<Item = &str> {
+        self.links.iter().map(|l| l.name.as_str())
+    }
+
+    /// The frame of that name, or an error naming it.
+    pub fn frame(&self, name: &str) -> Result<FrameId, UnknownFrame> {
+        self.by_name
+            .get(name)
+            .map(|&i| FrameId(i))
+            .ok_or_else(|| UnknownFrame(name.to_string()))
+    }
+
+    pub fn frame_name(&self, frame: FrameId) -> &str {
+        &self.links[frame.0].name
+    }
+
+    /// The link moved by joint `j` of q.
+    pub fn joint_link(&self, j: usize) -> usize {
+        self.joint_link[j]
+    }
+
+    /// Assembles a model from links already in topological order; used by the URDF loader.
+    pub(crate) fn from_links(name: String, links: Vec<Link>) -> Model {
+        let mut joint_names = Vec::new();
+        let mut joint_link = Vec::new();
+        for (i, l) in links.iter().enumerate() {
+            if l.q_index.is_some() {
+                joint_names.push(l.joint_name.clone());
+                joint_link.push(i);
+            }
+        }
+        let by_name = links.iter().enumerate().map(|(i, l)| (l.name.clone(), i)).collect();
+        let total_mass = links.iter().map(|l| l.mass).sum();
+        Model {
+            name,
+            lower: vec![f64::NEG_INFINITY; joint_names.len()],
+            upper: vec![f64::INFINITY; joint_names.len()],
+            links,
+            joint_names,
+            joint_link,
+            total_mass,
+            by_name,
+        }
+    }
+}

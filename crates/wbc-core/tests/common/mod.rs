@@ -1,0 +1,54 @@
+//! Shared by the integration tests: random URDF trees and random configurations.
+#![allow(dead_code)]
+
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+pub fn rng(seed: u64) -> StdRng {
+    StdRng::seed_from_u64(seed)
+}
+
+fn v3(r: &mut StdRng, s: f64) -> String {
+    format!("{} {} {}", r.random_range(-s..s), r.random_range(-s..s), r.random_range(-s..s))
+}
+
+/// A random tree of `n` links with revolute, continuous, prismatic and fixed joints,
+/// random axes, offsets and rotations, and random positive-definite inertias.
+pub fn random_urdf(seed: u64, n: usize) -> String {
+    let mut r = rng(seed);
+    let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"random\">\n");
+    for i in 0..n {
+        let (a, b, c) = (r.random_range(0.01..0.1), r.random_range(0.01..0.1), r.random_range(0.01..0.1));
+        s += &format!(
+            "<link name=\"l{i}\"><inertial><origin xyz=\"{}\" rpy=\"{}\"/><mass value=\"{}\"/>\
+             <inertia ixx=\"{}\" iyy=\"{}\" izz=\"{}\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n",
+            v3(&mut r, 0.1),
+            v3(&mut r, 3.0),
+            r.random_range(0.05..2.0),
+            b + c,
+            a + c,
+            a + b
+        );
+    }
+    for i in 1..n {
+        let parent = r.random_range(0..i);
+        let kind = ["revolute", "continuous", "prismatic", "fixed"][r.random_range(0..4)];
+        s += &format!(
+            "<joint name=\"j{i}\" type=\"{kind}\"><parent link=\"l{parent}\"/><child link=\"l{i}\"/>\
+             <origin xyz=\"{}\" rpy=\"{}\"/><axis xyz=\"{}\"/>\
+             <limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/></joint>\n",
+            v3(&mut r, 0.3),
+            v3(&mut r, 3.0),
+            v3(&mut r, 1.0)
+        );
+    }
+    s + "</robot>\n"
+}
+
+pub fn random_q(r: &mut StdRng, nq: usize) -> Vec<f64> {
+    (0..nq).map(|_| r.random_range(-1.5..1.5)).collect()
+}
+
+pub fn hoap3_path() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hoap3.urdf")
+}

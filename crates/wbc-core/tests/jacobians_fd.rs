@@ -1,0 +1,101 @@
+//! Every Jacobian against central finite differences at random configurations.
+
+mod common;
+
+use nalgebra::{DMatrix, Vector3};
+use wbc_core::com::{com, com_jacobian};
+use wbc_core::jacobian::frame_jacobian;
+use wbc_core::kinematics::{forward_kinematics, frame_placement};
+use wbc_core::so3;
+use wbc_core::{Data, FrameId, Model};
+
+const H: f64 = 1e-6;
+const TOL: f64 = 1e-6;
+
+/// Finite-difference 6 x nq Jacobian of `frame` relative to `reference`.
+fn fd_frame(model: &Model, q: &[f64], frame: FrameId, reference: Option<FrameId>) -> DMatrix<f64> {
+    let mut data = Data::new(model);
+    let mut out = DMatrix::zeros(6, model.nq());
+    for j in 0..model.nq() {
+        let mut qp = q.to_vec();
+        let mut qm = q.to_vec();
+        qp[j] += H;
+        qm[j] -= H;
+        forward_kinematics(model, &mut data, &qp).unwrap();
+        let a = frame_placement(&data, frame, reference);
+        forward_kinematics(model, &mut data, &qm).unwrap();
+        let b = frame_placement(&data, frame, reference);
+        let dp = (a.translation.vector - b.translation.vector) / (2.0 * H);
+        let dw = so3::log(&(a.rotation * b.rotation.inverse()).to_rotation_matrix()) / (2.0 * H);
+        out.view_mut((0, j), (3, 1)).copy_from(&dp);
+        out.view_mut((3, j), (3, 1)).copy_from(&dw);
+    }
+    out
+}
+
+fn fd_com(model: &Model, q: &[f64], reference: Option<FrameId>) -> DMatrix<f64> {
+    let mut data = Data::new(model);
+    let mut out = DMatrix::zeros(3, model.nq());
+    for j in 0..model.nq() {
+        let mut qp = q.to_vec();
+        let mut qm = q.to_vec();
+        qp[j] += H;
+        qm[j] -= H;
+        forward_kinematics(model, &mut data, &qp).unwrap();
+        let a: Vector3<f64> = com(&data, reference);
+        forward_kinematics(model, &mut data, &qm).unwrap();
+        let b = com(&data, reference);
+        out.view_mut((0, j), (3, 1)).copy_from(&((a - b) / (2.0 * H)));
+    }
+    out
+}
+
+fn check_model(model: &Model, seed: u64, configs: usize, pairs: &[(FrameId, Option<FrameId>)]) {
+    let mut r = common::rng(seed);
+    let mut data = Data::new(model);
+    let mut j6 = DMatrix::zeros(6, model.nq());
+    let mut j3 = DMatrix::zeros(3, model.nq());
+    for _ in 0..configs {
+        let q = common::random_q(&mut r, model.nq());
+        forward_kinematics(model, &mut data, &q).unwrap();
+        for &(f, rf) in pairs {
+            frame_jacobian(model, &data, f, rf, &mut j6).unwrap();
+            let err = (&j6 - fd_frame(model, &q, f, rf)).amax();
+            assert!(err < TOL, "frame {f:?} ref {rf:?}: {err}");
+        }
+        for rf in pairs.iter().map(|p| p.1) {
+            com_jacobian(model, &data, rf, &mut j3).unwrap();
+            let err = (&j3 - fd_com(model, &q, rf)).amax();
+            assert!(err < TOL, "com ref {rf:?}: {err}");
+        }
+    }
+}
+
+#[test]
+fn random_trees_match_finite_differences() {
+    for seed in 0..20u64 {
+        let model = Model::from_urdf_str(&common::random_urdf(seed, 12)).unwrap();
+        let n = model.nframes();
+        let pairs = [
+            (FrameId(n - 1), None),
+            (FrameId(n - 1), Some(FrameId(n / 2))),
+            (FrameId(n / 3), Some(FrameId(n - 2))),
+        ];
+        check_model(&model, 100 + seed, 5, &pairs);
+    }
+}
+
+#[test]
+fn hoap3_matches_finite_differences_at_100_configurations() {
+    let model = Model::from_urdf_file(common::hoap3_path()).unwrap();
+    let f = |n: &str| model.frame(n).unwrap();
+    let rf = f("R_FOOT");
+    let pairs = [
+        (f("L_FOOT"), Some(rf)),
+        (f("CHEST"), Some(rf)),
+        (f("R_HAND"), Some(rf)),
+        (f("L_FOOT"), None),
+        (f("HEAD"), None),
+    ];
+    check_model(&model, 7, 100, &pairs);
+}
