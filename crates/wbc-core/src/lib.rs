@@ -1,2 +1,19 @@
 //! wbc-core: the hybrid kinematic/dynamic whole-body controller of
 //! Galdeano, Chemori, Krut and Fraisse (IJHR 2021).
+//!
+//! Pinocchio's split: an immutable [`Model`] (from URDF), a preallocated
+//! [`Data`] workspace, and algorithms that write into it without allocating.
+
+pub mod com;
+pub mod data;
+pub mod error;
+pub mod jacobian;
+pub mod kinematics;
+pub mod model;
+pub mod so3;
+pub mod urdf;
+
+pub use data::Data;
+pub use error::{ModelError, UnknownFrame};
+pub use kinematics::KinematicsError;
+pub use model::{FrameId, JointKind, Link, Model};
