@@ -1,0 +1,103 @@
+//! A generic frame task (pose, position or orientation), e.g. a hand task
+//! inserted between levels as section 2.3 suggests.
+
+use nalgebra::{DMatrix, DMatrixViewMut, Isometry3};
+
+use super::{Task, TaskContext};
+use crate::jacobian::frame_jacobian;
+use crate::kinematics::frame_placement;
+use crate::model::FrameId;
+use crate::so3;
+
+/// Which part of the pose a [`FrameTask`] tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameTaskKind {
+    Pose,
+    Position,
+    Orientation,
+}
+
+/// Tracks `target`, the pose of `frame` in the reference (right-foot) frame.
+#[derive(Debug, Clone)]
+pub struct FrameTask {
+    pub name: String,
+    pub frame: FrameId,
+    pub kind: FrameTaskKind,
+    pub target: Isometry3<f64>,
+    scratch: DMatrix<f64>,
+}
+
+impl FrameTask {
+    pub fn new(
+        name: &str,
+        frame: FrameId,
+        kind: FrameTaskKind,
+        target: Isometry3<f64>,
+        nq: usize,
+    ) -> Self {
+        FrameTask {
+            name: name.to_string(),
+            frame,
+            kind,
+            target,
+            scratch: DMatrix::zeros(6, nq),
+        }
+    }
+}
+
+impl Task for FrameTask {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn dim(&self) -> usize {
+        match self.kind {
+            FrameTaskKind::Pose => 6,
+            _ => 3,
+        }
+    }
+
+    fn compute(
+        &mut self,
+        ctx: &TaskContext,
+        error: &mut [f64],
+        jacobian: &mut DMatrixViewMut<f64>,
+    ) {
+        let current = frame_placement(ctx.data, self.frame, Some(ctx.reference));
+        let dp = self.target.translation.vector - current.translation.vector;
+        let dr = so3::orientation_error(
+            &self.target.rotation.to_rotation_matrix(),
+            &current.rotation.to_rotation_matrix(),
+        );
+        if frame_jacobian(
+            ctx.model,
+            ctx.data,
+            self.frame,
+            Some(ctx.reference),
+            &mut self.scratch,
+        )
+        .is_err()
+        {
+            return;
+        }
+        match self.kind {
+            FrameTaskKind::Pose => {
+                error[..3].copy_from_slice(dp.as_slice());
+                error[3..6].copy_from_slice(dr.as_slice());
+                jacobian.copy_from(&self.scratch);
+            }
+            FrameTaskKind::Position => {
+                error[..3].copy_from_slice(dp.as_slice());
+                jacobian.copy_from(&self.scratch.rows(0, 3));
+            }
+            FrameTaskKind::Orientation => {
+                error[..3].copy_from_slice(dr.as_slice());
+                jacobian.copy_from(&self.scratch.rows(3, 3));
+            }
+        }
+    }
+
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+        self
+    }
+}

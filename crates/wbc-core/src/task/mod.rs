@@ -1,0 +1,76 @@
+//! Tasks: each knows its error and its Jacobian, written into workspace buffers
+//! (as in mink and pink). All are expressed in the reference (right-foot) frame.
+
+mod body_orientation;
+mod com;
+mod frame;
+mod joint_limits;
+mod relative_feet_pose;
+
+pub use body_orientation::BodyOrientationTask;
+pub use com::ComTask;
+pub use frame::{FrameTask, FrameTaskKind};
+pub use joint_limits::JointLimitsTask;
+pub use relative_feet_pose::RelativeFeetPoseTask;
+
+use nalgebra::{DMatrixViewMut, Isometry3, UnitQuaternion, Vector3};
+
+use crate::data::Data;
+use crate::model::{FrameId, Model};
+
+/// Largest row count of an operational task; joint-space tasks have nq rows.
+pub const MAX_TASK_DIM: usize = 6;
+
+/// What the tasks track this step, in the reference frame.
+#[derive(Debug, Clone, Copy)]
+pub struct Targets {
+    /// Desired pose of the left sole frame in the right sole frame (eq. 1-3).
+    pub left_in_right: Isometry3<f64>,
+    /// Desired CoM (eq. 5).
+    pub com: Vector3<f64>,
+    /// Desired body orientation (eq. 7).
+    pub body: UnitQuaternion<f64>,
+    /// Stabilizer's spherical correction added to the CoM error (eq. 19).
+    pub com_correction: Vector3<f64>,
+    /// Stabilizer's body tilt added to the orientation error (eq. 20).
+    pub tilt: Vector3<f64>,
+}
+
+impl Default for Targets {
+    fn default() -> Self {
+        Targets {
+            left_in_right: Isometry3::identity(),
+            com: Vector3::zeros(),
+            body: UnitQuaternion::identity(),
+            com_correction: Vector3::zeros(),
+            tilt: Vector3::zeros(),
+        }
+    }
+}
+
+/// Everything a task may read: kinematics of this step and its targets.
+pub struct TaskContext<'a> {
+    pub model: &'a Model,
+    pub data: &'a Data,
+    pub q: &'a [f64],
+    /// The frame every task is expressed in (the right sole).
+    pub reference: FrameId,
+    pub targets: &'a Targets,
+}
+
+/// One objective of the stack.
+pub trait Task: Send + std::fmt::Debug {
+    /// Name shown in telemetry and logs.
+    fn name(&self) -> &str;
+    /// Rows of the error (at most [`MAX_TASK_DIM`], or nq for a joint-space task).
+    fn dim(&self) -> usize;
+    /// A joint-space task has the identity as Jacobian and closes the stack (eq. 26).
+    fn is_joint_space(&self) -> bool {
+        false
+    }
+    /// Writes the error (desired minus current, so that J dq = e closes it) and,
+    /// for an operational task, the `dim x nq` Jacobian.
+    fn compute(&mut self, ctx: &TaskContext, error: &mut [f64], jacobian: &mut DMatrixViewMut<f64>);
+    /// Lets a caller reach the concrete task (to change its target).
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
+}
