@@ -11,6 +11,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod model;
 pub mod so3;
+pub mod stabilizer;
 pub mod urdf;
 
 pub use data::Data;
