@@ -9,6 +9,7 @@ pub mod data;
 pub mod error;
 pub mod jacobian;
 pub mod kinematics;
+pub mod log;
 pub mod model;
 pub mod so3;
 pub mod stabilizer;
