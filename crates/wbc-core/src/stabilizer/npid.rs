@@ -13,7 +13,7 @@ use super::ParamError;
 /// `kp` is dimensionless, `kd` is in s and `ki` in 1/s. Note that with
 /// `alpha1 < 1` the effective proportional gain below `delta1` is
 /// `kp * delta1^(alpha1 - 1)`, larger than `kp` for thresholds under 1 m.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NpidParams {
     /// Proportional gain `k_p` of eq. (16).
@@ -162,14 +162,18 @@ impl Npid {
     /// term is re-clamped to the new limit so the output stays bounded.
     pub fn set_params(&mut self, params: NpidParams) -> Result<(), ParamError> {
         params.validate()?;
-        self.params = params;
         self.integral = saturate(self.integral, params.integral_limit);
+        self.params = params;
         Ok(())
     }
 
     /// Back to rest: no integral, no derivative history, zero output.
     pub fn reset(&mut self) {
-        *self = Self::from_valid(self.params);
+        self.integral = 0.0;
+        self.previous_error = 0.0;
+        self.has_previous = false;
+        self.filtered_derivative = 0.0;
+        self.output = 0.0;
     }
 
     /// Integral term `k_i * integral(e)` (m).

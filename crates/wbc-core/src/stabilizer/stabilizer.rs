@@ -11,7 +11,7 @@ use super::zmp::zmp_error;
 use super::ParamError;
 
 /// Configuration of the stabilizer.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StabilizerParams {
     /// NPID of the sagittal (x) ZMP error.
@@ -106,12 +106,16 @@ pub struct Stabilizer {
 impl Default for Stabilizer {
     fn default() -> Self {
         let params = StabilizerParams::default();
+        let on = params.enabled;
         Self {
             params,
             npid: Npid2::default(),
-            enabled: params.enabled,
-            fade: if params.enabled { 1.0 } else { 0.0 },
-            output: StabilizerOutput::default(),
+            enabled: on,
+            fade: if on { 1.0 } else { 0.0 },
+            output: StabilizerOutput {
+                fade: if on { 1.0 } else { 0.0 },
+                ..StabilizerOutput::default()
+            },
         }
     }
 }
@@ -120,13 +124,14 @@ impl Stabilizer {
     /// A stabilizer at rest; it starts fully on if `params.enabled`, else off.
     pub fn new(params: StabilizerParams) -> Result<Self, ParamError> {
         params.validate()?;
+        let on = params.enabled;
         Ok(Self {
+            npid: Npid2::new(params.npid_x.clone(), params.npid_y.clone())?,
             params,
-            npid: Npid2::new(params.npid_x, params.npid_y)?,
-            enabled: params.enabled,
-            fade: if params.enabled { 1.0 } else { 0.0 },
+            enabled: on,
+            fade: if on { 1.0 } else { 0.0 },
             output: StabilizerOutput {
-                fade: if params.enabled { 1.0 } else { 0.0 },
+                fade: if on { 1.0 } else { 0.0 },
                 ..StabilizerOutput::default()
             },
         })
@@ -140,17 +145,18 @@ impl Stabilizer {
     /// Replaces the parameters while running. The NPID state is kept and the
     /// `enabled` flag is applied through the fade, so nothing jumps.
     pub fn set_params(&mut self, params: StabilizerParams) -> Result<(), ParamError> {
+        // Checked whole first, so a bad field changes nothing.
         params.validate()?;
         self.npid
             .x
-            .set_params(params.npid_x)
+            .set_params(params.npid_x.clone())
             .map_err(|e| e.within("npid_x"))?;
         self.npid
             .y
-            .set_params(params.npid_y)
+            .set_params(params.npid_y.clone())
             .map_err(|e| e.within("npid_y"))?;
-        self.params = params;
         self.enabled = params.enabled;
+        self.params = params;
         Ok(())
     }
 
@@ -264,7 +270,7 @@ mod tests {
             derivative_filter_hz: 0.0,
         };
         StabilizerParams {
-            npid_x: axis,
+            npid_x: axis.clone(),
             npid_y: axis,
             min_force: 10.0,
             enabled: true,
@@ -303,7 +309,7 @@ mod tests {
     #[test]
     fn disable_fades_out_within_a_bound_per_step() {
         let p = params();
-        let mut s = Stabilizer::new(p).expect("valid");
+        let mut s = Stabilizer::new(p.clone()).expect("valid");
         let dz = Vector2::new(0.015, -0.01);
         for _ in 0..3000 {
             s.update(dz, dz, 40.0, 40.0, H, DT);
