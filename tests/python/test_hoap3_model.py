@@ -110,9 +110,7 @@ def test_mass_and_com(floating_model: pin.Model) -> None:
         ("L_HAND", [0.1788, 0.111, 0.125]),
     ],
 )
-def test_frames_at_zero(
-    fixed_model: pin.Model, frame: str, expected: list[float]
-) -> None:
+def test_frames_at_zero(fixed_model: pin.Model, frame: str, expected: list[float]) -> None:
     q = pin.neutral(fixed_model)
     np.testing.assert_allclose(frame_pos(fixed_model, q, frame), expected, atol=1e-9)
 

@@ -1,0 +1,134 @@
+"""Fall detection for the MuJoCo plant.
+
+A fall is declared when the first of these holds:
+
+* the state is not finite (the simulation diverged);
+* the waist origin is lower than ``min_waist_height`` above the scene's ground;
+* the trunk (the WAIST body's z axis) is tilted more than ``max_trunk_tilt``
+  from the vertical;
+* a robot geom other than the allowed ones (the 8 sole contact spheres)
+  touches a world geom.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FallEvent:
+    """A detected fall: simulated time [s] and a human-readable cause."""
+
+    time: float
+    cause: str
+
+
+def tilt_of(rotation: np.ndarray) -> float:
+    """Angle [rad] between the z axis of a rotation matrix and the world z axis."""
+    return math.acos(min(1.0, max(-1.0, float(rotation[2, 2]))))
+
+
+class FallDetector:
+    """Checks one MuJoCo state for a fall.
+
+    Args:
+        model: the compiled model.
+        waist_body: name of the body whose origin height and z-axis tilt are
+            checked.
+        robot_root: name of the root body of the robot; every geom in its
+            subtree is a robot geom, every other geom is the world.
+        allowed_geoms: names of robot geoms allowed to touch the world.
+        ground_height: height of the ground the waist height is measured from.
+        min_waist_height: fall when the waist is lower than this [m].
+        max_trunk_tilt: fall when the waist z axis tilts more than this [rad].
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        *,
+        waist_body: str = "WAIST",
+        robot_root: str = "WAIST",
+        allowed_geoms: Iterable[str] = (),
+        ground_height: float = 0.0,
+        min_waist_height: float = 0.18,
+        max_trunk_tilt: float = math.radians(45.0),
+    ) -> None:
+        self.model = model
+        self.ground_height = ground_height
+        self.min_waist_height = min_waist_height
+        self.max_trunk_tilt = max_trunk_tilt
+        self._waist = _id(model, mujoco.mjtObj.mjOBJ_BODY, waist_body)
+        root = _id(model, mujoco.mjtObj.mjOBJ_BODY, robot_root)
+        in_subtree = np.zeros(model.ngeom, dtype=bool)
+        for g in range(model.ngeom):
+            b = int(model.geom_bodyid[g])
+            while b > 0 and b != root:
+                b = int(model.body_parentid[b])
+            in_subtree[g] = b == root
+        self._robot = in_subtree
+        self._allowed = np.zeros(model.ngeom, dtype=bool)
+        for name in allowed_geoms:
+            self._allowed[_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)] = True
+
+    def is_robot_geom(self, geom_id: int) -> bool:
+        """Whether a geom belongs to the robot."""
+        return bool(self._robot[geom_id])
+
+    def forbidden_contact(self, data: mujoco.MjData) -> tuple[int, int] | None:
+        """First active contact (robot geom, world geom) not allowed, or ``None``."""
+        n = data.ncon
+        if n == 0:
+            return None
+        geom = data.contact.geom[:n]
+        # Most contacts involve an allowed geom: check those cheaply first.
+        suspects = np.flatnonzero(~self._allowed[geom].any(axis=1))
+        for i in suspects:
+            g1, g2 = int(geom[i, 0]), int(geom[i, 1])
+            r1, r2 = self._robot[g1], self._robot[g2]
+            if r1 != r2 and data.contact.dist[i] <= 0.0:
+                return (g1, g2) if r1 else (g2, g1)
+        return None
+
+    def check(self, data: mujoco.MjData) -> FallEvent | None:
+        """Return a :class:`FallEvent` if ``data`` shows a fall, else ``None``."""
+        t = float(data.time)
+        if not math.isfinite(float(np.sum(data.qpos)) + float(np.sum(data.qvel))):
+            return FallEvent(t, "simulation diverged (non-finite state)")
+        height = float(data.xpos[self._waist, 2]) - self.ground_height
+        if height < self.min_waist_height:
+            return FallEvent(t, f"waist height {height:.3f} m below {self.min_waist_height:.3f} m")
+        tilt = math.acos(min(1.0, max(-1.0, float(data.xmat[self._waist, 8]))))
+        if tilt > self.max_trunk_tilt:
+            return FallEvent(
+                t,
+                f"trunk tilt {math.degrees(tilt):.1f} deg above "
+                f"{math.degrees(self.max_trunk_tilt):.1f} deg",
+            )
+        hit = self.forbidden_contact(data)
+        if hit is not None:
+            robot, world = hit
+            return FallEvent(
+                t,
+                f"contact of {self._geom_label(robot)} with {self._geom_label(world)}",
+            )
+        return None
+
+    def _geom_label(self, geom_id: int) -> str:
+        name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, geom_id)
+        body = mujoco.mj_id2name(
+            self.model, mujoco.mjtObj.mjOBJ_BODY, int(self.model.geom_bodyid[geom_id])
+        )
+        return f"geom {name or geom_id} (body {body or 'world'})"
+
+
+def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+    i = mujoco.mj_name2id(model, kind, name)
+    if i < 0:
+        raise ValueError(f"no {kind.name.removeprefix('mjOBJ_').lower()} named {name!r}")
+    return i
