@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import math
 import os
@@ -20,29 +21,33 @@ ROOT = Path(__file__).resolve().parents[2]
 URDF = ROOT / "models" / "hoap3.urdf"
 
 # The plant is pure Python; it does not need the compiled core. When the
-# bindings are not built, load the package's simulation modules on their own.
+# bindings are not built, load the package's simulation modules on their own,
+# under a private package name (``wbc`` itself is left alone).
 try:
-    import wbc  # noqa: F401
-except ImportError:
-    _pkg = types.ModuleType("wbc")
-    _pkg.__path__ = [str(ROOT / "python" / "wbc")]
-    sys.modules["wbc"] = _pkg
+    import wbc.plant  # noqa: F401
 
-from wbc.fall import FallEvent
-from wbc.plant import (
-    FSR_POSITIONS,
-    REST_POSTURE,
-    Hoap3Plant,
-    fsr_zmp,
-)
-from wbc.scenes import (
-    PayloadScene,
-    Scene,
-    SlopeScene,
-    TiltingBoardScene,
-    add_floor,
-    add_world_geom,
-)
+    _SIM = "wbc"
+except ImportError:
+    _SIM = "_wbc_sim_only"
+    _pkg = types.ModuleType(_SIM)
+    _pkg.__path__ = [str(ROOT / "python" / "wbc")]
+    sys.modules[_SIM] = _pkg
+
+_fall = importlib.import_module(f"{_SIM}.fall")
+_plant = importlib.import_module(f"{_SIM}.plant")
+_scenes = importlib.import_module(f"{_SIM}.scenes")
+FallEvent = _fall.FallEvent
+FSR_POSITIONS = _plant.FSR_POSITIONS
+REST_POSTURE = _plant.REST_POSTURE
+Hoap3Plant = _plant.Hoap3Plant
+fsr_zmp = _plant.fsr_zmp
+render_video = _plant.render_video
+PayloadScene = _scenes.PayloadScene
+Scene = _scenes.Scene
+SlopeScene = _scenes.SlopeScene
+TiltingBoardScene = _scenes.TiltingBoardScene
+add_floor = _scenes.add_floor
+add_world_geom = _scenes.add_world_geom
 
 WEIGHT = 8.8024 * 9.81
 
@@ -308,8 +313,6 @@ def _can_render() -> bool:
 
 @pytest.mark.skipif(not _can_render(), reason="no offscreen OpenGL (set MUJOCO_GL=egl)")
 def test_recorder_writes_video(tmp_path: Path) -> None:
-    from wbc.plant import render_video
-
     p = Hoap3Plant(URDF)
     path, fall = render_video(p, tmp_path / "stand.mp4", 0.2, fps=20, width=64, height=48)
     assert fall is None
