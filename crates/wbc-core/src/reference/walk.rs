@@ -48,6 +48,11 @@ pub struct WalkParams {
     /// Lateral CoM amplitude as a share of half the step width: 1 puts the
     /// CoM over the support foot at mid-stance.
     pub com_sway: f64,
+    /// Constant (x, y) shift of the whole CoM pattern in the right sole frame
+    /// (m), e.g. the measured stance CoM minus the nominal one (over the sole
+    /// centres, midway between the feet), so that walking starts where the
+    /// robot stands.
+    pub com_offset: [f64; 2],
     /// Time (s) over which the lateral sway grows from zero, feet down,
     /// before the first step; 0 starts the sway at full amplitude.
     pub start_ramp: f64,
@@ -63,6 +68,7 @@ impl Default for WalkParams {
             double_support: 0.3,
             com_height: 0.28,
             com_sway: 1.0,
+            com_offset: [0.0, 0.0],
             start_ramp: 2.0,
         }
     }
@@ -102,6 +108,11 @@ impl WalkParams {
             fin(self.com_sway) && self.com_sway >= 0.0,
             "com_sway",
             "must be finite and >= 0",
+        )?;
+        require(
+            fin(self.com_offset[0]) && fin(self.com_offset[1]),
+            "com_offset",
+            "must be finite",
         )?;
         require(
             fin(self.start_ramp) && self.start_ramp >= 0.0,
@@ -278,7 +289,8 @@ impl Reference for WalkReference {
                 -up,
             ),
         };
-        let com_y = 0.5 * w + self.sway(t, &ph);
+        let com_x = com_x + p.com_offset[0];
+        let com_y = 0.5 * w + self.sway(t, &ph) + p.com_offset[1];
 
         ReferenceSample {
             left_in_right: Isometry3::from_parts(
@@ -485,6 +497,22 @@ mod tests {
         let c0 = r.sample(t2).com.x;
         let c1 = r.sample(t2 + 0.5 * half).com.x;
         assert!((c1 - c0 - 0.5 * p.step_length).abs() < 1e-15);
+    }
+
+    #[test]
+    fn com_offset_shifts_the_whole_pattern() {
+        let base = walk();
+        let shifted = WalkReference::new(&WalkParams {
+            com_offset: [0.01, -0.005],
+            ..WalkParams::default()
+        })
+        .expect("valid");
+        for k in 0..50 {
+            let t = k as f64 * 0.173;
+            let (a, b) = (base.sample(t), shifted.sample(t));
+            assert!((b.com - a.com - Vector3::new(0.01, -0.005, 0.0)).norm() < 1e-15);
+            assert_eq!(a.left_in_right, b.left_in_right);
+        }
     }
 
     #[test]
