@@ -1,0 +1,141 @@
+//! numpy in and out: joint configurations from any real array-like, results as float64 arrays.
+
+use nalgebra::{Dim, Matrix, RawStorage};
+use numpy::ndarray::Array2;
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+/// Reads a joint configuration `q` of `nq` entries into a new vector.
+///
+/// Accepted: any 1-D array-like of real numbers (a float64 array as it is; lists,
+/// tuples, float32 or integer arrays converted to float64). Refused with `TypeError`:
+/// booleans, complex numbers, strings and objects that do not convert to float.
+/// Refused with `ValueError`: anything not 1-D, or of another length than `nq`.
+/// Non-finite entries are refused by the core, naming the joint.
+pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64>> {
+    if let Ok(a) = q.cast::<PyArray1<f64>>() {
+        check_length(a.len(), nq)?;
+        return read(a);
+    }
+    let py = q.py();
+    let asarray = py.import("numpy")?.getattr("asarray")?;
+    let arr = asarray.call1((q,)).map_err(|e| {
+        PyValueError::new_err(format!("q cannot be read as an array: {}", e.value(py)))
+    })?;
+    let untyped = arr
+        .cast::<PyUntypedArray>()
+        .map_err(|_| PyTypeError::new_err("q must be a 1-D array-like of real numbers"))?;
+    let dtype = untyped.dtype();
+    let kind = dtype.kind();
+    let name = dtype.str().map(|s| s.to_string()).unwrap_or_default();
+    let values = match kind {
+        b'f' | b'i' | b'u' => {
+            let floats = arr.call_method1("astype", (numpy::dtype::<f64>(py),))?;
+            let floats = floats.cast_into::<PyArray1<f64>>();
+            check_shape(untyped.shape(), nq)?;
+            // A 1-D float64 array after the shape check.
+            let floats = floats.map_err(|_| PyTypeError::new_err("q must be real numbers"))?;
+            read(&floats)?
+        }
+        b'O' => {
+            // Element by element: None, strings and complex numbers are not turned into NaN
+            // or parsed; anything with __float__ or __index__ is taken.
+            let flat = arr.call_method0("ravel")?;
+            let mut values = Vec::with_capacity(nq);
+            for (i, item) in flat.try_iter()?.enumerate() {
+                let item = item?;
+                let value = item.extract::<f64>().map_err(|_| {
+                    let type_name = item
+                        .get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_else(|_| "object".to_owned());
+                    PyTypeError::new_err(format!(
+                        "q must hold real numbers, entry {i} is of type '{type_name}'"
+                    ))
+                })?;
+                values.push(value);
+            }
+            check_shape(untyped.shape(), nq)?;
+            values
+        }
+        b'c' => {
+            return Err(PyTypeError::new_err(format!(
+                "q must hold real numbers, got complex dtype '{name}'"
+            )))
+        }
+        b'b' => {
+            return Err(PyTypeError::new_err(
+                "q must hold real numbers, got booleans",
+            ))
+        }
+        b'U' | b'S' => {
+            return Err(PyTypeError::new_err(format!(
+                "q must hold real numbers, got strings (dtype '{name}')"
+            )))
+        }
+        _ => {
+            return Err(PyTypeError::new_err(format!(
+                "q must hold real numbers, got dtype '{name}'"
+            )))
+        }
+    };
+    Ok(values)
+}
+
+/// `q` must be 1-D, of length `nq`.
+fn check_shape(shape: &[usize], nq: usize) -> PyResult<()> {
+    match shape {
+        [n] => check_length(*n, nq),
+        _ => Err(PyValueError::new_err(format!(
+            "q must be 1-D, got an array of shape {}",
+            shape_text(shape)
+        ))),
+    }
+}
+
+/// The values of a float64 vector; refused (not a panic) while Rust code writes to it.
+fn read(a: &Bound<'_, PyArray1<f64>>) -> PyResult<Vec<f64>> {
+    let view = a
+        .try_readonly()
+        .map_err(|e| PyValueError::new_err(format!("q cannot be read: {e}")))?;
+    Ok(view.as_array().to_vec())
+}
+
+/// A shape as Python prints it: `()`, `(3,)`, `(2, 26)`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => {
+            let parts: Vec<String> = shape.iter().map(|n| n.to_string()).collect();
+            format!("({})", parts.join(", "))
+        }
+    }
+}
+
+fn check_length(got: usize, nq: usize) -> PyResult<()> {
+    if got != nq {
+        return Err(PyValueError::new_err(format!(
+            "q has {got} entries, the model has {nq} joints"
+        )));
+    }
+    Ok(())
+}
+
+/// A C-ordered float64 array copy of a matrix.
+pub(crate) fn matrix<'py, R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &Matrix<f64, R, C, S>,
+) -> Bound<'py, PyArray2<f64>> {
+    let (rows, cols) = m.shape();
+    Array2::from_shape_fn((rows, cols), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+/// A float64 array copy of a slice.
+pub(crate) fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
