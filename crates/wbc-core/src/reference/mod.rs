@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 pub use sine::{SineParams, SineReference};
 pub use stance::{StanceParams, StanceReference};
-pub use walk::{WalkParams, WalkReference};
+pub use walk::{Support, WalkParams, WalkReference};
 
 /// Desired values of the tasks at one instant, in the right sole frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
