@@ -67,12 +67,19 @@ impl Hierarchy {
     pub fn push(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let j = j.rows(0, m);
-        let mut jp = self.jp.rows_mut(0, m);
-        jp.gemm(1.0, &j, &self.p, 0.0);
+        // Small products by hand: nalgebra's gemm packs (and allocates) above a size.
+        let n = self.p.ncols();
+        for c in 0..n {
+            let pc = self.p.column(c);
+            for i in 0..m {
+                self.jp[(i, c)] = pc.tr_dot(&j.row(i));
+            }
+        }
+        let jp = self.jp.rows(0, m);
         // r = e - J dq_{k-1}
         let mut r = Vector6::zeros();
         for i in 0..m {
-            r[i] = e[i] - j.row(i).dot(&self.dq.transpose());
+            r[i] = e[i] - self.dq.tr_dot(&j.row(i));
         }
         let mut a = Matrix6::zeros();
         for i in 0..m {
@@ -112,9 +119,17 @@ impl Hierarchy {
         self.dq.gemv_tr(1.0, &jp, &w.rows(0, m), 1.0);
         // P -= (JP)^T Y (JP) with Y = U diag(1/s) U^T over the kept directions.
         let y = u * Matrix6::from_diagonal(&truncated) * u.transpose();
-        let mut b = self.b.rows_mut(0, m);
-        b.gemm(1.0, &y.view((0, 0), (m, m)), &jp, 0.0);
-        self.p.gemm_tr(-1.0, &jp, &b, 1.0);
+        for c in 0..n {
+            for i in 0..m {
+                self.b[(i, c)] = (0..m).map(|k| y[(i, k)] * self.jp[(k, c)]).sum();
+            }
+        }
+        for c in 0..n {
+            for a in 0..n {
+                let d: f64 = (0..m).map(|i| self.jp[(i, a)] * self.b[(i, c)]).sum();
+                self.p[(a, c)] -= d;
+            }
+        }
         LevelReport {
             rank,
             min_singular_value: smin,

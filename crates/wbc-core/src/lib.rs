@@ -5,8 +5,11 @@
 //! [`Data`] workspace, and algorithms that write into it without allocating.
 
 pub mod com;
+pub mod config;
+pub mod controller;
 pub mod data;
 pub mod error;
+pub mod hierarchy;
 pub mod jacobian;
 pub mod kinematics;
 pub mod log;
@@ -15,9 +18,14 @@ pub mod model;
 pub mod reference;
 pub mod so3;
 pub mod stabilizer;
+pub mod task;
+pub mod telemetry;
 pub mod urdf;
 
 pub use data::Data;
 pub use error::{ModelError, UnknownFrame};
 pub use kinematics::KinematicsError;
 pub use model::{FrameId, JointKind, Link, Model};
+pub use config::{ConfigError, ControllerConfig};
+pub use controller::{Controller, ReferenceRequest, StepError};
+pub use telemetry::Telemetry;

@@ -45,7 +45,8 @@ fn fd_com(model: &Model, q: &[f64], reference: Option<FrameId>) -> DMatrix<f64> 
         let a: Vector3<f64> = com(&data, reference);
         forward_kinematics(model, &mut data, &qm).unwrap();
         let b = com(&data, reference);
-        out.view_mut((0, j), (3, 1)).copy_from(&((a - b) / (2.0 * H)));
+        out.view_mut((0, j), (3, 1))
+            .copy_from(&((a - b) / (2.0 * H)));
     }
     out
 }

@@ -9,7 +9,12 @@ pub fn rng(seed: u64) -> StdRng {
 }
 
 fn v3(r: &mut StdRng, s: f64) -> String {
-    format!("{} {} {}", r.random_range(-s..s), r.random_range(-s..s), r.random_range(-s..s))
+    format!(
+        "{} {} {}",
+        r.random_range(-s..s),
+        r.random_range(-s..s),
+        r.random_range(-s..s)
+    )
 }
 
 /// A random tree of `n` links with revolute, continuous, prismatic and fixed joints,
@@ -18,7 +23,11 @@ pub fn random_urdf(seed: u64, n: usize) -> String {
     let mut r = rng(seed);
     let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"random\">\n");
     for i in 0..n {
-        let (a, b, c) = (r.random_range(0.01..0.1), r.random_range(0.01..0.1), r.random_range(0.01..0.1));
+        let (a, b, c) = (
+            r.random_range(0.01..0.1),
+            r.random_range(0.01..0.1),
+            r.random_range(0.01..0.1),
+        );
         s += &format!(
             "<link name=\"l{i}\"><inertial><origin xyz=\"{}\" rpy=\"{}\"/><mass value=\"{}\"/>\
              <inertia ixx=\"{}\" iyy=\"{}\" izz=\"{}\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n",

@@ -1,0 +1,221 @@
+//! The controller's typed configuration and its TOML form (see models/hoap3.toml).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::stabilizer::StabilizerParams;
+
+/// Why a configuration was refused; the message names the file, line or field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error("cannot read config file '{path}': {reason}")]
+    Unreadable { path: String, reason: String },
+    #[error("{origin}: {message}")]
+    Parse { origin: String, message: String },
+    #[error("config field '{field}': {reason}")]
+    Invalid { field: String, reason: String },
+    #[error("config field '{field}': unknown frame '{frame}'")]
+    UnknownFrame { field: String, frame: String },
+    #[error("config field '{field}': unknown joint '{joint}'")]
+    UnknownJoint { field: String, joint: String },
+}
+
+/// Frames the controller works with, by name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FramesConfig {
+    /// Right sole centre: the reference frame of every task (section 2.1.2).
+    pub right_foot: String,
+    pub left_foot: String,
+    /// Frames the FSR positions are given in (the ankle projection on each sole).
+    pub right_sensors: String,
+    pub left_sensors: String,
+    /// The body kept upright (eq. 7).
+    pub body: String,
+}
+
+/// Soles and force sensors (figures.md section 3 for HOAP-3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeetConfig {
+    /// Sole rectangle, x extent (the alpha of section 2.2.3).
+    pub sole_length: f64,
+    /// Sole rectangle, y extent (the beta of section 2.2.3).
+    pub sole_width: f64,
+    /// FSR (x, y) in the right sensor frame, channels 0-3.
+    pub right_fsr: [[f64; 2]; 4],
+    /// FSR (x, y) in the left sensor frame, channels 0-3.
+    pub left_fsr: [[f64; 2]; 4],
+}
+
+/// Gain of each task: the share of its error closed per control period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Gains {
+    pub relative_feet_pose: f64,
+    pub com: f64,
+    pub body_orientation: f64,
+    /// The beta of eq. (9).
+    pub joint_limits: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Gains {
+            relative_feet_pose: 0.05,
+            com: 0.05,
+            body_orientation: 0.02,
+            joint_limits: 0.01,
+        }
+    }
+}
+
+/// Numerical settings of the resolution and of the command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverConfig {
+    /// Damping lambda of the pseudo-inverse (straight knees are singular).
+    pub damping: f64,
+    /// Squared singular values below this leave the projectors.
+    pub rank_tolerance: f64,
+    /// Bound on every joint's speed in the command, rad/s (or m/s).
+    pub max_joint_velocity: f64,
+    /// The command stays this far inside each joint's limits.
+    pub limit_margin: f64,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        SolverConfig {
+            damping: 0.01,
+            rank_tolerance: 1e-10,
+            max_joint_velocity: 3.0,
+            limit_margin: 0.005,
+        }
+    }
+}
+
+/// Which joints the controller moves, and the comfort posture (eq. 10).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JointsConfig {
+    /// Joints the controller moves; all when absent. Others are held.
+    pub controlled: Option<Vec<String>>,
+    /// Comfort value per joint; mid-range for joints not listed.
+    pub comfort: BTreeMap<String, f64>,
+}
+
+/// Everything the controller needs beside the model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// Control period, s.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    pub frames: FramesConfig,
+    pub feet: FeetConfig,
+    #[serde(default)]
+    pub gains: Gains,
+    #[serde(default)]
+    pub solver: SolverConfig,
+    #[serde(default)]
+    pub stabilizer: StabilizerParams,
+    #[serde(default)]
+    pub joints: JointsConfig,
+}
+
+fn default_dt() -> f64 {
+    0.001
+}
+
+impl ControllerConfig {
+    /// Parses the TOML form; `origin` names the source in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let cfg: ControllerConfig = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+            let origin = match line {
+                Some(l) => format!("{origin}, line {l}"),
+                None => origin.to_string(),
+            };
+            ConfigError::Parse {
+                origin,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Self, ConfigError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Unreadable {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Checks the numbers that do not depend on the model.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |field: &str, reason: &str| {
+            Err(ConfigError::Invalid {
+                field: field.to_string(),
+                reason: reason.to_string(),
+            })
+        };
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let unit = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
+        if !positive(self.dt) {
+            return bad("dt", "must be a positive number of seconds");
+        }
+        if !positive(self.feet.sole_length) {
+            return bad("feet.sole_length", "must be positive");
+        }
+        if !positive(self.feet.sole_width) {
+            return bad("feet.sole_width", "must be positive");
+        }
+        let fsr = self.feet.right_fsr.iter().chain(&self.feet.left_fsr);
+        if fsr.flatten().any(|x| !x.is_finite()) {
+            return bad("feet.*_fsr", "positions must be finite");
+        }
+        for (name, g) in [
+            ("gains.relative_feet_pose", self.gains.relative_feet_pose),
+            ("gains.com", self.gains.com),
+            ("gains.body_orientation", self.gains.body_orientation),
+            ("gains.joint_limits", self.gains.joint_limits),
+        ] {
+            if !unit(g) {
+                return bad(
+                    name,
+                    "must be in [0, 1] (share of the error closed per period)",
+                );
+            }
+        }
+        if !(self.solver.damping.is_finite() && self.solver.damping >= 0.0) {
+            return bad("solver.damping", "must be >= 0");
+        }
+        if !(self.solver.rank_tolerance.is_finite() && self.solver.rank_tolerance >= 0.0) {
+            return bad("solver.rank_tolerance", "must be >= 0");
+        }
+        if !positive(self.solver.max_joint_velocity) {
+            return bad("solver.max_joint_velocity", "must be positive");
+        }
+        if !(self.solver.limit_margin.is_finite() && self.solver.limit_margin >= 0.0) {
+            return bad("solver.limit_margin", "must be >= 0");
+        }
+        self.stabilizer
+            .validate()
+            .map_err(|e| ConfigError::Invalid {
+                field: format!("stabilizer.{}", e.field),
+                reason: e.reason.to_string(),
+            })
+    }
+}

@@ -1,0 +1,708 @@
+//! The 1 kHz entry point: the four-level stack of section 2.3 with the
+//! stabilizer of section 2.2, in one allocation-free step.
+
+use nalgebra::{DMatrix, Isometry3, UnitQuaternion, Vector2, Vector3};
+
+use crate::config::{ConfigError, ControllerConfig};
+use crate::data::Data;
+use crate::hierarchy::Hierarchy;
+use crate::kinematics::{forward_kinematics, frame_placement};
+use crate::margins::MarginTracker;
+use crate::model::{FrameId, Model};
+use crate::reference::{
+    AnyReference, Reference, ReferenceSample, SineParams, SineReference, StanceParams,
+    StanceReference, WalkParams, WalkReference,
+};
+use crate::stabilizer::{foot_zmp, FootZmp, Stabilizer, StabilizerOutput};
+use crate::task::{
+    BodyOrientationTask, ComTask, JointLimitsTask, RelativeFeetPoseTask, Targets, Task,
+    TaskContext, MAX_TASK_DIM,
+};
+use crate::telemetry::{Telemetry, MAX_STACK};
+
+/// Re-solves allowed per step when joints reach their limits: bounded time.
+pub const LIMIT_PASSES: usize = 4;
+
+/// Why a step was refused; the previous command is held.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    #[error("q has {got} entries, the model has {expected} joints")]
+    ConfigurationLength { expected: usize, got: usize },
+    #[error("q[{index}] ('{joint}') is not finite")]
+    NonFiniteJoint { index: usize, joint: String },
+    #[error("forces has {got} entries, expected 8 (left sole channels 0-3, then right 0-3)")]
+    ForcesLength { got: usize },
+    #[error("force channel {index} ({foot} sole, channel {channel}) is not finite")]
+    NonFiniteForce {
+        index: usize,
+        foot: &'static str,
+        channel: usize,
+    },
+    #[error("time t = {t} is not finite")]
+    NonFiniteTime { t: f64 },
+}
+
+/// What the controller tracks; patterns are laid on the stance captured at the first step.
+#[derive(Debug, Clone)]
+pub enum ReferenceRequest {
+    /// Hold the captured stance (the default).
+    Stance,
+    /// Experiment 1: the captured stance with com.x + A(t) sin(2 pi t / period),
+    /// A(t) = a0 + growth t.
+    Sine { a0: f64, growth: f64, period: f64 },
+    /// Cyclic walking; with `from_stance` the step width and CoM height are the
+    /// captured stance's.
+    Walk {
+        params: WalkParams,
+        from_stance: bool,
+    },
+    /// A reference given whole by the caller.
+    Custom(AnyReference),
+}
+
+/// One level of the stack: a task and its gain.
+#[derive(Debug)]
+pub struct Level {
+    pub task: Box<dyn Task>,
+    pub gain: f64,
+}
+
+struct Frames {
+    right: FrameId,
+    left: FrameId,
+    right_sensors: FrameId,
+    left_sensors: FrameId,
+}
+
+/// Owns the model, the workspace, the stack, the stabilizer and the configuration.
+pub struct Controller {
+    model: Model,
+    config: ControllerConfig,
+    data: Data,
+    frames: Frames,
+    levels: Vec<Level>,
+    hierarchy: Hierarchy,
+    controlled: Vec<bool>,
+    stabilizer: Stabilizer,
+    margins: MarginTracker,
+    request: ReferenceRequest,
+    /// The request made concrete once the stance is known.
+    reference: Option<AnyReference>,
+    /// Stance captured at the first step: reference of every pattern.
+    stance: Option<ReferenceSample>,
+    h_com: f64,
+    t0: Option<f64>,
+    targets: Targets,
+    /// Per level: its error (scaled by its gain) and its Jacobian.
+    errors: Vec<Vec<f64>>,
+    jacobians: Vec<DMatrix<f64>>,
+    /// Per level: the error with the locked joints' motion taken out.
+    residual: Vec<f64>,
+    /// Joints held at a limit this step, and their displacement.
+    locked: Vec<bool>,
+    free: Vec<bool>,
+    dq_locked: Vec<f64>,
+    dq: Vec<f64>,
+    command: Vec<f64>,
+    has_command: bool,
+    telemetry: Telemetry,
+    right_fsr: [Vector2<f64>; 4],
+    left_fsr: [Vector2<f64>; 4],
+}
+
+impl Controller {
+    /// Builds the paper's four-level stack for `model`; every name in `config` is checked.
+    pub fn new(model: Model, config: ControllerConfig) -> Result<Controller, ConfigError> {
+        config.validate()?;
+        let frame = |field: &str, name: &str| {
+            model.frame(name).map_err(|_| ConfigError::UnknownFrame {
+                field: field.to_string(),
+                frame: name.to_string(),
+            })
+        };
+        let f = &config.frames;
+        let frames = Frames {
+            right: frame("frames.right_foot", &f.right_foot)?,
+            left: frame("frames.left_foot", &f.left_foot)?,
+            right_sensors: frame("frames.right_sensors", &f.right_sensors)?,
+            left_sensors: frame("frames.left_sensors", &f.left_sensors)?,
+        };
+        let body = frame("frames.body", &f.body)?;
+        let nq = model.nq();
+        let controlled = match &config.joints.controlled {
+            None => vec![true; nq],
+            Some(names) => {
+                let mut mask = vec![false; nq];
+                for n in names {
+                    let j = model
+                        .joint_index(n)
+                        .ok_or_else(|| ConfigError::UnknownJoint {
+                            field: "joints.controlled".into(),
+                            joint: n.clone(),
+                        })?;
+                    mask[j] = true;
+                }
+                mask
+            }
+        };
+        let mut limits = JointLimitsTask::new(model.lower_limits(), model.upper_limits());
+        for (name, &v) in &config.joints.comfort {
+            let j = model
+                .joint_index(name)
+                .ok_or_else(|| ConfigError::UnknownJoint {
+                    field: "joints.comfort".into(),
+                    joint: name.clone(),
+                })?;
+            if !v.is_finite() {
+                return Err(ConfigError::Invalid {
+                    field: format!("joints.comfort.{name}"),
+                    reason: "not finite".into(),
+                });
+            }
+            limits.comfort[j] = v;
+        }
+        let g = &config.gains;
+        let levels = vec![
+            Level {
+                task: Box::new(RelativeFeetPoseTask {
+                    left_foot: frames.left,
+                }),
+                gain: g.relative_feet_pose,
+            },
+            Level {
+                task: Box::new(ComTask),
+                gain: g.com,
+            },
+            Level {
+                task: Box::new(BodyOrientationTask::new(body, nq)),
+                gain: g.body_orientation,
+            },
+            Level {
+                task: Box::new(limits),
+                gain: g.joint_limits,
+            },
+        ];
+        let stabilizer =
+            Stabilizer::new(config.stabilizer.clone()).map_err(|e| ConfigError::Invalid {
+                field: format!("stabilizer.{}", e.field),
+                reason: e.reason.into(),
+            })?;
+        let v2 = |p: &[f64; 2]| Vector2::new(p[0], p[1]);
+        let right_fsr = config.feet.right_fsr.each_ref().map(v2);
+        let left_fsr = config.feet.left_fsr.each_ref().map(v2);
+        Ok(Controller {
+            data: Data::new(&model),
+            hierarchy: Hierarchy::new(nq, config.solver.damping, config.solver.rank_tolerance),
+            margins: MarginTracker::new(
+                config.feet.sole_length,
+                config.feet.sole_width,
+                config.stabilizer.min_force,
+            ),
+            errors: (0..MAX_STACK)
+                .map(|_| vec![0.0; nq.max(MAX_TASK_DIM)])
+                .collect(),
+            jacobians: (0..MAX_STACK)
+                .map(|_| DMatrix::zeros(MAX_TASK_DIM, nq))
+                .collect(),
+            residual: vec![0.0; nq.max(MAX_TASK_DIM)],
+            locked: vec![false; nq],
+            free: vec![false; nq],
+            dq_locked: vec![0.0; nq],
+            dq: vec![0.0; nq],
+            command: vec![0.0; nq],
+            has_command: false,
+            telemetry: Telemetry::default(),
+            request: ReferenceRequest::Stance,
+            reference: None,
+            stance: None,
+            h_com: 0.0,
+            t0: None,
+            targets: Targets::default(),
+            frames,
+            levels,
+            controlled,
+            stabilizer,
+            right_fsr,
+            left_fsr,
+            model,
+            config,
+        })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// The last safe command (empty before the first accepted step).
+    pub fn command(&self) -> &[f64] {
+        if self.has_command {
+            &self.command
+        } else {
+            &[]
+        }
+    }
+
+    /// Joints held at a limit by the last step.
+    pub fn locked_joints(&self) -> impl Iterator<Item = &str> {
+        self.locked
+            .iter()
+            .zip(self.model.joint_names())
+            .filter(|(l, _)| **l)
+            .map(|(_, n)| n.as_str())
+    }
+
+    pub fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
+    }
+
+    pub fn stabilizer_enabled(&self) -> bool {
+        self.stabilizer.enabled()
+    }
+
+    /// Switches the stabilizer; its output fades in or out, so the command does not jump.
+    pub fn set_stabilizer_enabled(&mut self, on: bool) {
+        self.stabilizer.set_enabled(on);
+    }
+
+    /// The stance captured at the first step, once there is one.
+    pub fn stance(&self) -> Option<&ReferenceSample> {
+        self.stance.as_ref()
+    }
+
+    /// Chooses what the tasks track from the next step on; its time starts then.
+    /// Parameters are checked when the pattern is built, here if the stance is known.
+    pub fn set_reference(&mut self, request: ReferenceRequest) -> Result<(), ConfigError> {
+        let built = match &self.stance {
+            Some(st) => Some(build_reference(&request, st, self.h_com)?),
+            None => {
+                // Check the parameters as given; the stance fills in the rest later.
+                let as_given = match &request {
+                    ReferenceRequest::Walk { params, .. } => ReferenceRequest::Walk {
+                        params: params.clone(),
+                        from_stance: false,
+                    },
+                    other => other.clone(),
+                };
+                build_reference(&as_given, &default_sample(), 0.3)?;
+                None
+            }
+        };
+        self.request = request;
+        self.reference = built;
+        self.t0 = None;
+        Ok(())
+    }
+
+    pub fn reference_request(&self) -> &ReferenceRequest {
+        &self.request
+    }
+
+    /// The stack, highest priority first.
+    pub fn levels(&self) -> &[Level] {
+        &self.levels
+    }
+
+    /// Inserts a task at `index` (0 = highest priority; the joint-space level stays last).
+    pub fn insert_task(
+        &mut self,
+        index: usize,
+        task: Box<dyn Task>,
+        gain: f64,
+    ) -> Result<(), ConfigError> {
+        let bad = |reason: &str| {
+            Err(ConfigError::Invalid {
+                field: format!("task '{}'", task.name()),
+                reason: reason.into(),
+            })
+        };
+        if task.is_joint_space() || task.dim() > MAX_TASK_DIM || task.dim() == 0 {
+            return bad("an inserted task must have 1 to 6 rows and not be joint-space");
+        }
+        if !(gain.is_finite() && (0.0..=1.0).contains(&gain)) {
+            return bad("gain must be in [0, 1]");
+        }
+        if self.levels.len() >= MAX_STACK {
+            return bad("the stack is full");
+        }
+        let index = index.min(self.levels.len() - 1);
+        self.levels.insert(index, Level { task, gain });
+        Ok(())
+    }
+
+    /// Mutable access to a level's task by name (to change a target or a gain).
+    pub fn level_mut(&mut self, name: &str) -> Option<&mut Level> {
+        self.levels.iter_mut().find(|l| l.task.name() == name)
+    }
+
+    /// One control period: `q` joint positions (model order), `forces` the 8 FSR
+    /// normal forces (left sole channels 0-3, then right 0-3), `t` the time.
+    /// Returns the joint command, inside the joint limits.
+    pub fn step(&mut self, q: &[f64], forces: &[f64], t: f64) -> Result<&[f64], StepError> {
+        self.check_inputs(q, forces, t)?;
+        // Inputs checked above: forward kinematics cannot fail.
+        let _ = forward_kinematics(&self.model, &mut self.data, q);
+        if self.stance.is_none() {
+            self.capture_stance();
+        }
+        let t0 = *self.t0.get_or_insert(t);
+        let stance = self.stance.unwrap_or_else(default_sample);
+        if self.reference.is_none() {
+            // Checked by set_reference; a stance never fails.
+            self.reference = build_reference(&self.request, &stance, self.h_com).ok();
+        }
+        let sample = match &self.reference {
+            Some(r) => r.sample(t - t0),
+            None => stance,
+        };
+        let out = self.stabilize(forces);
+
+        self.targets = Targets {
+            left_in_right: sample.left_in_right,
+            com: sample.com,
+            body: sample.body,
+            com_correction: out.com_correction,
+            tilt: out.tilt,
+        };
+        self.solve(q);
+        self.write_command(q);
+        self.record(t, &sample, &out);
+        Ok(&self.command)
+    }
+
+    fn check_inputs(&self, q: &[f64], forces: &[f64], t: f64) -> Result<(), StepError> {
+        let nq = self.model.nq();
+        if q.len() != nq {
+            return Err(StepError::ConfigurationLength {
+                expected: nq,
+                got: q.len(),
+            });
+        }
+        if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+            return Err(StepError::NonFiniteJoint {
+                index,
+                joint: self.model.joint_names()[index].clone(),
+            });
+        }
+        if forces.len() != 8 {
+            return Err(StepError::ForcesLength { got: forces.len() });
+        }
+        if let Some(index) = forces.iter().position(|x| !x.is_finite()) {
+            let foot = if index < 4 { "left" } else { "right" };
+            return Err(StepError::NonFiniteForce {
+                index,
+                foot,
+                channel: index % 4,
+            });
+        }
+        if !t.is_finite() {
+            return Err(StepError::NonFiniteTime { t });
+        }
+        Ok(())
+    }
+
+    /// Section 2.1 defaults: the feet where they are, the CoM above the centre of
+    /// the support polygon at its current height, the body upright.
+    fn capture_stance(&mut self) {
+        let left = frame_placement(&self.data, self.frames.left, Some(self.frames.right));
+        let com = crate::com::com(&self.data, Some(self.frames.right));
+        let centre = left.translation.vector * 0.5;
+        let (_, _, yaw) = left.rotation.euler_angles();
+        self.stance = Some(ReferenceSample {
+            left_in_right: left,
+            com: Vector3::new(centre.x, centre.y, com.z),
+            body: UnitQuaternion::from_euler_angles(0.0, 0.0, 0.5 * yaw),
+        });
+        self.h_com = (com.z - centre.z).max(1e-3);
+    }
+
+    /// ZMP per foot from its FSRs, expressed about its sole centre and in the
+    /// right-foot frame; then the stabilizer (eq. 11-20).
+    fn stabilize(&mut self, forces: &[f64]) -> StabilizerOutput {
+        let min_force = self.config.stabilizer.min_force;
+        let fl = [forces[0], forces[1], forces[2], forces[3]];
+        let fr = [forces[4], forces[5], forces[6], forces[7]];
+        let zl = foot_zmp(&fl, &self.left_fsr, min_force);
+        let zr = foot_zmp(&fr, &self.right_fsr, min_force);
+        let r = self.frames.right;
+        // Sensor-frame ZMP -> point in the right-foot frame.
+        let in_right = |sensors: FrameId, z: Vector2<f64>, data: &Data| {
+            frame_placement(data, sensors, Some(r))
+                .transform_point(&nalgebra::Point3::new(z.x, z.y, 0.0))
+                .coords
+        };
+        let left_centre = frame_placement(&self.data, self.frames.left, Some(r))
+            .translation
+            .vector;
+        let pl = in_right(self.frames.left_sensors, zl.zmp, &self.data);
+        let pr = in_right(self.frames.right_sensors, zr.zmp, &self.data);
+        let dz_left = (left_centre - pl).xy();
+        let dz_right = (-pr).xy();
+        let out = self.stabilizer.update(
+            dz_left,
+            dz_right,
+            zl.normal_force,
+            zr.normal_force,
+            self.h_com,
+            self.config.dt,
+        );
+        // Margins (section 2.2.3) are deviations from each sole centre, along that sole's axes.
+        let in_foot = |foot: FrameId, sensors: FrameId, z: &FootZmp, data: &Data| {
+            let p = frame_placement(data, sensors, Some(foot))
+                .transform_point(&nalgebra::Point3::new(z.zmp.x, z.zmp.y, 0.0));
+            FootZmp {
+                zmp: p.coords.xy(),
+                ..*z
+            }
+        };
+        let ml = in_foot(self.frames.left, self.frames.left_sensors, &zl, &self.data);
+        let mr = in_foot(
+            self.frames.right,
+            self.frames.right_sensors,
+            &zr,
+            &self.data,
+        );
+        self.margins.update(&ml, &mr);
+        let t = &mut self.telemetry;
+        t.zmp_desired = [[left_centre.x, left_centre.y], [0.0, 0.0]];
+        t.zmp_measured = [[pl.x, pl.y], [pr.x, pr.y]];
+        t.normal_force = [zl.normal_force, zr.normal_force];
+        t.in_contact = [zl.in_contact, zr.in_contact];
+        let total = zl.normal_force + zr.normal_force;
+        t.zmp = if total > 0.0 {
+            let z = (pl * zl.normal_force + pr * zr.normal_force) / total;
+            [z.x, z.y]
+        } else {
+            [f64::NAN, f64::NAN]
+        };
+        out
+    }
+
+    /// Eq. (21)-(27) over the stack. A joint the solution would push through a
+    /// limit is locked there and the stack solved again without it (at most
+    /// [`LIMIT_PASSES`] times), so a clamp never silently breaks the hierarchy.
+    fn solve(&mut self, q: &[f64]) {
+        let ctx = TaskContext {
+            model: &self.model,
+            data: &self.data,
+            q,
+            reference: self.frames.right,
+            targets: &self.targets,
+        };
+        let nq = self.model.nq();
+        for (k, level) in self.levels.iter_mut().enumerate() {
+            let m = level.task.dim();
+            let e = &mut self.errors[k][..m];
+            let rows = if level.task.is_joint_space() { 0 } else { m };
+            let mut j = self.jacobians[k].view_mut((0, 0), (rows, nq));
+            level.task.compute(&ctx, e, &mut j);
+            match level.task.name() {
+                "relative_feet_pose" => self
+                    .telemetry
+                    .relative_feet_pose_error
+                    .copy_from_slice(&e[..6]),
+                "com" => self.telemetry.com_error.copy_from_slice(&e[..3]),
+                "body_orientation" => self
+                    .telemetry
+                    .body_orientation_error
+                    .copy_from_slice(&e[..3]),
+                _ => {}
+            }
+            self.telemetry.task_error_norms[k] = norm(e);
+            e.iter_mut().for_each(|x| *x *= level.gain);
+        }
+        self.telemetry.stack_len = self.levels.len();
+
+        let bounds = Bounds::new(&self.model, &self.config);
+        let (lo, hi) = (|i, qi| bounds.lo(i, qi), |i, qi| bounds.hi(i, qi));
+        self.locked.fill(false);
+        self.dq_locked.fill(0.0);
+        for _ in 0..LIMIT_PASSES {
+            for i in 0..nq {
+                self.free[i] = self.controlled[i] && !self.locked[i];
+            }
+            self.hierarchy.reset(&self.free);
+            for (k, level) in self.levels.iter().enumerate() {
+                let m = level.task.dim();
+                if level.task.is_joint_space() {
+                    for i in 0..m {
+                        self.residual[i] = self.errors[k][i];
+                    }
+                    self.hierarchy.push_joint_space(&self.residual[..m]);
+                } else {
+                    let j = self.jacobians[k].view((0, 0), (m, nq));
+                    for r in 0..m {
+                        let moved: f64 = (0..nq)
+                            .filter(|&i| self.locked[i])
+                            .map(|i| j[(r, i)] * self.dq_locked[i])
+                            .sum();
+                        self.residual[r] = self.errors[k][r] - moved;
+                    }
+                    self.hierarchy.push(j, &self.residual[..m]);
+                }
+            }
+            let mut newly = false;
+            let dq = self.hierarchy.dq();
+            for i in 0..nq {
+                if self.locked[i] {
+                    self.dq[i] = self.dq_locked[i];
+                    continue;
+                }
+                self.dq[i] = dq[i];
+                let want = q[i] + dq[i];
+                if self.controlled[i] && (want < lo(i, q[i]) || want > hi(i, q[i])) {
+                    self.locked[i] = true;
+                    self.dq_locked[i] = want.clamp(lo(i, q[i]), hi(i, q[i])) - q[i];
+                    newly = true;
+                }
+            }
+            if !newly {
+                break;
+            }
+        }
+    }
+
+    /// q + dq, scaled to the speed bound and kept inside the limits.
+    fn write_command(&mut self, q: &[f64]) {
+        let max_step = self.config.solver.max_joint_velocity * self.config.dt;
+        let largest = self.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let scale = if largest > max_step {
+            max_step / largest
+        } else {
+            1.0
+        };
+        let mut clamped = scale < 1.0 || self.locked.iter().any(|&l| l);
+        let mut max_joint_step: f64 = 0.0;
+        let bounds = Bounds::new(&self.model, &self.config);
+        for (i, &qi) in q.iter().enumerate() {
+            let want = qi + self.dq[i] * scale;
+            let (l, h) = (bounds.lo(i, qi), bounds.hi(i, qi));
+            let c = if l <= h {
+                want.clamp(l, h)
+            } else {
+                0.5 * (l + h)
+            };
+            clamped |= c != want;
+            max_joint_step = max_joint_step.max((c - qi).abs());
+            self.command[i] = c;
+        }
+        self.has_command = true;
+        self.telemetry.clamped = clamped;
+        self.telemetry.max_joint_step = max_joint_step;
+    }
+
+    fn record(&mut self, t: f64, sample: &ReferenceSample, out: &StabilizerOutput) {
+        let r = self.frames.right;
+        let com = crate::com::com(&self.data, Some(r));
+        let left = frame_placement(&self.data, self.frames.left, Some(r))
+            .translation
+            .vector;
+        let tel = &mut self.telemetry;
+        tel.t = t;
+        tel.steps += 1;
+        tel.com_desired = sample.com.into();
+        tel.com = com.into();
+        tel.left_foot_desired = sample.left_in_right.translation.vector.into();
+        tel.left_foot = left.into();
+        tel.stabilizer_enabled = self.stabilizer.enabled();
+        tel.zmp_error = out.zmp_error.into();
+        tel.stabilizer_u = out.u.into();
+        tel.com_correction = out.com_correction.into();
+        tel.tilt = out.tilt.into();
+        tel.stabilizer_fade = out.fade;
+        let nan = f64::NAN;
+        tel.mx = self.margins.mx().unwrap_or(nan);
+        tel.my = self.margins.my().unwrap_or(nan);
+        tel.mx_min = self.margins.mx_min().unwrap_or(nan);
+        tel.my_min = self.margins.my_min().unwrap_or(nan);
+    }
+}
+
+/// Bounds of each joint's command this step: inside the limits by the margin;
+/// a joint already outside is brought back at the speed bound.
+struct Bounds<'a> {
+    lower: &'a [f64],
+    upper: &'a [f64],
+    margin: f64,
+    max_step: f64,
+}
+
+impl<'a> Bounds<'a> {
+    fn new(model: &'a Model, config: &ControllerConfig) -> Self {
+        Bounds {
+            lower: model.lower_limits(),
+            upper: model.upper_limits(),
+            margin: config.solver.limit_margin,
+            max_step: config.solver.max_joint_velocity * config.dt,
+        }
+    }
+
+    fn lo(&self, i: usize, qi: f64) -> f64 {
+        (self.lower[i] + self.margin).min(qi + self.max_step)
+    }
+
+    fn hi(&self, i: usize, qi: f64) -> f64 {
+        (self.upper[i] - self.margin).max(qi - self.max_step)
+    }
+}
+
+fn norm(e: &[f64]) -> f64 {
+    e.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+fn stance_params(s: &ReferenceSample) -> StanceParams {
+    let (lr, lp, ly) = s.left_in_right.rotation.euler_angles();
+    let (br, bp, by) = s.body.euler_angles();
+    StanceParams {
+        left_position: s.left_in_right.translation.vector.into(),
+        left_rpy: [lr, lp, ly],
+        com: s.com.into(),
+        body_rpy: [br, bp, by],
+    }
+}
+
+fn build_reference(
+    request: &ReferenceRequest,
+    stance: &ReferenceSample,
+    h_com: f64,
+) -> Result<AnyReference, ConfigError> {
+    let bad = |e: crate::reference::ReferenceError| ConfigError::Invalid {
+        field: format!("reference.{}", e.field),
+        reason: e.reason.to_string(),
+    };
+    Ok(match request {
+        ReferenceRequest::Stance => AnyReference::Stance(StanceReference::from_sample(*stance)),
+        ReferenceRequest::Sine { a0, growth, period } => {
+            let p = SineParams {
+                base: stance_params(stance),
+                a0: *a0,
+                growth: *growth,
+                period: *period,
+            };
+            AnyReference::Sine(SineReference::new(&p).map_err(bad)?)
+        }
+        ReferenceRequest::Walk {
+            params,
+            from_stance,
+        } => {
+            let mut p = params.clone();
+            if *from_stance {
+                p.step_width = stance.left_in_right.translation.vector.y;
+                p.com_height = h_com;
+            }
+            AnyReference::Walk(WalkReference::new(&p).map_err(bad)?)
+        }
+        ReferenceRequest::Custom(r) => r.clone(),
+    })
+}
+
+fn default_sample() -> ReferenceSample {
+    ReferenceSample {
+        left_in_right: Isometry3::identity(),
+        com: Vector3::zeros(),
+        body: UnitQuaternion::identity(),
+    }
+}

@@ -1,0 +1,55 @@
+//! A fixed-size snapshot of one controller step, for logs and plots.
+
+/// The largest stack the telemetry reports task by task.
+pub const MAX_STACK: usize = 8;
+
+/// Everything one step computed, copied out without allocation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Telemetry {
+    /// Time of the step, s.
+    pub t: f64,
+    /// Steps run since construction (refused steps excluded).
+    pub steps: u64,
+    /// Desired CoM (reference, before the stabilizer) in the right-foot frame.
+    pub com_desired: [f64; 3],
+    /// Measured (kinematic) CoM in the right-foot frame.
+    pub com: [f64; 3],
+    /// Desired left-foot position in the right-foot frame.
+    pub left_foot_desired: [f64; 3],
+    /// Left-foot position in the right-foot frame.
+    pub left_foot: [f64; 3],
+    /// Desired ZMP of each foot (its sole centre), right-foot frame: [left, right].
+    pub zmp_desired: [[f64; 2]; 2],
+    /// Measured ZMP of each foot, right-foot frame: [left, right].
+    pub zmp_measured: [[f64; 2]; 2],
+    /// Whole-robot measured ZMP (force-weighted), right-foot frame.
+    pub zmp: [f64; 2],
+    /// Normal force on each sole, N: [left, right].
+    pub normal_force: [f64; 2],
+    /// Whether each sole is in contact: [left, right].
+    pub in_contact: [bool; 2],
+    /// Stabilizer: switch, weighted ZMP error (eq. 13), NPID output (eq. 15),
+    /// CoM correction (eq. 18), tilt (eq. 20), fade factor.
+    pub stabilizer_enabled: bool,
+    pub zmp_error: [f64; 2],
+    pub stabilizer_u: [f64; 2],
+    pub com_correction: [f64; 3],
+    pub tilt: [f64; 3],
+    pub stabilizer_fade: f64,
+    /// Errors of the four paper tasks (before gains).
+    pub relative_feet_pose_error: [f64; 6],
+    pub com_error: [f64; 3],
+    pub body_orientation_error: [f64; 3],
+    /// Norm of each level's error, in stack order; `stack_len` of them are used.
+    pub task_error_norms: [f64; MAX_STACK],
+    pub stack_len: usize,
+    /// Stability margins (section 2.2.3): current stance interval and run minimum, m.
+    pub mx: f64,
+    pub my: f64,
+    pub mx_min: f64,
+    pub my_min: f64,
+    /// The command was cut to the speed bound or the joint limits.
+    pub clamped: bool,
+    /// Largest |q_cmd - q| of the step.
+    pub max_joint_step: f64,
+}

@@ -1,0 +1,225 @@
+//! The controller on a kinematic plant (q <- q_cmd): convergence, limits, bounds.
+#![allow(clippy::approx_constant)] // the rest posture as the HOAP-3 figures print it
+
+mod common;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use wbc_core::reference::{AnyReference, StanceReference, WalkParams};
+use wbc_core::{Controller, ControllerConfig, Model, ReferenceRequest, StepError};
+
+pub fn hoap3() -> (Model, ControllerConfig) {
+    let model = Model::from_urdf_file(common::hoap3_path()).unwrap();
+    let cfg =
+        ControllerConfig::from_toml_file(common::hoap3_path().with_extension("toml")).unwrap();
+    (model, cfg)
+}
+
+/// The rest posture of the HOAP-3 figures, in the model's joint order.
+pub fn rest(model: &Model) -> Vec<f64> {
+    let table = [
+        ("CHEST_R_SFE_joint", 0.872665),
+        ("R_SFE_R_SAA_joint", -0.523599),
+        ("R_SAA_R_SHR_joint", -0.523599),
+        ("R_SHR_R_EB_joint", -1.047198),
+        ("R_EB_R_WR_joint", -0.523599),
+        ("CHEST_L_SFE_joint", 0.872665),
+        ("L_SFE_L_SAA_joint", 0.523599),
+        ("L_SAA_L_SHR_joint", 0.523599),
+        ("L_SHR_L_EB_joint", -1.047198),
+        ("L_EB_L_WR_joint", -0.523599),
+        ("WAIST_R_LR_joint", -0.174533),
+        ("R_LR_R_LAA_joint", -0.087266),
+        ("R_LAA_R_LFE_joint", -0.174533),
+        ("R_LFE_R_KN_joint", 0.349066),
+        ("R_KN_R_AFE_joint", -0.174533),
+        ("R_AFE_R_AAA_joint", 0.104720),
+        ("WAIST_L_LR_joint", 0.174533),
+        ("L_LR_L_LAA_joint", 0.087266),
+        ("L_LAA_L_LFE_joint", -0.174533),
+        ("L_LFE_L_KN_joint", 0.349066),
+        ("L_KN_L_AFE_joint", -0.174533),
+        ("L_AFE_L_AAA_joint", -0.104720),
+    ];
+    let mut q = vec![0.0; model.nq()];
+    for (n, v) in table {
+        q[model.joint_index(n).unwrap()] = v;
+    }
+    q
+}
+
+/// Even weight on the 8 FSRs: both feet in contact, ZMP at the FSR centres.
+const FORCES: [f64; 8] = [10.8; 8];
+
+fn within_limits(model: &Model, q: &[f64]) -> bool {
+    q.iter()
+        .zip(model.lower_limits().iter().zip(model.upper_limits()))
+        .all(|(x, (l, u))| *x >= *l && *x <= *u)
+}
+
+#[test]
+fn the_four_tasks_converge_from_the_rest_posture() {
+    let (model, mut cfg) = hoap3();
+    cfg.stabilizer.enabled = false;
+    let mut q = rest(&model);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    ctrl.step(&q, &FORCES, 0.0).unwrap();
+    // A stance away from where the robot stands: feet wider and turned, CoM forward and lower.
+    let mut target = *ctrl.stance().unwrap();
+    target.left_in_right *= Isometry3::from_parts(
+        Translation3::new(0.01, 0.01, 0.0),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, -0.1),
+    );
+    target.com += Vector3::new(0.01, 0.0, -0.015);
+    target.body = UnitQuaternion::from_euler_angles(0.0, 0.03, 0.0) * target.body;
+    ctrl.set_reference(ReferenceRequest::Custom(AnyReference::Stance(
+        StanceReference::from_sample(target),
+    )))
+    .unwrap();
+    let mut last_move = f64::INFINITY;
+    for k in 0..2000 {
+        let cmd = ctrl.step(&q, &FORCES, k as f64 * 1e-3).unwrap().to_vec();
+        assert!(within_limits(&model, &cmd), "step {k} leaves the limits");
+        last_move = cmd
+            .iter()
+            .zip(&q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        q = cmd;
+    }
+    let t = ctrl.telemetry();
+    let n = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(
+        n(&t.relative_feet_pose_error) < 1e-4,
+        "{:?}",
+        t.relative_feet_pose_error
+    );
+    assert!(n(&t.com_error) < 1e-4, "{:?}", t.com_error);
+    assert!(
+        n(&t.body_orientation_error) < 1e-4,
+        "{:?}",
+        t.body_orientation_error
+    );
+    // The joint-space level has settled too: nothing moves any more.
+    assert!(last_move < 1e-6, "still moving by {last_move}");
+    assert!((t.com[0] - target.com.x).abs() < 1e-4);
+}
+
+#[test]
+fn ten_walking_cycles_stay_inside_the_limits() {
+    let (model, mut cfg) = hoap3();
+    cfg.stabilizer.enabled = false;
+    // The walking pattern keeps the feet parallel: start from the rest posture
+    // with the hip yaw and roll and the ankle roll at zero.
+    let mut q = rest(&model);
+    for n in [
+        "WAIST_R_LR_joint",
+        "R_LR_R_LAA_joint",
+        "R_AFE_R_AAA_joint",
+        "WAIST_L_LR_joint",
+        "L_LR_L_LAA_joint",
+        "L_AFE_L_AAA_joint",
+    ] {
+        q[model.joint_index(n).unwrap()] = 0.0;
+    }
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    let walk = WalkParams::default();
+    let cycles = 10.0 * walk.period + walk.start_ramp;
+    ctrl.set_reference(ReferenceRequest::Walk {
+        params: walk,
+        from_stance: true,
+    })
+    .unwrap();
+    let steps = (cycles / 1e-3) as usize;
+    let mut worst_rfp: f64 = 0.0;
+    for k in 0..steps {
+        let cmd = ctrl.step(&q, &FORCES, k as f64 * 1e-3).unwrap().to_vec();
+        assert!(within_limits(&model, &cmd), "step {k} leaves the limits");
+        q = cmd;
+        if k > 1000 {
+            let e = ctrl.telemetry().relative_feet_pose_error;
+            worst_rfp = worst_rfp.max(e[..3].iter().map(|x| x.abs()).fold(0.0, f64::max));
+        }
+    }
+    // The feet follow the pattern closely (the lag of a first-order tracker).
+    assert!(worst_rfp < 5e-3, "relative feet error up to {worst_rfp}");
+}
+
+#[test]
+fn an_unreachable_reference_gives_bounded_commands() {
+    let (model, cfg) = hoap3();
+    let bound = cfg.solver.max_joint_velocity * cfg.dt + 1e-12;
+    let mut q = rest(&model);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    ctrl.step(&q, &FORCES, 0.0).unwrap();
+    // CoM 0.2 m above where the legs can reach: straight-knee singularity.
+    let mut target = *ctrl.stance().unwrap();
+    target.com.z += 0.2;
+    ctrl.set_reference(ReferenceRequest::Custom(AnyReference::Stance(
+        StanceReference::from_sample(target),
+    )))
+    .unwrap();
+    for k in 0..3000 {
+        let cmd = ctrl.step(&q, &FORCES, k as f64 * 1e-3).unwrap().to_vec();
+        assert!(cmd.iter().all(|x| x.is_finite()));
+        let jump = cmd
+            .iter()
+            .zip(&q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(jump <= bound, "step {k}: jump {jump} above {bound}");
+        assert!(within_limits(&model, &cmd));
+        q = cmd;
+    }
+    // Best effort: the legs stretched to the singularity, as far as the knee limit allows.
+    for n in ["R_LFE_R_KN_joint", "L_LFE_L_KN_joint"] {
+        let knee = q[model.joint_index(n).unwrap()];
+        assert!(knee < 0.15, "{n} at {knee}");
+    }
+}
+
+#[test]
+fn bad_inputs_are_refused_and_the_last_command_held() {
+    let (model, cfg) = hoap3();
+    let q = rest(&model);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    let held = ctrl.step(&q, &FORCES, 0.0).unwrap().to_vec();
+    let mut bad_q = q.clone();
+    bad_q[3] = f64::NAN;
+    assert!(matches!(
+        ctrl.step(&bad_q, &FORCES, 0.001),
+        Err(StepError::NonFiniteJoint { index: 3, .. })
+    ));
+    bad_q[3] = f64::INFINITY;
+    assert!(matches!(
+        ctrl.step(&bad_q, &FORCES, 0.001),
+        Err(StepError::NonFiniteJoint { .. })
+    ));
+    assert!(matches!(
+        ctrl.step(&q[..5], &FORCES, 0.001),
+        Err(StepError::ConfigurationLength { got: 5, .. })
+    ));
+    let mut f = FORCES;
+    f[6] = f64::NAN;
+    let e = ctrl.step(&q, &f, 0.001).unwrap_err();
+    assert!(matches!(
+        e,
+        StepError::NonFiniteForce {
+            index: 6,
+            channel: 2,
+            ..
+        }
+    ));
+    assert!(e.to_string().contains("right sole, channel 2"), "{e}");
+    f[6] = f64::NEG_INFINITY;
+    assert!(ctrl.step(&q, &f, 0.001).is_err());
+    assert!(matches!(
+        ctrl.step(&q, &FORCES[..7], 0.001),
+        Err(StepError::ForcesLength { got: 7 })
+    ));
+    assert!(matches!(
+        ctrl.step(&q, &FORCES, f64::NAN),
+        Err(StepError::NonFiniteTime { .. })
+    ));
+    assert_eq!(ctrl.command(), held.as_slice());
+    assert_eq!(ctrl.telemetry().steps, 1);
+}

@@ -1,0 +1,153 @@
+//! No heap allocation after construction: counted by a global allocator.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use nalgebra::DMatrix;
+use wbc_core::com::{com, com_jacobian};
+use wbc_core::jacobian::frame_jacobian;
+use wbc_core::kinematics::{forward_kinematics, frame_placement};
+use wbc_core::reference::WalkParams;
+use wbc_core::{Controller, ControllerConfig, Data, Model, ReferenceRequest};
+
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    // Per thread, so that tests running side by side do not see each other's.
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn note() {
+    if COUNTING.with(|c| c.get()) {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while `f` runs.
+fn count<F: FnOnce()>(f: F) -> u64 {
+    let before = ALLOCATIONS.with(|a| a.get());
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.with(|a| a.get()) - before
+}
+
+#[test]
+fn the_counter_sees_an_allocation() {
+    assert!(count(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
+}
+
+#[test]
+fn kinematics_allocates_nothing_over_10k_calls() {
+    let model = Model::from_urdf_file(common::hoap3_path()).unwrap();
+    let mut data = Data::new(&model);
+    let mut j6 = DMatrix::zeros(6, model.nq());
+    let mut j3 = DMatrix::zeros(3, model.nq());
+    let rf = model.frame("R_FOOT").unwrap();
+    let lf = model.frame("L_FOOT").unwrap();
+    let body = model.frame("WAIST").unwrap();
+    let mut r = common::rng(1);
+    let qs: Vec<Vec<f64>> = (0..16)
+        .map(|_| common::random_q(&mut r, model.nq()))
+        .collect();
+    let mut acc = 0.0;
+    let n = count(|| {
+        for k in 0..10_000 {
+            forward_kinematics(&model, &mut data, &qs[k % 16]).unwrap();
+            frame_jacobian(&model, &data, lf, None, &mut j6).unwrap();
+            frame_jacobian(&model, &data, lf, Some(rf), &mut j6).unwrap();
+            frame_jacobian(&model, &data, body, Some(rf), &mut j6).unwrap();
+            com_jacobian(&model, &data, None, &mut j3).unwrap();
+            com_jacobian(&model, &data, Some(rf), &mut j3).unwrap();
+            acc += frame_placement(&data, lf, Some(rf)).translation.x
+                + com(&data, Some(rf)).z
+                + j6[(0, 0)]
+                + j3[(0, 0)];
+        }
+    });
+    assert!(acc.is_finite());
+    assert_eq!(n, 0, "{n} allocations");
+}
+
+#[test]
+fn the_controller_allocates_nothing_over_100k_walking_steps() {
+    let model = Model::from_urdf_file(common::hoap3_path()).unwrap();
+    let cfg =
+        ControllerConfig::from_toml_file(common::hoap3_path().with_extension("toml")).unwrap();
+    assert!(cfg.stabilizer.enabled);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    let mut q = vec![0.0; model.nq()];
+    for (name, v) in [
+        ("R_LFE_R_KN_joint", 0.35),
+        ("L_LFE_L_KN_joint", 0.35),
+        ("R_KN_R_AFE_joint", -0.17),
+        ("L_KN_L_AFE_joint", -0.17),
+        ("R_LAA_R_LFE_joint", -0.17),
+        ("L_LAA_L_LFE_joint", -0.17),
+    ] {
+        q[model.joint_index(name).unwrap()] = v;
+    }
+    // Uneven forces that move with the step, so the stabilizer works all the time.
+    let forces = |k: usize| {
+        let s = (k as f64 * 0.003).sin();
+        [
+            12.0 + 8.0 * s,
+            10.0,
+            11.0,
+            9.0 - 5.0 * s,
+            10.0,
+            12.0 - 6.0 * s,
+            9.0,
+            11.0 + 4.0 * s,
+        ]
+    };
+    ctrl.step(&q, &forces(0), 0.0).unwrap();
+    ctrl.set_reference(ReferenceRequest::Walk {
+        params: WalkParams::default(),
+        from_stance: true,
+    })
+    .unwrap();
+    let mut cmd = vec![0.0; model.nq()];
+    let n = count(|| {
+        for k in 1..=100_000 {
+            let c = ctrl.step(&q, &forces(k), k as f64 * 1e-3).unwrap();
+            cmd.copy_from_slice(c);
+            q.copy_from_slice(&cmd);
+        }
+    });
+    assert!(ctrl.telemetry().stabilizer_fade > 0.99);
+    assert!(ctrl.telemetry().stabilizer_u.iter().any(|u| *u != 0.0));
+    assert_eq!(n, 0, "{n} allocations");
+}
+
+#[test]
+fn each_hierarchy_level_allocates_nothing() {
+    let mut h = wbc_core::hierarchy::Hierarchy::new(26, 0.01, 1e-10);
+    let j = DMatrix::from_fn(6, 26, |r, c| ((r * 7 + c * 3) % 11) as f64 * 0.1);
+    let e = [0.1; 26];
+    assert_eq!(count(|| h.reset(&[true; 26])), 0);
+    for m in [6, 3, 1] {
+        assert_eq!(count(|| assert!(!h.push(j.rows(0, m), &e[..m]).skipped)), 0, "{m} rows");
+    }
+    assert_eq!(count(|| h.push_joint_space(&e)), 0);
+}
