@@ -1,1 +1,56 @@
-fn main() {}
+//! `wbc`: hard-timed benches and batch scenario runs of the whole-body
+//! controller.
+
+mod alloc;
+mod bench;
+mod exit;
+mod inputs;
+mod reference;
+mod run;
+mod signals;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use exit::{Exit, EXIT_CODES_HELP};
+
+#[global_allocator]
+static GLOBAL: alloc::CountingAlloc = alloc::CountingAlloc;
+
+/// Whole-body control of humanoid robots (Galdeano et al., IJHR 2021):
+/// hard-timed benches and batch scenario runs.
+#[derive(Debug, Parser)]
+#[command(name = "wbc", version, after_help = EXIT_CODES_HELP)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run the controller step in a hard-timed loop and report its latency,
+    /// wake-up jitter, deadline misses and heap allocations.
+    #[command(after_help = EXIT_CODES_HELP)]
+    Bench(bench::BenchArgs),
+    /// Run scenario files against the reduced plant, in parallel; write a
+    /// summary, an MCAP log per run and one CSV table.
+    #[command(after_help = run::RUN_HELP)]
+    Run(run::RunArgs),
+}
+
+fn main() -> ExitCode {
+    // clap exits with 2 on a usage error and 0 for --help and --version.
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Bench(args) => bench::run(args).map(|()| Exit::Ok),
+        Command::Run(args) => run::run(args),
+    };
+    match result {
+        Ok(exit) => exit.into(),
+        Err(e) => {
+            eprintln!("wbc: error: {e}");
+            e.exit.into()
+        }
+    }
+}

@@ -1,0 +1,197 @@
+//! `wbc run`: scenario files against the reduced plant, in parallel.
+//!
+//! Each run writes `<out>/<name>/summary.json` and `<out>/<name>/run.mcap`;
+//! the batch writes `<out>/summary.csv`, one row per run.
+
+mod plant;
+mod scenario;
+mod sim;
+mod support;
+mod toml_path;
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::exit::{CliError, Exit};
+use crate::{inputs, signals};
+use sim::{RunSummary, Status};
+
+/// `wbc run --help`, after the options.
+pub const RUN_HELP: &str = "\
+A scenario is a TOML file: name, duration (s), model and config (paths relative
+to the file), stabilizer (bool), and optional [reference] (kind = \"stance\" |
+\"sine\" | \"walk\" and its parameters), [gains] and [disturbances] (com_offset,
+payload, ground_tilt_deg, sensor_noise). An error in one names its file, line and
+field.
+
+Exit codes:
+  0  ok
+  1  a run failed or the robot fell
+  2  usage error (bad command line)
+  3  bad input file (scenario, model or config): unreadable, malformed, or a bad field
+  4  runtime error (I/O on outputs or logs)";
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario files.
+    #[arg(required = true, value_name = "SCENARIO.toml")]
+    pub scenarios: Vec<PathBuf>,
+    /// Runs at a time (default: one per CPU).
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Output folder: one subfolder per run, and summary.csv.
+    #[arg(long, short = 'o', default_value = "wbc-runs", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs the batch; returns the exit code to end with.
+pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
+    // Every input is checked before anything runs, and every bad one reported.
+    let mut errors = Vec::new();
+    let mut scenarios = Vec::new();
+    for file in &args.scenarios {
+        match scenario::load(file) {
+            Ok(s) => scenarios.push(s),
+            Err(e) => errors.push(e.to_string()),
+        }
+    }
+    let mut seen: BTreeMap<&str, &scenario::Scenario> = BTreeMap::new();
+    for s in &scenarios {
+        if let Some(first) = seen.insert(&s.name, s) {
+            errors.push(format!(
+                "scenario {}:{}: field `name`: \"{}\" is also the name of {}:{}; each run needs its own output folder",
+                s.file.display(),
+                s.name_line,
+                s.name,
+                first.file.display(),
+                first.name_line
+            ));
+        }
+    }
+    let mut models = Vec::new();
+    for s in &scenarios {
+        match inputs::load_model(&s.model).and_then(|m| inputs::check_config(&s.config).map(|()| m))
+        {
+            Ok(m) => models.push(m),
+            Err(e) => errors.push(format!("scenario {}: {e}", s.file.display())),
+        }
+    }
+    if !errors.is_empty() {
+        for e in &errors {
+            eprintln!("wbc: error: {e}");
+        }
+        return Ok(Exit::BadInput);
+    }
+
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        CliError::runtime(format!(
+            "cannot create the output folder {}: {e}",
+            args.out.display()
+        ))
+    })?;
+    signals::install();
+    let stop = signals::stop_flag();
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        usize::from,
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::runtime(format!("cannot start {jobs} worker threads: {e}")))?;
+
+    let bars = MultiProgress::new();
+    let style = ProgressStyle::with_template("{prefix:>24} [{bar:30}] {percent:>3}% {elapsed}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ");
+    let runs: Vec<_> = scenarios
+        .iter()
+        .zip(&models)
+        .map(|(s, m)| {
+            let bar = bars.add(ProgressBar::new((s.duration / 1e-3).round() as u64));
+            bar.set_style(style.clone());
+            bar.set_prefix(s.name.clone());
+            (s, m, bar)
+        })
+        .collect();
+    let results: Vec<Result<RunSummary, CliError>> = pool.install(|| {
+        runs.par_iter()
+            .map(|(s, m, bar)| {
+                let result = sim::simulate(s, m, &args.out.join(&s.name), bar, stop);
+                bar.finish();
+                result
+            })
+            .collect()
+    });
+
+    let mut csv = String::from(
+        "name,status,reference,stabilizer,fall_t_s,simulated_s,steps,min_mx_m,min_my_m,max_zmp_error_m,rms_com_error_m,wall_s,scenario,mcap,error\n",
+    );
+    let mut exit = Exit::Ok;
+    for ((s, _, _), result) in runs.iter().zip(&results) {
+        match result {
+            Ok(r) => {
+                let status = match r.status {
+                    Status::Ok => "ok",
+                    Status::Fell => "fell",
+                    Status::Interrupted => "interrupted",
+                };
+                if r.status != Status::Ok && exit == Exit::Ok {
+                    exit = Exit::RunFailed;
+                }
+                let fall_t = r.fall.as_ref().map_or(String::new(), |f| f.t.to_string());
+                let _ = writeln!(
+                    csv,
+                    "{},{status},{},{},{fall_t},{},{},{},{},{},{},{:.3},{},{},",
+                    csv_field(&r.name),
+                    r.reference.kind(),
+                    r.stabilizer,
+                    r.simulated_s,
+                    r.steps,
+                    r.min_mx,
+                    r.min_my,
+                    r.max_zmp_error,
+                    r.rms_com_error,
+                    r.wall_s,
+                    csv_field(&r.scenario.display().to_string()),
+                    csv_field(&r.mcap.display().to_string()),
+                );
+                let fall = r.fall.as_ref().map_or(String::new(), |f| {
+                    format!(" at t = {:.3} s: {}", f.t, f.cause)
+                });
+                println!("{:<24} {status}{fall}", r.name);
+            }
+            Err(e) => {
+                exit = Exit::Runtime;
+                let _ = writeln!(
+                    csv,
+                    "{},error,{},{},,,,,,,,,{},,{}",
+                    csv_field(&s.name),
+                    s.reference.kind(),
+                    s.stabilizer,
+                    csv_field(&s.file.display().to_string()),
+                    csv_field(&e.message)
+                );
+                eprintln!("wbc: error: run {}: {e}", s.name);
+            }
+        }
+    }
+    let table = args.out.join("summary.csv");
+    std::fs::write(&table, csv)
+        .map_err(|e| CliError::runtime(format!("cannot write {}: {e}", table.display())))?;
+    Ok(exit)
+}
+
+/// A CSV field, quoted when it needs to be.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}

@@ -1,0 +1,333 @@
+//! The `wbc` binary from the outside: exit codes, error messages, outputs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+type TestResult = Result<(), Box<dyn std::error::Error>>;
+
+fn wbc(args: &[&str]) -> Result<Output, std::io::Error> {
+    Command::new(env!("CARGO_BIN_EXE_wbc")).args(args).output()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn model() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hoap3.urdf")
+}
+
+/// A folder with a config file and a scenario file of `body` appended to a
+/// valid head; returns the folder and the scenario's path.
+fn scenario(head: bool, body: &str) -> Result<(tempfile::TempDir, PathBuf), std::io::Error> {
+    let dir = tempfile::tempdir()?;
+    std::fs::write(dir.path().join("controller.toml"), "dt = 0.001\n")?;
+    let mut text = String::new();
+    if head {
+        text.push_str(&format!(
+            "name = \"run1\"\nduration = 0.5\nmodel = {:?}\nconfig = \"controller.toml\"\nstabilizer = true\n",
+            model().display().to_string()
+        ));
+    }
+    text.push_str(body);
+    let file = dir.path().join("scenario.toml");
+    std::fs::write(&file, text)?;
+    Ok((dir, file))
+}
+
+fn run_scenario(file: &Path, out: &Path) -> Result<Output, std::io::Error> {
+    wbc(&[
+        "run",
+        &file.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ])
+}
+
+fn assert_bad_input(o: &Output, file: &Path, line: usize, field: &str) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(3), "exit code; stderr: {err}");
+    let place = format!("{}:{line}:", file.display());
+    assert!(err.contains(&place), "no {place} in: {err}");
+    let field = format!("field `{field}`");
+    assert!(err.contains(&field), "no {field} in: {err}");
+    assert_eq!(err.lines().count(), 1, "one message: {err}");
+}
+
+#[test]
+fn missing_field() -> TestResult {
+    let (_dir, file) = scenario(false, "name = \"a\"\nmodel = \"x\"\n")?;
+    let o = run_scenario(&file, &file.with_extension("out"))?;
+    assert_bad_input(&o, &file, 1, "duration");
+    assert!(stderr(&o).contains("missing field"), "{}", stderr(&o));
+
+    let (_dir, file) = scenario(true, "[disturbances]\npayload = { mass = 0.5 }\n")?;
+    let o = run_scenario(&file, &file.with_extension("out"))?;
+    assert_bad_input(&o, &file, 7, "disturbances.payload.position");
+    Ok(())
+}
+
+#[test]
+fn wrong_type() -> TestResult {
+    let (_dir, file) = scenario(
+        true,
+        "[reference]\nkind = \"sine\"\namplitude = \"large\"\n",
+    )?;
+    let o = run_scenario(&file, &file.with_extension("out"))?;
+    assert_bad_input(&o, &file, 8, "reference.amplitude");
+    assert!(stderr(&o).contains("expected f64"), "{}", stderr(&o));
+    Ok(())
+}
+
+#[test]
+fn unknown_key() -> TestResult {
+    let (_dir, file) = scenario(true, "[disturbances]\nground_tilt = [0.0, 5.0]\n")?;
+    let o = run_scenario(&file, &file.with_extension("out"))?;
+    assert_bad_input(&o, &file, 7, "disturbances.ground_tilt");
+    assert!(
+        stderr(&o).contains("ground_tilt_deg"),
+        "lists the known keys: {}",
+        stderr(&o)
+    );
+    Ok(())
+}
+
+#[test]
+fn unreadable_file() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    let file = dir.path().join("nowhere.toml");
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains(&file.display().to_string()), "{err}");
+    assert!(err.contains("cannot read"), "{err}");
+    Ok(())
+}
+
+#[test]
+fn bad_model_and_config() -> TestResult {
+    let (dir, file) = scenario(true, "")?;
+    std::fs::write(dir.path().join("controller.toml"), "dt = = 1\n")?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("controller.toml:1"), "{err}");
+
+    let (dir, file) = scenario(false, "name = \"m\"\nduration = 1.0\nmodel = \"robot.urdf\"\nconfig = \"controller.toml\"\nstabilizer = false\n")?;
+    std::fs::write(
+        dir.path().join("robot.urdf"),
+        "<robot name=\"r\"><link name=\"a\"/>",
+    )?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("robot.urdf"), "{err}");
+    Ok(())
+}
+
+#[test]
+fn usage_errors_exit_2() -> TestResult {
+    assert_eq!(wbc(&["run"])?.status.code(), Some(2));
+    assert_eq!(
+        wbc(&["bench", "--duration", "soon"])?.status.code(),
+        Some(2)
+    );
+    assert_eq!(wbc(&["bench", "--fifo", "120"])?.status.code(), Some(2));
+    let help = wbc(&["--help"])?;
+    assert_eq!(help.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&help.stdout);
+    for code in [
+        "0  ok",
+        "1  a run failed",
+        "2  usage",
+        "3  bad input",
+        "4  runtime",
+    ] {
+        assert!(text.contains(code), "{code} not in --help: {text}");
+    }
+    Ok(())
+}
+
+#[test]
+fn runs_write_summary_log_and_table() -> TestResult {
+    let (dir, ok) = scenario(
+        true,
+        "[disturbances]\nsensor_noise = { std_n = 0.2, seed = 3 }\n",
+    )?;
+    let falls = dir.path().join("falls.toml");
+    std::fs::write(
+        &falls,
+        format!(
+            "name = \"falls\"\nduration = 30.0\nmodel = {:?}\nconfig = \"controller.toml\"\nstabilizer = false\n\
+             [reference]\nkind = \"sine\"\namplitude = 0.01\ngrowth = 0.01\n",
+            model().display().to_string()
+        ),
+    )?;
+    let out = dir.path().join("out");
+    let o = wbc(&[
+        "run",
+        &ok.display().to_string(),
+        &falls.display().to_string(),
+        "--jobs",
+        "2",
+        "--out",
+        &out.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(1), "one run fell: {}", stderr(&o));
+
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run1/summary.json"))?)?;
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["steps"], 500);
+    let fell: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("falls/summary.json"))?)?;
+    assert_eq!(fell["status"], "fell");
+    assert!(
+        fell["fall"]["t"]
+            .as_f64()
+            .is_some_and(|t| t > 0.5 && t < 30.0),
+        "{fell}"
+    );
+
+    let bytes = std::fs::read(out.join("run1/run.mcap"))?;
+    let mut zmp = 0;
+    for m in mcap::MessageStream::new(&bytes)? {
+        if m?.channel.topic == "/zmp" {
+            zmp += 1;
+        }
+    }
+    assert_eq!(zmp, 500);
+
+    let csv = std::fs::read_to_string(out.join("summary.csv"))?;
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(lines[0].starts_with("name,status,"));
+    assert!(
+        lines[1].starts_with("run1,ok,") && lines[2].starts_with("falls,fell,"),
+        "{csv}"
+    );
+    Ok(())
+}
+
+#[test]
+fn duplicate_names_are_refused() -> TestResult {
+    let (dir, a) = scenario(true, "")?;
+    let b = dir.path().join("copy.toml");
+    std::fs::copy(&a, &b)?;
+    let o = wbc(&[
+        "run",
+        &a.display().to_string(),
+        &b.display().to_string(),
+        "--out",
+        &dir.path().join("o").display().to_string(),
+    ])?;
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("field `name`") && err.contains("copy.toml:1"),
+        "{err}"
+    );
+    Ok(())
+}
+
+#[test]
+fn bench_json_has_the_documented_keys() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    let log = dir.path().join("bench.mcap");
+    let o = wbc(&[
+        "bench",
+        "--duration",
+        "1s",
+        "--json",
+        "--mcap",
+        &log.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout)?;
+    for hist in ["step_ns", "wake_jitter_ns"] {
+        for key in ["p50", "p90", "p99", "p999", "max"] {
+            assert!(v[hist][key].is_u64(), "{hist}.{key} in {v}");
+        }
+        assert!(v[hist]["p50"].as_u64() <= v[hist]["max"].as_u64());
+    }
+    assert!(v["deadline_misses"].is_u64());
+    assert!(v["allocations_per_step"].is_number());
+    assert_eq!(v["steps"], 1000);
+    assert_eq!(v["rate_hz"], 1000.0);
+    assert!(v["duration_s"].as_f64().is_some_and(|d| d >= 0.99), "{v}");
+
+    let dropped = v["telemetry_dropped"].as_u64().unwrap_or(u64::MAX);
+    let bytes = std::fs::read(&log)?;
+    let joint_states = mcap::MessageStream::new(&bytes)?
+        .filter(|m| m.as_ref().is_ok_and(|m| m.channel.topic == "/joint_state"))
+        .count() as u64;
+    assert_eq!(joint_states + dropped, 1000);
+    Ok(())
+}
+
+#[test]
+fn killed_bench_leaves_a_readable_log() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    let log = dir.path().join("killed.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wbc"))
+        .args([
+            "bench",
+            "--duration",
+            "30s",
+            "--json",
+            "--mcap",
+            &log.display().to_string(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()?;
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    child.kill()?; // SIGKILL: no chance to finish the file
+    child.wait()?;
+    let bytes = std::fs::read(&log)?;
+    let stream =
+        mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())?;
+    let mut n = 0;
+    for m in stream {
+        if m.is_err() {
+            break;
+        }
+        n += 1;
+    }
+    // About 1.5 s of 2 messages per step, less the last 100 ms at most.
+    assert!(n > 1000, "only {n} messages survived");
+    Ok(())
+}
+
+#[test]
+fn interrupted_bench_finishes_its_log() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    let log = dir.path().join("sigint.mcap");
+    let child = Command::new(env!("CARGO_BIN_EXE_wbc"))
+        .args([
+            "bench",
+            "--duration",
+            "30s",
+            "--json",
+            "--mcap",
+            &log.display().to_string(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()?;
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    // SAFETY: kill with a pid we own and a valid signal.
+    let rc = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    assert_eq!(rc, 0);
+    let o = child.wait_with_output()?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout)?;
+    let steps = v["steps"].as_u64().unwrap_or(0);
+    assert!(steps > 0 && steps < 30_000, "{v}");
+    // A finished file: the strict reader and the summary both work.
+    let bytes = std::fs::read(&log)?;
+    assert!(mcap::Summary::read(&bytes)?.is_some());
+    assert!(mcap::MessageStream::new(&bytes)?.all(|m| m.is_ok()));
+    Ok(())
+}
