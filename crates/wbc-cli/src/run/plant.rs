@@ -5,8 +5,9 @@
 //! Everything here is a pure function of the CoM position and acceleration,
 //! the feet's placements, the sensors' positions and the mass. Positions are
 //! in the reference frame (the right-foot sole frame, x forward, y left, z up,
-//! ground at z = 0). The 8 forces are ordered right foot channels 0-3, then
-//! left foot channels 0-3.
+//! ground at z = 0). The 8 forces are in the controller's order: left foot
+//! channels 0-3, then right foot channels 0-3; per-foot pairs are
+//! `[left, right]` as in the controller's telemetry.
 
 /// Standard gravity, m/s^2.
 pub const G: f64 = 9.81;
@@ -158,36 +159,36 @@ pub struct Feet {
 
 impl Feet {
     /// Checks that each foot's sensors form a rectangle.
-    pub fn new(right: FootPlacement, left: FootPlacement) -> Result<Self, PlantError> {
+    pub fn new(left: FootPlacement, right: FootPlacement) -> Result<Self, PlantError> {
         Ok(Self {
-            right: Foot::new(right, "right")?,
             left: Foot::new(left, "left")?,
+            right: Foot::new(right, "right")?,
         })
     }
 
-    /// The 8 sensor positions in the reference frame (right 0-3, left 4-7).
+    /// The 8 sensor positions in the reference frame (left 0-3, right 4-7).
     pub fn sensors(&self) -> [[f64; 2]; 8] {
-        let r = self.right.sensors_world();
         let l = self.left.sensors_world();
-        [r[0], r[1], r[2], r[3], l[0], l[1], l[2], l[3]]
+        let r = self.right.sensors_world();
+        [l[0], l[1], l[2], l[3], r[0], r[1], r[2], r[3]]
     }
 
-    /// Centres of the sensor rectangles, right then left.
+    /// Centres of the sensor rectangles, `[left, right]`.
     pub fn centres(&self) -> [[f64; 2]; 2] {
-        [self.right.centre(), self.left.centre()]
+        [self.left.centre(), self.right.centre()]
     }
 }
 
 /// The plant's output for one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantOutput {
-    /// Normal forces, N: right channels 0-3, left channels 0-3.
+    /// Normal forces, N: left channels 0-3, then right channels 0-3.
     pub forces: [f64; 8],
     /// The ZMP asked for (cart-table plus bias), reference frame.
     pub zmp: [f64; 2],
     /// The ZMP the forces reproduce (differs from `zmp` when clamped).
     pub zmp_reproduced: [f64; 2],
-    /// Each foot's centre of pressure, right then left (NaN for an unloaded foot).
+    /// Each foot's centre of pressure, `[left, right]` (NaN for an unloaded foot).
     pub cop: [[f64; 2]; 2],
     /// Share of the weight on the left foot, 0..1.
     pub left_share: f64,
@@ -241,7 +242,7 @@ pub fn fsr_forces(
 /// Distributes `weight` onto the 8 sensors so that it acts at `zmp`; see
 /// [`fsr_forces`].
 pub fn distribute(zmp: &[f64; 2], feet: &Feet, weight: f64) -> PlantOutput {
-    let [sr, sl] = feet.centres();
+    let [sl, sr] = feet.centres();
     let d = [sl[0] - sr[0], sl[1] - sr[1]];
     let dd = d[0] * d[0] + d[1] * d[1];
     let lambda = if dd > 0.0 {
@@ -265,12 +266,12 @@ pub fn distribute(zmp: &[f64; 2], feet: &Feet, weight: f64) -> PlantOutput {
     ];
     let unloaded = [f64::NAN; 2];
     PlantOutput {
-        forces: [fr[0], fr[1], fr[2], fr[3], fl[0], fl[1], fl[2], fl[3]],
+        forces: [fl[0], fl[1], fl[2], fl[3], fr[0], fr[1], fr[2], fr[3]],
         zmp: *zmp,
         zmp_reproduced,
         cop: [
-            if f_r > 0.0 { cr } else { unloaded },
             if f_l > 0.0 { cl } else { unloaded },
+            if f_r > 0.0 { cr } else { unloaded },
         ],
         left_share: lambda,
         // A clamp on an unloaded foot changes nothing.
@@ -320,7 +321,7 @@ mod tests {
                 [-0.0275, 0.0285],
             ],
         };
-        match Feet::new(right, left) {
+        match Feet::new(left, right) {
             Ok(f) => f,
             Err(e) => panic!("{e}"),
         }
@@ -346,7 +347,7 @@ mod tests {
 
     #[test]
     fn sensor_rectangles_are_centred_on_the_soles() {
-        let [r, l] = hoap3_feet().centres();
+        let [l, r] = hoap3_feet().centres();
         assert!(r[0].abs() < 1e-12 && r[1].abs() < 1e-12, "{r:?}");
         assert!(l[0].abs() < 1e-12 && (l[1] - 0.088).abs() < 1e-12, "{l:?}");
     }
@@ -384,6 +385,7 @@ mod tests {
         // Each foot's own CoP, from its own 4 sensors.
         let sensors = feet.sensors();
         for (foot, range) in [(0, 0..4), (1, 4..8)] {
+            // [left, right], as the forces.
             let cop = cop_of(&out.forces[range.clone()], &sensors[range]).unwrap_or([f64::NAN; 2]);
             for (c, expected) in cop.iter().zip(&out.cop[foot]) {
                 assert!((c - expected).abs() < 1e-12);
@@ -400,10 +402,10 @@ mod tests {
         let out = distribute(&[0.01, -0.01], &feet, 100.0);
         check(&out, &feet, 100.0);
         assert_eq!(out.left_share, 0.0);
-        assert!(out.forces[4..].iter().all(|&f| f == 0.0));
+        assert!(out.forces[..4].iter().all(|&f| f == 0.0), "left unloaded");
         assert!(!out.clamped);
-        assert!((out.cop[0][0] - 0.01).abs() < 1e-12 && (out.cop[0][1] + 0.01).abs() < 1e-12);
-        assert!(out.cop[1][0].is_nan(), "unloaded foot has no CoP");
+        assert!((out.cop[1][0] - 0.01).abs() < 1e-12 && (out.cop[1][1] + 0.01).abs() < 1e-12);
+        assert!(out.cop[0][0].is_nan(), "unloaded foot has no CoP");
         Ok(())
     }
 
@@ -425,11 +427,11 @@ mod tests {
         right.yaw = -0.17;
         left.yaw = 0.17;
         left.origin = [0.02, 0.09];
-        let feet = match Feet::new(right, left) {
+        let feet = match Feet::new(left, right) {
             Ok(f) => f,
             Err(e) => panic!("{e}"),
         };
-        let [r, l] = feet.centres();
+        let [l, r] = feet.centres();
         let zmp = [0.3 * r[0] + 0.7 * l[0] + 0.003, 0.3 * r[1] + 0.7 * l[1]];
         let out = distribute(&zmp, &feet, 50.0);
         assert!(!out.clamped);
@@ -444,12 +446,12 @@ mod tests {
         let mut left = base.left.placement;
         left.fsr[3] = [0.0, 0.0];
         assert_eq!(
-            Feet::new(base.right.placement, left),
+            Feet::new(left, base.right.placement),
             Err(PlantError::NotRectangle { foot: "left" })
         );
         let mut right = base.right.placement;
         right.fsr[1] = right.fsr[0];
-        assert!(Feet::new(right, base.left.placement).is_err());
+        assert!(Feet::new(base.left.placement, right).is_err());
         assert_eq!(
             fsr_forces(&[0.0; 3], &[0.0; 3], &base, 0.0, &[0.0; 2]),
             Err(PlantError::BadMass(0.0))

@@ -26,16 +26,6 @@ const DT: f64 = 1e-3;
 fn placeholder_feet() -> Result<Feet, plant::PlantError> {
     Feet::new(
         FootPlacement {
-            origin: [-0.014, 0.005],
-            yaw: 0.0,
-            fsr: [
-                [0.0555, -0.0285],
-                [0.0555, 0.0185],
-                [-0.0275, -0.0285],
-                [-0.0275, 0.0185],
-            ],
-        },
-        FootPlacement {
             origin: [-0.014, 0.083],
             yaw: 0.0,
             fsr: [
@@ -43,6 +33,16 @@ fn placeholder_feet() -> Result<Feet, plant::PlantError> {
                 [0.0555, 0.0285],
                 [-0.0275, -0.0185],
                 [-0.0275, 0.0285],
+            ],
+        },
+        FootPlacement {
+            origin: [-0.014, 0.005],
+            yaw: 0.0,
+            fsr: [
+                [0.0555, -0.0285],
+                [0.0555, 0.0185],
+                [-0.0275, -0.0285],
+                [-0.0275, 0.0185],
             ],
         },
     )
@@ -181,7 +181,7 @@ pub fn simulate(
     let feet = placeholder_feet().map_err(|e| CliError::bad_input(format!("feet: {e}")))?;
     let support = Polygon::hull(&feet.sensors());
     let sensors = feet.sensors();
-    let [centre_r, centre_l] = feet.centres();
+    let [centre_l, centre_r] = feet.centres();
     let mid = [
         0.5 * (centre_r[0] + centre_l[0]),
         0.5 * (centre_r[1] + centre_l[1]),
@@ -260,8 +260,8 @@ pub fn simulate(
 
         let nan2 = [f64::NAN; 2];
         let measured = plant::cop_of(&forces, &sensors).unwrap_or(nan2);
-        let right = plant::cop_of(&forces[..4], &sensors[..4]).unwrap_or(nan2);
-        let left = plant::cop_of(&forces[4..], &sensors[4..]).unwrap_or(nan2);
+        let left = plant::cop_of(&forces[..4], &sensors[..4]).unwrap_or(nan2);
+        let right = plant::cop_of(&forces[4..], &sensors[4..]).unwrap_or(nan2);
         let desired = plant::cart_table_zmp(&c_ref, &a_ref);
         let zmp_error =
             ((measured[0] - desired[0]).powi(2) + (measured[1] - desired[1]).powi(2)).sqrt();
