@@ -316,7 +316,8 @@ fn interrupted_bench_finishes_its_log() -> TestResult {
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()?;
-    std::thread::sleep(std::time::Duration::from_millis(800));
+    // Long enough for the handler to be installed even on a loaded machine.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
     // SAFETY: kill with a pid we own and a valid signal.
     let rc = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     assert_eq!(rc, 0);
