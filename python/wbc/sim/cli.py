@@ -1,0 +1,134 @@
+"""``wbc-sim``: run the paper's experiments in simulation.
+
+Examples::
+
+    wbc-sim stability --stabilizer on --out runs
+    wbc-sim all --out runs --no-video
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+EXPERIMENT_NAMES = ("stability", "slope", "walk-slope", "walk-payload")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command-line parser."""
+    p = argparse.ArgumentParser(
+        prog="wbc-sim",
+        description=(
+            "Run the four experiments of Galdeano et al. (IJHR 2021) on the simulated "
+            "HOAP-3: plant and controller at 1 kHz, from the rest posture, after a "
+            "settling stance. Each run writes summary.json, plots, an MCAP log and a "
+            "video into OUT/<experiment>-<on|off>/."
+        ),
+    )
+    p.add_argument(
+        "experiment",
+        choices=(*EXPERIMENT_NAMES, "all"),
+        help="stability (exp. 1), slope (exp. 2), walk-slope (exp. 3), walk-payload "
+        "(exp. 4), or all of them with and without the stabilizer (plus comparison.md/csv)",
+    )
+    p.add_argument(
+        "--stabilizer",
+        choices=("on", "off", "both"),
+        default=None,
+        help="stabilizer switch (default: on for one experiment, both for 'all')",
+    )
+    p.add_argument("--out", type=Path, default=Path("wbc-sim-out"), help="output directory")
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="run time after the settling stance [s] (default: the experiment's)",
+    )
+    p.add_argument("--no-video", action="store_true", help="do not render a video")
+    p.add_argument("--seed", type=int, default=0, help="random seed (recorded in the summary)")
+    p.add_argument(
+        "--settle", type=float, default=1.0, help="stance time before the experiment [s]"
+    )
+    p.add_argument("--urdf", type=Path, default=None, help="robot URDF (default: models/hoap3.urdf)")
+    p.add_argument(
+        "--config", type=Path, default=None, help="controller TOML (default: models/hoap3.toml)"
+    )
+    p.add_argument(
+        "--joint-state",
+        choices=("command", "measured"),
+        default="command",
+        help="joint positions given to the controller: its previous command (default) or "
+        "the plant's measured ones",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def _print_run(result: Any) -> None:
+    s = result.summary
+    state = "interrupted" if s["interrupted"] else (
+        f"FELL at {s['fall_time']:.3f} s ({s['fall_cause']})" if s["fell"] else "stayed up"
+    )
+    extra = ""
+    if s.get("com_amplitude_at_fall") is not None:
+        extra += f", amplitude at fall {100 * s['com_amplitude_at_fall']:.1f} cm"
+    if s.get("max_com_excursion") is not None:
+        extra += f", max CoM x excursion {100 * s['max_com_excursion']:.1f} cm"
+    if s.get("mx_min") is not None and s.get("my_min") is not None:
+        extra += f", Mx_min {100 * s['mx_min']:.2f} cm, My_min {100 * s['my_min']:.2f} cm"
+    rtf = s.get("real_time_factor")
+    print(f"{result.directory.name}: {state}{extra}, RTF {rtf:.2f}" if rtf else state)
+    for kind, path in result.files.items():
+        print(f"  {kind:10s} {path}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``wbc-sim``; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from .runner import DEFAULT_CONFIG, DEFAULT_URDF, run_experiment
+    from .table import write_comparison
+
+    names = list(EXPERIMENT_NAMES) if args.experiment == "all" else [args.experiment]
+    switch = args.stabilizer or ("both" if args.experiment == "all" else "on")
+    settings = {"on": [True], "off": [False], "both": [True, False]}[switch]
+    summaries = []
+    try:
+        for name in names:
+            for on in settings:
+                result = run_experiment(
+                    name,
+                    on,
+                    args.out,
+                    duration=args.duration,
+                    video=not args.no_video,
+                    seed=args.seed,
+                    settle=args.settle,
+                    progress=not args.quiet,
+                    urdf=args.urdf or DEFAULT_URDF,
+                    config=args.config or DEFAULT_CONFIG,
+                    joint_state=args.joint_state,
+                )
+                summaries.append(result.summary)
+                _print_run(result)
+    except KeyboardInterrupt:
+        print("interrupted: the current run's summary.json and log.mcap are written",
+              file=sys.stderr)
+        if summaries:
+            write_comparison(summaries, args.out)
+        return 130
+    except RuntimeError as e:
+        print(f"wbc-sim: {e}", file=sys.stderr)
+        return 2
+    if len(summaries) > 1:
+        for path in write_comparison(summaries, args.out):
+            print(f"comparison: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,139 @@
+"""The paper's four experiments (section 3) as simulation scenarios.
+
+Each :class:`Experiment` names a scene, how long it runs after the settling
+stance, and the reference it hands the controller once settled. With and
+without the stabilizer the scenario is the same: only the switch differs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from ..scenes import FlatScene, PayloadScene, Scene, SlopeScene, TiltingBoardScene
+
+SINE_GROWTH = 0.01
+"""Growth of the CoM sine amplitude in experiment 1 [m/s]."""
+SINE_PERIOD = 1.5
+"""Period of the CoM sine in experiment 1 [s] (the paper's value)."""
+
+WALK: dict[str, float] = {
+    "step_length": 0.03,
+    "step_height": 0.02,
+    "period": 2.0,
+    "double_support": 0.3,
+    "start_ramp": 2.0,
+}
+"""Walking pattern of experiments 3 and 4 (step width and CoM height come from the stance)."""
+
+TILT_RATE_DEG_S = 1.0
+"""Tilt rate of the board in experiment 2 [deg/s]."""
+TILT_MAX_DEG = 12.0
+"""Final tilt of the board in experiment 2 [deg]."""
+TILT_DELAY = 1.0
+"""Time between the end of the settling stance and the start of the tilt [s]."""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One scenario.
+
+    Attributes:
+        name: command-line name (``stability``, ``slope``, ...).
+        title: one-line description for tables and plots.
+        duration: default run time after the settling stance [s].
+        make_scene: builds the scene, given the settling time [s].
+        start: sets the experiment's reference on the controller (called once,
+            when the settling stance ends).
+        params: the scenario's parameters, copied into the summary.
+        amplitude: for the growing sine, the commanded CoM amplitude [m] as a
+            function of the time since the reference started [s].
+    """
+
+    name: str
+    title: str
+    duration: float
+    make_scene: Callable[[float], Scene]
+    start: Callable[[Any], None]
+    params: Mapping[str, object] = field(default_factory=dict)
+    amplitude: Callable[[float], float] | None = None
+
+
+def _start_sine(ctrl: Any) -> None:
+    ctrl.set_reference_sine(0.0, SINE_GROWTH, SINE_PERIOD)
+
+
+def _start_stance(ctrl: Any) -> None:
+    ctrl.set_reference_stance()
+
+
+def _start_walk(ctrl: Any) -> None:
+    ctrl.set_reference_walk(**WALK)
+
+
+def _flat(settle: float) -> Scene:
+    return FlatScene()
+
+
+def _board(settle: float) -> Scene:
+    return TiltingBoardScene(
+        rate_deg_s=TILT_RATE_DEG_S, max_deg=TILT_MAX_DEG, start_time=settle + TILT_DELAY
+    )
+
+
+def _slope(settle: float) -> Scene:
+    return SlopeScene()
+
+
+def _payload(settle: float) -> Scene:
+    return PayloadScene()
+
+
+def _sine_amplitude(t: float) -> float:
+    return SINE_GROWTH * max(t, 0.0)
+
+
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in (
+        Experiment(
+            name="stability",
+            title="Exp. 1: CoM sine of growing amplitude, feet fixed, until the fall",
+            duration=40.0,
+            make_scene=_flat,
+            start=_start_sine,
+            params={"a0": 0.0, "growth_m_s": SINE_GROWTH, "period_s": SINE_PERIOD},
+            amplitude=_sine_amplitude,
+        ),
+        Experiment(
+            name="slope",
+            title="Exp. 2: standing on a board tilting slowly to 12 degrees",
+            duration=TILT_DELAY + TILT_MAX_DEG / TILT_RATE_DEG_S + 3.0,
+            make_scene=_board,
+            start=_start_stance,
+            params={
+                "tilt_rate_deg_s": TILT_RATE_DEG_S,
+                "tilt_max_deg": TILT_MAX_DEG,
+                "tilt_delay_s": TILT_DELAY,
+            },
+        ),
+        Experiment(
+            name="walk-slope",
+            title="Exp. 3: walking onto a 5 degree slope",
+            duration=30.0,
+            make_scene=_slope,
+            start=_start_walk,
+            params={"slope_deg": 5.0, "slope_start_x_m": 0.30, **WALK},
+        ),
+        Experiment(
+            name="walk-payload",
+            title="Exp. 4: walking with 0.5 kg on the right hand",
+            duration=20.0,
+            make_scene=_payload,
+            start=_start_walk,
+            params={"payload_kg": 0.5, "payload_body": "R_HAND", **WALK},
+        ),
+    )
+}
+"""The four experiments by name, in the paper's order."""

@@ -1,0 +1,445 @@
+"""One closed-loop run: the MuJoCo plant and the controller, both at 1 kHz.
+
+A run starts from the plant's rest posture, holds the captured stance for a
+settling time, then hands the controller the experiment's reference. It stops
+at the first fall or at the end, and leaves in its directory a
+``summary.json``, three PNG plots, an MCAP log (every step) and, if rendering
+works, a short video. An interrupted run (Ctrl-C, or a hook raising
+``KeyboardInterrupt``) still writes the summary and closes the log.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .experiments import EXPERIMENTS, Experiment
+
+
+def _model_file(name: str) -> Path:
+    """``models/<name>`` of the source tree this package sits in, else of the working directory."""
+    here = Path(__file__).resolve().parents[3] / "models" / name
+    return here if here.exists() else Path.cwd() / "models" / name
+
+
+DEFAULT_URDF = _model_file("hoap3.urdf")
+DEFAULT_CONFIG = _model_file("hoap3.toml")
+SETTLE = 1.0
+"""Default settling stance before the experiment's reference starts [s]."""
+JOINT_STATES = ("command", "measured")
+"""Sources of the joint positions handed to the controller, see :func:`run_experiment`."""
+VIDEO_FPS = 10.0
+"""Video frames per simulated second (offscreen rendering may be software and slow)."""
+VIDEO_SIZE = (320, 240)
+"""Video size [px]."""
+
+
+def core() -> Any:
+    """The compiled controller bindings (``wbc`` with Controller, McapLogger, ...).
+
+    Raises:
+        RuntimeError: the installed ``wbc`` has no controller bindings.
+    """
+    import wbc
+
+    names = ("Model", "ControllerConfig", "Controller", "McapLogger")
+    missing = [n for n in names if not hasattr(wbc, n) and not hasattr(wbc._wbc, n)]
+    if missing:
+        raise RuntimeError(
+            f"the installed wbc ({wbc.__file__}) lacks {', '.join(missing)}: "
+            "rebuild and reinstall the Python package with the controller bindings"
+        )
+
+    class _Core:
+        def __getattr__(self, name: str) -> Any:
+            return getattr(wbc, name) if hasattr(wbc, name) else getattr(wbc._wbc, name)
+
+    return _Core()
+
+
+@dataclass
+class StepInfo:
+    """What a step hook sees, after the plant stepped.
+
+    Attributes:
+        step: steps done so far (1 after the first).
+        t: simulated time [s].
+        plant: the :class:`wbc.plant.Hoap3Plant`.
+        controller: the controller.
+        telemetry: the controller's telemetry of this step.
+    """
+
+    step: int
+    t: float
+    plant: Any
+    controller: Any
+    telemetry: Mapping[str, Any]
+
+
+StepHook = Callable[[StepInfo], None]
+
+
+@dataclass
+class RunResult:
+    """The outcome of one run: its summary and the files it wrote."""
+
+    summary: dict[str, Any]
+    directory: Path
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+class Trace:
+    """Per-step telemetry kept for the plots (as arrays once :meth:`arrays` is called)."""
+
+    KEYS = (
+        "t",
+        "com_desired",
+        "com",
+        "left_foot",
+        "left_foot_desired",
+        "zmp",
+        "zmp_measured",
+        "normal_force",
+        "in_contact",
+        "mx",
+        "my",
+        "com_correction",
+    )
+
+    def __init__(self) -> None:
+        self._data: dict[str, list[Any]] = {k: [] for k in self.KEYS}
+
+    def append(self, telemetry: Mapping[str, Any]) -> None:
+        """Keep the plotted fields of one step."""
+        for k in self.KEYS:
+            self._data[k].append(np.asarray(telemetry[k], dtype=float))
+
+    def __len__(self) -> int:
+        return len(self._data["t"])
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every field stacked along time (axis 0)."""
+        return {k: np.array(v, dtype=float) for k, v in self._data.items()}
+
+
+class Progress:
+    """A progress bar over simulated time: tqdm if installed, else a plain line."""
+
+    def __init__(self, total: float, label: str, enabled: bool = True) -> None:
+        self.total = total
+        self.label = label
+        self.enabled = enabled
+        self._done = 0.0
+        self._bar: Any = None
+        self._last_print = 0.0
+        if enabled:
+            try:
+                from tqdm import tqdm
+
+                self._bar = tqdm(
+                    total=round(total, 3), desc=label, unit="sim s", leave=True, dynamic_ncols=True
+                )
+            except ImportError:
+                self._bar = None
+
+    def update(self, t: float) -> None:
+        """Move the bar to simulated time ``t``."""
+        if not self.enabled:
+            return
+        if self._bar is not None:
+            self._bar.update(round(t - self._done, 3))
+            self._done = t
+            return
+        now = time.monotonic()
+        if now - self._last_print > 0.5:
+            self._last_print = now
+            frac = min(t / self.total, 1.0) if self.total > 0 else 1.0
+            n = int(30 * frac)
+            sys.stderr.write(f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {t:6.2f}/{self.total:.2f} s")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        """Finish the bar."""
+        if not self.enabled:
+            return
+        if self._bar is not None:
+            self._bar.close()
+        else:
+            sys.stderr.write("\n")
+
+
+def run_dir_name(experiment: str, stabilizer: bool) -> str:
+    """``<experiment>-on`` or ``<experiment>-off``."""
+    return f"{experiment}-{'on' if stabilizer else 'off'}"
+
+
+def _open_video(plant: Any, path: Path) -> Any:
+    """A :class:`wbc.plant.Recorder`, or ``None`` with a notice if rendering is unavailable."""
+    from ..plant import Recorder
+
+    try:
+        return Recorder(plant, path, fps=VIDEO_FPS, width=VIDEO_SIZE[0], height=VIDEO_SIZE[1])
+    except Exception as e:  # noqa: BLE001 - any GL failure means no video, not no run
+        print(
+            f"notice: no video ({type(e).__name__}: {e}); "
+            f"MUJOCO_GL={os.environ.get('MUJOCO_GL', '')!r}",
+            file=sys.stderr,
+        )
+        return None
+
+
+@contextmanager
+def _wall_clock() -> Iterator[list[float]]:
+    box = [time.perf_counter(), 0.0]
+    try:
+        yield box
+    finally:
+        box[1] = time.perf_counter() - box[0]
+
+
+def run_experiment(
+    experiment: str | Experiment,
+    stabilizer: bool,
+    out: str | Path,
+    *,
+    duration: float | None = None,
+    video: bool = True,
+    seed: int = 0,
+    settle: float = SETTLE,
+    progress: bool = True,
+    hook: StepHook | None = None,
+    urdf: str | Path = DEFAULT_URDF,
+    config: str | Path = DEFAULT_CONFIG,
+    joint_state: str = "command",
+) -> RunResult:
+    """Run one experiment with the stabilizer on or off.
+
+    Args:
+        experiment: an :class:`Experiment` or its name in :data:`EXPERIMENTS`.
+        stabilizer: the stabilizer switch (the only difference between on and off).
+        out: output root; the run writes into ``out/<experiment>-<on|off>/``.
+        duration: run time after the settling stance [s] (default: the experiment's).
+        video: film the run (skipped with a notice when rendering is unavailable).
+        seed: seed of numpy's global generator, recorded in the summary (the
+            scenarios themselves hold no random element).
+        settle: stance time before the experiment's reference starts [s].
+        progress: show a progress bar.
+        hook: called after every step; raising ``KeyboardInterrupt`` from it
+            interrupts the run as Ctrl-C would.
+        urdf: robot description (plant and controller).
+        config: controller configuration (TOML).
+        joint_state: the joint positions the controller is given each step:
+            ``"command"``, its own previous command (starting from the plant's
+            measured rest posture; the loop then closes through the FSRs), or
+            ``"measured"``, the plant's joint positions.
+
+    Returns:
+        The summary and the files written.
+
+    Raises:
+        KeyboardInterrupt: after the summary and the log are written, if interrupted.
+    """
+    from ..plant import DT, Hoap3Plant
+
+    exp = EXPERIMENTS[experiment] if isinstance(experiment, str) else experiment
+    w = core()
+    run_time = exp.duration if duration is None else float(duration)
+    total = settle + run_time
+    directory = Path(out) / run_dir_name(exp.name, stabilizer)
+    directory.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {}
+    np.random.seed(seed)
+
+    if joint_state not in JOINT_STATES:
+        raise ValueError(f"joint_state must be one of {JOINT_STATES}, not {joint_state!r}")
+    model = w.Model.from_urdf(str(urdf))
+    cfg = w.ControllerConfig.from_toml(str(config))
+    # Switched in the configuration, so that "off" is off from the first step
+    # (switching a built controller fades the stabilizer's output out over time).
+    cfg.stabilizer_enabled = bool(stabilizer)
+    ctrl = w.Controller(model, cfg)
+    ctrl.stabilizer_enabled = bool(stabilizer)
+    ctrl.set_reference_stance()
+    joint_names = list(model.joint_names)
+
+    plant = Hoap3Plant(urdf, exp.make_scene(settle))
+    plant.set_joint_order(joint_names)
+    q_cmd = plant.q()
+
+    mcap_path = directory / "log.mcap"
+    logger = w.McapLogger(str(mcap_path), joint_names)
+    files["mcap"] = mcap_path
+    recorder = _open_video(plant, directory / "video.mp4") if video else None
+
+    trace = Trace()
+    bar = Progress(total, run_dir_name(exp.name, stabilizer), enabled=progress)
+    n_steps = round(total / DT)
+    n_settle = round(settle / DT)
+    steps = 0
+    fall = None
+    error: str | None = None
+    interrupted = False
+    ref_start: float | None = None
+    stance: Mapping[str, Any] | None = None
+    telemetry: Mapping[str, Any] = {}
+    render = 0.0
+
+    with _wall_clock() as clock:
+        try:
+            for i in range(n_steps):
+                if i == n_settle:
+                    exp.start(ctrl)
+                t = plant.time
+                try:
+                    q_in = q_cmd if joint_state == "command" else plant.q()
+                    cmd = ctrl.step(q_in, plant.fsr_forces(), t)
+                except w.StepError as e:
+                    error = f"controller refused the step: {e}"
+                    break
+                if i == n_settle:
+                    ref_start = t
+                if stance is None:
+                    stance = ctrl.stance
+                q_cmd = np.array(cmd, dtype=float)
+                plant.set_command(q_cmd)
+                logger.log(ctrl, t)
+                telemetry = ctrl.telemetry()
+                trace.append(telemetry)
+                plant.step()
+                steps += 1
+                if recorder is not None:
+                    r0 = time.perf_counter()
+                    recorder.capture()
+                    render += time.perf_counter() - r0
+                if hook is not None:
+                    hook(StepInfo(steps, plant.time, plant, ctrl, telemetry))
+                fall = plant.check_fall()
+                if steps % 100 == 0:
+                    bar.update(plant.time)
+                if fall is not None:
+                    break
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            logger.close()
+            bar.update(plant.time)
+            bar.close()
+    wall = clock[1]
+
+    sim_time = plant.time
+    arrays = trace.arrays()
+    summary = _summarize(
+        exp,
+        stabilizer,
+        arrays,
+        telemetry,
+        stance,
+        fall,
+        error,
+        interrupted,
+        ref_start,
+        sim_time=sim_time,
+        settle=settle,
+        wall=wall,
+        render=render,
+        steps=steps,
+        seed=seed,
+    )
+    summary["joint_state"] = joint_state
+    files["summary"] = directory / "summary.json"
+    files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
+
+    if len(trace) > 0:
+        from .plots import plot_run
+
+        files.update(plot_run(arrays, directory, summary))
+    if recorder is not None:
+        try:
+            files["video"] = recorder.close()
+        except Exception as e:  # noqa: BLE001 - a failed encoder must not lose the run
+            print(f"notice: video not written ({type(e).__name__}: {e})", file=sys.stderr)
+    if interrupted:
+        raise KeyboardInterrupt
+    return RunResult(summary, directory, files)
+
+
+def _finite_or_none(x: float | None) -> float | None:
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _summarize(
+    exp: Experiment,
+    stabilizer: bool,
+    a: Mapping[str, np.ndarray],
+    last: Mapping[str, Any],
+    stance: Mapping[str, Any] | None,
+    fall: Any,
+    error: str | None,
+    interrupted: bool,
+    ref_start: float | None,
+    *,
+    sim_time: float,
+    settle: float,
+    wall: float,
+    render: float,
+    steps: int,
+    seed: int,
+) -> dict[str, Any]:
+    """The run's summary (JSON-ready)."""
+    fell = fall is not None
+    fall_time = float(fall.time) if fell else None
+    cause = str(fall.cause) if fell else error
+    amp = None
+    if exp.amplitude is not None and fell and ref_start is not None:
+        amp = exp.amplitude(fall_time - ref_start)
+    max_exc = None
+    max_xy: list[float] | None = None
+    if stance is not None and len(a["t"]) > 0 and ref_start is not None:
+        base = np.asarray(stance["com"], dtype=float)[:2]
+        sel = a["t"] >= ref_start
+        if np.any(sel):
+            d = np.abs(a["com"][sel, :2] - base)
+            max_exc = float(d[:, 0].max())
+            max_xy = [float(d[:, 0].max()), float(d[:, 1].max())]
+    track = None
+    if len(a["t"]) > 0:
+        track = float(np.max(np.linalg.norm(a["com"][:, :2] - a["com_desired"][:, :2], axis=1)))
+    return {
+        "experiment": exp.name,
+        "title": exp.title,
+        "stabilizer": bool(stabilizer),
+        "fell": fell,
+        "fall_time": fall_time,
+        "fall_cause": cause,
+        "interrupted": interrupted,
+        "com_amplitude_at_fall": amp,
+        "max_com_excursion": max_exc,
+        "max_com_offset_xy": max_xy,
+        "max_com_tracking_error": track,
+        "mx_min": _finite_or_none(last.get("mx_min")),
+        "my_min": _finite_or_none(last.get("my_min")),
+        "settle": settle,
+        "reference_start": ref_start,
+        "duration": sim_time,
+        "wall_time_s": wall,
+        "render_time_s": render,
+        # Closed loop only (plant, controller, log, telemetry): video frames excluded.
+        "real_time_factor": sim_time / (wall - render) if wall > render else None,
+        "steps": steps,
+        "seed": seed,
+        "params": dict(exp.params),
+        "units": "m, s (CoM, ZMP and margins in the right-foot frame)",
+    }
