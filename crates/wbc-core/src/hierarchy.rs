@@ -4,8 +4,10 @@
 //! P_k  = P_{k-1} - (J_k P_{k-1})^+ (J_k P_{k-1}).
 //! The solution uses a damped pseudo-inverse (bounded at straight knees); the
 //! projector a rank-truncated one, so a lower task never moves a higher one.
+//! P is kept as P_0 - Q Q^T with Q the orthonormal directions the levels so
+//! far have taken: cheaper than the n x n matrix, and exactly a projector.
 
-use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, SymmetricEigen, Vector6};
+use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Vector6};
 
 use crate::task::MAX_TASK_DIM;
 
@@ -14,9 +16,9 @@ use crate::task::MAX_TASK_DIM;
 pub struct LevelReport {
     /// Directions of the level's projected Jacobian kept in the projector.
     pub rank: usize,
-    /// Smallest singular value of the projected Jacobian.
+    /// Smallest pivot of the projected Jacobian's row space (a singular-value estimate).
     pub min_singular_value: f64,
-    /// The eigen-decomposition did not converge within its cap; the level was skipped.
+    /// The damped normal matrix could not be factorised; the level was skipped.
     pub skipped: bool,
 }
 
@@ -27,26 +29,31 @@ pub struct Hierarchy {
     pub damping: f64,
     /// Squared singular values below this leave the projector (rank truncation).
     pub rank_tolerance: f64,
-    p: DMatrix<f64>,
+    /// Diagonal of P_0: 1 for the joints the stack may move.
+    mask: DVector<f64>,
+    /// Orthonormal columns taken by the levels so far; the first `rank` are used.
+    q: DMatrix<f64>,
+    rank: usize,
     dq: DVector<f64>,
     jp: DMatrix<f64>,
-    b: DMatrix<f64>,
+    jq: DMatrix<f64>,
     tmp: DVector<f64>,
+    p: DMatrix<f64>,
 }
-
-/// Iteration cap of the 6x6 eigen-decomposition: bounded time whatever the data.
-const EIGEN_MAX_ITERATIONS: usize = 64;
 
 impl Hierarchy {
     pub fn new(nq: usize, damping: f64, rank_tolerance: f64) -> Self {
         Hierarchy {
             damping,
             rank_tolerance,
-            p: DMatrix::identity(nq, nq),
+            mask: DVector::from_element(nq, 1.0),
+            q: DMatrix::zeros(nq, nq),
+            rank: 0,
             dq: DVector::zeros(nq),
             jp: DMatrix::zeros(MAX_TASK_DIM, nq),
-            b: DMatrix::zeros(MAX_TASK_DIM, nq),
+            jq: DMatrix::zeros(MAX_TASK_DIM, nq),
             tmp: DVector::zeros(nq),
+            p: DMatrix::zeros(nq, nq),
         }
     }
 
@@ -54,95 +61,128 @@ impl Hierarchy {
     /// out of the controller never move.
     pub fn reset(&mut self, controlled: &[bool]) {
         self.dq.fill(0.0);
-        self.p.fill(0.0);
-        for (i, &c) in controlled.iter().enumerate().take(self.p.nrows()) {
-            if c {
-                self.p[(i, i)] = 1.0;
-            }
+        self.rank = 0;
+        for (i, m) in self.mask.iter_mut().enumerate() {
+            *m = if controlled.get(i).copied().unwrap_or(false) {
+                1.0
+            } else {
+                0.0
+            };
         }
     }
 
     /// Adds an operational level (at most [`MAX_TASK_DIM`] rows) with error `e`
     /// already scaled by its gain: eq. (21), (22) and (24).
     pub fn push(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
+        let n = self.dq.len();
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
-        let j = j.rows(0, m);
-        // Small products by hand: nalgebra's gemm packs (and allocates) above a size.
-        let n = self.p.ncols();
-        for c in 0..n {
-            let pc = self.p.column(c);
+        let r = self.rank;
+        // JQ (m x r), then JP = J P_0 - (JQ) Q^T.
+        for t in 0..r {
+            let qt = self.q.column(t);
             for i in 0..m {
-                self.jp[(i, c)] = pc.tr_dot(&j.row(i));
+                self.jq[(i, t)] = qt.tr_dot(&j.row(i));
             }
         }
-        let jp = self.jp.rows(0, m);
-        // r = e - J dq_{k-1}
-        let mut r = Vector6::zeros();
-        for i in 0..m {
-            r[i] = e[i] - self.dq.tr_dot(&j.row(i));
-        }
-        let mut a = Matrix6::zeros();
-        for i in 0..m {
-            for k in i..m {
-                let v = jp.row(i).dot(&jp.row(k));
-                a[(i, k)] = v;
-                a[(k, i)] = v;
+        for c in 0..n {
+            for i in 0..m {
+                let mut v = j[(i, c)] * self.mask[c];
+                for t in 0..r {
+                    v -= self.jq[(i, t)] * self.q[(c, t)];
+                }
+                self.jp[(i, c)] = v;
             }
         }
-        let Some(eig) = SymmetricEigen::try_new(a, 1e-15, EIGEN_MAX_ITERATIONS) else {
-            return LevelReport {
-                skipped: true,
-                ..Default::default()
-            };
+        // Residual e - J dq_{k-1}.
+        let mut res = Vector6::zeros();
+        for i in 0..m {
+            res[i] = e[i] - self.dq.tr_dot(&j.row(i));
+        }
+        // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
+        // Rows whose remainder is below the tolerance are rank-deficient directions.
+        let mut coef = Matrix6::zeros();
+        let mut used = [false; MAX_TASK_DIM];
+        let mut report = LevelReport {
+            min_singular_value: f64::INFINITY,
+            ..Default::default()
         };
+        let first = self.rank;
+        for _ in 0..m {
+            let mut best = (usize::MAX, 0.0);
+            for i in (0..m).filter(|&i| !used[i]) {
+                let nn = self.jp.row(i).norm_squared();
+                if nn > best.1 {
+                    best = (i, nn);
+                }
+            }
+            let (pivot, nn) = best;
+            if pivot == usize::MAX || nn <= self.rank_tolerance || self.rank >= n {
+                break;
+            }
+            used[pivot] = true;
+            let inv = 1.0 / nn.sqrt();
+            let col = self.rank;
+            let k = col - first;
+            for c in 0..n {
+                self.q[(c, col)] = self.jp[(pivot, c)] * inv;
+            }
+            for l in 0..m {
+                let d = self.q.column(col).tr_dot(&self.jp.row(l));
+                coef[(l, k)] = d;
+                if !used[l] || l == pivot {
+                    for c in 0..n {
+                        self.jp[(l, c)] -= d * self.q[(c, col)];
+                    }
+                }
+            }
+            report.min_singular_value = report.min_singular_value.min(nn.sqrt());
+            self.rank += 1;
+            report.rank += 1;
+        }
+        let k = report.rank;
+        if k == 0 {
+            return report;
+        }
+        // Damped least squares in that row space: c = (R^T R + lambda^2 I)^-1 R^T res.
         let lambda2 = self.damping * self.damping;
-        let mut damped = Vector6::zeros();
-        let mut truncated = Vector6::zeros();
-        let mut rank = 0;
-        let mut smin = f64::INFINITY;
-        let order = sorted_desc(&eig.eigenvalues);
-        for (n, &i) in order.iter().enumerate() {
-            let s = eig.eigenvalues[i].max(0.0);
-            if n < m {
-                smin = smin.min(s.sqrt());
+        let mut normal = Matrix6::identity();
+        let mut rhs = Vector6::zeros();
+        for a in 0..k {
+            for b in 0..k {
+                normal[(a, b)] = (0..m).map(|l| coef[(l, a)] * coef[(l, b)]).sum::<f64>()
+                    + if a == b { lambda2 } else { 0.0 };
             }
-            damped[i] = 1.0 / (s + lambda2);
-            if s > self.rank_tolerance {
-                truncated[i] = 1.0 / s;
-                rank += 1;
-            }
+            rhs[a] = (0..m).map(|l| coef[(l, a)] * res[l]).sum();
         }
-        let u = &eig.eigenvectors;
-        // dq += (JP)^T U diag(1/(s+l^2)) U^T r
-        let w = u * damped.component_mul(&(u.transpose() * r));
-        let jp = self.jp.rows(0, m);
-        self.dq.gemv_tr(1.0, &jp, &w.rows(0, m), 1.0);
-        // P -= (JP)^T Y (JP) with Y = U diag(1/s) U^T over the kept directions.
-        let y = u * Matrix6::from_diagonal(&truncated) * u.transpose();
-        for c in 0..n {
-            for i in 0..m {
-                self.b[(i, c)] = (0..m).map(|k| y[(i, k)] * self.jp[(k, c)]).sum();
+        let Some(chol) = normal.cholesky() else {
+            report.skipped = true;
+            return report;
+        };
+        let c = chol.solve(&rhs);
+        for t in 0..k {
+            let col = first + t;
+            for row in 0..n {
+                self.dq[row] += self.q[(row, col)] * c[t];
             }
         }
-        for c in 0..n {
-            for a in 0..n {
-                let d: f64 = (0..m).map(|i| self.jp[(i, a)] * self.b[(i, c)]).sum();
-                self.p[(a, c)] -= d;
-            }
-        }
-        LevelReport {
-            rank,
-            min_singular_value: smin,
-            skipped: false,
-        }
+        report
     }
 
     /// Closes the stack with a joint-space level, eq. (26): P^+ = P for a projector.
     pub fn push_joint_space(&mut self, e: &[f64]) {
-        for (i, t) in self.tmp.iter_mut().enumerate() {
-            *t = e.get(i).copied().unwrap_or(0.0) - self.dq[i];
+        let n = self.dq.len();
+        for c in 0..n {
+            self.tmp[c] = (e.get(c).copied().unwrap_or(0.0) - self.dq[c]) * self.mask[c];
         }
-        self.dq.gemv(1.0, &self.p, &self.tmp, 1.0);
+        for t in 0..self.rank {
+            let d = self.q.column(t).dot(&self.tmp);
+            for c in 0..n {
+                self.dq[c] -= d * self.q[(c, t)];
+            }
+        }
+        for c in 0..n {
+            self.dq[c] += self.tmp[c];
+        }
     }
 
     /// The joint displacement of the stack so far.
@@ -150,16 +190,25 @@ impl Hierarchy {
         &self.dq
     }
 
-    /// The projector onto what the levels so far leave free.
-    pub fn projector(&self) -> &DMatrix<f64> {
+    /// Directions taken so far (the rank of the stack).
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// The projector onto what the levels so far leave free, P_0 - Q Q^T.
+    pub fn projector(&mut self) -> &DMatrix<f64> {
+        let n = self.dq.len();
+        for c in 0..n {
+            for a in 0..n {
+                let mut v = if a == c { self.mask[a] } else { 0.0 };
+                for t in 0..self.rank {
+                    v -= self.q[(a, t)] * self.q[(c, t)];
+                }
+                self.p[(a, c)] = v;
+            }
+        }
         &self.p
     }
-}
-
-fn sorted_desc(v: &Vector6<f64>) -> [usize; 6] {
-    let mut idx = [0, 1, 2, 3, 4, 5];
-    idx.sort_unstable_by(|&a, &b| v[b].total_cmp(&v[a]));
-    idx
 }
 
 #[cfg(test)]
