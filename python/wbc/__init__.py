@@ -7,6 +7,8 @@ these Python bindings.
 >>> model = wbc.Model.from_urdf("models/hoap3.urdf")
 >>> model.nq
 26
+>>> ctrl = wbc.Controller(model, wbc.ControllerConfig.from_toml("models/hoap3.toml"))
+>>> cmd = ctrl.step(q, forces, t)  # doctest: +SKIP
 
 ``import wbc`` loads only the compiled core and numpy. The simulation modules
 (``wbc.plant``, ``wbc.scenes``, ``wbc.fall``, ...) need the ``sim`` extra (MuJoCo)
@@ -19,15 +21,25 @@ from __future__ import annotations
 import importlib
 import importlib.util
 
-from ._wbc import Model, ModelError, __version__
-
-# Controller classes of the core are re-exported here, next to the model, as they
-# are bound:
-#   from ._wbc import Controller, ControllerConfig
+from ._wbc import (
+    ConfigError,
+    Controller,
+    ControllerConfig,
+    McapLogger,
+    Model,
+    ModelError,
+    StepError,
+    __version__,
+)
 
 __all__ = [
+    "ConfigError",
+    "Controller",
+    "ControllerConfig",
+    "McapLogger",
     "Model",
     "ModelError",
+    "StepError",
     "__version__",
 ]
 

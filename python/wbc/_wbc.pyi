@@ -1,6 +1,8 @@
 """Type stubs of the compiled core ``wbc._wbc`` (re-exported by ``wbc``)."""
 
 import os
+from collections.abc import Mapping, Sequence
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -94,3 +96,240 @@ class Model:
     def com_jacobian(self, q: _Configuration, reference: str | None = None) -> _F64Array:
         """Jacobian of the centre of mass seen from ``reference``, expressed in it,
         shape ``(3, nq)``."""
+
+class ConfigError(ValueError):
+    """A controller configuration or parameter that is refused.
+
+    The message is the core's: it names the file and line (TOML syntax or type
+    errors), or the field at fault (``gains.com``, ``frames.body``,
+    ``reference.period``, ...). Subclass of ``ValueError``.
+    """
+
+class StepError(ValueError):
+    """A control step refused for its inputs: ``q`` or ``forces`` of the wrong
+    shape, a non-finite joint position, force or time. Subclass of ``ValueError``.
+
+    The controller is left as it was. ``command`` is its last safe command (the
+    one to keep sending), ``None`` before any accepted step.
+    """
+
+    command: _F64Array | None
+
+class ControllerConfig:
+    """Everything the controller needs beside the model (see ``models/hoap3.toml``).
+
+    Every change is checked at once: a refused one raises ``ConfigError`` and leaves
+    the configuration as it was.
+    """
+
+    @staticmethod
+    def from_toml(path: str | os.PathLike[str]) -> ControllerConfig:
+        """Reads a TOML file. Raises ``ConfigError`` naming the file, line or field
+        (also when the file cannot be read)."""
+
+    @staticmethod
+    def from_toml_string(text: str, origin: str = "<string>") -> ControllerConfig:
+        """Parses a TOML document; ``origin`` names it in error messages."""
+
+    def to_toml(self) -> str:
+        """The TOML form; ``from_toml_string`` reads it back to an equal configuration."""
+
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+
+    @property
+    def gains(self) -> dict[str, float]:
+        """Task gains: ``relative_feet_pose``, ``com``, ``body_orientation``,
+        ``joint_limits``, each in [0, 1] (share of the error closed per period).
+
+        Setting takes a mapping of some or all of them; an unknown name or a value
+        outside [0, 1] raises ``ConfigError``.
+        """
+
+    @gains.setter
+    def gains(self, gains: Mapping[str, float]) -> None: ...
+    @property
+    def stabilizer_enabled(self) -> bool:
+        """Whether the stabilizer acts at start-up."""
+
+    @stabilizer_enabled.setter
+    def stabilizer_enabled(self, on: bool) -> None: ...
+    @property
+    def max_joint_velocity(self) -> float:
+        """Bound on every joint's speed in the command [rad/s]."""
+
+class Controller:
+    """The whole-body controller: the four-level stack (relative feet pose, CoM,
+    body orientation, joint limits) with the ZMP stabilizer, every target in the
+    right-foot frame.
+
+    The stance at the first step is captured and is the base of every reference.
+    Calls on one controller are serialised; the GIL is released during ``step``.
+    """
+
+    def __init__(self, model: Model, config: ControllerConfig) -> None:
+        """Raises ``ConfigError`` when a frame or joint named by ``config`` is not in
+        ``model``, or a value is refused."""
+
+    def step(self, q: npt.ArrayLike, forces: npt.ArrayLike, t: float) -> _F64Array:
+        """One control period; returns the joint command, shape ``(nq,)``, in the
+        order of ``joint_names``, within the joint limits and the speed bound.
+
+        ``q``: joint positions, shape ``(nq,)``. ``forces``: the 8 FSR normal forces
+        [N], shape ``(8,)`` (left sole channels 0-3, then right 0-3) or ``(2, 4)``
+        (row 0 left, row 1 right). ``t``: time [s].
+
+        Raises ``StepError`` (carrying ``.command``) for a wrong shape or length or a
+        non-finite entry of ``q``, ``forces`` or ``t``; ``TypeError`` for values that
+        are not real numbers (strings, booleans, complex).
+        """
+
+    @property
+    def command(self) -> _F64Array | None:
+        """The last safe command, ``None`` before the first accepted step."""
+
+    def telemetry(self) -> dict[str, Any]:
+        """Every value of the last step, right-foot frame, SI units.
+
+        Keys: ``t``, ``steps``, ``com_desired``, ``com``, ``left_foot_desired``,
+        ``left_foot`` (3,); ``zmp_desired``, ``zmp_measured`` (2, 2) rows [left,
+        right]; ``zmp``, ``normal_force`` (2,); ``in_contact`` (list of 2 bools);
+        ``stabilizer_enabled``, ``zmp_error``, ``stabilizer_u`` (2,),
+        ``com_correction``, ``tilt`` (3,), ``stabilizer_fade``;
+        ``relative_feet_pose_error`` (6,), ``com_error``, ``body_orientation_error``
+        (3,); ``task_error_norms`` (``stack_len``,), ``stack_len``, ``task_names``;
+        ``mx``, ``my``, ``mx_min``, ``my_min`` (NaN when unknown); ``clamped``,
+        ``max_joint_step``.
+        """
+
+    def levels(self) -> list[dict[str, Any]]:
+        """The stack, highest priority first: ``{"name", "dim", "gain"}`` per level."""
+
+    @property
+    def task_names(self) -> list[str]:
+        """Task names of the stack, highest priority first."""
+
+    @property
+    def stabilizer_enabled(self) -> bool:
+        """Whether the stabilizer acts. Switching fades its output in or out, so the
+        command does not jump."""
+
+    @stabilizer_enabled.setter
+    def stabilizer_enabled(self, on: bool) -> None: ...
+    @property
+    def stance(self) -> dict[str, _F64Array] | None:
+        """The stance captured at the first step (``None`` before): ``left_in_right``
+        (4, 4), ``com`` (3,), ``body`` (3, 3)."""
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names, in the order of ``q`` and of the command."""
+
+    @property
+    def nq(self) -> int:
+        """Number of joints."""
+
+    @property
+    def config(self) -> ControllerConfig:
+        """A copy of the configuration the controller was built with."""
+
+    def locked_joints(self) -> list[str]:
+        """Joints held at a limit by the last step."""
+
+    def set_reference_stance(self) -> None:
+        """Hold the stance captured at the first step (the default)."""
+
+    def set_reference_sine(
+        self, a0: float = 0.0, growth: float = 0.002, period: float = 1.5
+    ) -> None:
+        """Experiment 1: the captured stance with the CoM moved along x by
+        ``A(t) sin(2 pi t / period)``, ``A(t) = a0 + growth t`` [m, m/s, s].
+        Raises ``ConfigError`` for a refused value."""
+
+    def set_reference_walk(
+        self,
+        step_length: float = 0.03,
+        step_height: float = 0.02,
+        period: float = 2.0,
+        double_support: float = 0.3,
+        com_sway: float = 1.0,
+        start_ramp: float = 2.0,
+        step_width: float | None = None,
+        com_height: float | None = None,
+        com_offset: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        """Cyclic walking, left foot first, after a start ramp of lateral sway.
+
+        With ``step_width`` and ``com_height`` both ``None`` they are taken from the
+        captured stance; give both to set them (one alone raises ``ConfigError``).
+        Raises ``ConfigError`` for a refused value.
+        """
+
+    def set_reference_pose(
+        self, left_in_right: npt.ArrayLike, com: npt.ArrayLike, body: npt.ArrayLike
+    ) -> None:
+        """A constant stance given whole, right-foot frame: the left-foot placement
+        (4, 4), the CoM (3,), the body orientation (3, 3). Raises ``ConfigError``
+        for a wrong shape, a non-finite value or a matrix that is not a rotation."""
+
+    def insert_frame_task(
+        self,
+        index: int,
+        name: str,
+        frame: str,
+        kind: Literal["pose", "position", "orientation"] = "pose",
+        target: npt.ArrayLike | None = None,
+        gain: float = 0.05,
+    ) -> None:
+        """Inserts a frame task at ``index`` (0 = highest priority; the joint-limits
+        level stays last). ``target``: the (4, 4) placement of ``frame`` in the
+        right-foot frame (required); ``gain`` in [0, 1].
+
+        Raises ``ConfigError`` for an unknown frame or kind, a name already in the
+        stack, a full stack or a refused value.
+        """
+
+    def set_frame_task_target(self, name: str, target: npt.ArrayLike) -> None:
+        """Changes the (4, 4) target of the frame task ``name``; ``KeyError`` when
+        there is none of that name."""
+
+    def set_task_gain(self, name: str, gain: float) -> None:
+        """Changes the gain (in [0, 1]) of the level ``name``; ``KeyError`` for an
+        unknown name, ``ConfigError`` for a refused gain."""
+
+class McapLogger:
+    """An MCAP log of a controller run (Foxglove opens it): per ``log`` call, one
+    JSON message on each of ``/joint_state`` (position, command), ``/com``,
+    ``/zmp``, ``/stabilizer``, ``/task_errors`` and ``/margins``.
+
+    ``close()`` (leaving a ``with`` block, or dropping the logger) writes the
+    summary that ``mcap.reader.make_reader`` needs. Data reaches the file in
+    complete chunks at least every 100 ms of log time, so an interrupted run leaves
+    a file that ``mcap.reader.NonSeekingReader`` reads up to the last flush.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], joint_names: Sequence[str]) -> None:
+        """Creates (or truncates) ``path`` for a controller of these joints (model
+        order). Raises ``OSError`` when the file cannot be created."""
+
+    def log(self, ctrl: Controller, t: float | None = None) -> None:
+        """Writes the last step of ``ctrl`` at time ``t`` [s] (the step's own when
+        ``None``). The task layout is fixed at the first call. Raises ``ValueError``
+        before the controller's first accepted step, for another joint or task
+        layout, after ``close()``, or for a negative or non-finite time."""
+
+    def flush(self) -> None:
+        """Hands the data written so far to the operating system."""
+
+    def close(self) -> None:
+        """Finishes the file (summary, indexes) and syncs it. Idempotent."""
+
+    @property
+    def closed(self) -> bool: ...
+    @property
+    def path(self) -> str:
+        """The file being written."""
+
+    def __enter__(self) -> McapLogger: ...
+    def __exit__(self, *args: object) -> bool: ...

@@ -139,3 +139,114 @@ pub(crate) fn matrix<'py, R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
 pub(crate) fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, v)
 }
+
+/// Reads any real array-like named `what` into its values (C order) and its shape.
+///
+/// The same rules as [`configuration`] for types (`TypeError` for booleans, complex
+/// numbers, strings and objects that do not convert to float); no check of the
+/// shape or of finiteness, the caller does them.
+pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        let view = a
+            .try_readonly()
+            .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
+        return Ok((view.as_array().to_vec(), vec![a.len()]));
+    }
+    let py = obj.py();
+    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>() {
+        return Err(PyTypeError::new_err(format!(
+            "{what} must hold real numbers, got a string"
+        )));
+    }
+    let asarray = py.import("numpy")?.getattr("asarray")?;
+    let arr = asarray.call1((obj,)).map_err(|e| {
+        PyValueError::new_err(format!("{what} cannot be read as an array: {}", e.value(py)))
+    })?;
+    let untyped = arr
+        .cast::<PyUntypedArray>()
+        .map_err(|_| PyTypeError::new_err(format!("{what} must be an array-like of real numbers")))?;
+    let shape = untyped.shape().to_vec();
+    let dtype = untyped.dtype();
+    let name = dtype.str().map(|s| s.to_string()).unwrap_or_default();
+    let values = match dtype.kind() {
+        b'f' | b'i' | b'u' => {
+            let flat = arr
+                .call_method1("astype", (numpy::dtype::<f64>(py),))?
+                .call_method0("ravel")?;
+            let flat = flat
+                .cast_into::<PyArray1<f64>>()
+                .map_err(|_| PyTypeError::new_err(format!("{what} must be real numbers")))?;
+            let view = flat
+                .try_readonly()
+                .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
+            view.as_array().to_vec()
+        }
+        b'O' => {
+            let flat = arr.call_method0("ravel")?;
+            let mut values = Vec::new();
+            for (i, item) in flat.try_iter()?.enumerate() {
+                let item = item?;
+                if item.is_instance_of::<pyo3::types::PyBool>() {
+                    return Err(PyTypeError::new_err(format!(
+                        "{what} must hold real numbers, entry {i} is a bool"
+                    )));
+                }
+                let value = item.extract::<f64>().map_err(|_| {
+                    let type_name = item
+                        .get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_else(|_| "object".to_owned());
+                    PyTypeError::new_err(format!(
+                        "{what} must hold real numbers, entry {i} is of type '{type_name}'"
+                    ))
+                })?;
+                values.push(value);
+            }
+            values
+        }
+        b'c' => {
+            return Err(PyTypeError::new_err(format!(
+                "{what} must hold real numbers, got complex dtype '{name}'"
+            )))
+        }
+        b'b' => {
+            return Err(PyTypeError::new_err(format!(
+                "{what} must hold real numbers, got booleans"
+            )))
+        }
+        b'U' | b'S' => {
+            return Err(PyTypeError::new_err(format!(
+                "{what} must hold real numbers, got strings (dtype '{name}')"
+            )))
+        }
+        _ => {
+            return Err(PyTypeError::new_err(format!(
+                "{what} must hold real numbers, got dtype '{name}'"
+            )))
+        }
+    };
+    Ok((values, shape))
+}
+
+/// A real array of exactly `shape`, with finite entries; `ValueError` naming the
+/// expected shape otherwise.
+pub(crate) fn fixed(obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+    let (values, got) = real_array(obj, what)?;
+    if got != shape {
+        return Err(PyValueError::new_err(format!(
+            "{what} must have shape {}, got {}",
+            shape_text(shape),
+            shape_text(&got)
+        )));
+    }
+    if values.iter().any(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!("{what} must be finite")));
+    }
+    Ok(values)
+}
+
+/// A shape as Python prints it (for messages).
+pub(crate) fn shape_string(shape: &[usize]) -> String {
+    shape_text(shape)
+}

@@ -38,3 +38,58 @@ pub(crate) fn kinematics_error(e: KinematicsError) -> PyErr {
         }
     }
 }
+
+create_exception!(
+    wbc,
+    ConfigError,
+    PyValueError,
+    "A controller configuration or parameter that is refused. The message is the core's: \
+     it names the file and line, or the field, at fault. Subclass of ValueError."
+);
+
+create_exception!(
+    wbc,
+    StepError,
+    PyValueError,
+    "A control step refused for its inputs (wrong length or shape, non-finite joint \
+     position, force or time). The controller is unchanged; `command` is the last safe \
+     command (None before any accepted step). Subclass of ValueError."
+);
+
+pub(crate) fn config_error(e: wbc_core::ConfigError) -> PyErr {
+    ConfigError::new_err(e.to_string())
+}
+
+/// A `ConfigError` about one argument, in the core's wording.
+pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> PyErr {
+    config_error(wbc_core::ConfigError::Invalid {
+        field: field.to_owned(),
+        reason: reason.into(),
+    })
+}
+
+/// A `StepError` carrying the last safe command as its `command` attribute.
+pub(crate) fn step_error(
+    py: pyo3::Python<'_>,
+    message: String,
+    command: Option<pyo3::Bound<'_, pyo3::PyAny>>,
+) -> PyErr {
+    use pyo3::types::PyAnyMethods;
+    let err = StepError::new_err(message);
+    let value = err.value(py);
+    let command = command.unwrap_or_else(|| py.None().into_bound(py));
+    if let Err(e) = value.setattr("command", command) {
+        return e;
+    }
+    err
+}
+
+pub(crate) fn log_error(e: wbc_core::log::LogError) -> PyErr {
+    use wbc_core::log::LogError;
+    match e {
+        LogError::Io { .. } | LogError::Mcap { .. } => {
+            pyo3::exceptions::PyOSError::new_err(e.to_string())
+        }
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}

@@ -32,6 +32,11 @@ impl PyModel {
         PyModel { model, data }
     }
 
+    /// The core model.
+    pub(crate) fn core(&self) -> &Model {
+        &self.model
+    }
+
     fn frame_id(&self, name: &str) -> PyResult<FrameId> {
         self.model.frame(name).map_err(unknown_frame)
     }

@@ -1,0 +1,503 @@
+//! `wbc.Controller`: the whole-body controller of the core, one step per call.
+
+use std::sync::{Mutex, MutexGuard};
+
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use wbc_core::reference::{AnyReference, ReferenceSample, StanceReference, WalkParams};
+use wbc_core::task::{FrameTask, FrameTaskKind};
+use wbc_core::{Controller, ReferenceRequest, Telemetry};
+
+use crate::config::PyControllerConfig;
+use crate::convert::{fixed, matrix, real_array, shape_string, vector};
+use crate::errors::{config_error, invalid, step_error};
+use crate::model::PyModel;
+
+/// The controller and what the bindings keep beside it.
+pub(crate) struct Inner {
+    pub(crate) ctrl: Controller,
+    /// Joint positions of the last accepted step (for the joint-state log).
+    pub(crate) last_q: Vec<f64>,
+}
+
+/// The whole-body controller (Galdeano et al. 2021): the four-level stack
+/// (relative feet pose, CoM, body orientation, joint limits) with the ZMP
+/// stabilizer, all in the right-foot frame.
+///
+/// Calls on one controller are serialised; the GIL is released during `step`.
+#[pyclass(name = "Controller", module = "wbc", frozen)]
+pub struct PyController {
+    inner: Mutex<Inner>,
+    joint_names: Vec<String>,
+}
+
+impl PyController {
+    /// The controller; a poisoned lock is harmless, no core call panics.
+    pub(crate) fn lock(&self) -> MutexGuard<'_, Inner> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn command_array<'py>(py: Python<'py>, inner: &Inner) -> Option<Bound<'py, PyAny>> {
+        let c = inner.ctrl.command();
+        (!c.is_empty()).then(|| vector(py, c).into_any())
+    }
+
+    fn set_reference(&self, request: ReferenceRequest) -> PyResult<()> {
+        self.lock().ctrl.set_reference(request).map_err(config_error)
+    }
+}
+
+fn array2<'py, const R: usize, const C: usize>(
+    py: Python<'py>,
+    a: &[[f64; C]; R],
+) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((R, C), |(i, j)| a[i][j]).into_pyarray(py)
+}
+
+/// A rotation from 9 row-major values; `ConfigError` for `field` unless orthonormal
+/// with determinant 1 (to 1e-6).
+fn rotation(field: &str, v: &[f64]) -> PyResult<UnitQuaternion<f64>> {
+    let m = Matrix3::from_row_slice(v);
+    let off = (m.transpose() * m - Matrix3::identity()).abs().max();
+    if off > 1e-6 || (m.determinant() - 1.0).abs() > 1e-6 {
+        return Err(invalid(
+            field,
+            "must be a rotation matrix (orthonormal, determinant 1)",
+        ));
+    }
+    Ok(UnitQuaternion::from_rotation_matrix(
+        &Rotation3::from_matrix_unchecked(m),
+    ))
+}
+
+/// A rigid placement from a 4x4 homogeneous matrix; `ConfigError` for `field`.
+fn placement(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Isometry3<f64>> {
+    let v = fixed(obj, field, &[4, 4]).map_err(|e| to_config(obj.py(), e))?;
+    if v[12..16] != [0.0, 0.0, 0.0, 1.0] {
+        return Err(invalid(field, "last row must be [0, 0, 0, 1]"));
+    }
+    let r = [v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]];
+    let rot = rotation(field, &r)?;
+    Ok(Isometry3::from_parts(
+        Translation3::new(v[3], v[7], v[11]),
+        rot,
+    ))
+}
+
+/// A shape or finiteness `ValueError` of a parameter becomes a `ConfigError`;
+/// a `TypeError` stays one.
+fn to_config(py: Python<'_>, e: PyErr) -> PyErr {
+    if e.is_instance_of::<PyValueError>(py) {
+        crate::errors::ConfigError::new_err(e.value(py).to_string())
+    } else {
+        e
+    }
+}
+
+fn telemetry_dict<'py>(
+    py: Python<'py>,
+    t: &Telemetry,
+    task_names: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", t.t)?;
+    d.set_item("steps", t.steps)?;
+    d.set_item("com_desired", vector(py, &t.com_desired))?;
+    d.set_item("com", vector(py, &t.com))?;
+    d.set_item("left_foot_desired", vector(py, &t.left_foot_desired))?;
+    d.set_item("left_foot", vector(py, &t.left_foot))?;
+    d.set_item("zmp_desired", array2(py, &t.zmp_desired))?;
+    d.set_item("zmp_measured", array2(py, &t.zmp_measured))?;
+    d.set_item("zmp", vector(py, &t.zmp))?;
+    d.set_item("normal_force", vector(py, &t.normal_force))?;
+    d.set_item("in_contact", PyList::new(py, t.in_contact)?)?;
+    d.set_item("stabilizer_enabled", t.stabilizer_enabled)?;
+    d.set_item("zmp_error", vector(py, &t.zmp_error))?;
+    d.set_item("stabilizer_u", vector(py, &t.stabilizer_u))?;
+    d.set_item("com_correction", vector(py, &t.com_correction))?;
+    d.set_item("tilt", vector(py, &t.tilt))?;
+    d.set_item("stabilizer_fade", t.stabilizer_fade)?;
+    d.set_item(
+        "relative_feet_pose_error",
+        vector(py, &t.relative_feet_pose_error),
+    )?;
+    d.set_item("com_error", vector(py, &t.com_error))?;
+    d.set_item("body_orientation_error", vector(py, &t.body_orientation_error))?;
+    let n = t.stack_len.min(t.task_error_norms.len());
+    d.set_item("task_error_norms", vector(py, &t.task_error_norms[..n]))?;
+    d.set_item("stack_len", t.stack_len)?;
+    d.set_item("task_names", task_names)?;
+    d.set_item("mx", t.mx)?;
+    d.set_item("my", t.my)?;
+    d.set_item("mx_min", t.mx_min)?;
+    d.set_item("my_min", t.my_min)?;
+    d.set_item("clamped", t.clamped)?;
+    d.set_item("max_joint_step", t.max_joint_step)?;
+    Ok(d)
+}
+
+fn sample_dict<'py>(py: Python<'py>, s: &ReferenceSample) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("left_in_right", matrix(py, &s.left_in_right.to_homogeneous()))?;
+    d.set_item("com", vector(py, s.com.as_slice()))?;
+    d.set_item("body", matrix(py, s.body.to_rotation_matrix().matrix()))?;
+    Ok(d)
+}
+
+fn frame_kind(kind: &str) -> PyResult<FrameTaskKind> {
+    match kind {
+        "pose" => Ok(FrameTaskKind::Pose),
+        "position" => Ok(FrameTaskKind::Position),
+        "orientation" => Ok(FrameTaskKind::Orientation),
+        other => Err(invalid(
+            "kind",
+            format!("'{other}' is not one of 'pose', 'position', 'orientation'"),
+        )),
+    }
+}
+
+#[pymethods]
+impl PyController {
+    /// Builds the controller for `model` with `config`; raises `wbc.ConfigError`
+    /// when a frame or joint named by the configuration is not in the model, or a
+    /// value is refused.
+    #[new]
+    fn new(
+        py: Python<'_>,
+        model: PyRef<'_, PyModel>,
+        config: PyRef<'_, PyControllerConfig>,
+    ) -> PyResult<PyController> {
+        let model = model.core().clone();
+        let config = config.inner.clone();
+        let ctrl = py
+            .detach(|| Controller::new(model, config))
+            .map_err(config_error)?;
+        let joint_names = ctrl.model().joint_names().to_vec();
+        Ok(PyController {
+            inner: Mutex::new(Inner {
+                ctrl,
+                last_q: Vec::new(),
+            }),
+            joint_names,
+        })
+    }
+
+    /// One control period. `q`: joint positions, shape `(nq,)` in the order of
+    /// `joint_names`; `forces`: the 8 FSR normal forces [N], shape `(8,)` (left
+    /// sole channels 0-3, then right 0-3) or `(2, 4)` (row 0 left, row 1 right);
+    /// `t`: time [s]. Returns the joint command, shape `(nq,)`, within the limits.
+    ///
+    /// Raises `wbc.StepError` (a ValueError) for a wrong shape or a non-finite
+    /// entry, with `.command` the last safe command; `TypeError` for non-numbers.
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        forces: &Bound<'py, PyAny>,
+        t: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let nq = self.joint_names.len();
+        let refuse = |message: String| {
+            let inner = self.lock();
+            step_error(py, message, Self::command_array(py, &inner))
+        };
+        let (q, q_shape) = real_array(q, "q")?;
+        if q_shape != [nq] {
+            return Err(refuse(format!(
+                "q must have shape ({nq},) (one entry per joint), got {}",
+                shape_string(&q_shape)
+            )));
+        }
+        let (f, f_shape) = real_array(forces, "forces")?;
+        if f_shape != [8] && f_shape != [2, 4] {
+            return Err(refuse(format!(
+                "forces must have shape (8,) (left sole channels 0-3, then right 0-3) \
+                 or (2, 4) (row 0 left, row 1 right), got {}",
+                shape_string(&f_shape)
+            )));
+        }
+        let result = py.detach(|| {
+            let mut inner = self.lock();
+            let inner = &mut *inner;
+            match inner.ctrl.step(&q, &f, t) {
+                Ok(cmd) => {
+                    let cmd = cmd.to_vec();
+                    inner.last_q.clear();
+                    inner.last_q.extend_from_slice(&q);
+                    Ok(cmd)
+                }
+                Err(e) => Err(e.to_string()),
+            }
+        });
+        match result {
+            Ok(cmd) => Ok(PyArray1::from_vec(py, cmd)),
+            Err(message) => Err(refuse(message)),
+        }
+    }
+
+    /// The last safe command, shape `(nq,)`; None before the first accepted step.
+    #[getter]
+    fn command<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyAny>> {
+        Self::command_array(py, &self.lock())
+    }
+
+    /// Every value of the last step (see the stubs for the keys), plus `task_names`.
+    fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (t, names) = {
+            let inner = self.lock();
+            (*inner.ctrl.telemetry(), task_names(&inner.ctrl))
+        };
+        telemetry_dict(py, &t, names)
+    }
+
+    /// The stack, highest priority first: a dict per level with `name`, `dim`, `gain`.
+    fn levels<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let inner = self.lock();
+        inner
+            .ctrl
+            .levels()
+            .iter()
+            .map(|l| {
+                let d = PyDict::new(py);
+                d.set_item("name", l.task.name())?;
+                d.set_item("dim", l.task.dim())?;
+                d.set_item("gain", l.gain)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Task names of the stack, highest priority first.
+    #[getter]
+    fn task_names(&self) -> Vec<String> {
+        task_names(&self.lock().ctrl)
+    }
+
+    /// Whether the stabilizer acts; switching fades its output in or out, so the
+    /// command does not jump.
+    #[getter]
+    fn stabilizer_enabled(&self) -> bool {
+        self.lock().ctrl.stabilizer_enabled()
+    }
+
+    #[setter]
+    fn set_stabilizer_enabled(&self, on: bool) {
+        self.lock().ctrl.set_stabilizer_enabled(on);
+    }
+
+    /// The stance captured at the first step (None before it): `left_in_right`
+    /// (4x4), `com` (3,), `body` (3x3), all in the right-foot frame.
+    #[getter]
+    fn stance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let s = self.lock().ctrl.stance().copied();
+        s.map(|s| sample_dict(py, &s)).transpose()
+    }
+
+    /// Joint names, in the order of q and of the command.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn nq(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// The configuration the controller was built with (a copy).
+    #[getter]
+    fn config(&self) -> PyControllerConfig {
+        PyControllerConfig {
+            inner: self.lock().ctrl.config().clone(),
+        }
+    }
+
+    /// Names of the joints held at a limit by the last step.
+    fn locked_joints(&self) -> Vec<String> {
+        self.lock()
+            .ctrl
+            .locked_joints()
+            .map(str::to_owned)
+            .collect()
+    }
+
+    /// Hold the stance captured at the first step (the default).
+    fn set_reference_stance(&self) -> PyResult<()> {
+        self.set_reference(ReferenceRequest::Stance)
+    }
+
+    /// Experiment 1: the captured stance with the CoM moved along x by
+    /// A(t) sin(2 pi t / period), A(t) = a0 + growth t [m, m/s, s].
+    #[pyo3(signature = (a0=0.0, growth=0.002, period=1.5))]
+    fn set_reference_sine(&self, a0: f64, growth: f64, period: f64) -> PyResult<()> {
+        self.set_reference(ReferenceRequest::Sine { a0, growth, period })
+    }
+
+    /// Cyclic walking (sections 3.4-3.5), left foot first. With `step_width` and
+    /// `com_height` both None they are taken from the captured stance; give both
+    /// to set them.
+    #[pyo3(signature = (
+        step_length=WalkParams::default().step_length,
+        step_height=WalkParams::default().step_height,
+        period=WalkParams::default().period,
+        double_support=WalkParams::default().double_support,
+        com_sway=WalkParams::default().com_sway,
+        start_ramp=WalkParams::default().start_ramp,
+        step_width=None,
+        com_height=None,
+        com_offset=(0.0, 0.0),
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_reference_walk(
+        &self,
+        step_length: f64,
+        step_height: f64,
+        period: f64,
+        double_support: f64,
+        com_sway: f64,
+        start_ramp: f64,
+        step_width: Option<f64>,
+        com_height: Option<f64>,
+        com_offset: (f64, f64),
+    ) -> PyResult<()> {
+        let defaults = WalkParams::default();
+        let (from_stance, step_width, com_height) = match (step_width, com_height) {
+            (None, None) => (true, defaults.step_width, defaults.com_height),
+            (Some(w), Some(h)) => (false, w, h),
+            _ => {
+                return Err(invalid(
+                    "reference.step_width",
+                    "give both step_width and com_height, or neither (both from the stance)",
+                ))
+            }
+        };
+        let params = WalkParams {
+            step_length,
+            step_width,
+            step_height,
+            period,
+            double_support,
+            com_height,
+            com_sway,
+            com_offset: [com_offset.0, com_offset.1],
+            start_ramp,
+        };
+        self.set_reference(ReferenceRequest::Walk {
+            params,
+            from_stance,
+        })
+    }
+
+    /// A constant stance given whole, in the right-foot frame: `left_in_right` the
+    /// left-foot placement (4x4), `com` (3,), `body` the body orientation (3x3).
+    fn set_reference_pose(
+        &self,
+        py: Python<'_>,
+        left_in_right: &Bound<'_, PyAny>,
+        com: &Bound<'_, PyAny>,
+        body: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let left = placement("left_in_right", left_in_right)?;
+        let c = fixed(com, "com", &[3]).map_err(|e| to_config(py, e))?;
+        let b = fixed(body, "body", &[3, 3]).map_err(|e| to_config(py, e))?;
+        let sample = ReferenceSample {
+            left_in_right: left,
+            com: Vector3::new(c[0], c[1], c[2]),
+            body: rotation("body", &b)?,
+        };
+        self.set_reference(ReferenceRequest::Custom(AnyReference::Stance(
+            StanceReference::from_sample(sample),
+        )))
+    }
+
+    /// Inserts a frame task at `index` (0 = highest priority; the joint-limits
+    /// level stays last). `kind`: "pose" (6 rows), "position" or "orientation"
+    /// (3 rows); `target`: the 4x4 placement of `frame` in the right-foot frame;
+    /// `gain` in [0, 1]. Raises `wbc.ConfigError` for an unknown frame, a name
+    /// already in the stack, or a refused value.
+    #[pyo3(signature = (index, name, frame, kind="pose", target=None, gain=0.05))]
+    #[allow(clippy::too_many_arguments)]
+    fn insert_frame_task(
+        &self,
+        index: usize,
+        name: &str,
+        frame: &str,
+        kind: &str,
+        target: Option<&Bound<'_, PyAny>>,
+        gain: f64,
+    ) -> PyResult<()> {
+        let kind = frame_kind(kind)?;
+        let target = target
+            .ok_or_else(|| PyTypeError::new_err("insert_frame_task() needs a target (4x4)"))?;
+        let target = placement("target", target)?;
+        let mut inner = self.lock();
+        let ctrl = &mut inner.ctrl;
+        let id = ctrl.model().frame(frame).map_err(|_| {
+            config_error(wbc_core::ConfigError::UnknownFrame {
+                field: "frame".into(),
+                frame: frame.into(),
+            })
+        })?;
+        if ctrl.levels().iter().any(|l| l.task.name() == name) {
+            return Err(invalid(
+                &format!("task '{name}'"),
+                "a task of this name is already in the stack",
+            ));
+        }
+        let nq = ctrl.model().nq();
+        let task = FrameTask::new(name, id, kind, target, nq);
+        ctrl.insert_task(index, Box::new(task), gain)
+            .map_err(config_error)
+    }
+
+    /// Changes the target (4x4, right-foot frame) of the frame task `name`;
+    /// `KeyError` when there is no frame task of that name.
+    fn set_frame_task_target(&self, name: &str, target: &Bound<'_, PyAny>) -> PyResult<()> {
+        let target = placement("target", target)?;
+        let mut inner = self.lock();
+        let task = inner
+            .ctrl
+            .level_mut(name)
+            .and_then(|l| l.task.as_any_mut().downcast_mut::<FrameTask>())
+            .ok_or_else(|| PyKeyError::new_err(format!("no frame task named '{name}'")))?;
+        task.target = target;
+        Ok(())
+    }
+
+    /// Changes the gain (in [0, 1]) of the level `name`; `KeyError` for an unknown name.
+    fn set_task_gain(&self, name: &str, gain: f64) -> PyResult<()> {
+        if !(gain.is_finite() && (0.0..=1.0).contains(&gain)) {
+            return Err(invalid(&format!("task '{name}'"), "gain must be in [0, 1]"));
+        }
+        let mut inner = self.lock();
+        let level = inner
+            .ctrl
+            .level_mut(name)
+            .ok_or_else(|| PyKeyError::new_err(format!("no task named '{name}'")))?;
+        level.gain = gain;
+        Ok(())
+    }
+
+    fn __repr__(&self) -> String {
+        let inner = self.lock();
+        format!(
+            "Controller(model={:?}, nq={}, tasks={:?}, steps={})",
+            inner.ctrl.model().name,
+            self.joint_names.len(),
+            task_names(&inner.ctrl),
+            inner.ctrl.telemetry().steps
+        )
+    }
+}
+
+pub(crate) fn task_names(ctrl: &Controller) -> Vec<String> {
+    ctrl.levels()
+        .iter()
+        .map(|l| l.task.name().to_owned())
+        .collect()
+}
