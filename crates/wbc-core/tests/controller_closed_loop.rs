@@ -223,3 +223,56 @@ fn bad_inputs_are_refused_and_the_last_command_held() {
     assert_eq!(ctrl.command(), held.as_slice());
     assert_eq!(ctrl.telemetry().steps, 1);
 }
+
+#[test]
+fn switching_the_stabilizer_while_running_does_not_jump() {
+    let (model, cfg) = hoap3();
+    let fade = cfg.stabilizer.fade_time;
+    let limit = cfg
+        .stabilizer
+        .npid_x
+        .output_limit
+        .max(cfg.stabilizer.npid_y.output_limit);
+    let mut q = rest(&model);
+    let mut ctrl = Controller::new(model, cfg).unwrap();
+    // More weight on the toes of both feet: a steady ZMP error for the stabilizer.
+    let forces = [16.0, 16.0, 5.6, 5.6, 16.0, 16.0, 5.6, 5.6];
+    let mut last = [0.0; 3];
+    let mut worst: f64 = 0.0;
+    let mut at = |k: usize, ctrl: &mut Controller, q: &mut Vec<f64>| {
+        *q = ctrl.step(q, &forces, k as f64 * 1e-3).unwrap().to_vec();
+        let c = ctrl.telemetry().com_correction;
+        let d = (0..3).map(|i| (c[i] - last[i]).abs()).fold(0.0, f64::max);
+        last = c;
+        d
+    };
+    for k in 0..1500 {
+        if k == 500 {
+            ctrl.set_stabilizer_enabled(false);
+        }
+        if k == 1000 {
+            ctrl.set_stabilizer_enabled(true);
+        }
+        let d = at(k, &mut ctrl, &mut q);
+        if k > 1 {
+            worst = worst.max(d);
+        }
+        if k == 499 {
+            assert!(
+                ctrl.telemetry().com_correction[0].abs() > 1e-4,
+                "the stabilizer acts"
+            );
+        }
+        if k == 999 {
+            assert_eq!(
+                ctrl.telemetry().com_correction,
+                [0.0; 3],
+                "faded out after {fade} s"
+            );
+        }
+    }
+    // The correction never moves by more than the fade rate allows (plus the NPID's own change).
+    let bound = 2.0 * limit * 1e-3 / fade;
+    assert!(worst <= bound, "largest step {worst} above {bound}");
+    assert!(ctrl.telemetry().com_correction[0].abs() > 1e-4, "back on");
+}

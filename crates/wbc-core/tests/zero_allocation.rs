@@ -147,7 +147,11 @@ fn each_hierarchy_level_allocates_nothing() {
     let e = [0.1; 26];
     assert_eq!(count(|| h.reset(&[true; 26])), 0);
     for m in [6, 3, 1] {
-        assert_eq!(count(|| assert!(!h.push(j.rows(0, m), &e[..m]).skipped)), 0, "{m} rows");
+        assert_eq!(
+            count(|| assert!(!h.push(j.rows(0, m), &e[..m]).skipped)),
+            0,
+            "{m} rows"
+        );
     }
     assert_eq!(count(|| h.push_joint_space(&e)), 0);
 }

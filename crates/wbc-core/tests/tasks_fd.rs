@@ -1,0 +1,175 @@
+//! Each task's Jacobian against central finite differences of its own error:
+//! at the target, d(error)/dq = -J (the error is desired minus current).
+
+mod common;
+
+use nalgebra::DMatrix;
+use wbc_core::kinematics::{forward_kinematics, frame_placement};
+use wbc_core::task::{
+    BodyOrientationTask, ComTask, FrameTask, FrameTaskKind, JointLimitsTask, RelativeFeetPoseTask,
+    Targets, Task, TaskContext,
+};
+use wbc_core::{Data, Model};
+
+const H: f64 = 1e-6;
+
+fn model() -> Model {
+    Model::from_urdf_file(common::hoap3_path()).unwrap()
+}
+
+/// Targets equal to the current state at `q`, so every error is zero there.
+fn targets_at(model: &Model, q: &[f64]) -> Targets {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q).unwrap();
+    let rf = model.frame("R_FOOT").unwrap();
+    let waist = frame_placement(&data, model.frame("WAIST").unwrap(), Some(rf));
+    Targets {
+        left_in_right: frame_placement(&data, model.frame("L_FOOT").unwrap(), Some(rf)),
+        com: wbc_core::com::com(&data, Some(rf)),
+        body: waist.rotation,
+        ..Targets::default()
+    }
+}
+
+fn error_of(task: &mut dyn Task, model: &Model, q: &[f64], targets: &Targets) -> Vec<f64> {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q).unwrap();
+    let ctx = TaskContext {
+        model,
+        data: &data,
+        q,
+        reference: model.frame("R_FOOT").unwrap(),
+        targets,
+    };
+    let mut e = vec![0.0; task.dim()];
+    let mut j = DMatrix::zeros(
+        if task.is_joint_space() { 0 } else { task.dim() },
+        model.nq(),
+    );
+    task.compute(&ctx, &mut e, &mut j.as_view_mut());
+    e
+}
+
+fn jacobian_of(task: &mut dyn Task, model: &Model, q: &[f64], targets: &Targets) -> DMatrix<f64> {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q).unwrap();
+    let ctx = TaskContext {
+        model,
+        data: &data,
+        q,
+        reference: model.frame("R_FOOT").unwrap(),
+        targets,
+    };
+    let mut e = vec![0.0; task.dim()];
+    let mut j = DMatrix::zeros(task.dim(), model.nq());
+    task.compute(&ctx, &mut e, &mut j.as_view_mut());
+    j
+}
+
+/// Checks -de/dq == J at 100 random configurations, the targets set at each one.
+fn check(make: &dyn Fn(&Model) -> Box<dyn Task>, seed: u64) {
+    let model = model();
+    let mut r = common::rng(seed);
+    for _ in 0..100 {
+        let q = common::random_q(&mut r, model.nq());
+        let targets = targets_at(&model, &q);
+        let mut task = make(&model);
+        if let Some(f) = task.as_any_mut().downcast_mut::<FrameTask>() {
+            let mut data = Data::new(&model);
+            forward_kinematics(&model, &mut data, &q).unwrap();
+            f.target = frame_placement(&data, f.frame, Some(model.frame("R_FOOT").unwrap()));
+        }
+        let j = jacobian_of(task.as_mut(), &model, &q, &targets);
+        for c in 0..model.nq() {
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[c] += H;
+            qm[c] -= H;
+            let ep = error_of(task.as_mut(), &model, &qp, &targets);
+            let em = error_of(task.as_mut(), &model, &qm, &targets);
+            for row in 0..task.dim() {
+                let fd = -(ep[row] - em[row]) / (2.0 * H);
+                assert!(
+                    (fd - j[(row, c)]).abs() < 1e-6,
+                    "{} row {row} col {c}: {fd} vs {}",
+                    task.name(),
+                    j[(row, c)]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn relative_feet_pose() {
+    check(
+        &|m| {
+            Box::new(RelativeFeetPoseTask {
+                left_foot: m.frame("L_FOOT").unwrap(),
+            })
+        },
+        1,
+    );
+}
+
+#[test]
+fn com() {
+    check(&|_| Box::new(ComTask), 2);
+}
+
+#[test]
+fn body_orientation() {
+    check(
+        &|m| Box::new(BodyOrientationTask::new(m.frame("WAIST").unwrap(), m.nq())),
+        3,
+    );
+}
+
+#[test]
+fn frame_tasks_of_every_kind() {
+    for (k, kind) in [
+        FrameTaskKind::Pose,
+        FrameTaskKind::Position,
+        FrameTaskKind::Orientation,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        // `check` sets the target to the current hand pose, so the error is zero at q.
+        check(
+            &move |m: &Model| {
+                let hand = m.frame("R_HAND").unwrap();
+                Box::new(FrameTask::new(
+                    "hand",
+                    hand,
+                    kind,
+                    nalgebra::Isometry3::identity(),
+                    m.nq(),
+                ))
+            },
+            10 + k as u64,
+        );
+    }
+}
+
+#[test]
+fn joint_limits_pull_towards_comfort() {
+    let model = model();
+    let task = JointLimitsTask::new(model.lower_limits(), model.upper_limits());
+    let q = vec![0.0; model.nq()];
+    let targets = Targets::default();
+    let mut t: Box<dyn Task> = Box::new(task.clone());
+    let e = error_of(t.as_mut(), &model, &q, &targets);
+    for i in 0..model.nq() {
+        let (lo, hi) = (model.lower_limits()[i], model.upper_limits()[i]);
+        let expected = 2.0 * (0.5 * (lo + hi) - q[i]) / (hi - lo);
+        assert!((e[i] - expected).abs() < 1e-12);
+        // The error points from q towards the comfort value.
+        assert!(e[i] * (task.comfort[i] - q[i]) >= 0.0);
+    }
+    // d e / d q = -diag(2 / range)
+    let mut qp = q.clone();
+    qp[0] += H;
+    let ep = error_of(t.as_mut(), &model, &qp, &targets);
+    let range = model.upper_limits()[0] - model.lower_limits()[0];
+    assert!(((ep[0] - e[0]) / H + 2.0 / range).abs() < 1e-6);
+}
