@@ -64,6 +64,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="joint positions given to the controller: its previous command (default) or "
         "the plant's measured ones",
     )
+    p.add_argument(
+        "--sole-contact-ok",
+        action="store_true",
+        help="a sole plate touching the ground is not a fall (default: only the FSRs may)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -112,6 +117,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     urdf=args.urdf or DEFAULT_URDF,
                     config=args.config or DEFAULT_CONFIG,
                     joint_state=args.joint_state,
+                    sole_contact_ok=args.sole_contact_ok,
                 )
                 summaries.append(result.summary)
                 _print_run(result)

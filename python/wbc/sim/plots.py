@@ -2,6 +2,9 @@
 
 * ``footprints.png``: CoM (desired and actual) and measured ZMP over the
   footprints, in the right-foot frame (figures 15, 19, 23);
+
+"Actual" is the plant's CoM; the controller's own kinematic CoM (from the
+joint positions it was given) is drawn dotted.
 * ``margins.png``: stability margins Mx, My over time (figures 16, 20);
 * ``com.png``: CoM x, y, z, desired and actual, over time (figures 14, 18, 22).
 """
@@ -77,7 +80,7 @@ def plot_footprints(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[st
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 6.0))
-    centres = [np.zeros(2), *left_footprints(a["left_foot"], a["in_contact"])]
+    centres = [np.zeros(2), *left_footprints(a["left_foot_plant"], a["in_contact"])]
     for i, c in enumerate(centres):
         ax.add_patch(
             Rectangle(
@@ -96,7 +99,10 @@ def plot_footprints(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[st
     ax.plot(zmp[:, 0], zmp[:, 1], color="tab:blue", lw=0.6, alpha=0.8, label="ZMP (measured)")
     ax.plot(a["com_desired"][:, 0], a["com_desired"][:, 1], "--", color="tab:red", lw=1.0,
             label="CoM desired")
-    ax.plot(a["com"][:, 0], a["com"][:, 1], color="tab:green", lw=1.2, label="CoM")
+    ax.plot(a["com_plant"][:, 0], a["com_plant"][:, 1], color="tab:green", lw=1.2,
+            label="CoM (plant)")
+    ax.plot(a["com"][:, 0], a["com"][:, 1], ":", color="tab:purple", lw=1.0,
+            label="CoM (controller's kinematics)")
     ax.set_xlabel("x [m] (right-foot frame)")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -140,7 +146,9 @@ def plot_com(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
     t = a["t"]
     for k, (ax, name) in enumerate(zip(axes, "xyz")):
         ax.plot(t, a["com_desired"][:, k], "--", color="tab:red", lw=1.0, label="desired")
-        ax.plot(t, a["com"][:, k], color="tab:green", lw=1.0, label="actual")
+        ax.plot(t, a["com_plant"][:, k], color="tab:green", lw=1.0, label="actual (plant)")
+        ax.plot(t, a["com"][:, k], ":", color="tab:purple", lw=1.0,
+                label="controller's kinematics")
         _mark_fall(ax, summary)
         ax.set_ylabel(f"CoM {name} [m]")
         ax.grid(True, lw=0.3)

@@ -114,15 +114,29 @@ class Trace:
         "mx",
         "my",
         "com_correction",
+        "com_plant",
+        "left_foot_plant",
     )
 
     def __init__(self) -> None:
         self._data: dict[str, list[Any]] = {k: [] for k in self.KEYS}
 
-    def append(self, telemetry: Mapping[str, Any]) -> None:
-        """Keep the plotted fields of one step."""
+    def append(self, telemetry: Mapping[str, Any], plant: Any) -> None:
+        """Keep the plotted fields of one step.
+
+        Besides the controller's telemetry, the plant's own whole-body CoM and
+        left-foot position in its right-foot frame (``com_plant``,
+        ``left_foot_plant``): the controller's ``com`` and ``left_foot`` come from
+        the joint positions it was given.
+        """
+        p, r = plant.frame_pose("R_FOOT")
+        plant_values = {
+            "com_plant": r.T @ (plant.com() - p),
+            "left_foot_plant": r.T @ (plant.frame_pose("L_FOOT")[0] - p),
+        }
         for k in self.KEYS:
-            self._data[k].append(np.asarray(telemetry[k], dtype=float))
+            v = plant_values[k] if k in plant_values else telemetry[k]
+            self._data[k].append(np.asarray(v, dtype=float))
 
     def __len__(self) -> int:
         return len(self._data["t"])
@@ -221,6 +235,7 @@ def run_experiment(
     urdf: str | Path = DEFAULT_URDF,
     config: str | Path = DEFAULT_CONFIG,
     joint_state: str = "command",
+    sole_contact_ok: bool = False,
 ) -> RunResult:
     """Run one experiment with the stabilizer on or off.
 
@@ -242,6 +257,9 @@ def run_experiment(
             ``"command"``, its own previous command (starting from the plant's
             measured rest posture; the loop then closes through the FSRs), or
             ``"measured"``, the plant's joint positions.
+        sole_contact_ok: also allow the sole plates (not only the FSR
+            spheres) to touch the world; a fall is then only a low waist, a
+            tilted trunk or another body's contact.
 
     Returns:
         The summary and the files written.
@@ -275,6 +293,15 @@ def run_experiment(
     plant = Hoap3Plant(urdf, exp.make_scene(settle))
     plant.set_joint_order(joint_names)
     q_cmd = plant.q()
+    if sole_contact_ok:
+        from ..fall import FallDetector
+
+        fsr = [f"{p}_fsr{ch}" for p in ("L", "R") for ch in range(4)]
+        plant.fall_detector = FallDetector(
+            plant.model,
+            allowed_geoms=[*fsr, "L_SOLE_geom", "R_SOLE_geom"],
+            ground_height=plant.scene.ground_height,
+        )
 
     mcap_path = directory / "log.mcap"
     logger = w.McapLogger(str(mcap_path), joint_names)
@@ -314,7 +341,7 @@ def run_experiment(
                 plant.set_command(q_cmd)
                 logger.log(ctrl, t)
                 telemetry = ctrl.telemetry()
-                trace.append(telemetry)
+                trace.append(telemetry, plant)
                 plant.step()
                 steps += 1
                 if recorder is not None:
@@ -356,6 +383,7 @@ def run_experiment(
         seed=seed,
     )
     summary["joint_state"] = joint_state
+    summary["sole_contact_ok"] = sole_contact_ok
     files["summary"] = directory / "summary.json"
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
 
@@ -411,12 +439,13 @@ def _summarize(
         base = np.asarray(stance["com"], dtype=float)[:2]
         sel = a["t"] >= ref_start
         if np.any(sel):
-            d = np.abs(a["com"][sel, :2] - base)
+            d = np.abs(a["com_plant"][sel, :2] - base)
             max_exc = float(d[:, 0].max())
             max_xy = [float(d[:, 0].max()), float(d[:, 1].max())]
     track = None
     if len(a["t"]) > 0:
-        track = float(np.max(np.linalg.norm(a["com"][:, :2] - a["com_desired"][:, :2], axis=1)))
+        err = a["com_plant"][:, :2] - a["com_desired"][:, :2]
+        track = float(np.max(np.linalg.norm(err, axis=1)))
     return {
         "experiment": exp.name,
         "title": exp.title,
