@@ -6,7 +6,7 @@ from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
-from typing_extensions import TypeAlias
+from typing_extensions import Self, TypeAlias
 
 __version__: str
 
@@ -328,8 +328,8 @@ class McapLogger:
     @property
     def closed(self) -> bool: ...
     @property
-    def path(self) -> str:
+    def path(self) -> os.PathLike[str]:
         """The file being written."""
 
-    def __enter__(self) -> McapLogger: ...
+    def __enter__(self) -> Self: ...
     def __exit__(self, *args: object) -> bool: ...
