@@ -402,3 +402,24 @@ def test_mcap_logger_errors(ctrl: wbc.Controller, tmp_path: Path) -> None:
             log.log(ctrl)
         with pytest.raises(ValueError, match="time"):
             log.log(ctrl, -1.0)
+
+
+# --- stubs ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["Controller", "ControllerConfig", "McapLogger"])
+def test_stubs_describe_the_controller_classes(name: str) -> None:
+    import ast
+
+    stub = Path(wbc.__file__).with_name("_wbc.pyi")
+    tree = ast.parse(stub.read_text())
+    classes = {n.name: n for n in tree.body if isinstance(n, ast.ClassDef)}
+    assert {"ConfigError", "StepError", name} <= set(classes)
+    stubbed = {
+        n.name
+        for n in classes[name].body
+        if isinstance(n, ast.FunctionDef) and not n.name.startswith("_")
+    }
+    public = {n for n in dir(getattr(wbc, name)) if not n.startswith("_")}
+    assert stubbed == public
+    assert name in wbc.__all__

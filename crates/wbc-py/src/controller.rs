@@ -47,7 +47,10 @@ impl PyController {
     }
 
     fn set_reference(&self, request: ReferenceRequest) -> PyResult<()> {
-        self.lock().ctrl.set_reference(request).map_err(config_error)
+        self.lock()
+            .ctrl
+            .set_reference(request)
+            .map_err(config_error)
     }
 }
 
@@ -126,7 +129,10 @@ fn telemetry_dict<'py>(
         vector(py, &t.relative_feet_pose_error),
     )?;
     d.set_item("com_error", vector(py, &t.com_error))?;
-    d.set_item("body_orientation_error", vector(py, &t.body_orientation_error))?;
+    d.set_item(
+        "body_orientation_error",
+        vector(py, &t.body_orientation_error),
+    )?;
     let n = t.stack_len.min(t.task_error_norms.len());
     d.set_item("task_error_norms", vector(py, &t.task_error_norms[..n]))?;
     d.set_item("stack_len", t.stack_len)?;
@@ -142,7 +148,10 @@ fn telemetry_dict<'py>(
 
 fn sample_dict<'py>(py: Python<'py>, s: &ReferenceSample) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("left_in_right", matrix(py, &s.left_in_right.to_homogeneous()))?;
+    d.set_item(
+        "left_in_right",
+        matrix(py, &s.left_in_right.to_homogeneous()),
+    )?;
     d.set_item("com", vector(py, s.com.as_slice()))?;
     d.set_item("body", matrix(py, s.body.to_rotation_matrix().matrix()))?;
     Ok(d)

@@ -153,18 +153,22 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         return Ok((view.as_array().to_vec(), vec![a.len()]));
     }
     let py = obj.py();
-    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>() {
+    if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>()
+    {
         return Err(PyTypeError::new_err(format!(
             "{what} must hold real numbers, got a string"
         )));
     }
     let asarray = py.import("numpy")?.getattr("asarray")?;
     let arr = asarray.call1((obj,)).map_err(|e| {
-        PyValueError::new_err(format!("{what} cannot be read as an array: {}", e.value(py)))
+        PyValueError::new_err(format!(
+            "{what} cannot be read as an array: {}",
+            e.value(py)
+        ))
     })?;
-    let untyped = arr
-        .cast::<PyUntypedArray>()
-        .map_err(|_| PyTypeError::new_err(format!("{what} must be an array-like of real numbers")))?;
+    let untyped = arr.cast::<PyUntypedArray>().map_err(|_| {
+        PyTypeError::new_err(format!("{what} must be an array-like of real numbers"))
+    })?;
     let shape = untyped.shape().to_vec();
     let dtype = untyped.dtype();
     let name = dtype.str().map(|s| s.to_string()).unwrap_or_default();

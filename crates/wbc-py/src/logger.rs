@@ -66,9 +66,7 @@ impl PyMcapLogger {
                 "joint name {d:?} appears twice"
             )));
         }
-        let log = py
-            .detach(|| McapLog::create(&path))
-            .map_err(log_error)?;
+        let log = py.detach(|| McapLog::create(&path)).map_err(log_error)?;
         Ok(PyMcapLogger {
             state: Mutex::new(State::Created(log)),
             path,
@@ -95,14 +93,14 @@ impl PyMcapLogger {
             let tel = *c.telemetry();
             let t = t.unwrap_or(tel.t);
             let mut state = self.lock();
-            if let State::Created(_) = &*state {
-                let State::Created(log) = std::mem::replace(&mut *state, State::Closed) else {
-                    unreachable!()
-                };
-                let joints: Vec<&str> = self.joint_names.iter().map(String::as_str).collect();
-                let names = task_names(c);
-                let tasks: Vec<&str> = names.iter().map(String::as_str).collect();
-                *state = State::Open(TelemetryLog::open(log, &joints, &tasks).map_err(log_error)?);
+            if matches!(&*state, State::Created(_)) {
+                if let State::Created(log) = std::mem::replace(&mut *state, State::Closed) {
+                    let joints: Vec<&str> = self.joint_names.iter().map(String::as_str).collect();
+                    let names = task_names(c);
+                    let tasks: Vec<&str> = names.iter().map(String::as_str).collect();
+                    *state =
+                        State::Open(TelemetryLog::open(log, &joints, &tasks).map_err(log_error)?);
+                }
             }
             let log = match &mut *state {
                 State::Open(log) => log,
