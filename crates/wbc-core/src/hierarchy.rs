@@ -35,8 +35,8 @@ pub struct Hierarchy {
     q: DMatrix<f64>,
     rank: usize,
     dq: DVector<f64>,
+    /// Rows of J P, one per column.
     jp: DMatrix<f64>,
-    jq: DMatrix<f64>,
     tmp: DVector<f64>,
     p: DMatrix<f64>,
 }
@@ -50,8 +50,7 @@ impl Hierarchy {
             q: DMatrix::zeros(nq, nq),
             rank: 0,
             dq: DVector::zeros(nq),
-            jp: DMatrix::zeros(MAX_TASK_DIM, nq),
-            jq: DMatrix::zeros(MAX_TASK_DIM, nq),
+            jp: DMatrix::zeros(nq, MAX_TASK_DIM),
             tmp: DVector::zeros(nq),
             p: DMatrix::zeros(nq, nq),
         }
@@ -76,70 +75,73 @@ impl Hierarchy {
     pub fn push(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
         let n = self.dq.len();
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
-        let r = self.rank;
-        // JQ (m x r), then JP = J P_0 - (JQ) Q^T.
-        for t in 0..r {
-            let qt = self.q.column(t);
-            for i in 0..m {
-                self.jq[(i, t)] = qt.tr_dot(&j.row(i));
-            }
-        }
-        for c in 0..n {
-            for i in 0..m {
-                let mut v = j[(i, c)] * self.mask[c];
-                for t in 0..r {
-                    v -= self.jq[(i, t)] * self.q[(c, t)];
-                }
-                self.jp[(i, c)] = v;
-            }
-        }
-        // Residual e - J dq_{k-1}.
-        let mut res = Vector6::zeros();
-        for i in 0..m {
-            res[i] = e[i] - self.dq.tr_dot(&j.row(i));
-        }
-        // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
-        // Rows whose remainder is below the tolerance are rank-deficient directions.
-        let mut coef = Matrix6::zeros();
-        let mut used = [false; MAX_TASK_DIM];
+        let first = self.rank;
         let mut report = LevelReport {
             min_singular_value: f64::INFINITY,
             ..Default::default()
         };
-        let first = self.rank;
-        for _ in 0..m {
+        let (qs, rows, mask, dq) = (
+            self.q.as_mut_slice(),
+            self.jp.as_mut_slice(),
+            self.mask.as_slice(),
+            self.dq.as_mut_slice(),
+        );
+        // Residual e - J dq_{k-1}, and each row of J P = J P_0 - (J Q) Q^T, kept
+        // contiguous (one column of `jp` per row of J).
+        let mut res = Vector6::zeros();
+        for i in 0..m {
+            let row = &mut rows[i * n..(i + 1) * n];
+            let mut jdq = 0.0;
+            for c in 0..n {
+                let v = j[(i, c)];
+                jdq += v * dq[c];
+                row[c] = v * mask[c];
+            }
+            res[i] = e[i] - jdq;
+            for t in 0..first {
+                let qt = &qs[t * n..(t + 1) * n];
+                let d = dot(qt, row);
+                axpy(-d, qt, row);
+            }
+        }
+        // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
+        // A remainder below the tolerance is a rank-deficient direction.
+        let mut coef = Matrix6::zeros();
+        let mut used = [false; MAX_TASK_DIM];
+        for k in 0..m {
             let mut best = (usize::MAX, 0.0);
-            for i in (0..m).filter(|&i| !used[i]) {
-                let nn = self.jp.row(i).norm_squared();
-                if nn > best.1 {
+            for (i, u) in used.iter().enumerate().take(m) {
+                let row = &rows[i * n..(i + 1) * n];
+                let nn = dot(row, row);
+                if !u && nn > best.1 {
                     best = (i, nn);
                 }
             }
             let (pivot, nn) = best;
-            if pivot == usize::MAX || nn <= self.rank_tolerance || self.rank >= n {
+            let col = first + k;
+            if pivot == usize::MAX || nn <= self.rank_tolerance || col >= n {
                 break;
             }
             used[pivot] = true;
             let inv = 1.0 / nn.sqrt();
-            let col = self.rank;
-            let k = col - first;
+            let (_, fresh) = qs.split_at_mut(col * n);
+            let qc = &mut fresh[..n];
             for c in 0..n {
-                self.q[(c, col)] = self.jp[(pivot, c)] * inv;
+                qc[c] = rows[pivot * n + c] * inv;
             }
             for l in 0..m {
-                let d = self.q.column(col).tr_dot(&self.jp.row(l));
+                let row = &mut rows[l * n..(l + 1) * n];
+                let d = dot(qc, row);
                 coef[(l, k)] = d;
                 if !used[l] || l == pivot {
-                    for c in 0..n {
-                        self.jp[(l, c)] -= d * self.q[(c, col)];
-                    }
+                    axpy(-d, qc, row);
                 }
             }
             report.min_singular_value = report.min_singular_value.min(nn.sqrt());
-            self.rank += 1;
             report.rank += 1;
         }
         let k = report.rank;
+        self.rank += k;
         if k == 0 {
             return report;
         }
@@ -149,8 +151,8 @@ impl Hierarchy {
         let mut rhs = Vector6::zeros();
         for a in 0..k {
             for b in 0..k {
-                normal[(a, b)] = (0..m).map(|l| coef[(l, a)] * coef[(l, b)]).sum::<f64>()
-                    + if a == b { lambda2 } else { 0.0 };
+                let v: f64 = (0..m).map(|l| coef[(l, a)] * coef[(l, b)]).sum();
+                normal[(a, b)] = v + if a == b { lambda2 } else { 0.0 };
             }
             rhs[a] = (0..m).map(|l| coef[(l, a)] * res[l]).sum();
         }
@@ -160,10 +162,8 @@ impl Hierarchy {
         };
         let c = chol.solve(&rhs);
         for t in 0..k {
-            let col = first + t;
-            for row in 0..n {
-                self.dq[row] += self.q[(row, col)] * c[t];
-            }
+            let qt = &qs[(first + t) * n..(first + t + 1) * n];
+            axpy(c[t], qt, dq);
         }
         report
     }
@@ -209,6 +209,28 @@ impl Hierarchy {
         }
         &self.p
     }
+}
+
+/// Four independent sums, so the products pipeline (a single running sum cannot be reordered).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    y.iter_mut().zip(x).for_each(|(y, x)| *y += alpha * x);
 }
 
 #[cfg(test)]
