@@ -111,17 +111,16 @@ impl Default for Stabilizer {
             params,
             npid: Npid2::default(),
             enabled: on,
-            fade: if on { 1.0 } else { 0.0 },
-            output: StabilizerOutput {
-                fade: if on { 1.0 } else { 0.0 },
-                ..StabilizerOutput::default()
-            },
+            fade: 0.0,
+            output: StabilizerOutput::default(),
         }
     }
 }
 
 impl Stabilizer {
-    /// A stabilizer at rest; it starts fully on if `params.enabled`, else off.
+    /// A stabilizer at rest. Enabled or not, its output starts at zero and fades
+    /// in over `fade_time` once on and in contact: a controller taking over a
+    /// standing robot does not kick it.
     pub fn new(params: StabilizerParams) -> Result<Self, ParamError> {
         params.validate()?;
         let on = params.enabled;
@@ -129,11 +128,8 @@ impl Stabilizer {
             npid: Npid2::new(params.npid_x.clone(), params.npid_y.clone())?,
             params,
             enabled: on,
-            fade: if on { 1.0 } else { 0.0 },
-            output: StabilizerOutput {
-                fade: if on { 1.0 } else { 0.0 },
-                ..StabilizerOutput::default()
-            },
+            fade: 0.0,
+            output: StabilizerOutput::default(),
         })
     }
 
@@ -280,7 +276,8 @@ mod tests {
 
     #[test]
     fn chain_matches_the_equations() {
-        let mut s = Stabilizer::new(params()).expect("valid");
+        // No fade: the output is the equations' from the first step.
+        let mut s = Stabilizer::new(StabilizerParams { fade_time: 0.0, ..params() }).expect("valid");
         // Left 30 N, right 10 N: eps = 0.75 * dl + 0.25 * dr.
         let dl = Vector2::new(0.02, -0.01);
         let dr = Vector2::new(-0.02, 0.03);
