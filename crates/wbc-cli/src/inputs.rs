@@ -24,21 +24,8 @@ pub fn line_of(text: &str, offset: usize) -> usize {
         + 1
 }
 
-/// Checks that the controller configuration is readable TOML.
-///
-/// PLACEHOLDER: becomes the load of wbc-core's typed controller
-/// configuration (whose errors name the field) once it is exported.
-pub fn check_config(path: &Path) -> Result<(), CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        CliError::bad_input(format!("cannot read config file {}: {e}", path.display()))
-    })?;
-    toml::from_str::<toml::Table>(&text).map_err(|e| {
-        let line = e.span().map_or(1, |s| line_of(&text, s.start));
-        CliError::bad_input(format!(
-            "config {}:{line}: {}",
-            path.display(),
-            e.message().trim()
-        ))
-    })?;
-    Ok(())
+/// Reads the controller configuration (wbc-core's typed form); the error
+/// names the file and the line or the field.
+pub fn check_config(path: &Path) -> Result<wbc_core::ControllerConfig, CliError> {
+    crate::control::load_config(path)
 }

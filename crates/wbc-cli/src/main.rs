@@ -3,8 +3,10 @@
 
 mod alloc;
 mod bench;
+mod control;
 mod exit;
 mod inputs;
+mod model_info;
 mod reference;
 mod run;
 mod signals;
@@ -19,7 +21,7 @@ use exit::{Exit, EXIT_CODES_HELP};
 static GLOBAL: alloc::CountingAlloc = alloc::CountingAlloc;
 
 /// Whole-body control of humanoid robots (Galdeano et al., IJHR 2021):
-/// hard-timed benches and batch scenario runs.
+/// hard-timed benches, batch scenario runs and model inspection.
 #[derive(Debug, Parser)]
 #[command(name = "wbc", version, after_help = EXIT_CODES_HELP)]
 struct Cli {
@@ -37,6 +39,10 @@ enum Command {
     /// summary, an MCAP log per run and one CSV table.
     #[command(after_help = run::RUN_HELP)]
     Run(run::RunArgs),
+    /// Print a URDF model's joints and limits, frames, total mass and the
+    /// centre of mass at q = 0.
+    #[command(after_help = EXIT_CODES_HELP)]
+    Model(model_info::ModelArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +51,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Bench(args) => bench::run(args).map(|()| Exit::Ok),
         Command::Run(args) => run::run(args),
+        Command::Model(args) => model_info::run(args).map(|()| Exit::Ok),
     };
     match result {
         Ok(exit) => exit.into(),

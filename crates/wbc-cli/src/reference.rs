@@ -1,21 +1,9 @@
 //! Reference kinds (`stance`, `sine`, `walk`) and their parameters, shared by
-//! `wbc bench` and the scenarios of `wbc run`.
-//!
-//! PLACEHOLDER: [`Reference::com`] is a stand-in CoM reference so that the
-//! harness has something to drive; the references of wbc-core replace it
-//! when the controller is wired in (the parameters stay).
-
-use std::f64::consts::TAU;
+//! `wbc bench` and the scenarios of `wbc run`; [`crate::control::request`]
+//! turns them into the controller's reference requests.
 
 use serde::Serialize;
-
-/// An axis of the sine reference.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Axis {
-    X,
-    Y,
-}
+use wbc_core::reference::WalkParams;
 
 /// The kind of reference, as `--reference` names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -25,27 +13,30 @@ pub enum ReferenceKind {
     Walk,
 }
 
-/// A reference with its parameters (SI units).
+/// A reference with its parameters (SI units). Each is laid on the stance
+/// the controller captures at its first step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum Reference {
-    /// Keep the initial posture.
+    /// Keep the initial stance.
     Stance,
-    /// CoM along `axis`: `(amplitude + growth * t) * sin(2 pi t / period)`
-    /// (the paper's first experiment grows the amplitude until the fall).
+    /// CoM forward: `(amplitude + growth * t) * sin(2 pi t / period)` (the
+    /// paper's first experiment grows the amplitude until the fall).
     Sine {
-        axis: Axis,
         amplitude: f64,
         period: f64,
         growth: f64,
     },
-    /// Cyclic walking references (section 3.4-3.5).
+    /// Cyclic walking (section 3.4-3.5); the step width and the CoM height
+    /// are the stance's.
     Walk {
         step_length: f64,
-        step_width: f64,
         step_height: f64,
+        /// One cycle: a left then a right step, s.
         period: f64,
         double_support: f64,
+        /// Time over which the sway grows before the first step, s.
+        start_ramp: f64,
     },
 }
 
@@ -55,18 +46,20 @@ impl Reference {
         match kind {
             ReferenceKind::Stance => Reference::Stance,
             ReferenceKind::Sine => Reference::Sine {
-                axis: Axis::X,
                 amplitude: 0.01,
                 period: 1.5,
                 growth: 0.0,
             },
-            ReferenceKind::Walk => Reference::Walk {
-                step_length: 0.03,
-                step_width: 0.088,
-                step_height: 0.02,
-                period: 1.0,
-                double_support: 0.2,
-            },
+            ReferenceKind::Walk => {
+                let w = WalkParams::default();
+                Reference::Walk {
+                    step_length: w.step_length,
+                    step_height: w.step_height,
+                    period: w.period,
+                    double_support: w.double_support,
+                    start_ramp: w.start_ramp,
+                }
+            }
         }
     }
 
@@ -78,36 +71,6 @@ impl Reference {
             Reference::Walk { .. } => "walk",
         }
     }
-
-    /// PLACEHOLDER: desired CoM at time `t` from the initial CoM `com0` and
-    /// the centre `mid` between the feet. `walk` only sways the CoM from one
-    /// foot towards the other, since the placeholder does not move the feet.
-    pub fn com(&self, t: f64, com0: &[f64; 3], mid: &[f64; 2]) -> [f64; 3] {
-        match *self {
-            Reference::Stance => *com0,
-            Reference::Sine {
-                axis,
-                amplitude,
-                period,
-                growth,
-            } => {
-                let a = (amplitude + growth * t) * (TAU * t / period).sin();
-                let mut c = *com0;
-                match axis {
-                    Axis::X => c[0] += a,
-                    Axis::Y => c[1] += a,
-                }
-                c
-            }
-            Reference::Walk {
-                step_width, period, ..
-            } => {
-                // One step per period, alternating feet: sway at half the rate.
-                let sway = 0.35 * step_width * (TAU * t / (2.0 * period)).sin();
-                [mid[0], mid[1] + sway, com0[2]]
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -115,18 +78,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sine_grows_and_stance_holds() {
-        let com0 = [0.0, 0.044, 0.3];
-        let mid = [0.0, 0.044];
-        assert_eq!(Reference::Stance.com(3.0, &com0, &mid), com0);
-        let sine = Reference::Sine {
-            axis: Axis::X,
-            amplitude: 0.01,
-            period: 1.0,
-            growth: 0.01,
-        };
-        let c = sine.com(1.25, &com0, &mid);
-        assert!((c[0] - 0.0225).abs() < 1e-12, "{c:?}");
-        assert_eq!(c[1], 0.044);
+    fn defaults_follow_the_core() {
+        assert_eq!(
+            Reference::default_of(ReferenceKind::Stance).kind(),
+            "stance"
+        );
+        match Reference::default_of(ReferenceKind::Walk) {
+            Reference::Walk { period, .. } => assert_eq!(period, WalkParams::default().period),
+            other => panic!("{other:?}"),
+        }
     }
 }

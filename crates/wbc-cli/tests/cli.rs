@@ -23,11 +23,14 @@ fn model() -> PathBuf {
 /// valid head; returns the folder and the scenario's path.
 fn scenario(head: bool, body: &str) -> Result<(tempfile::TempDir, PathBuf), std::io::Error> {
     let dir = tempfile::tempdir()?;
-    std::fs::write(dir.path().join("controller.toml"), "dt = 0.001\n")?;
+    std::fs::copy(
+        model().with_extension("toml"),
+        dir.path().join("controller.toml"),
+    )?;
     let mut text = String::new();
     if head {
         text.push_str(&format!(
-            "name = \"run1\"\nduration = 0.5\nmodel = {:?}\nconfig = \"controller.toml\"\nstabilizer = true\n",
+            "name = \"run1\"\nduration = 0.5\nmodel = {:?}\nconfig = \"controller.toml\"\nstabilizer = false\n",
             model().display().to_string()
         ));
     }
@@ -161,7 +164,7 @@ fn runs_write_summary_log_and_table() -> TestResult {
         &falls,
         format!(
             "name = \"falls\"\nduration = 30.0\nmodel = {:?}\nconfig = \"controller.toml\"\nstabilizer = false\n\
-             [reference]\nkind = \"sine\"\namplitude = 0.01\ngrowth = 0.01\n",
+             [reference]\nkind = \"sine\"\namplitude = 0.0\ngrowth = 0.01\n",
             model().display().to_string()
         ),
     )?;
@@ -330,5 +333,58 @@ fn interrupted_bench_finishes_its_log() -> TestResult {
     let bytes = std::fs::read(&log)?;
     assert!(mcap::Summary::read(&bytes)?.is_some());
     assert!(mcap::MessageStream::new(&bytes)?.all(|m| m.is_ok()));
+    Ok(())
+}
+
+#[test]
+fn model_prints_joints_mass_and_com() -> TestResult {
+    let o = wbc(&["model", &model().display().to_string(), "--json"])?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout)?;
+    assert_eq!(v["dof"], 26);
+    assert_eq!(v["joints"].as_array().map(Vec::len), Some(26));
+    let mass = v["total_mass"].as_f64().unwrap_or(0.0);
+    assert!((mass - 8.8024).abs() < 1e-4, "{mass}");
+    assert!(v["com_at_zero"].as_array().is_some_and(|c| c.len() == 3));
+    let frames: Vec<&str> = v["frames"]
+        .as_array()
+        .map(|f| f.iter().filter_map(Value::as_str).collect())
+        .unwrap_or_default();
+    for f in ["R_FOOT", "L_FOOT", "WAIST"] {
+        assert!(frames.contains(&f), "{f} in {frames:?}");
+    }
+    let knee = &v["joints"]
+        .as_array()
+        .and_then(|j| j.iter().find(|j| j["name"] == "R_LFE_R_KN_joint"))
+        .cloned()
+        .unwrap_or(Value::Null);
+    assert!(knee["lower"].as_f64() < knee["upper"].as_f64(), "{knee}");
+
+    let text = wbc(&["model", &model().display().to_string()])?;
+    assert_eq!(text.status.code(), Some(0));
+    let out = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        out.contains("dof: 26") && out.contains("8.8024 kg"),
+        "{out}"
+    );
+
+    let bad = wbc(&["model", "/nonexistent/robot.urdf"])?;
+    assert_eq!(bad.status.code(), Some(3));
+    Ok(())
+}
+
+#[test]
+fn bench_runs_the_controller_without_allocating() -> TestResult {
+    let o = wbc(&["bench", "--duration", "1s", "--json", "--reference", "walk"])?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout)?;
+    assert_eq!(v["allocations_per_step"], 0.0, "{v}");
+    assert_eq!(v["allocations"], 0, "{v}");
+    assert!(
+        v["workload"]
+            .as_str()
+            .is_some_and(|w| w.starts_with("wbc_core::Controller::step")),
+        "{v}"
+    );
     Ok(())
 }

@@ -5,7 +5,6 @@ mod rt;
 mod stats;
 mod telemetry;
 pub mod timed_loop;
-mod workload;
 
 use std::cell::RefCell;
 use std::path::PathBuf;
@@ -13,25 +12,31 @@ use std::time::Duration;
 
 use clap::Args;
 
+use nalgebra::{Isometry3, Point3};
+use wbc_core::Controller;
+
+use crate::control;
 use crate::exit::CliError;
 use crate::inputs;
 use crate::reference::{Reference, ReferenceKind};
+use crate::run::plant;
+use crate::run::reduced::{Measurement, PlantDisturbances, ReducedPlant};
 use crate::signals;
 use stats::BenchReport;
 use timed_loop::LoopConfig;
-use workload::PlaceholderController;
-
-/// Standard gravity, m/s^2.
-const G: f64 = 9.81;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Robot model (URDF). Without it a 26-joint stand-in workload runs.
-    #[arg(long, value_name = "URDF")]
-    pub model: Option<PathBuf>,
-    /// Controller configuration (TOML).
-    #[arg(long, value_name = "TOML")]
-    pub config: Option<PathBuf>,
+    /// Robot model (URDF); the default is looked up from the current folder,
+    /// then in the repository the binary was built from.
+    #[arg(long, value_name = "URDF", default_value = control::DEFAULT_MODEL)]
+    pub model: PathBuf,
+    /// Controller configuration (TOML); default looked up as --model's.
+    #[arg(long, value_name = "TOML", default_value = control::DEFAULT_CONFIG)]
+    pub config: PathBuf,
+    /// Run without the stabilizer.
+    #[arg(long)]
+    pub no_stabilizer: bool,
     /// Loop rate, Hz.
     #[arg(long, default_value = "1000", value_parser = parse_rate, value_name = "HZ")]
     pub rate: f64,
@@ -63,11 +68,20 @@ pub struct BenchArgs {
 
 /// What the loop's two hooks share.
 struct BenchState {
-    controller: PlaceholderController,
+    controller: Controller,
+    plant: ReducedPlant,
+    /// The last measurement: its forces go to the next step.
+    measurement: Measurement,
     q: Vec<f64>,
     q_cmd: Vec<f64>,
-    forces: [f64; 8],
     step_error: Option<String>,
+    plant_error: Option<String>,
+}
+
+/// A point of the right-foot frame in the ground frame.
+fn to_ground(g: &Isometry3<f64>, p: &[f64; 3]) -> [f64; 3] {
+    let p = g * Point3::new(p[0], p[1], p[2]);
+    [p.x, p.y, p.z]
 }
 
 fn parse_rate(s: &str) -> Result<f64, String> {
@@ -97,12 +111,10 @@ pub fn parse_duration(s: &str) -> Result<Duration, String> {
 
 /// Runs the bench; prints the report on stdout.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let model = args.model.as_deref().map(inputs::load_model).transpose()?;
-    if let Some(config) = &args.config {
-        // The controller's typed configuration is read here once it exists;
-        // until then the file is only checked to be readable TOML.
-        inputs::check_config(config)?;
-    }
+    let model_path = control::resolve_default(&args.model, control::DEFAULT_MODEL);
+    let config_path = control::resolve_default(&args.config, control::DEFAULT_CONFIG);
+    let model = inputs::load_model(&model_path)?;
+    let cfg = inputs::check_config(&config_path)?;
     let period_ns = (1e9 / args.rate).round() as u64;
     let steps = (args.duration.as_secs_f64() * args.rate).round().max(1.0) as u64;
     let config = LoopConfig {
@@ -111,20 +123,27 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         spin_ns: args.spin.as_nanos().min(u128::from(period_ns)) as u64,
     };
 
-    // PLACEHOLDER: replace with
-    // `wbc_core::controller::Controller::new(model, config)?` and keep the
-    // loop below as it is: its `step` has the same signature.
-    let workload_name = if model.is_some() {
-        "placeholder: forward kinematics + CoM of the model + 12-row damped solve"
-    } else {
-        "placeholder: 26-joint stand-in, 12-row damped solve (no --model)"
-    };
-    let controller = PlaceholderController::new(model, Reference::default_of(args.reference));
+    let reference = Reference::default_of(args.reference);
+    let workload_name = format!(
+        "wbc_core::Controller::step on {} ({} joints), reference {}, stabilizer {}; \
+         plant: ideal servos, cart-table ZMP to 8 FSR forces (outside the timing)",
+        model_path.display(),
+        model.nq(),
+        reference.kind(),
+        if args.no_stabilizer { "off" } else { "on" },
+    );
+    let q0 = control::settled_posture(&model, &cfg, &config_path, 1000)?;
+    let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())
+        .map_err(|e| CliError::bad_input(format!("plant: {e}")))?;
+    let measurement = plant
+        .measure(&q0, [0.0; 2])
+        .map_err(|e| CliError::runtime(format!("plant: {e}")))?;
+    let controller = control::build(model, cfg, &config_path, &reference, !args.no_stabilizer)?;
+    let joint_names = controller.model().joint_names().to_vec();
 
-    let nq = controller.nq();
     let mut telemetry = match &args.mcap {
         Some(path) => Some(
-            telemetry::start(path, controller.joint_names())
+            telemetry::start(path, &joint_names)
                 .map_err(|e| CliError::runtime(format!("cannot start the MCAP log: {e}")))?,
         ),
         None => None,
@@ -160,22 +179,26 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             }
 
             // The reduced plant of the bench: ideal position servos
-            // (q <- q_cmd) and the weight spread evenly over the 8 sensors.
-            // Both hooks of the loop reach the state through one RefCell.
+            // (q <- q_cmd) and the cart-table ZMP turned into the 8 forces,
+            // both in the second hook, outside the timing. Both hooks reach
+            // the state through one RefCell.
             let state = RefCell::new(BenchState {
-                forces: [controller.total_mass() * G / 8.0; 8],
                 controller,
-                q: vec![0.0; nq],
-                q_cmd: vec![0.0; nq],
+                plant,
+                measurement,
+                q_cmd: q0.clone(),
+                q: q0,
                 step_error: None,
+                plant_error: None,
             });
+            let dt = 1.0 / rate;
             let stats = timed_loop::run(
                 &config,
                 stop,
                 |_k, t| {
                     let mut guard = state.borrow_mut();
                     let s = &mut *guard;
-                    match s.controller.step(&s.q, &s.forces, t) {
+                    match s.controller.step(&s.q, &s.measurement.forces, t) {
                         Ok(q_cmd) => s.q_cmd.copy_from_slice(q_cmd),
                         Err(e) => {
                             if s.step_error.is_none() {
@@ -189,19 +212,47 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                     let s = &mut *guard;
                     if let Some(sender) = sender.as_mut() {
                         let tel = s.controller.telemetry();
+                        let m = &s.measurement;
+                        let g = &m.right_in_ground;
+                        let nan2 = [f64::NAN; 2];
                         sender.send(|sample| {
                             sample.t = t;
                             sample.q.copy_from_slice(&s.q);
                             sample.q_cmd.copy_from_slice(&s.q_cmd);
-                            sample.com_desired = tel.com_desired;
-                            sample.com = tel.com;
+                            sample.com_desired = to_ground(g, &tel.com_desired);
+                            sample.com = m.com;
+                            let z = to_ground(g, &[tel.zmp[0], tel.zmp[1], 0.0]);
+                            sample.zmp_desired = [m.out.zmp[0], m.out.zmp[1]];
+                            sample.zmp_measured = [z[0], z[1]];
+                            sample.zmp_left =
+                                plant::cop_of(&m.forces[..4], &m.sensors[..4]).unwrap_or(nan2);
+                            sample.zmp_right =
+                                plant::cop_of(&m.forces[4..], &m.sensors[4..]).unwrap_or(nan2);
+                            sample.zmp_error = tel.zmp_error;
+                            sample.stabilizer_u = tel.stabilizer_u;
+                            sample.com_correction = tel.com_correction;
+                            sample.tilt = tel.tilt;
+                            sample.stabilizer_enabled = tel.stabilizer_enabled;
+                            sample.relative_feet_pose_error = tel.relative_feet_pose_error;
+                            sample.com_error = tel.com_error;
+                            sample.body_orientation_error = tel.body_orientation_error;
+                            sample.margins = [tel.mx, tel.my, tel.mx_min, tel.my_min];
                         });
                     }
                     // Ideal servos: the next step measures this command.
                     s.q.copy_from_slice(&s.q_cmd);
+                    match s.plant.measure(&s.q, [0.0; 2]) {
+                        Ok(m) => s.measurement = m,
+                        Err(e) => {
+                            if s.plant_error.is_none() {
+                                s.plant_error = Some(format!("plant at t = {} s: {e}", t + dt));
+                            }
+                        }
+                    }
                 },
             );
-            let step_error = state.into_inner().step_error;
+            let state = state.into_inner();
+            let step_error = state.step_error.or(state.plant_error);
             let dropped = sender.as_ref().map_or(0, |s| s.dropped());
             drop(sender);
             (stats, report, dropped, step_error)

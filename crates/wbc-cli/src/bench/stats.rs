@@ -46,10 +46,12 @@ pub struct BenchReport {
     pub wake_jitter_ns: Percentiles,
     pub deadline_misses: u64,
     pub allocations_per_step: f64,
+    /// Heap allocations counted inside all the steps.
+    pub allocations: u64,
     pub steps: u64,
     pub rate_hz: f64,
     pub duration_s: f64,
-    /// What ran in the step (`placeholder-*` until the controller is wired).
+    /// What ran in the step.
     pub workload: String,
     /// Telemetry samples dropped because the log writer fell behind.
     pub telemetry_dropped: u64,
@@ -73,6 +75,7 @@ impl BenchReport {
             } else {
                 stats.allocations as f64 / stats.steps as f64
             },
+            allocations: stats.allocations,
             steps: stats.steps,
             rate_hz,
             duration_s: stats.elapsed_ns as f64 * 1e-9,

@@ -9,13 +9,87 @@ use std::thread::JoinHandle;
 
 use wbc_core::log::{LogError, TelemetryLog};
 
-/// One step's telemetry.
+/// The tasks whose errors are logged, as the controller's telemetry holds them.
+pub const TASKS: [&str; 3] = ["relative_feet_pose", "com", "body_orientation"];
+
+/// One step's telemetry; positions in the plant's ground frame.
 pub struct Sample {
     pub t: f64,
     pub q: Vec<f64>,
     pub q_cmd: Vec<f64>,
     pub com_desired: [f64; 3],
     pub com: [f64; 3],
+    pub zmp_desired: [f64; 2],
+    pub zmp_measured: [f64; 2],
+    pub zmp_left: [f64; 2],
+    pub zmp_right: [f64; 2],
+    pub zmp_error: [f64; 2],
+    pub stabilizer_u: [f64; 2],
+    pub com_correction: [f64; 3],
+    pub tilt: [f64; 3],
+    pub stabilizer_enabled: bool,
+    pub relative_feet_pose_error: [f64; 6],
+    pub com_error: [f64; 3],
+    pub body_orientation_error: [f64; 3],
+    /// Current and smallest margins (the controller's, section 2.2.3).
+    pub margins: [f64; 4],
+}
+
+impl Sample {
+    fn new(nq: usize) -> Self {
+        Self {
+            t: 0.0,
+            q: vec![0.0; nq],
+            q_cmd: vec![0.0; nq],
+            com_desired: [0.0; 3],
+            com: [0.0; 3],
+            zmp_desired: [0.0; 2],
+            zmp_measured: [0.0; 2],
+            zmp_left: [0.0; 2],
+            zmp_right: [0.0; 2],
+            zmp_error: [0.0; 2],
+            stabilizer_u: [0.0; 2],
+            com_correction: [0.0; 3],
+            tilt: [0.0; 3],
+            stabilizer_enabled: false,
+            relative_feet_pose_error: [0.0; 6],
+            com_error: [0.0; 3],
+            body_orientation_error: [0.0; 3],
+            margins: [0.0; 4],
+        }
+    }
+
+    /// Writes the sample on every standard channel.
+    fn write(&self, log: &mut TelemetryLog) -> Result<(), LogError> {
+        let t = self.t;
+        log.joint_state(t, &self.q, &self.q_cmd)?;
+        log.com(t, &self.com_desired, &self.com)?;
+        log.zmp(
+            t,
+            &self.zmp_desired,
+            &self.zmp_measured,
+            &self.zmp_left,
+            &self.zmp_right,
+        )?;
+        log.stabilizer(
+            t,
+            &self.zmp_error,
+            &self.stabilizer_u,
+            &self.com_correction,
+            &self.tilt,
+            self.stabilizer_enabled,
+        )?;
+        log.task_errors(
+            t,
+            &[
+                &self.relative_feet_pose_error,
+                &self.com_error,
+                &self.body_orientation_error,
+            ],
+        )?;
+        let [mx, my, mx_min, my_min] = self.margins;
+        log.margins(t, mx, my, mx_min, my_min)
+    }
 }
 
 /// The loop's end of the pipe.
@@ -73,18 +147,12 @@ pub fn start(
     joint_names: &[String],
 ) -> Result<(TelemetrySender, TelemetryWriter), LogError> {
     let names: Vec<&str> = joint_names.iter().map(String::as_str).collect();
-    let mut log = TelemetryLog::create(path, &names, &[])?;
+    let mut log = TelemetryLog::create(path, &names, &TASKS)?;
     let nq = names.len();
     let (free_tx, free_rx) = mpsc::sync_channel::<Box<Sample>>(POOL);
     let (full_tx, full_rx) = mpsc::sync_channel::<Box<Sample>>(POOL);
     for _ in 0..POOL {
-        let sample = Box::new(Sample {
-            t: 0.0,
-            q: vec![0.0; nq],
-            q_cmd: vec![0.0; nq],
-            com_desired: [0.0; 3],
-            com: [0.0; 3],
-        });
+        let sample = Box::new(Sample::new(nq));
         // The channel has room for the whole pool.
         let _ = free_tx.try_send(sample);
     }
@@ -94,10 +162,7 @@ pub fn start(
             let mut first_error = None;
             for sample in full_rx {
                 if first_error.is_none() {
-                    let result = log
-                        .joint_state(sample.t, &sample.q, &sample.q_cmd)
-                        .and_then(|()| log.com(sample.t, &sample.com_desired, &sample.com));
-                    if let Err(e) = result {
+                    if let Err(e) = sample.write(&mut log) {
                         first_error = Some(e);
                     }
                 }

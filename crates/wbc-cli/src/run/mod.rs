@@ -3,10 +3,11 @@
 //! Each run writes `<out>/<name>/summary.json` and `<out>/<name>/run.mcap`;
 //! the batch writes `<out>/summary.csv`, one row per run.
 
-mod plant;
+pub(crate) mod plant;
+pub(crate) mod reduced;
 mod scenario;
 mod sim;
-mod support;
+pub(crate) mod support;
 mod toml_path;
 
 use std::collections::BTreeMap;
@@ -18,7 +19,7 @@ use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::exit::{CliError, Exit};
-use crate::{inputs, signals};
+use crate::{control, inputs, signals};
 use sim::{RunSummary, Status};
 
 /// `wbc run --help`, after the options.
@@ -75,7 +76,8 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
     }
     let mut models = Vec::new();
     for s in &scenarios {
-        match inputs::load_model(&s.model).and_then(|m| inputs::check_config(&s.config).map(|()| m))
+        match inputs::load_model(&s.model)
+            .and_then(|m| control::load_config(&s.config).map(|c| (m, c)))
         {
             Ok(m) => models.push(m),
             Err(e) => errors.push(format!("scenario {}: {e}", s.file.display())),
@@ -122,7 +124,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
     let results: Vec<Result<RunSummary, CliError>> = pool.install(|| {
         runs.par_iter()
             .map(|(s, m, bar)| {
-                let result = sim::simulate(s, m, &args.out.join(&s.name), bar, stop);
+                let result = sim::simulate(s, &m.0, &m.1, &args.out.join(&s.name), bar, stop);
                 bar.finish();
                 result
             })
@@ -130,7 +132,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
     });
 
     let mut csv = String::from(
-        "name,status,reference,stabilizer,fall_t_s,simulated_s,steps,min_mx_m,min_my_m,max_zmp_error_m,rms_com_error_m,wall_s,scenario,mcap,error\n",
+        "name,status,reference,stabilizer,fall_t_s,simulated_s,steps,min_mx_m,min_my_m,max_zmp_error_m,rms_com_error_m,sine_amplitude_m,wall_s,scenario,mcap,error\n",
     );
     let mut exit = Exit::Ok;
     for ((s, _, _), result) in runs.iter().zip(&results) {
@@ -147,7 +149,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
                 let fall_t = r.fall.as_ref().map_or(String::new(), |f| f.t.to_string());
                 let _ = writeln!(
                     csv,
-                    "{},{status},{},{},{fall_t},{},{},{},{},{},{},{:.3},{},{},",
+                    "{},{status},{},{},{fall_t},{},{},{},{},{},{},{},{:.3},{},{},",
                     csv_field(&r.name),
                     r.reference.kind(),
                     r.stabilizer,
@@ -157,6 +159,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
                     r.min_my,
                     r.max_zmp_error,
                     r.rms_com_error,
+                    r.sine_amplitude_m.map_or(String::new(), |a| a.to_string()),
                     r.wall_s,
                     csv_field(&r.scenario.display().to_string()),
                     csv_field(&r.mcap.display().to_string()),
@@ -170,7 +173,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
                 exit = Exit::Runtime;
                 let _ = writeln!(
                     csv,
-                    "{},error,{},{},,,,,,,,,{},,{}",
+                    "{},error,{},{},,,,,,,,,,{},,{}",
                     csv_field(&s.name),
                     s.reference.kind(),
                     s.stabilizer,

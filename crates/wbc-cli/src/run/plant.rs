@@ -205,7 +205,8 @@ pub fn cart_table_zmp(com: &[f64; 3], com_acc: &[f64; 3]) -> [f64; 2] {
 }
 
 /// The 8 sensor forces of a robot of `mass` whose CoM is at `com` with
-/// acceleration `com_acc`, on `feet`, with `zmp_bias` added to the ZMP.
+/// acceleration `com_acc`, on `feet` (those in `contact`, `[left, right]`),
+/// with `zmp_bias` added to the ZMP.
 ///
 /// The weight `m g` is shared between the feet by the position of the ZMP
 /// between the two rectangle centres (projected on the segment joining them,
@@ -221,6 +222,7 @@ pub fn fsr_forces(
     feet: &Feet,
     mass: f64,
     zmp_bias: &[f64; 2],
+    contact: [bool; 2],
 ) -> Result<PlantOutput, PlantError> {
     if !(mass.is_finite() && mass > 0.0) {
         return Err(PlantError::BadMass(mass));
@@ -236,7 +238,7 @@ pub fn fsr_forces(
     }
     let ct = cart_table_zmp(com, com_acc);
     let zmp = [ct[0] + zmp_bias[0], ct[1] + zmp_bias[1]];
-    Ok(distribute(&zmp, feet, mass * G))
+    Ok(distribute_on(&zmp, feet, mass * G, contact))
 }
 
 /// Distributes `weight` onto the 8 sensors so that it acts at `zmp`; see
@@ -276,6 +278,30 @@ pub fn distribute(zmp: &[f64; 2], feet: &Feet, weight: f64) -> PlantOutput {
         left_share: lambda,
         // A clamp on an unloaded foot changes nothing.
         clamped: (clamped_r && f_r > 0.0) || (clamped_l && f_l > 0.0),
+    }
+}
+
+/// [`distribute`] over the feet in `contact` (`[left, right]`): with one foot
+/// down, all of `weight` goes to it, at the ZMP (clamped into its sensors).
+pub fn distribute_on(zmp: &[f64; 2], feet: &Feet, weight: f64, contact: [bool; 2]) -> PlantOutput {
+    let single = |foot: &Foot, left: bool| {
+        let (f, c, clamped) = foot.split(weight, zmp);
+        let z = [0.0; 4];
+        let (fl, fr) = if left { (f, z) } else { (z, f) };
+        let unloaded = [f64::NAN; 2];
+        PlantOutput {
+            forces: [fl[0], fl[1], fl[2], fl[3], fr[0], fr[1], fr[2], fr[3]],
+            zmp: *zmp,
+            zmp_reproduced: c,
+            cop: if left { [c, unloaded] } else { [unloaded, c] },
+            left_share: if left { 1.0 } else { 0.0 },
+            clamped,
+        }
+    };
+    match contact {
+        [true, false] => single(&feet.left, true),
+        [false, true] => single(&feet.right, false),
+        _ => distribute(zmp, feet, weight),
     }
 }
 
@@ -356,7 +382,14 @@ mod tests {
     fn static_com_between_the_feet_splits_evenly() -> Result<(), PlantError> {
         let feet = hoap3_feet();
         let mass = 8.8;
-        let out = fsr_forces(&[0.0, 0.044, 0.3], &[0.0; 3], &feet, mass, &[0.0; 2])?;
+        let out = fsr_forces(
+            &[0.0, 0.044, 0.3],
+            &[0.0; 3],
+            &feet,
+            mass,
+            &[0.0; 2],
+            [true; 2],
+        )?;
         check(&out, &feet, mass * G);
         assert!((out.left_share - 0.5).abs() < 1e-12);
         assert!(!out.clamped);
@@ -373,7 +406,7 @@ mod tests {
         // Accelerating forwards and to the left moves the ZMP back and right.
         let com = [0.01, 0.03, 0.3];
         let acc = [1.0, 0.5, 0.0];
-        let out = fsr_forces(&com, &acc, &feet, mass, &[0.002, -0.001])?;
+        let out = fsr_forces(&com, &acc, &feet, mass, &[0.002, -0.001], [true; 2])?;
         let expected = [0.01 - 0.3 / G * 1.0 + 0.002, 0.03 - 0.3 / G * 0.5 - 0.001];
         assert!((out.zmp[0] - expected[0]).abs() < 1e-12);
         assert!((out.zmp[1] - expected[1]).abs() < 1e-12);
@@ -453,11 +486,18 @@ mod tests {
         right.fsr[1] = right.fsr[0];
         assert!(Feet::new(base.left.placement, right).is_err());
         assert_eq!(
-            fsr_forces(&[0.0; 3], &[0.0; 3], &base, 0.0, &[0.0; 2]),
+            fsr_forces(&[0.0; 3], &[0.0; 3], &base, 0.0, &[0.0; 2], [true; 2]),
             Err(PlantError::BadMass(0.0))
         );
         assert_eq!(
-            fsr_forces(&[f64::NAN, 0.0, 0.3], &[0.0; 3], &base, 1.0, &[0.0; 2]),
+            fsr_forces(
+                &[f64::NAN, 0.0, 0.3],
+                &[0.0; 3],
+                &base,
+                1.0,
+                &[0.0; 2],
+                [true; 2]
+            ),
             Err(PlantError::NonFinite("CoM"))
         );
     }

@@ -10,20 +10,24 @@
 //!
 //! [reference]                    # optional; stance when absent
 //! kind = "sine"                  # "stance" | "sine" | "walk"
-//! axis = "x"                     # sine: "x" | "y" (default "x")
-//! amplitude = 0.01               # sine: m (default 0.01)
-//! period = 1.5                   # sine, walk: s (default 1.5 / 1.0)
+//! amplitude = 0.01               # sine: CoM x amplitude at t = 0, m (default 0.01)
+//! period = 1.5                   # sine: s (default 1.5); walk: s per cycle (default 2.0)
 //! growth = 0.002                 # sine: amplitude growth, m/s (default 0)
-//! # walk: step_length (m, 0.03), step_width (m, 0.088), step_height (m, 0.02),
-//! #       period (s per step, 1.0), double_support (share of the period, 0.2)
+//! # walk: step_length (m, 0.03), step_height (m, 0.02), period (s per cycle of
+//! #       two steps, 2.0), double_support (share of each half-cycle, 0.3),
+//! #       start_ramp (s of sway before the first step, 2.0); the step width and
+//! #       the CoM height are those of the initial stance.
 //!
 //! [gains]                        # optional overrides of the config's task gains
 //! com = 0.05                     # relative_feet_pose, com, body_orientation, joint_limits
 //!
 //! [disturbances]                 # all optional
 //! com_offset = [0.005, 0.0, 0.0] # m: the real CoM is off the model's
-//! payload = { mass = 0.5, position = [0.1, -0.15, 0.2] }  # kg, m (reference frame)
+//! payload = { mass = 0.5, position = [0.0, 0.0, -0.05], link = "R_HAND_LINK" }
+//!                                # kg, m: in `link`'s frame, else in the right-foot frame
 //! ground_tilt_deg = [0.0, 5.0]   # roll, pitch: seen as a ZMP bias h tan(angle)
+//! tilt_start = 2.0               # s: the tilt starts growing then (default 0)
+//! tilt_ramp = 10.0               # s: and reaches its value after this long (default 0)
 //! sensor_noise = { std_n = 0.3, seed = 7 }  # N, per force sensor
 //! ```
 
@@ -31,10 +35,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
+use wbc_core::reference::WalkParams;
 
 use super::toml_path::key_path_at;
 use crate::inputs::line_of;
-use crate::reference::{Axis, Reference};
+use crate::reference::Reference;
 
 /// A scenario file that could not be used.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,8 +91,11 @@ pub struct GainOverrides {
 pub struct Payload {
     /// kg.
     pub mass: f64,
-    /// m, in the reference frame.
+    /// m, in the frame of `link`, or in the reference frame without one.
     pub position: [f64; 3],
+    /// The link the mass is fixed to (it moves with it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link: Option<String>,
 }
 
 /// Gaussian noise on each force sensor.
@@ -112,8 +120,31 @@ pub struct Disturbances {
     /// Roll, pitch, degrees.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground_tilt_deg: Option<[f64; 2]>,
+    /// When the tilt starts growing, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tilt_start: Option<f64>,
+    /// How long the tilt takes to reach `ground_tilt_deg`, s (0: at once).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tilt_ramp: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sensor_noise: Option<SensorNoise>,
+}
+
+impl Disturbances {
+    /// Ground roll and pitch at time `t`, rad.
+    pub fn tilt_at(&self, t: f64) -> [f64; 2] {
+        let full = self.ground_tilt_deg.unwrap_or([0.0; 2]);
+        let start = self.tilt_start.unwrap_or(0.0);
+        let ramp = self.tilt_ramp.unwrap_or(0.0);
+        let share = if t < start {
+            0.0
+        } else if ramp > 0.0 {
+            ((t - start) / ramp).min(1.0)
+        } else {
+            1.0
+        };
+        full.map(|a| (a * share).to_radians())
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -128,29 +159,13 @@ enum KindName {
 #[serde(deny_unknown_fields)]
 struct RawReference {
     kind: Spanned<KindName>,
-    axis: Option<Spanned<Axis>>,
     amplitude: Option<Spanned<f64>>,
     period: Option<Spanned<f64>>,
     growth: Option<Spanned<f64>>,
     step_length: Option<Spanned<f64>>,
-    step_width: Option<Spanned<f64>>,
     step_height: Option<Spanned<f64>>,
     double_support: Option<Spanned<f64>>,
-}
-
-impl<'de> Deserialize<'de> for Axis {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(rename_all = "lowercase")]
-        enum A {
-            X,
-            Y,
-        }
-        Ok(match A::deserialize(d)? {
-            A::X => Axis::X,
-            A::Y => Axis::Y,
-        })
-    }
+    start_ramp: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -407,6 +422,20 @@ impl Checker<'_> {
                 ));
             }
         }
+        for (field, v) in [
+            ("disturbances.tilt_start", d.tilt_start),
+            ("disturbances.tilt_ramp", d.tilt_ramp),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(self.error(
+                        start,
+                        field,
+                        format!("{v} is out of range: 0 s or more"),
+                    ));
+                }
+            }
+        }
         if let Some(n) = &d.sensor_noise {
             if !(n.std_n.is_finite() && n.std_n >= 0.0) {
                 return Err(self.error(
@@ -427,17 +456,17 @@ impl Checker<'_> {
         };
         let allowed: &[&str] = match r.kind.get_ref() {
             KindName::Stance => &[],
-            KindName::Sine => &["axis", "amplitude", "period", "growth"],
+            KindName::Sine => &["amplitude", "period", "growth"],
             KindName::Walk => &[
                 "step_length",
-                "step_width",
                 "step_height",
                 "period",
                 "double_support",
+                "start_ramp",
             ],
         };
-        let given: [(&str, Option<usize>); 8] = [
-            ("axis", r.axis.as_ref().map(|v| v.span().start)),
+        let given: [(&str, Option<usize>); 7] = [
+            ("start_ramp", r.start_ramp.as_ref().map(|v| v.span().start)),
             ("amplitude", r.amplitude.as_ref().map(|v| v.span().start)),
             ("period", r.period.as_ref().map(|v| v.span().start)),
             ("growth", r.growth.as_ref().map(|v| v.span().start)),
@@ -445,7 +474,6 @@ impl Checker<'_> {
                 "step_length",
                 r.step_length.as_ref().map(|v| v.span().start),
             ),
-            ("step_width", r.step_width.as_ref().map(|v| v.span().start)),
             (
                 "step_height",
                 r.step_height.as_ref().map(|v| v.span().start),
@@ -477,10 +505,10 @@ impl Checker<'_> {
             None => Ok(default),
             Some(v) => self.number(v, &format!("reference.{field}"), ok, expected),
         };
+        let walk = WalkParams::default();
         Ok(match r.kind.get_ref() {
             KindName::Stance => Reference::Stance,
             KindName::Sine => Reference::Sine {
-                axis: r.axis.as_ref().map_or(Axis::X, |a| *a.get_ref()),
                 amplitude: num(
                     &r.amplitude,
                     "amplitude",
@@ -501,31 +529,31 @@ impl Checker<'_> {
                 step_length: num(
                     &r.step_length,
                     "step_length",
-                    0.03,
+                    walk.step_length,
                     |x| x.abs() <= 0.2,
                     "-0.2 to 0.2 m",
-                )?,
-                step_width: num(
-                    &r.step_width,
-                    "step_width",
-                    0.088,
-                    |x| x > 0.0 && x <= 0.3,
-                    "above 0, at most 0.3 m",
                 )?,
                 step_height: num(
                     &r.step_height,
                     "step_height",
-                    0.02,
+                    walk.step_height,
                     |x| (0.0..=0.1).contains(&x),
                     "0 to 0.1 m",
                 )?,
-                period: num(&r.period, "period", 1.0, |x| x > 0.0, "above 0 s")?,
+                period: num(&r.period, "period", walk.period, |x| x > 0.0, "above 0 s")?,
                 double_support: num(
                     &r.double_support,
                     "double_support",
-                    0.2,
+                    walk.double_support,
                     |x| (0.0..1.0).contains(&x),
                     "0 to below 1",
+                )?,
+                start_ramp: num(
+                    &r.start_ramp,
+                    "start_ramp",
+                    walk.start_ramp,
+                    |x| x >= 0.0,
+                    "0 s or more",
                 )?,
             },
         })
@@ -565,7 +593,6 @@ mod tests {
         assert_eq!(
             s.reference,
             Reference::Sine {
-                axis: Axis::X,
                 amplitude: 0.02,
                 period: 1.5,
                 growth: 0.001

@@ -1,0 +1,366 @@
+//! The reduced plant as a whole, shared by `wbc run` and `wbc bench`: ideal
+//! position servos (the caller applies q <- q_cmd), the robot's kinematics at
+//! the measured q (own workspace), which foot is on the ground, and the
+//! cart-table ZMP turned into the 8 force readings, with the disturbances of
+//! a scenario.
+//!
+//! The ground frame is the right sole frame at the first measurement. A foot
+//! on the ground stays where it is; the other one is placed by the
+//! kinematics. With both feet down, the one the kinematics lifts (or would
+//! push into the ground) leaves; a foot touches down when its sole comes
+//! within [`CONTACT_HEIGHT`] of the ground. Only positions and yaw of the
+//! feet enter the ZMP model (the ground is flat; a tilt is seen as a bias).
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use wbc_core::kinematics::{forward_kinematics, frame_placement};
+use wbc_core::{ControllerConfig, Data, FrameId, KinematicsError, Model};
+
+use super::plant::{self, Feet, FootPlacement, PlantError, PlantOutput};
+use super::support::Polygon;
+
+/// A sole this close to the ground (m) is on it.
+pub const CONTACT_HEIGHT: f64 = 1e-3;
+
+/// Why the reduced plant could not produce a measurement.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReducedError {
+    #[error("{0}")]
+    Plant(#[from] PlantError),
+    #[error("kinematics: {0}")]
+    Kinematics(#[from] KinematicsError),
+    #[error("config field '{field}': unknown frame '{frame}'")]
+    UnknownFrame { field: &'static str, frame: String },
+    #[error("disturbances.payload.link: the model has no link '{0}'")]
+    UnknownPayloadLink(String),
+}
+
+/// A small deterministic normal generator (SplitMix64 and Box-Muller), so
+/// that a seed gives the same noise everywhere.
+pub struct Noise {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Noise {
+    pub fn new(seed: u64) -> Self {
+        Self {
+            state: seed,
+            spare: None,
+        }
+    }
+
+    fn uniform(&mut self) -> f64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        // In (0, 1]: never 0, for the logarithm.
+        ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    pub fn normal(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let r = (-2.0 * self.uniform().ln()).sqrt();
+        let a = std::f64::consts::TAU * self.uniform();
+        self.spare = Some(r * a.sin());
+        r * a.cos()
+    }
+}
+
+/// The disturbances the plant applies (see the scenario schema).
+#[derive(Default)]
+pub struct PlantDisturbances {
+    /// Added to the model's CoM, ground frame, m.
+    pub com_offset: [f64; 3],
+    /// Extra mass (kg), its link (`None`: the right sole frame) and its
+    /// position in that frame (m).
+    pub payload: Option<(f64, Option<String>, [f64; 3])>,
+    /// Force-sensor noise: generator and standard deviation (N).
+    pub noise: Option<(Noise, f64)>,
+}
+
+/// One measurement.
+#[derive(Debug, Clone, Copy)]
+pub struct Measurement {
+    /// The 8 readings (left 0-3, right 0-3), noise included, N.
+    pub forces: [f64; 8],
+    /// The cart-table plant's output (before the noise), ground frame.
+    pub out: PlantOutput,
+    /// Feet on the ground, `[left, right]`.
+    pub contact: [bool; 2],
+    /// Convex hull of the sensors of the feet on the ground.
+    pub support: Polygon,
+    /// Sensor positions, ground frame (left 0-3, right 0-3).
+    pub sensors: [[f64; 2]; 8],
+    /// Robot (and payload) CoM, ground frame.
+    pub com: [f64; 3],
+    /// The right sole frame in the ground frame: maps the controller's
+    /// quantities (right-foot frame) to the ground.
+    pub right_in_ground: Isometry3<f64>,
+}
+
+/// The reduced plant's state.
+pub struct ReducedPlant {
+    model: Model,
+    data: Data,
+    right: FrameId,
+    left: FrameId,
+    right_sensors: FrameId,
+    left_sensors: FrameId,
+    right_fsr: [[f64; 2]; 4],
+    left_fsr: [[f64; 2]; 4],
+    payload_link: Option<FrameId>,
+    payload_mass: f64,
+    payload_pos: Vector3<f64>,
+    com_offset: Vector3<f64>,
+    noise: Option<(Noise, f64)>,
+    dt: f64,
+    /// Sole frames in the ground frame, once measured.
+    ground: Option<(Isometry3<f64>, Isometry3<f64>)>,
+    contact: [bool; 2],
+    /// The last three CoM positions, ground frame, and how many are valid.
+    history: [[f64; 3]; 3],
+    filled: usize,
+}
+
+fn yaw(iso: &Isometry3<f64>) -> f64 {
+    iso.rotation.euler_angles().2
+}
+
+impl ReducedPlant {
+    /// The plant of `model` with the frames and sensors of `config`.
+    pub fn new(
+        model: &Model,
+        config: &ControllerConfig,
+        disturbances: PlantDisturbances,
+    ) -> Result<Self, ReducedError> {
+        let frame = |field: &'static str, name: &str| {
+            model.frame(name).map_err(|_| ReducedError::UnknownFrame {
+                field,
+                frame: name.to_string(),
+            })
+        };
+        let f = &config.frames;
+        let (payload_mass, payload_link, payload_pos) = match disturbances.payload {
+            None => (0.0, None, [0.0; 3]),
+            Some((m, link, p)) => {
+                let link = match link {
+                    None => None,
+                    Some(name) => Some(
+                        model
+                            .frame(&name)
+                            .map_err(|_| ReducedError::UnknownPayloadLink(name.clone()))?,
+                    ),
+                };
+                (m, link, p)
+            }
+        };
+        // Checked once here, so that every later split is of a rectangle.
+        let probe = |fsr| FootPlacement {
+            origin: [0.0; 2],
+            yaw: 0.0,
+            fsr,
+        };
+        Feet::new(probe(config.feet.left_fsr), probe(config.feet.right_fsr))?;
+        Ok(Self {
+            data: Data::new(model),
+            model: model.clone(),
+            right: frame("frames.right_foot", &f.right_foot)?,
+            left: frame("frames.left_foot", &f.left_foot)?,
+            right_sensors: frame("frames.right_sensors", &f.right_sensors)?,
+            left_sensors: frame("frames.left_sensors", &f.left_sensors)?,
+            right_fsr: config.feet.right_fsr,
+            left_fsr: config.feet.left_fsr,
+            payload_link,
+            payload_mass,
+            payload_pos: Vector3::from(payload_pos),
+            com_offset: Vector3::from(disturbances.com_offset),
+            noise: disturbances.noise,
+            dt: config.dt,
+            ground: None,
+            contact: [true, true],
+            history: [[0.0; 3]; 3],
+            filled: 0,
+        })
+    }
+
+    /// Robot plus payload, kg.
+    pub fn mass(&self) -> f64 {
+        self.model.total_mass() + self.payload_mass
+    }
+
+    /// The readings at joint positions `q` (one call per control period), on
+    /// a ground seen tilted by `tilt` (roll, pitch, rad).
+    pub fn measure(&mut self, q: &[f64], tilt: [f64; 2]) -> Result<Measurement, ReducedError> {
+        forward_kinematics(&self.model, &mut self.data, q)?;
+        let root_right = frame_placement(&self.data, self.right, None);
+        let right_left = frame_placement(&self.data, self.left, Some(self.right));
+
+        let (g_right, g_left) = match self.ground {
+            None => (Isometry3::identity(), right_left),
+            Some((g_right, g_left)) => {
+                // Right kept, left placed; or left kept, right placed.
+                let a = (g_right, g_right * right_left);
+                let b = (g_left * right_left.inverse(), g_left);
+                let keep_right = match self.contact {
+                    [true, true] => a.1.translation.z >= b.0.translation.z,
+                    [false, true] => true,
+                    [true, false] => false,
+                    [false, false] => true,
+                };
+                if keep_right {
+                    a
+                } else {
+                    b
+                }
+            }
+        };
+        self.contact = [
+            g_left.translation.z < CONTACT_HEIGHT,
+            g_right.translation.z < CONTACT_HEIGHT,
+        ];
+        if self.contact == [false, false] {
+            // Cannot be: the lower foot carries the robot.
+            if g_left.translation.z < g_right.translation.z {
+                self.contact[0] = true;
+            } else {
+                self.contact[1] = true;
+            }
+        }
+        self.ground = Some((g_right, g_left));
+
+        // The sensor frames in the ground frame.
+        let to_ground = g_right * root_right.inverse();
+        let rs = to_ground * frame_placement(&self.data, self.right_sensors, None);
+        let ls = to_ground * frame_placement(&self.data, self.left_sensors, None);
+        let placement = |iso: &Isometry3<f64>, fsr| FootPlacement {
+            origin: [iso.translation.x, iso.translation.y],
+            yaw: yaw(iso),
+            fsr,
+        };
+        let feet = Feet::new(
+            placement(&ls, self.left_fsr),
+            placement(&rs, self.right_fsr),
+        )?;
+        let sensors = feet.sensors();
+        let mut hull_points = sensors;
+        match self.contact {
+            [true, false] => hull_points.copy_within(0..4, 4),
+            [false, true] => hull_points.copy_within(4..8, 0),
+            _ => {}
+        }
+        let support = Polygon::hull(&hull_points);
+
+        // CoM of the robot as it is (offset) and of its payload.
+        let robot_mass = self.model.total_mass();
+        let c_robot =
+            to_ground * Point3::from(wbc_core::com::com(&self.data, None)) + self.com_offset;
+        let c = if self.payload_mass > 0.0 {
+            let p = match self.payload_link {
+                Some(link) => {
+                    to_ground
+                        * frame_placement(&self.data, link, None)
+                        * Point3::from(self.payload_pos)
+                }
+                None => g_right * Point3::from(self.payload_pos),
+            };
+            (c_robot.coords * robot_mass + p.coords * self.payload_mass)
+                / (robot_mass + self.payload_mass)
+        } else {
+            c_robot.coords
+        };
+        let c = [c.x, c.y, c.z];
+        self.history = [self.history[1], self.history[2], c];
+        self.filled = (self.filled + 1).min(3);
+        let mut com_acc = [0.0; 3];
+        if self.filled == 3 {
+            let h = &self.history;
+            for (i, a) in com_acc.iter_mut().enumerate() {
+                *a = (h[2][i] - 2.0 * h[1][i] + h[0][i]) / (self.dt * self.dt);
+            }
+        }
+
+        // A tilted ground under a CoM kept vertical: a ZMP bias h tan(angle).
+        let [roll, pitch] = tilt;
+        let bias = [c[2] * pitch.tan(), -c[2] * roll.tan()];
+        let out = plant::fsr_forces(&c, &com_acc, &feet, self.mass(), &bias, self.contact)?;
+        let mut forces = out.forces;
+        if let Some((rng, std_n)) = self.noise.as_mut() {
+            for f in &mut forces {
+                *f = (*f + *std_n * rng.normal()).max(0.0);
+            }
+        }
+        Ok(Measurement {
+            forces,
+            out,
+            contact: self.contact,
+            support,
+            sensors,
+            com: c,
+            right_in_ground: g_right,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_is_seeded_and_standard() {
+        let mut a = Noise::new(7);
+        let mut b = Noise::new(7);
+        let xs: Vec<f64> = (0..20_000).map(|_| a.normal()).collect();
+        assert!(xs
+            .iter()
+            .zip((0..20_000).map(|_| b.normal()))
+            .all(|(x, y)| *x == y));
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
+            "{mean} {var}"
+        );
+    }
+
+    fn hoap3() -> (Model, ControllerConfig) {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+        let model = Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model");
+        let cfg = ControllerConfig::from_toml_file(dir.join("hoap3.toml")).expect("config");
+        (model, cfg)
+    }
+
+    #[test]
+    fn standing_still_puts_the_weight_on_both_feet() -> Result<(), ReducedError> {
+        let (model, cfg) = hoap3();
+        let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
+        let q = crate::control::initial_posture(&model);
+        let mut m = plant.measure(&q, [0.0; 2])?;
+        for _ in 0..3 {
+            m = plant.measure(&q, [0.0; 2])?;
+        }
+        assert_eq!(m.contact, [true, true]);
+        let sum: f64 = m.forces.iter().sum();
+        assert!((sum - model.total_mass() * plant::G).abs() < 1e-9, "{sum}");
+        assert!(m.support.contains(&m.out.zmp), "{:?}", m.out.zmp);
+        Ok(())
+    }
+
+    #[test]
+    fn a_lifted_foot_carries_nothing() -> Result<(), ReducedError> {
+        let (model, cfg) = hoap3();
+        let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
+        let mut q = crate::control::initial_posture(&model);
+        plant.measure(&q, [0.0; 2])?;
+        // Bend the left knee more: the left sole rises.
+        let j = model.joint_index("L_LFE_L_KN_joint").expect("knee");
+        q[j] += 0.3;
+        let m = plant.measure(&q, [0.0; 2])?;
+        assert_eq!(m.contact, [false, true]);
+        assert!(m.forces[..4].iter().all(|&f| f == 0.0), "{:?}", m.forces);
+        Ok(())
+    }
+}
