@@ -380,7 +380,11 @@ def test_stubs_describe_the_compiled_module():
     assert stub.with_name("py.typed").exists()
     tree = ast.parse(stub.read_text())
     classes = {n.name: n for n in tree.body if isinstance(n, ast.ClassDef)}
-    assert set(classes) == {"Model", "ModelError"}
+    compiled = {
+        n for n in dir(wbc._wbc) if not n.startswith("_") and isinstance(getattr(wbc._wbc, n), type)
+    }
+    assert set(classes) == compiled
+    assert compiled >= {"Model", "ModelError", "Controller", "ControllerConfig"}
     stubbed = {n.name for n in classes["Model"].body if isinstance(n, ast.FunctionDef)}
     public = {n for n in dir(wbc.Model) if not n.startswith("_")}
     assert stubbed == public

@@ -4,6 +4,7 @@ input errors, stabilizer switching, walking, frame tasks, configuration and MCAP
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -315,13 +316,13 @@ def test_config_errors(hoap3: wbc.Model, tmp_path: Path) -> None:
     assert issubclass(wbc.ConfigError, ValueError)
     text = HOAP3_TOML.read_text()
     bad = tmp_path / "bad.toml"
-    bad.write_text(text.replace("com = 0.05", 'com = "fast"'))
+    bad.write_text(re.sub(r"(?m)^com = .*$", 'com = "fast"', text))
     with pytest.raises(wbc.ConfigError, match=r"bad\.toml, line \d+"):
         wbc.ControllerConfig.from_toml(bad)
     with pytest.raises(wbc.ConfigError, match="cannot read config file"):
         wbc.ControllerConfig.from_toml(tmp_path / "missing.toml")
     with pytest.raises(wbc.ConfigError, match="gains.com"):
-        wbc.ControllerConfig.from_toml_string(text.replace("com = 0.05", "com = 3.0"))
+        wbc.ControllerConfig.from_toml_string(re.sub(r"(?m)^com = .*$", "com = 3.0", text))
     with pytest.raises(wbc.ConfigError, match="my.toml, line"):
         wbc.ControllerConfig.from_toml_string("dt = [", "my.toml")
     wrong = wbc.ControllerConfig.from_toml_string(text.replace('body = "WAIST"', 'body = "TORSO"'))

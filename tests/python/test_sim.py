@@ -65,8 +65,9 @@ def require_bindings() -> None:
 )
 def test_standing_five_seconds_holds(tmp_path: Path, stabilizer: bool) -> None:
     require_bindings()
-    r = run_experiment(FLAT, stabilizer, tmp_path, duration=4.0, settle=1.0, video=False,
-                       progress=False)
+    r = run_experiment(
+        FLAT, stabilizer, tmp_path, duration=4.0, settle=1.0, video=False, progress=False
+    )
     s = r.summary
     assert not s["fell"], s["fall_cause"]
     assert s["steps"] == 5000
@@ -84,8 +85,9 @@ def test_push_is_detected_as_fall(tmp_path: Path) -> None:
         elif abs(info.t - 1.5) < 5e-4:
             info.plant.clear_external_forces()
 
-    r = run_experiment(FLAT, False, tmp_path, duration=3.0, settle=1.0, video=False,
-                       progress=False, hook=push)
+    r = run_experiment(
+        FLAT, False, tmp_path, duration=3.0, settle=1.0, video=False, progress=False, hook=push
+    )
     s = r.summary
     assert s["fell"]
     assert 1.2 < s["fall_time"] < 4.0
@@ -107,14 +109,27 @@ def _mcap_counts(path: Path) -> dict[str, int]:
 
 def test_short_run_writes_summary_plots_and_log(tmp_path: Path) -> None:
     require_bindings()
-    r = run_experiment("stability", False, tmp_path, duration=1.0, settle=1.0, video=False,
-                       progress=False)
+    r = run_experiment(
+        "stability", False, tmp_path, duration=1.0, settle=1.0, video=False, progress=False
+    )
     d = tmp_path / "stability-off"
     assert r.directory == d
     s = json.loads((d / "summary.json").read_text())
-    for key in ("experiment", "stabilizer", "fell", "fall_time", "fall_cause",
-                "com_amplitude_at_fall", "max_com_excursion", "mx_min", "my_min",
-                "duration", "wall_time_s", "real_time_factor", "steps"):
+    for key in (
+        "experiment",
+        "stabilizer",
+        "fell",
+        "fall_time",
+        "fall_cause",
+        "com_amplitude_at_fall",
+        "max_com_excursion",
+        "mx_min",
+        "my_min",
+        "duration",
+        "wall_time_s",
+        "real_time_factor",
+        "steps",
+    ):
         assert key in s
     assert s["experiment"] == "stability" and s["stabilizer"] is False
     assert s["steps"] == 2000 and not s["fell"] and not s["interrupted"]
@@ -135,8 +150,9 @@ def test_interrupted_run_leaves_readable_log(tmp_path: Path) -> None:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        run_experiment(FLAT, False, tmp_path, duration=2.0, settle=1.0, video=False,
-                       progress=False, hook=stop)
+        run_experiment(
+            FLAT, False, tmp_path, duration=2.0, settle=1.0, video=False, progress=False, hook=stop
+        )
     d = tmp_path / "standing-off"
     s = json.loads((d / "summary.json").read_text())
     assert s["interrupted"] and not s["fell"]
@@ -147,12 +163,30 @@ def test_interrupted_run_leaves_readable_log(tmp_path: Path) -> None:
 
 def test_comparison_table(tmp_path: Path) -> None:
     rows = [
-        {"experiment": "stability", "stabilizer": True, "fell": True, "fall_time": 12.5,
-         "fall_cause": "trunk tilt", "com_amplitude_at_fall": 0.115, "mx_min": -0.01,
-         "my_min": 0.02, "real_time_factor": 3.0, "interrupted": False},
-        {"experiment": "stability", "stabilizer": False, "fell": False, "fall_time": None,
-         "fall_cause": None, "com_amplitude_at_fall": None, "mx_min": 0.01, "my_min": 0.02,
-         "real_time_factor": 3.0, "interrupted": False},
+        {
+            "experiment": "stability",
+            "stabilizer": True,
+            "fell": True,
+            "fall_time": 12.5,
+            "fall_cause": "trunk tilt",
+            "com_amplitude_at_fall": 0.115,
+            "mx_min": -0.01,
+            "my_min": 0.02,
+            "real_time_factor": 3.0,
+            "interrupted": False,
+        },
+        {
+            "experiment": "stability",
+            "stabilizer": False,
+            "fell": False,
+            "fall_time": None,
+            "fall_cause": None,
+            "com_amplitude_at_fall": None,
+            "mx_min": 0.01,
+            "my_min": 0.02,
+            "real_time_factor": 3.0,
+            "interrupted": False,
+        },
     ]
     md, csv_path = write_comparison(rows, tmp_path)
     text = md.read_text()

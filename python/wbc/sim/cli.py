@@ -53,7 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--settle", type=float, default=1.0, help="stance time before the experiment [s]"
     )
-    p.add_argument("--urdf", type=Path, default=None, help="robot URDF (default: models/hoap3.urdf)")
+    p.add_argument(
+        "--urdf", type=Path, default=None, help="robot URDF (default: models/hoap3.urdf)"
+    )
     p.add_argument(
         "--config", type=Path, default=None, help="controller TOML (default: models/hoap3.toml)"
     )
@@ -75,8 +77,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _print_run(result: Any) -> None:
     s = result.summary
-    state = "interrupted" if s["interrupted"] else (
-        f"FELL at {s['fall_time']:.3f} s ({s['fall_cause']})" if s["fell"] else "stayed up"
+    state = (
+        "interrupted"
+        if s["interrupted"]
+        else (f"FELL at {s['fall_time']:.3f} s ({s['fall_cause']})" if s["fell"] else "stayed up")
     )
     extra = ""
     if s.get("com_amplitude_at_fall") is not None:
@@ -122,8 +126,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 summaries.append(result.summary)
                 _print_run(result)
     except KeyboardInterrupt:
-        print("interrupted: the current run's summary.json and log.mcap are written",
-              file=sys.stderr)
+        print(
+            "interrupted: the current run's summary.json and log.mcap are written", file=sys.stderr
+        )
         if summaries:
             write_comparison(summaries, args.out)
         return 130

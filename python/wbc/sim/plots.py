@@ -59,9 +59,7 @@ def left_footprints(
 
 def _title(summary: Mapping[str, Any]) -> str:
     on = "on" if summary.get("stabilizer") else "off"
-    status = (
-        f"fell at {summary['fall_time']:.2f} s" if summary.get("fell") else "stayed up"
-    )
+    status = f"fell at {summary['fall_time']:.2f} s" if summary.get("fell") else "stayed up"
     if summary.get("interrupted"):
         status = "interrupted"
     return f"{summary.get('experiment', '')} - stabilizer {on} - {status}"
@@ -97,12 +95,25 @@ def plot_footprints(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[st
     loaded = a["normal_force"].sum(axis=1) > MIN_FORCE
     zmp = np.where(loaded[:, None], a["zmp"], np.nan)
     ax.plot(zmp[:, 0], zmp[:, 1], color="tab:blue", lw=0.6, alpha=0.8, label="ZMP (measured)")
-    ax.plot(a["com_desired"][:, 0], a["com_desired"][:, 1], "--", color="tab:red", lw=1.0,
-            label="CoM desired")
-    ax.plot(a["com_plant"][:, 0], a["com_plant"][:, 1], color="tab:green", lw=1.2,
-            label="CoM (plant)")
-    ax.plot(a["com"][:, 0], a["com"][:, 1], ":", color="tab:purple", lw=1.0,
-            label="CoM (controller's kinematics)")
+    ax.plot(
+        a["com_desired"][:, 0],
+        a["com_desired"][:, 1],
+        "--",
+        color="tab:red",
+        lw=1.0,
+        label="CoM desired",
+    )
+    ax.plot(
+        a["com_plant"][:, 0], a["com_plant"][:, 1], color="tab:green", lw=1.2, label="CoM (plant)"
+    )
+    ax.plot(
+        a["com"][:, 0],
+        a["com"][:, 1],
+        ":",
+        color="tab:purple",
+        lw=1.0,
+        label="CoM (controller's kinematics)",
+    )
     ax.set_xlabel("x [m] (right-foot frame)")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -128,8 +139,13 @@ def plot_margins(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, 
     ax.set_ylabel("margin [cm]")
     mx, my = summary.get("mx_min"), summary.get("my_min")
     if mx is not None and my is not None:
-        ax.text(0.01, 0.02, f"Mx_min = {100 * mx:.2f} cm, My_min = {100 * my:.2f} cm",
-                transform=ax.transAxes, fontsize=8)
+        ax.text(
+            0.01,
+            0.02,
+            f"Mx_min = {100 * mx:.2f} cm, My_min = {100 * my:.2f} cm",
+            transform=ax.transAxes,
+            fontsize=8,
+        )
     ax.grid(True, lw=0.3)
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(_title(summary), fontsize=9)
@@ -147,8 +163,7 @@ def plot_com(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
     for k, (ax, name) in enumerate(zip(axes, "xyz")):
         ax.plot(t, a["com_desired"][:, k], "--", color="tab:red", lw=1.0, label="desired")
         ax.plot(t, a["com_plant"][:, k], color="tab:green", lw=1.0, label="actual (plant)")
-        ax.plot(t, a["com"][:, k], ":", color="tab:purple", lw=1.0,
-                label="controller's kinematics")
+        ax.plot(t, a["com"][:, k], ":", color="tab:purple", lw=1.0, label="controller's kinematics")
         _mark_fall(ax, summary)
         ax.set_ylabel(f"CoM {name} [m]")
         ax.grid(True, lw=0.3)

@@ -34,6 +34,21 @@ def _model_file(name: str) -> Path:
 
 DEFAULT_URDF = _model_file("hoap3.urdf")
 DEFAULT_CONFIG = _model_file("hoap3.toml")
+STANDING_POSTURE_OVERRIDES = {
+    name: 0.0
+    for name in (
+        "WAIST_R_LR_joint",
+        "R_LR_R_LAA_joint",
+        "R_AFE_R_AAA_joint",
+        "WAIST_L_LR_joint",
+        "L_LR_L_LAA_joint",
+        "L_AFE_L_AAA_joint",
+    )
+}
+"""The runs start from the rest posture with hip yaw, hip roll and ankle roll at
+zero: parallel feet flat on the ground (the rest posture rolls each sole by 1 degree
+and turns the toes out by 10, which loads only two FSRs per sole and is not the
+stance the walking pattern keeps)."""
 SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
 JOINT_STATES = ("command", "measured")
@@ -179,7 +194,9 @@ class Progress:
             self._last_print = now
             frac = min(t / self.total, 1.0) if self.total > 0 else 1.0
             n = int(30 * frac)
-            sys.stderr.write(f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {t:6.2f}/{self.total:.2f} s")
+            sys.stderr.write(
+                f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {t:6.2f}/{self.total:.2f} s"
+            )
             sys.stderr.flush()
 
     def close(self) -> None:
@@ -290,8 +307,12 @@ def run_experiment(
     ctrl.set_reference_stance()
     joint_names = list(model.joint_names)
 
+    from ..plant import REST_POSTURE
+
+    posture = {**REST_POSTURE, **STANDING_POSTURE_OVERRIDES}
     plant = Hoap3Plant(urdf, exp.make_scene(settle))
     plant.set_joint_order(joint_names)
+    plant.reset(np.array([posture[n] for n in joint_names]))
     q_cmd = plant.q()
     if sole_contact_ok:
         from ..fall import FallDetector
