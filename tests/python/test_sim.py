@@ -51,15 +51,7 @@ def require_bindings() -> None:
     "stabilizer",
     [
         False,
-        pytest.param(
-            True,
-            marks=pytest.mark.xfail(
-                reason="from the rest posture (soles rolled 1 degree, two FSRs per sole "
-                "loaded) the stabilizer's first correction rolls the left sole onto its "
-                "plate edge within 0.06 s",
-                strict=False,
-            ),
-        ),
+        True,
     ],
     ids=["off", "on"],
 )
