@@ -1,7 +1,7 @@
 //! The 1 kHz entry point: the four-level stack of section 2.3 with the
 //! stabilizer of section 2.2, in one allocation-free step.
 
-use nalgebra::{DMatrix, Isometry3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{DMatrix, UnitQuaternion, Vector2, Vector3};
 
 use crate::config::{ConfigError, ControllerConfig};
 use crate::data::Data;
@@ -9,10 +9,9 @@ use crate::hierarchy::Hierarchy;
 use crate::kinematics::{forward_kinematics, frame_placement};
 use crate::margins::MarginTracker;
 use crate::model::{FrameId, Model};
-use crate::reference::{
-    AnyReference, Reference, ReferenceSample, SineParams, SineReference, StanceParams,
-    StanceReference, WalkParams, WalkReference,
-};
+pub use crate::reference::request::ReferenceRequest;
+use crate::reference::request::{build_reference, default_sample};
+use crate::reference::{AnyReference, Reference, ReferenceSample};
 use crate::stabilizer::{foot_zmp, FootZmp, Stabilizer, StabilizerOutput};
 use crate::task::{
     BodyOrientationTask, ComTask, JointLimitsTask, RelativeFeetPoseTask, Targets, Task,
@@ -40,24 +39,6 @@ pub enum StepError {
     },
     #[error("time t = {t} is not finite")]
     NonFiniteTime { t: f64 },
-}
-
-/// What the controller tracks; patterns are laid on the stance captured at the first step.
-#[derive(Debug, Clone)]
-pub enum ReferenceRequest {
-    /// Hold the captured stance (the default).
-    Stance,
-    /// Experiment 1: the captured stance with com.x + A(t) sin(2 pi t / period),
-    /// A(t) = a0 + growth t.
-    Sine { a0: f64, growth: f64, period: f64 },
-    /// Cyclic walking; with `from_stance` the step width and CoM height are the
-    /// captured stance's.
-    Walk {
-        params: WalkParams,
-        from_stance: bool,
-    },
-    /// A reference given whole by the caller.
-    Custom(AnyReference),
 }
 
 /// One level of the stack: a task and its gain.
@@ -651,58 +632,4 @@ impl<'a> Bounds<'a> {
 
 fn norm(e: &[f64]) -> f64 {
     e.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
-fn stance_params(s: &ReferenceSample) -> StanceParams {
-    let (lr, lp, ly) = s.left_in_right.rotation.euler_angles();
-    let (br, bp, by) = s.body.euler_angles();
-    StanceParams {
-        left_position: s.left_in_right.translation.vector.into(),
-        left_rpy: [lr, lp, ly],
-        com: s.com.into(),
-        body_rpy: [br, bp, by],
-    }
-}
-
-fn build_reference(
-    request: &ReferenceRequest,
-    stance: &ReferenceSample,
-    h_com: f64,
-) -> Result<AnyReference, ConfigError> {
-    let bad = |e: crate::reference::ReferenceError| ConfigError::Invalid {
-        field: format!("reference.{}", e.field),
-        reason: e.reason.to_string(),
-    };
-    Ok(match request {
-        ReferenceRequest::Stance => AnyReference::Stance(StanceReference::from_sample(*stance)),
-        ReferenceRequest::Sine { a0, growth, period } => {
-            let p = SineParams {
-                base: stance_params(stance),
-                a0: *a0,
-                growth: *growth,
-                period: *period,
-            };
-            AnyReference::Sine(SineReference::new(&p).map_err(bad)?)
-        }
-        ReferenceRequest::Walk {
-            params,
-            from_stance,
-        } => {
-            let mut p = params.clone();
-            if *from_stance {
-                p.step_width = stance.left_in_right.translation.vector.y;
-                p.com_height = h_com;
-            }
-            AnyReference::Walk(WalkReference::new(&p).map_err(bad)?)
-        }
-        ReferenceRequest::Custom(r) => r.clone(),
-    })
-}
-
-fn default_sample() -> ReferenceSample {
-    ReferenceSample {
-        left_in_right: Isometry3::identity(),
-        com: Vector3::zeros(),
-        body: UnitQuaternion::identity(),
-    }
 }

@@ -3,6 +3,7 @@
 //! frame: a constant stance, the growing sine of experiment 1 (section 3.2)
 //! and a switching-free walking pattern (sections 3.4-3.5).
 
+pub mod request;
 pub mod sine;
 pub mod stance;
 pub mod walk;
@@ -10,6 +11,7 @@ pub mod walk;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
+pub use request::ReferenceRequest;
 pub use sine::{SineParams, SineReference};
 pub use stance::{StanceParams, StanceReference};
 pub use walk::{Support, WalkParams, WalkReference};
