@@ -37,6 +37,7 @@ import mujoco
 import numpy as np
 
 from .fall import FallDetector, FallEvent, tilt_of
+from .hoap3 import REST_POSTURE
 from .scenes import ROBOT_CONAFFINITY, ROBOT_CONTYPE, FlatScene, Scene
 
 if TYPE_CHECKING:
@@ -77,35 +78,6 @@ TOKEN_MASS = 0.005
 TOKEN_INERTIA = 2.0e-6
 """Principal inertia of each token mass [kg m^2]."""
 
-REST_POSTURE: dict[str, float] = {
-    "WAIST_CHEST_joint": 0.0,
-    "CHEST_H_PAN_joint": 0.0,
-    "H_PAN_H_TILT_joint": 0.0,
-    "H_TILT_H_ROLL_joint": 0.0,
-    "CHEST_R_SFE_joint": 0.872665,
-    "R_SFE_R_SAA_joint": -0.523599,
-    "R_SAA_R_SHR_joint": -0.523599,
-    "R_SHR_R_EB_joint": -1.047198,
-    "R_EB_R_WR_joint": -0.523599,
-    "CHEST_L_SFE_joint": 0.872665,
-    "L_SFE_L_SAA_joint": 0.523599,
-    "L_SAA_L_SHR_joint": 0.523599,
-    "L_SHR_L_EB_joint": -1.047198,
-    "L_EB_L_WR_joint": -0.523599,
-    "WAIST_R_LR_joint": -0.174533,
-    "R_LR_R_LAA_joint": -0.087266,
-    "R_LAA_R_LFE_joint": -0.174533,
-    "R_LFE_R_KN_joint": 0.349066,
-    "R_KN_R_AFE_joint": -0.174533,
-    "R_AFE_R_AAA_joint": 0.104720,
-    "WAIST_L_LR_joint": 0.174533,
-    "L_LR_L_LAA_joint": 0.087266,
-    "L_LAA_L_LFE_joint": -0.174533,
-    "L_LFE_L_KN_joint": 0.349066,
-    "L_KN_L_AFE_joint": -0.174533,
-    "L_AFE_L_AAA_joint": -0.104720,
-}
-"""HOAP-3 rest ("zero") posture [rad] by joint name."""
 
 
 @dataclass(frozen=True)
@@ -126,8 +98,9 @@ class ServoGains:
 
 
 SERVO_GAINS: dict[str, ServoGains] = {
-    # DC motors of the legs and the waist (TYPE-2 and TYPE-3, 3 and 4.5 N m peak).
-    "leg": ServoGains(kp=150.0, kv=1.5, damping=0.05, armature=0.003),
+    # DC motors of the legs and the waist (TYPE-2 and TYPE-3, 3 and 4.5 N m peak);
+    # stiff like HOAP-3's geared servos, so a landing foot tracks its command (150 fell at 3.9 s).
+    "leg": ServoGains(kp=500.0, kv=10.0, damping=0.05, armature=0.003),
     # DC motors of the four arm joints (TYPE-2, 3 N m peak).
     "arm": ServoGains(kp=40.0, kv=0.4, damping=0.02, armature=0.002),
     # RC servos of the neck (1.12 N m peak).

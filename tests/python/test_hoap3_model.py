@@ -5,33 +5,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from wbc.hoap3 import REST_POSTURE
 
 URDF = Path(__file__).resolve().parents[2] / "models" / "hoap3.urdf"
 
-REST = {
-    "CHEST_R_SFE_joint": 0.872665,
-    "R_SFE_R_SAA_joint": -0.523599,
-    "R_SAA_R_SHR_joint": -0.523599,
-    "R_SHR_R_EB_joint": -1.047198,
-    "R_EB_R_WR_joint": -0.523599,
-    "CHEST_L_SFE_joint": 0.872665,
-    "L_SFE_L_SAA_joint": 0.523599,
-    "L_SAA_L_SHR_joint": 0.523599,
-    "L_SHR_L_EB_joint": -1.047198,
-    "L_EB_L_WR_joint": -0.523599,
-    "WAIST_R_LR_joint": -0.174533,
-    "R_LR_R_LAA_joint": -0.087266,
-    "R_LAA_R_LFE_joint": -0.174533,
-    "R_LFE_R_KN_joint": 0.349066,
-    "R_KN_R_AFE_joint": -0.174533,
-    "R_AFE_R_AAA_joint": 0.104720,
-    "WAIST_L_LR_joint": 0.174533,
-    "L_LR_L_LAA_joint": 0.087266,
-    "L_LAA_L_LFE_joint": -0.174533,
-    "L_LFE_L_KN_joint": 0.349066,
-    "L_KN_L_AFE_joint": -0.174533,
-    "L_AFE_L_AAA_joint": -0.104720,
-}
+REST = REST_POSTURE
 
 
 @pytest.fixture(scope="module")

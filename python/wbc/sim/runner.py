@@ -23,6 +23,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..hoap3 import STANDING_POSTURE
 from .experiments import EXPERIMENTS, Experiment
 
 
@@ -34,21 +35,6 @@ def _model_file(name: str) -> Path:
 
 DEFAULT_URDF = _model_file("hoap3.urdf")
 DEFAULT_CONFIG = _model_file("hoap3.toml")
-STANDING_POSTURE_OVERRIDES = {
-    name: 0.0
-    for name in (
-        "WAIST_R_LR_joint",
-        "R_LR_R_LAA_joint",
-        "R_AFE_R_AAA_joint",
-        "WAIST_L_LR_joint",
-        "L_LR_L_LAA_joint",
-        "L_AFE_L_AAA_joint",
-    )
-}
-"""The runs start from the rest posture with hip yaw, hip roll and ankle roll at
-zero: parallel feet flat on the ground (the rest posture rolls each sole by 1 degree
-and turns the toes out by 10, which loads only two FSRs per sole and is not the
-stance the walking pattern keeps)."""
 SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
 JOINT_STATES = ("command", "measured")
@@ -307,9 +293,7 @@ def run_experiment(
     ctrl.set_reference_stance()
     joint_names = list(model.joint_names)
 
-    from ..plant import REST_POSTURE
-
-    posture = {**REST_POSTURE, **STANDING_POSTURE_OVERRIDES}
+    posture = STANDING_POSTURE
     plant = Hoap3Plant(urdf, exp.make_scene(settle))
     plant.set_joint_order(joint_names)
     plant.reset(np.array([posture[n] for n in joint_names]))
