@@ -3,6 +3,7 @@
 
 mod alloc;
 mod bench;
+mod compare;
 mod control;
 mod exit;
 mod inputs;
@@ -43,6 +44,10 @@ enum Command {
     /// centre of mass at q = 0.
     #[command(after_help = EXIT_CODES_HELP)]
     Model(model_info::ModelArgs),
+    /// Time wbc's kinematics (FK and the step's Jacobians) and its whole
+    /// step, for the side-by-side run against Pinocchio (benches/pinocchio).
+    #[command(name = "bench-compare", after_help = EXIT_CODES_HELP)]
+    BenchCompare(compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +57,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench::run(args).map(|()| Exit::Ok),
         Command::Run(args) => run::run(args),
         Command::Model(args) => model_info::run(args).map(|()| Exit::Ok),
+        Command::BenchCompare(args) => compare::run(args).map(|()| Exit::Ok),
     };
     match result {
         Ok(exit) => exit.into(),

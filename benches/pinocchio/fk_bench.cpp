@@ -1,0 +1,148 @@
+// Times the kinematics one wbc step needs, done by Pinocchio on the same URDF:
+// forward kinematics, frame placements, the Jacobians of L_FOOT, R_FOOT and
+// WAIST (LOCAL_WORLD_ALIGNED) and the Jacobian of the centre of mass.
+//
+// Two ways are timed and both reported:
+//   separate: forwardKinematics + updateFramePlacements + computeFrameJacobian
+//             x3 + jacobianCenterOfMass(q)  (each call on its own)
+//   shared:   computeJointJacobians + updateFramePlacements + getFrameJacobian
+//             x3 + jacobianCenterOfMass(data)  (one pass, then read-outs)
+// The figure to compare with is the faster of the two.
+//
+// Usage: fk_bench URDF [ITERATIONS]; prints one JSON object.
+
+#include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/parsers/urdf.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pin = pinocchio;
+
+namespace {
+
+// HOAP-3's standing posture, as `wbc` starts from it.
+const std::vector<std::pair<std::string, double>> kPosture = {
+    {"CHEST_R_SFE_joint", 0.872665}, {"R_SFE_R_SAA_joint", -0.523599},
+    {"R_SAA_R_SHR_joint", -0.523599}, {"R_SHR_R_EB_joint", -1.047198},
+    {"R_EB_R_WR_joint", -0.523599},  {"CHEST_L_SFE_joint", 0.872665},
+    {"L_SFE_L_SAA_joint", 0.523599}, {"L_SAA_L_SHR_joint", 0.523599},
+    {"L_SHR_L_EB_joint", -1.047198}, {"L_EB_L_WR_joint", -0.523599},
+    {"R_LAA_R_LFE_joint", -0.174533}, {"R_LFE_R_KN_joint", 0.349066},
+    {"R_KN_R_AFE_joint", -0.174533}, {"L_LAA_L_LFE_joint", -0.174533},
+    {"L_LFE_L_KN_joint", 0.349066},  {"L_KN_L_AFE_joint", -0.174533},
+};
+
+double now_ns() {
+  return std::chrono::duration<double, std::nano>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Median over `batches` of the mean time of `per_batch` calls, in ns.
+template <typename F>
+double median_ns(F&& f, int batches, int per_batch) {
+  std::vector<double> t(batches);
+  for (int b = 0; b < batches; ++b) {
+    const double start = now_ns();
+    for (int i = 0; i < per_batch; ++i) f(i);
+    t[b] = (now_ns() - start) / per_batch;
+  }
+  std::nth_element(t.begin(), t.begin() + batches / 2, t.end());
+  return t[batches / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s URDF [ITERATIONS]\n", argv[0]);
+    return 2;
+  }
+  const long iterations = argc > 2 ? std::atol(argv[2]) : 200000;
+  const int per_batch = 100;
+  const int batches = static_cast<int>(std::max(1L, iterations / per_batch));
+
+  pin::Model model;
+  pin::urdf::buildModel(argv[1], model);  // fixed base, as wbc
+  pin::Data data(model);
+
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq);
+  for (const auto& [name, value] : kPosture) {
+    if (model.existJointName(name)) {
+      q[model.idx_qs[model.getJointId(name)]] = value;
+    }
+  }
+  const auto frame = [&](const char* name) {
+    if (!model.existFrame(name)) {
+      std::fprintf(stderr, "no frame %s in %s\n", name, argv[1]);
+      std::exit(3);
+    }
+    return model.getFrameId(name);
+  };
+  const pin::FrameIndex lf = frame("L_FOOT"), rf = frame("R_FOOT"),
+                        waist = frame("WAIST");
+
+  pin::Data::Matrix6x jl = pin::Data::Matrix6x::Zero(6, model.nv);
+  pin::Data::Matrix6x jr = jl, jw = jl;
+  double sink = 0.0;
+
+  // Tiny changes of q so that nothing can be hoisted out of the loop.
+  Eigen::VectorXd qi = q;
+  const auto separate = [&](int i) {
+    qi[0] = q[0] + 1e-9 * (i & 7);
+    pin::forwardKinematics(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    pin::computeFrameJacobian(model, data, qi, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::computeFrameJacobian(model, data, qi, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::computeFrameJacobian(model, data, qi, waist, pin::LOCAL_WORLD_ALIGNED, jw);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, qi, false);
+    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
+  };
+  const auto shared = [&](int i) {
+    qi[0] = q[0] + 1e-9 * (i & 7);
+    pin::computeJointJacobians(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::getFrameJacobian(model, data, waist, pin::LOCAL_WORLD_ALIGNED, jw);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
+    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
+  };
+  const auto fk_only = [&](int i) {
+    qi[0] = q[0] + 1e-9 * (i & 7);
+    pin::forwardKinematics(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    sink += data.oMf[lf].translation()[0];
+  };
+
+  // Warm up, then time.
+  median_ns(separate, 100, per_batch);
+  median_ns(shared, 100, per_batch);
+  const double t_separate = median_ns(separate, batches, per_batch);
+  const double t_shared = median_ns(shared, batches, per_batch);
+  const double t_fk = median_ns(fk_only, batches, per_batch);
+
+  // A cross-check of the model: the CoM at the posture, root frame.
+  pin::centerOfMass(model, data, q);
+  const Eigen::Vector3d c = data.com[0];
+
+  std::printf(
+      "{\"library\":\"pinocchio %s\",\"nq\":%d,\"iterations\":%ld,"
+      "\"fk_frames_ns\":%.1f,\"kinematics_separate_ns\":%.1f,"
+      "\"kinematics_shared_ns\":%.1f,\"kinematics_ns\":%.1f,"
+      "\"mass\":%.6f,\"com\":[%.9f,%.9f,%.9f],\"sink\":%g}\n",
+      PINOCCHIO_VERSION, model.nq, static_cast<long>(batches) * per_batch, t_fk,
+      t_separate, t_shared, std::min(t_separate, t_shared),
+      pin::computeTotalMass(model), c[0], c[1], c[2], sink * 0.0);
+  return 0;
+}

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Side-by-side kinematics timing of wbc and Pinocchio on models/hoap3.urdf.
+#
+# Installs Pinocchio's wheel and the header-only packages it needs into the
+# virtual environment (VENV, default: .venv of the repository), builds
+# fk_bench.cpp with g++ against them, builds `wbc` in release, runs both and
+# prints the ratios. ITERATIONS (default 200000) sets the calls timed.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+venv="${VENV:-$repo/.venv}"
+iterations="${ITERATIONS:-200000}"
+urdf="$repo/models/hoap3.urdf"
+
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet pin cmeel-eigen cmeel-urdfdom-headers
+
+prefix="$("$venv/bin/python" -c 'import cmeel, pathlib; print(pathlib.Path(cmeel.__file__).parent.parent / "cmeel.prefix")' 2>/dev/null || true)"
+if [ ! -d "$prefix/include/pinocchio" ]; then
+    prefix="$(ls -d "$venv"/lib/python3*/site-packages/cmeel.prefix | head -n 1)"
+fi
+inc="$prefix/include"
+lib="$prefix/lib"
+export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+
+# Pinocchio's own compile definitions (from its CMake config), header-only
+# use of the algorithms so that -march=native applies to them; Eigen's
+# alignment pinned to 16 bytes to match the wheel's libraries.
+build="$here/build"
+mkdir -p "$build"
+exe="$build/fk_bench"
+if [ ! -x "$exe" ] || [ "$here/fk_bench.cpp" -nt "$exe" ]; then
+    echo "building $exe (about a minute)..." >&2
+    g++ -std=c++17 -O3 -march=native -DNDEBUG \
+        -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MALLOC_ALREADY_ALIGNED=1 \
+        -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
+        -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+        -DPINOCCHIO_WITH_URDFDOM -DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3 \
+        -DPINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0 -DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0 \
+        -I"$inc" -I"$inc/eigen3" -I"$inc/urdfdom_headers" -I"$inc/urdfdom" \
+        "$here/fk_bench.cpp" -o "$exe" \
+        -L"$lib" -Wl,-rpath,"$lib" \
+        -lpinocchio_parsers -lpinocchio_default -lurdfdom_model \
+        -lboost_filesystem -lboost_serialization -lconsole_bridge
+fi
+
+(cd "$repo" && cargo build --release --quiet -p wbc-cli)
+wbc="$repo/target/release/wbc"
+
+pin_json="$("$exe" "$urdf" "$iterations")"
+wbc_json="$("$wbc" bench-compare --model "$urdf" --config "$repo/models/hoap3.toml" --iterations "$iterations")"
+echo "pinocchio: $pin_json"
+echo "wbc:       $wbc_json"
+
+python3 - "$pin_json" "$wbc_json" <<'PY'
+import json, sys
+p, w = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+pk = p["kinematics_ns"]
+print(f"pinocchio kinematics (FK + frames + 3 Jacobians + CoM Jacobian): {pk:9.1f} ns")
+print(f"wbc kinematics (FK + 3 Jacobians + CoM Jacobian in R_FOOT):       {w['kinematics_ns']:9.1f} ns")
+print(f"wbc whole step (walking, stabilizer on):                          {w['step_ns']:9.1f} ns")
+print(f"forward kinematics alone: pinocchio {p['fk_frames_ns']:.1f} ns, wbc {w['fk_ns']:.1f} ns")
+print(f"ratio wbc kinematics / pinocchio kinematics: {w['kinematics_ns'] / pk:.2f}")
+print(f"ratio wbc step / pinocchio kinematics:       {w['step_ns'] / pk:.2f}")
+PY
