@@ -12,43 +12,52 @@ use wbc_core::{Data, FrameId, Model};
 const H: f64 = 1e-6;
 const TOL: f64 = 1e-6;
 
-/// Finite-difference 6 x nq Jacobian of `frame` relative to `reference`.
-fn fd_frame(model: &Model, q: &[f64], frame: FrameId, reference: Option<FrameId>) -> DMatrix<f64> {
+/// Central differences: column j is `diff(at(q + h e_j), at(q - h e_j)) / 2h`.
+fn central<T>(
+    model: &Model,
+    q: &[f64],
+    rows: usize,
+    at: impl Fn(&Data) -> T,
+    diff: impl Fn(&T, &T) -> nalgebra::DVector<f64>,
+) -> DMatrix<f64> {
     let mut data = Data::new(model);
-    let mut out = DMatrix::zeros(6, model.nq());
+    let mut out = DMatrix::zeros(rows, model.nq());
     for j in 0..model.nq() {
-        let mut qp = q.to_vec();
-        let mut qm = q.to_vec();
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
         qp[j] += H;
         qm[j] -= H;
         forward_kinematics(model, &mut data, &qp).unwrap();
-        let a = frame_placement(&data, frame, reference);
+        let a = at(&data);
         forward_kinematics(model, &mut data, &qm).unwrap();
-        let b = frame_placement(&data, frame, reference);
-        let dp = (a.translation.vector - b.translation.vector) / (2.0 * H);
-        let dw = so3::log(&(a.rotation * b.rotation.inverse()).to_rotation_matrix()) / (2.0 * H);
-        out.view_mut((0, j), (3, 1)).copy_from(&dp);
-        out.view_mut((3, j), (3, 1)).copy_from(&dw);
+        let b = at(&data);
+        out.set_column(j, &(diff(&a, &b) / (2.0 * H)));
     }
     out
 }
 
+/// Finite-difference 6 x nq Jacobian of `frame` relative to `reference`.
+fn fd_frame(model: &Model, q: &[f64], frame: FrameId, reference: Option<FrameId>) -> DMatrix<f64> {
+    central(
+        model,
+        q,
+        6,
+        |d| frame_placement(d, frame, reference),
+        |a, b| {
+            let dp = a.translation.vector - b.translation.vector;
+            let dw = so3::log(&(a.rotation * b.rotation.inverse()).to_rotation_matrix());
+            nalgebra::DVector::from_iterator(6, dp.iter().chain(dw.iter()).copied())
+        },
+    )
+}
+
 fn fd_com(model: &Model, q: &[f64], reference: Option<FrameId>) -> DMatrix<f64> {
-    let mut data = Data::new(model);
-    let mut out = DMatrix::zeros(3, model.nq());
-    for j in 0..model.nq() {
-        let mut qp = q.to_vec();
-        let mut qm = q.to_vec();
-        qp[j] += H;
-        qm[j] -= H;
-        forward_kinematics(model, &mut data, &qp).unwrap();
-        let a: Vector3<f64> = com(&data, reference);
-        forward_kinematics(model, &mut data, &qm).unwrap();
-        let b = com(&data, reference);
-        out.view_mut((0, j), (3, 1))
-            .copy_from(&((a - b) / (2.0 * H)));
-    }
-    out
+    central(
+        model,
+        q,
+        3,
+        |d| -> Vector3<f64> { com(d, reference) },
+        |a, b| nalgebra::DVector::from_column_slice((a - b).as_slice()),
+    )
 }
 
 fn check_model(model: &Model, seed: u64, configs: usize, pairs: &[(FrameId, Option<FrameId>)]) {

@@ -31,7 +31,13 @@ fn targets_at(model: &Model, q: &[f64]) -> Targets {
     }
 }
 
-fn error_of(task: &mut dyn Task, model: &Model, q: &[f64], targets: &Targets) -> Vec<f64> {
+/// The task's error and Jacobian at `q`.
+fn evaluate(
+    task: &mut dyn Task,
+    model: &Model,
+    q: &[f64],
+    targets: &Targets,
+) -> (Vec<f64>, DMatrix<f64>) {
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, q).unwrap();
     let ctx = TaskContext {
@@ -47,23 +53,7 @@ fn error_of(task: &mut dyn Task, model: &Model, q: &[f64], targets: &Targets) ->
         model.nq(),
     );
     task.compute(&ctx, &mut e, &mut j.as_view_mut());
-    e
-}
-
-fn jacobian_of(task: &mut dyn Task, model: &Model, q: &[f64], targets: &Targets) -> DMatrix<f64> {
-    let mut data = Data::new(model);
-    forward_kinematics(model, &mut data, q).unwrap();
-    let ctx = TaskContext {
-        model,
-        data: &data,
-        q,
-        reference: model.frame("R_FOOT").unwrap(),
-        targets,
-    };
-    let mut e = vec![0.0; task.dim()];
-    let mut j = DMatrix::zeros(task.dim(), model.nq());
-    task.compute(&ctx, &mut e, &mut j.as_view_mut());
-    j
+    (e, j)
 }
 
 /// Checks -de/dq == J at 100 random configurations, the targets set at each one.
@@ -79,13 +69,13 @@ fn check(make: &dyn Fn(&Model) -> Box<dyn Task>, seed: u64) {
             forward_kinematics(&model, &mut data, &q).unwrap();
             f.target = frame_placement(&data, f.frame, Some(model.frame("R_FOOT").unwrap()));
         }
-        let j = jacobian_of(task.as_mut(), &model, &q, &targets);
+        let (_, j) = evaluate(task.as_mut(), &model, &q, &targets);
         for c in 0..model.nq() {
             let (mut qp, mut qm) = (q.clone(), q.clone());
             qp[c] += H;
             qm[c] -= H;
-            let ep = error_of(task.as_mut(), &model, &qp, &targets);
-            let em = error_of(task.as_mut(), &model, &qm, &targets);
+            let (ep, _) = evaluate(task.as_mut(), &model, &qp, &targets);
+            let (em, _) = evaluate(task.as_mut(), &model, &qm, &targets);
             for row in 0..task.dim() {
                 let fd = -(ep[row] - em[row]) / (2.0 * H);
                 assert!(
@@ -158,7 +148,7 @@ fn joint_limits_pull_towards_comfort() {
     let q = vec![0.0; model.nq()];
     let targets = Targets::default();
     let mut t: Box<dyn Task> = Box::new(task.clone());
-    let e = error_of(t.as_mut(), &model, &q, &targets);
+    let (e, _) = evaluate(t.as_mut(), &model, &q, &targets);
     for i in 0..model.nq() {
         let (lo, hi) = (model.lower_limits()[i], model.upper_limits()[i]);
         let expected = 2.0 * (0.5 * (lo + hi) - q[i]) / (hi - lo);
@@ -169,7 +159,7 @@ fn joint_limits_pull_towards_comfort() {
     // d e / d q = -diag(2 / range)
     let mut qp = q.clone();
     qp[0] += H;
-    let ep = error_of(t.as_mut(), &model, &qp, &targets);
+    let (ep, _) = evaluate(t.as_mut(), &model, &qp, &targets);
     let range = model.upper_limits()[0] - model.lower_limits()[0];
     assert!(((ep[0] - e[0]) / H + 2.0 / range).abs() < 1e-6);
 }
