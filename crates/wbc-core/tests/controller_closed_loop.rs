@@ -276,3 +276,19 @@ fn switching_the_stabilizer_while_running_does_not_jump() {
     assert!(worst <= bound, "largest step {worst} above {bound}");
     assert!(ctrl.telemetry().com_correction[0].abs() > 1e-4, "back on");
 }
+
+#[test]
+fn a_robot_in_the_air_gets_no_stabilizer_correction() {
+    let (model, cfg) = hoap3();
+    let mut q = rest(&model);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    for k in 0..1000 {
+        q = ctrl.step(&q, &[0.0; 8], k as f64 * 1e-3).unwrap().to_vec();
+        let t = ctrl.telemetry();
+        assert_eq!(t.in_contact, [false, false]);
+        assert_eq!(t.com_correction, [0.0; 3]);
+        assert_eq!(t.tilt, [0.0; 3]);
+        assert!(t.zmp.iter().all(|z| z.is_nan()), "no ZMP without force");
+    }
+    assert!(within_limits(&model, &q));
+}
