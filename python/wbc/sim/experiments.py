@@ -21,11 +21,17 @@ SINE_PERIOD = 1.5
 WALK: dict[str, float] = {
     "step_length": 0.03,
     "step_height": 0.02,
-    "period": 2.0,
-    "double_support": 0.3,
+    # A slow cycle with half of each step in double support: the shortest that walks flat ground, stabilizer on and off.
+    "period": 3.0,
+    "double_support": 0.5,
     "start_ramp": 2.0,
+    "com_sway": 1.0,
 }
-"""Walking pattern of experiments 3 and 4 (step width and CoM height come from the stance)."""
+"""Walking pattern of experiments 3 and 4 (step width and CoM height come from the stance).
+
+A 3 s cycle with 0.5 double support walks flat ground, stabilizer on and off;
+a 2-2.5 s cycle or a 0.3 share falls within the first steps in the simulation.
+"""
 
 TILT_RATE_DEG_S = 1.0
 """Tilt rate of the board in experiment 2 [deg/s]."""
