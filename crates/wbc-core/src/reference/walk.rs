@@ -64,8 +64,10 @@ impl Default for WalkParams {
             step_length: 0.03,
             step_width: 0.088,
             step_height: 0.02,
-            period: 2.0,
-            double_support: 0.3,
+            // A 3 s cycle with half of each step in double support: the pattern the
+            // HOAP-3 model walks in simulation, stabilizer on or off.
+            period: 3.0,
+            double_support: 0.5,
             com_height: 0.28,
             com_sway: 1.0,
             com_offset: [0.0, 0.0],
@@ -307,8 +309,18 @@ impl Reference for WalkReference {
 mod tests {
     use super::*;
 
+    /// The pattern the hand-computed values below assume: a 2 s cycle, 30 %
+    /// double support.
+    fn params() -> WalkParams {
+        WalkParams {
+            period: 2.0,
+            double_support: 0.3,
+            ..WalkParams::default()
+        }
+    }
+
     fn walk() -> WalkReference {
-        WalkReference::new(&WalkParams::default()).expect("valid")
+        WalkReference::new(&params()).expect("valid")
     }
 
     /// Position part of a sample as one 6-vector (left foot, CoM).
@@ -333,7 +345,7 @@ mod tests {
 
     #[test]
     fn starts_from_the_rest_stance() {
-        let p = WalkParams::default();
+        let p = params();
         let s = walk().sample(0.0);
         assert!(
             (s.left_in_right.translation.vector - Vector3::new(0.0, p.step_width, 0.0)).norm()
@@ -373,7 +385,7 @@ mod tests {
     #[test]
     fn periodic_after_the_first_step() {
         let r = walk();
-        let p = WalkParams::default();
+        let p = params();
         let t0 = r.periodic_from();
         for k in 0..400 {
             let t = t0 + k as f64 * 0.0137;
@@ -400,7 +412,7 @@ mod tests {
                 Support::Double => {
                     double += 1;
                     assert_eq!(z, 0.0, "t = {t}");
-                    assert_eq!(s.com.z, WalkParams::default().com_height);
+                    assert_eq!(s.com.z, params().com_height);
                 }
                 Support::Right => {
                     lifted += 1;
@@ -420,7 +432,7 @@ mod tests {
     #[test]
     fn lift_and_landing_at_the_stated_times() {
         let r = walk();
-        let p = WalkParams::default();
+        let p = params();
         let half = p.period / 2.0;
         // Steady left swing (half-cycle 2): lift at 15 %, peak at 50 %.
         let start = p.start_ramp + 2.0 * half;
@@ -440,7 +452,7 @@ mod tests {
     #[test]
     fn com_is_over_the_support_foot_at_mid_stance() {
         let r = walk();
-        let p = WalkParams::default();
+        let p = params();
         let half = p.period / 2.0;
         for n in 1..8u32 {
             let t = p.start_ramp + (n as f64 + 0.5) * half;
@@ -461,7 +473,7 @@ mod tests {
     #[test]
     fn feet_do_not_slide_in_double_support() {
         let r = walk();
-        let p = WalkParams::default();
+        let p = params();
         let half = p.period / 2.0;
         for n in 0..6 {
             // The two double-support windows around each half-cycle boundary.
@@ -485,7 +497,7 @@ mod tests {
         // same place while the right foot advanced 2 s in the world: the
         // world CoM moved 2 step lengths per period.
         let r = walk();
-        let p = WalkParams::default();
+        let p = params();
         let t = r.periodic_from() + 0.25;
         let a = r.sample(t);
         let b = r.sample(t + p.period);
@@ -504,7 +516,7 @@ mod tests {
         let base = walk();
         let shifted = WalkReference::new(&WalkParams {
             com_offset: [0.01, -0.005],
-            ..WalkParams::default()
+            ..params()
         })
         .expect("valid");
         for k in 0..50 {
@@ -518,7 +530,7 @@ mod tests {
     #[test]
     fn sway_ramps_up_from_zero() {
         let r = walk();
-        let p = WalkParams::default();
+        let p = params();
         let early = (r.sample(0.05).com.y - p.step_width / 2.0).abs();
         let late = (r.sample(p.start_ramp + 0.5).com.y - p.step_width / 2.0).abs();
         assert!(early < 1e-5);
@@ -529,7 +541,7 @@ mod tests {
     fn invalid_params_are_named() {
         let p = WalkParams {
             double_support: 1.0,
-            ..WalkParams::default()
+            ..params()
         };
         assert_eq!(
             WalkReference::new(&p).expect_err("invalid").field,
@@ -537,7 +549,7 @@ mod tests {
         );
         let p = WalkParams {
             period: -2.0,
-            ..WalkParams::default()
+            ..params()
         };
         assert_eq!(WalkReference::new(&p).expect_err("invalid").field, "period");
     }
