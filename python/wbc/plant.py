@@ -79,7 +79,6 @@ TOKEN_INERTIA = 2.0e-6
 """Principal inertia of each token mass [kg m^2]."""
 
 
-
 @dataclass(frozen=True)
 class ServoGains:
     """Joint servo and drive parameters.

@@ -193,3 +193,11 @@ def test_cli_parser() -> None:
     with pytest.raises(SystemExit):
         main(["nonsense"])
     assert np.isfinite(EXPERIMENTS["slope"].duration)
+
+
+def test_cli_names_a_missing_model(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    missing = tmp_path / "nope.urdf"
+    assert main(["stability", "--urdf", str(missing), "--no-video", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert str(missing) in err and "--urdf" in err
+    assert not (tmp_path / "stability-on").exists()

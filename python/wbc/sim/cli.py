@@ -102,6 +102,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .runner import DEFAULT_CONFIG, DEFAULT_URDF, run_experiment
     from .table import write_comparison
 
+    urdf = args.urdf or DEFAULT_URDF
+    config = args.config or DEFAULT_CONFIG
+    for path, flag in ((urdf, "--urdf"), (config, "--config")):
+        if not Path(path).is_file():
+            print(
+                f"wbc-sim: {path} not found; run from the wbc repository root "
+                f"(models/ holds hoap3.urdf and hoap3.toml) or pass {flag}",
+                file=sys.stderr,
+            )
+            return 2
     names = list(EXPERIMENT_NAMES) if args.experiment == "all" else [args.experiment]
     switch = args.stabilizer or ("both" if args.experiment == "all" else "on")
     settings = {"on": [True], "off": [False], "both": [True, False]}[switch]
@@ -118,8 +128,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     seed=args.seed,
                     settle=args.settle,
                     progress=not args.quiet,
-                    urdf=args.urdf or DEFAULT_URDF,
-                    config=args.config or DEFAULT_CONFIG,
+                    urdf=urdf,
+                    config=config,
                     joint_state=args.joint_state,
                     sole_contact_ok=args.sole_contact_ok,
                 )
