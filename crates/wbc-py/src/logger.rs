@@ -113,48 +113,7 @@ impl PyMcapLogger {
                     "the controller's stack {current:?} is not the one this log was opened with {tasks:?}"
                 )));
             }
-            log.joint_state(t, &inner.last_q, command).map_err(log_error)?;
-            log.com(t, &tel.com_desired, &tel.com).map_err(log_error)?;
-            let [fl, fr] = tel.normal_force;
-            let total = fl + fr;
-            let desired = if total > 0.0 {
-                let [l, r] = tel.zmp_desired;
-                [
-                    (l[0] * fl + r[0] * fr) / total,
-                    (l[1] * fl + r[1] * fr) / total,
-                ]
-            } else {
-                [f64::NAN; 2]
-            };
-            let [left, right] = tel.zmp_measured;
-            log.zmp(t, &desired, &tel.zmp, &left, &right)
-                .map_err(log_error)?;
-            log.stabilizer(
-                t,
-                &tel.zmp_error,
-                &tel.stabilizer_u,
-                &tel.com_correction,
-                &tel.tilt,
-                tel.stabilizer_enabled,
-            )
-            .map_err(log_error)?;
-            // Whole error vectors of the paper's tasks; the norm alone for the others.
-            let norms: Vec<[f64; 1]> = tel.task_error_norms[..tel.stack_len.min(8)]
-                .iter()
-                .map(|&n| [n])
-                .collect();
-            let errors: Vec<&[f64]> = current
-                .iter()
-                .zip(&norms)
-                .map(|(name, n)| match name.as_str() {
-                    "relative_feet_pose" => &tel.relative_feet_pose_error[..],
-                    "com" => &tel.com_error[..],
-                    "body_orientation" => &tel.body_orientation_error[..],
-                    _ => &n[..],
-                })
-                .collect();
-            log.task_errors(t, &errors).map_err(log_error)?;
-            log.margins(t, tel.mx, tel.my, tel.mx_min, tel.my_min)
+            log.controller_step(t, &inner.last_q, command, &tel)
                 .map_err(log_error)
         })
     }

@@ -45,6 +45,7 @@
 //! A finished file (after [`McapLog::finish`], or when the log is dropped) is
 //! a complete MCAP file with summary, indexes and statistics.
 
+mod controller_step;
 mod mcap_writer;
 pub mod schemas;
 
