@@ -91,7 +91,7 @@ pub struct Measurement {
     pub out: PlantOutput,
     /// Feet on the ground, `[left, right]`.
     pub contact: [bool; 2],
-    /// Convex hull of the sensors of the feet on the ground.
+    /// Convex hull of the soles of the feet on the ground.
     pub support: Polygon,
     /// Sensor positions, ground frame (left 0-3, right 0-3).
     pub sensors: [[f64; 2]; 8],
@@ -112,6 +112,8 @@ pub struct ReducedPlant {
     left_sensors: FrameId,
     right_fsr: [[f64; 2]; 4],
     left_fsr: [[f64; 2]; 4],
+    /// Half length and half width of the sole rectangle (m).
+    sole_half: [f64; 2],
     payload_link: Option<FrameId>,
     payload_mass: f64,
     payload_pos: Vector3<f64>,
@@ -174,6 +176,7 @@ impl ReducedPlant {
             left_sensors: frame("frames.left_sensors", &f.left_sensors)?,
             right_fsr: config.feet.right_fsr,
             left_fsr: config.feet.left_fsr,
+            sole_half: [0.5 * config.feet.sole_length, 0.5 * config.feet.sole_width],
             payload_link,
             payload_mass,
             payload_pos: Vector3::from(payload_pos),
@@ -246,7 +249,18 @@ impl ReducedPlant {
             placement(&rs, self.right_fsr),
         )?;
         let sensors = feet.sensors();
-        let mut hull_points = sensors;
+        // The support polygon: the sole rectangles of the feet on the ground.
+        let [hx, hy] = self.sole_half;
+        let mut hull_points = [[0.0; 2]; 8];
+        for (k, sole) in [&g_left, &g_right].into_iter().enumerate() {
+            for (c, (sx, sy)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+                .into_iter()
+                .enumerate()
+            {
+                let p = sole * Point3::new(sx * hx, sy * hy, 0.0);
+                hull_points[4 * k + c] = [p.x, p.y];
+            }
+        }
         match self.contact {
             [true, false] => hull_points.copy_within(0..4, 4),
             [false, true] => hull_points.copy_within(4..8, 0),
