@@ -377,4 +377,46 @@ mod tests {
         assert!(m.forces[..4].iter().all(|&f| f == 0.0), "{:?}", m.forces);
         Ok(())
     }
+
+    /// A foot that lifts and touches down again moves the ground frame by
+    /// nothing: the CoM acceleration stays smooth across both contact
+    /// changes (a jump of the reconstructed ground by 1 um would show as
+    /// 1 m/s^2 at dt = 1 ms).
+    #[test]
+    fn lift_off_and_touchdown_keep_the_com_acceleration_smooth() -> Result<(), ReducedError> {
+        let (model, cfg) = hoap3();
+        let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
+        let q0 = crate::control::initial_posture(&model);
+        let j = model.joint_index("L_LFE_L_KN_joint").expect("knee");
+        let n = 1000;
+        let mut q = q0.clone();
+        let mut contacts = Vec::new();
+        let mut acc = Vec::new();
+        for k in 0..n + 200 {
+            let s = (k.min(n) as f64) / n as f64;
+            // Up and back with no jump of velocity or acceleration.
+            let bump = 0.5 * (1.0 - (std::f64::consts::TAU * s).cos());
+            q[j] = q0[j] + 0.2 * bump * bump;
+            let m = plant.measure(&q, [0.0; 2])?;
+            contacts.push(m.contact);
+            if k >= 2 {
+                // The plant's acceleration, read back from its ZMP.
+                acc.push([
+                    (m.com[0] - m.out.zmp[0]) / m.com[2] * plant::G,
+                    (m.com[1] - m.out.zmp[1]) / m.com[2] * plant::G,
+                ]);
+            }
+        }
+        assert!(
+            contacts.contains(&[false, true]),
+            "the left foot never lifted"
+        );
+        assert_eq!(contacts.last(), Some(&[true, true]));
+        let jump = acc
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).abs().max((w[1][1] - w[0][1]).abs()))
+            .fold(0.0, f64::max);
+        assert!(jump < 0.01, "{jump} m/s^2 in one period");
+        Ok(())
+    }
 }
