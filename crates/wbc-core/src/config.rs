@@ -84,6 +84,9 @@ pub struct SolverConfig {
     pub max_joint_velocity: f64,
     /// The command stays this far inside each joint's limits.
     pub limit_margin: f64,
+    /// Time constant of the approach to a limit, s: a joint at distance d from
+    /// its limit (plus margin) moves towards it at most at d / limit_time.
+    pub limit_time: f64,
 }
 
 impl Default for SolverConfig {
@@ -93,6 +96,7 @@ impl Default for SolverConfig {
             rank_tolerance: 1e-10,
             max_joint_velocity: 3.0,
             limit_margin: 0.005,
+            limit_time: 0.05,
         }
     }
 }
@@ -210,6 +214,9 @@ impl ControllerConfig {
         }
         if !(self.solver.limit_margin.is_finite() && self.solver.limit_margin >= 0.0) {
             return bad("solver.limit_margin", "must be >= 0");
+        }
+        if !positive(self.solver.limit_time) {
+            return bad("solver.limit_time", "must be a positive number of seconds");
         }
         self.stabilizer
             .validate()

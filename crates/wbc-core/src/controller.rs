@@ -6,6 +6,7 @@ use nalgebra::{DMatrix, UnitQuaternion, Vector2, Vector3};
 use crate::config::{ConfigError, ControllerConfig};
 use crate::data::Data;
 use crate::hierarchy::Hierarchy;
+use crate::joint_bounds::Bounds;
 use crate::kinematics::{forward_kinematics, frame_placement};
 use crate::margins::MarginTracker;
 use crate::model::{FrameId, Model};
@@ -599,34 +600,6 @@ impl Controller {
         tel.my = self.margins.my().unwrap_or(nan);
         tel.mx_min = self.margins.mx_min().unwrap_or(nan);
         tel.my_min = self.margins.my_min().unwrap_or(nan);
-    }
-}
-
-/// Bounds of each joint's command this step: inside the limits by the margin;
-/// a joint already outside is brought back at the speed bound.
-struct Bounds<'a> {
-    lower: &'a [f64],
-    upper: &'a [f64],
-    margin: f64,
-    max_step: f64,
-}
-
-impl<'a> Bounds<'a> {
-    fn new(model: &'a Model, config: &ControllerConfig) -> Self {
-        Bounds {
-            lower: model.lower_limits(),
-            upper: model.upper_limits(),
-            margin: config.solver.limit_margin,
-            max_step: config.solver.max_joint_velocity * config.dt,
-        }
-    }
-
-    fn lo(&self, i: usize, qi: f64) -> f64 {
-        (self.lower[i] + self.margin).min(qi + self.max_step)
-    }
-
-    fn hi(&self, i: usize, qi: f64) -> f64 {
-        (self.upper[i] - self.margin).max(qi - self.max_step)
     }
 }
 

@@ -11,6 +11,7 @@ pub mod data;
 pub mod error;
 pub mod hierarchy;
 pub mod jacobian;
+mod joint_bounds;
 pub mod kinematics;
 pub mod log;
 pub mod margins;
