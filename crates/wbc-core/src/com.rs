@@ -10,7 +10,11 @@ use crate::model::{FrameId, JointKind, Model};
 /// Whole-body CoM in `reference` (the root when `None`).
 pub fn com(data: &Data, reference: Option<FrameId>) -> Vector3<f64> {
     match reference {
-        Some(r) => data.placements[r.0].inverse_transform_point(&data.com.into()).coords,
+        Some(r) => {
+            data.placements[r.0]
+                .inverse_transform_point(&data.com.into())
+                .coords
+        }
         None => data.com,
     }
 }

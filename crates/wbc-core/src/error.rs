@@ -18,7 +18,11 @@ pub enum ModelError {
     #[error("joint '{joint}': child link '{link}' does not exist")]
     MissingChild { joint: String, link: String },
     #[error("link '{link}' is the child of two joints ('{first}' and '{second}')")]
-    SeveralParents { link: String, first: String, second: String },
+    SeveralParents {
+        link: String,
+        first: String,
+        second: String,
+    },
     #[error("the links form a cycle through link '{link}'")]
     Cycle { link: String },
     #[error("the model has several root links: {roots}")]
@@ -30,13 +34,22 @@ pub enum ModelError {
     #[error("joint '{joint}': axis has zero length")]
     ZeroAxis { joint: String },
     #[error("{element}: field '{field}' is not a finite number")]
-    NonFinite { element: String, field: &'static str },
+    NonFinite {
+        element: String,
+        field: &'static str,
+    },
     #[error("link '{link}': negative mass {mass}")]
     NegativeMass { link: String, mass: f64 },
-    #[error("link '{link}': inertia tensor is not positive semi-definite (eigenvalues {eigenvalues:?})")]
+    #[error(
+        "link '{link}': inertia tensor is not positive semi-definite (eigenvalues {eigenvalues:?})"
+    )]
     InertiaNotPsd { link: String, eigenvalues: [f64; 3] },
     #[error("joint '{joint}': lower limit {lower} is above upper limit {upper}")]
-    LimitsInverted { joint: String, lower: f64, upper: f64 },
+    LimitsInverted {
+        joint: String,
+        lower: f64,
+        upper: f64,
+    },
 }
 
 /// A frame name that the model does not know.

@@ -13,7 +13,10 @@ pub(crate) fn check_shape<R: Dim, C: Dim, S: nalgebra::RawStorage<f64, R, C>>(
 ) -> Result<(), KinematicsError> {
     let got = out.shape();
     if got != (rows, cols) {
-        return Err(KinematicsError::OutputShape { expected: (rows, cols), got });
+        return Err(KinematicsError::OutputShape {
+            expected: (rows, cols),
+            got,
+        });
     }
     Ok(())
 }

@@ -13,18 +13,31 @@ pub enum KinematicsError {
     #[error("q[{index}] ('{joint}') is not finite")]
     NonFinite { index: usize, joint: String },
     #[error("output has shape {got:?}, expected {expected:?}")]
-    OutputShape { expected: (usize, usize), got: (usize, usize) },
+    OutputShape {
+        expected: (usize, usize),
+        got: (usize, usize),
+    },
 }
 
 /// Computes every link placement and the CoM quantities for configuration `q`.
-pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), KinematicsError> {
+pub fn forward_kinematics(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+) -> Result<(), KinematicsError> {
     if q.len() != model.nq() {
         data.valid = false;
-        return Err(KinematicsError::ConfigurationLength { expected: model.nq(), got: q.len() });
+        return Err(KinematicsError::ConfigurationLength {
+            expected: model.nq(),
+            got: q.len(),
+        });
     }
     if let Some(index) = q.iter().position(|x| !x.is_finite()) {
         data.valid = false;
-        return Err(KinematicsError::NonFinite { index, joint: model.joint_names[index].clone() });
+        return Err(KinematicsError::NonFinite {
+            index,
+            joint: model.joint_names[index].clone(),
+        });
     }
     for (i, link) in model.links.iter().enumerate() {
         let local = match (link.kind, link.q_index) {
@@ -43,7 +56,8 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
     }
     // Mass-weighted CoMs, summed from the leaves up (parents precede children).
     for (i, link) in model.links.iter().enumerate() {
-        data.subtree_mc[i] = data.placements[i].transform_point(&link.com.into()).coords * link.mass;
+        data.subtree_mc[i] =
+            data.placements[i].transform_point(&link.com.into()).coords * link.mass;
     }
     for i in (1..model.links.len()).rev() {
         if let Some(p) = model.links[i].parent {
@@ -52,7 +66,11 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
         }
     }
     let m = data.subtree_mass[0];
-    data.com = if m > 0.0 { data.subtree_mc[0] / m } else { Vector3::zeros() };
+    data.com = if m > 0.0 {
+        data.subtree_mc[0] / m
+    } else {
+        Vector3::zeros()
+    };
     data.valid = true;
     Ok(())
 }
@@ -67,9 +85,18 @@ pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) 
 }
 
 /// World axis and origin of the joint that moves `link`, when it is movable.
-pub(crate) fn joint_axis(model: &Model, data: &Data, link: usize) -> Option<(usize, JointKind, Vector3<f64>, Vector3<f64>)> {
+pub(crate) fn joint_axis(
+    model: &Model,
+    data: &Data,
+    link: usize,
+) -> Option<(usize, JointKind, Vector3<f64>, Vector3<f64>)> {
     let l = &model.links[link];
     let j = l.q_index?;
     let m = &data.placements[link];
-    Some((j, l.kind, m.rotation * l.axis.into_inner(), m.translation.vector))
+    Some((
+        j,
+        l.kind,
+        m.rotation * l.axis.into_inner(),
+        m.translation.vector,
+    ))
 }

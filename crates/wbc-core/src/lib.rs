@@ -23,10 +23,10 @@ pub mod task;
 pub mod telemetry;
 pub mod urdf;
 
+pub use config::{ConfigError, ControllerConfig};
+pub use controller::{Controller, ReferenceRequest, StepError};
 pub use data::Data;
 pub use error::{ModelError, UnknownFrame};
 pub use kinematics::KinematicsError;
 pub use model::{FrameId, JointKind, Link, Model};
-pub use config::{ConfigError, ControllerConfig};
-pub use controller::{Controller, ReferenceRequest, StepError};
 pub use telemetry::Telemetry;

@@ -127,7 +127,11 @@ impl Model {
                 joint_link.push(i);
             }
         }
-        let by_name = links.iter().enumerate().map(|(i, l)| (l.name.clone(), i)).collect();
+        let by_name = links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.clone(), i))
+            .collect();
         let total_mass = links.iter().map(|l| l.mass).sum();
         Model {
             name,

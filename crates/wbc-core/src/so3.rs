@@ -12,7 +12,11 @@ pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
     let m = r.matrix();
     let cos = ((m.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
     let angle = cos.acos();
-    let v = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]);
+    let v = Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    );
     if angle < 1e-6 {
         // sin(a)/a ~ 1 - a^2/6: first-order accurate to 1e-13 here.
         return v * (0.5 * (1.0 + angle * angle / 6.0));
@@ -52,7 +56,9 @@ mod tests {
 
     fn rng_vec(seed: &mut u64) -> Vector3<f64> {
         let mut next = || {
-            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
         Vector3::new(next(), next(), next())
@@ -71,7 +77,11 @@ mod tests {
     fn log_near_zero_and_pi() {
         let small = Vector3::new(1e-9, -2e-9, 3e-9);
         assert!((log(&exp(&small)) - small).norm() < 1e-18);
-        for axis in [Vector3::x(), Vector3::y(), Vector3::new(1.0, 2.0, -0.5).normalize()] {
+        for axis in [
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::new(1.0, 2.0, -0.5).normalize(),
+        ] {
             for a in [std::f64::consts::PI - 1e-7, std::f64::consts::PI - 1e-3] {
                 let w = axis * a;
                 assert!((log(&exp(&w)) - w).norm() < 1e-6, "{w}");

@@ -32,14 +32,20 @@ fn classify_xml_error(text: &str, e: urdf_rs::UrdfError) -> ModelError {
     if let Some(rest) = msg.split("unknown variant `").nth(1) {
         let kind = rest.split('`').next().unwrap_or("").to_string();
         let needle = format!("type=\"{kind}\"");
-        if let Some(pos) = text.find(&needle).or_else(|| text.find(&format!("type='{kind}'"))) {
+        if let Some(pos) = text
+            .find(&needle)
+            .or_else(|| text.find(&format!("type='{kind}'")))
+        {
             let before = &text[..pos];
             if let Some(start) = before.rfind("<joint") {
                 let joint = attribute(&text[start..pos], "name").unwrap_or_default();
                 return ModelError::UnknownJointType { joint, kind };
             }
         }
-        return ModelError::UnknownJointType { joint: String::new(), kind };
+        return ModelError::UnknownJointType {
+            joint: String::new(),
+            kind,
+        };
     }
     ModelError::Xml(msg)
 }
@@ -56,7 +62,10 @@ fn finite3(v: &[f64; 3], element: &str, field: &'static str) -> Result<Vector3<f
     if v.iter().all(|x| x.is_finite()) {
         Ok(Vector3::new(v[0], v[1], v[2]))
     } else {
-        Err(ModelError::NonFinite { element: element.to_string(), field })
+        Err(ModelError::NonFinite {
+            element: element.to_string(),
+            field,
+        })
     }
 }
 
@@ -80,15 +89,26 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<LinkInertia, ModelError> {
     let inertial = &link.inertial;
     let mass = inertial.mass.value;
     if !mass.is_finite() {
-        return Err(ModelError::NonFinite { element, field: "mass" });
+        return Err(ModelError::NonFinite {
+            element,
+            field: "mass",
+        });
     }
     if mass < 0.0 {
-        return Err(ModelError::NegativeMass { link: link.name.clone(), mass });
+        return Err(ModelError::NegativeMass {
+            link: link.name.clone(),
+            mass,
+        });
     }
     let i = &inertial.inertia;
-    let m = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    let m = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
     if m.iter().any(|x| !x.is_finite()) {
-        return Err(ModelError::NonFinite { element, field: "inertia" });
+        return Err(ModelError::NonFinite {
+            element,
+            field: "inertia",
+        });
     }
     let eig = m.symmetric_eigenvalues();
     let scale = eig.amax().max(1e-300);
@@ -133,19 +153,34 @@ fn joint_spec(j: &urdf_rs::Joint) -> Result<JointSpec, ModelError> {
     let axis = if kind == JointKind::Fixed && axis.norm() == 0.0 {
         Vector3::x_axis()
     } else {
-        Unit::try_new(axis, 1e-12).ok_or(ModelError::ZeroAxis { joint: j.name.clone() })?
+        Unit::try_new(axis, 1e-12).ok_or(ModelError::ZeroAxis {
+            joint: j.name.clone(),
+        })?
     };
     let (lo, hi) = match j.joint_type {
         urdf_rs::JointType::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
         _ => (j.limit.lower, j.limit.upper),
     };
     if lo.is_nan() || hi.is_nan() {
-        return Err(ModelError::NonFinite { element, field: "limit" });
+        return Err(ModelError::NonFinite {
+            element,
+            field: "limit",
+        });
     }
     if kind != JointKind::Fixed && lo > hi {
-        return Err(ModelError::LimitsInverted { joint: j.name.clone(), lower: lo, upper: hi });
+        return Err(ModelError::LimitsInverted {
+            joint: j.name.clone(),
+            lower: lo,
+            upper: hi,
+        });
     }
-    Ok(JointSpec { name: j.name.clone(), kind, placement, axis, limits: (lo, hi) })
+    Ok(JointSpec {
+        name: j.name.clone(),
+        kind,
+        placement,
+        axis,
+        limits: (lo, hi),
+    })
 }
 
 fn build(robot: &urdf_rs::Robot) -> Result<Model, ModelError> {
@@ -155,10 +190,17 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model, ModelError> {
     let mut index: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if index.insert(l.name.as_str(), i).is_some() {
-            return Err(ModelError::Duplicate { what: "link", name: l.name.clone() });
+            return Err(ModelError::Duplicate {
+                what: "link",
+                name: l.name.clone(),
+            });
         }
     }
-    let inertias = robot.links.iter().map(link_inertia).collect::<Result<Vec<_>, _>>()?;
+    let inertias = robot
+        .links
+        .iter()
+        .map(link_inertia)
+        .collect::<Result<Vec<_>, _>>()?;
 
     let mut joint_names: HashMap<&str, ()> = HashMap::new();
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
@@ -166,16 +208,23 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model, ModelError> {
     let mut specs = Vec::with_capacity(robot.joints.len());
     for (k, j) in robot.joints.iter().enumerate() {
         if joint_names.insert(j.name.as_str(), ()).is_some() {
-            return Err(ModelError::Duplicate { what: "joint", name: j.name.clone() });
+            return Err(ModelError::Duplicate {
+                what: "joint",
+                name: j.name.clone(),
+            });
         }
-        let p = *index.get(j.parent.link.as_str()).ok_or_else(|| ModelError::MissingParent {
-            joint: j.name.clone(),
-            link: j.parent.link.clone(),
-        })?;
-        let c = *index.get(j.child.link.as_str()).ok_or_else(|| ModelError::MissingChild {
-            joint: j.name.clone(),
-            link: j.child.link.clone(),
-        })?;
+        let p = *index
+            .get(j.parent.link.as_str())
+            .ok_or_else(|| ModelError::MissingParent {
+                joint: j.name.clone(),
+                link: j.parent.link.clone(),
+            })?;
+        let c = *index
+            .get(j.child.link.as_str())
+            .ok_or_else(|| ModelError::MissingChild {
+                joint: j.name.clone(),
+                link: j.child.link.clone(),
+            })?;
         if let Some(first) = parent_joint[c] {
             return Err(ModelError::SeveralParents {
                 link: j.child.link.clone(),
@@ -188,13 +237,22 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model, ModelError> {
         specs.push(joint_spec(j)?);
     }
 
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&i| parent_joint[i].is_none()).collect();
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&i| parent_joint[i].is_none())
+        .collect();
     if roots.len() > 1 {
-        let names: Vec<&str> = roots.iter().map(|&i| robot.links[i].name.as_str()).collect();
-        return Err(ModelError::SeveralRoots { roots: names.join(", ") });
+        let names: Vec<&str> = roots
+            .iter()
+            .map(|&i| robot.links[i].name.as_str())
+            .collect();
+        return Err(ModelError::SeveralRoots {
+            roots: names.join(", "),
+        });
     }
     let Some(&root) = roots.first() else {
-        return Err(ModelError::Cycle { link: robot.links[0].name.clone() });
+        return Err(ModelError::Cycle {
+            link: robot.links[0].name.clone(),
+        });
     };
 
     // Depth-first order from the root, children in declaration order; q follows it.
@@ -205,7 +263,13 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model, ModelError> {
     while let Some((li, parent)) = stack.pop() {
         let inertia = &inertias[li];
         let (joint_name, kind, placement, axis, q_index) = match parent_joint[li] {
-            None => (String::new(), JointKind::Fixed, Isometry3::identity(), Vector3::x_axis(), None),
+            None => (
+                String::new(),
+                JointKind::Fixed,
+                Isometry3::identity(),
+                Vector3::x_axis(),
+                None,
+            ),
             Some(k) => {
                 let s = &specs[k];
                 let q_index = if s.kind == JointKind::Fixed {
@@ -237,8 +301,13 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model, ModelError> {
     }
     if links.len() < robot.links.len() {
         let seen: HashMap<&str, ()> = links.iter().map(|l| (l.name.as_str(), ())).collect();
-        let missing = robot.links.iter().find(|l| !seen.contains_key(l.name.as_str()));
-        return Err(ModelError::Cycle { link: missing.map(|l| l.name.clone()).unwrap_or_default() });
+        let missing = robot
+            .links
+            .iter()
+            .find(|l| !seen.contains_key(l.name.as_str()));
+        return Err(ModelError::Cycle {
+            link: missing.map(|l| l.name.clone()).unwrap_or_default(),
+        });
     }
     let mut model = Model::from_links(robot.name.clone(), links);
     for (j, (lo, hi)) in limits.into_iter().enumerate() {

@@ -277,7 +277,11 @@ mod tests {
     #[test]
     fn chain_matches_the_equations() {
         // No fade: the output is the equations' from the first step.
-        let mut s = Stabilizer::new(StabilizerParams { fade_time: 0.0, ..params() }).expect("valid");
+        let mut s = Stabilizer::new(StabilizerParams {
+            fade_time: 0.0,
+            ..params()
+        })
+        .expect("valid");
         // Left 30 N, right 10 N: eps = 0.75 * dl + 0.25 * dr.
         let dl = Vector2::new(0.02, -0.01);
         let dr = Vector2::new(-0.02, 0.03);
