@@ -87,6 +87,9 @@ pub struct SolverConfig {
     /// Time constant of the approach to a limit, s: a joint at distance d from
     /// its limit (plus margin) moves towards it at most at d / limit_time.
     pub limit_time: f64,
+    /// Adds each reference's displacement over the next period to its task's
+    /// error (closed-loop IK feedforward), so that low gains do not mean lag.
+    pub feedforward: bool,
 }
 
 impl Default for SolverConfig {
@@ -97,6 +100,7 @@ impl Default for SolverConfig {
             max_joint_velocity: 3.0,
             limit_margin: 0.005,
             limit_time: 0.05,
+            feedforward: true,
         }
     }
 }

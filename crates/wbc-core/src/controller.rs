@@ -75,11 +75,14 @@ pub struct Controller {
     h_com: f64,
     t0: Option<f64>,
     targets: Targets,
+    /// The targets one period later, for the feedforward.
+    targets_next: Targets,
     /// Per level: its error (scaled by its gain) and its Jacobian.
     errors: Vec<Vec<f64>>,
     jacobians: Vec<DMatrix<f64>>,
     /// Per level: the error with the locked joints' motion taken out.
     residual: Vec<f64>,
+    feedforward: [f64; MAX_TASK_DIM],
     /// Joints held at a limit this step, and their displacement.
     locked: Vec<bool>,
     free: Vec<bool>,
@@ -200,6 +203,8 @@ impl Controller {
             h_com: 0.0,
             t0: None,
             targets: Targets::default(),
+            targets_next: Targets::default(),
+            feedforward: [0.0; MAX_TASK_DIM],
             frames,
             levels,
             controlled,
@@ -336,19 +341,21 @@ impl Controller {
             // Checked by set_reference; a stance never fails.
             self.reference = build_reference(&self.request, &stance, self.h_com).ok();
         }
-        let sample = match &self.reference {
-            Some(r) => r.sample(t - t0),
-            None => stance,
+        let (sample, next) = match &self.reference {
+            Some(r) => (r.sample(t - t0), r.sample(t - t0 + self.config.dt)),
+            None => (stance, stance),
         };
         let out = self.stabilize(forces);
 
-        self.targets = Targets {
-            left_in_right: sample.left_in_right,
-            com: sample.com,
-            body: sample.body,
+        let targets = |s: &ReferenceSample| Targets {
+            left_in_right: s.left_in_right,
+            com: s.com,
+            body: s.body,
             com_correction: out.com_correction,
             tilt: out.tilt,
         };
+        self.targets = targets(&sample);
+        self.targets_next = targets(&next);
         self.solve(q);
         self.write_command(q);
         self.record(t, &sample, &out);
@@ -463,7 +470,9 @@ impl Controller {
         out
     }
 
-    /// Eq. (21)-(27) over the stack. A joint the solution would push through a
+    /// Eq. (21)-(27) over the stack. Each level's error is its gain times the
+    /// tracking error, plus (with `solver.feedforward`) the reference's own
+    /// displacement over the period, so low gains filter without lagging. A joint the solution would push through a
     /// limit is locked there and the stack solved again without it (at most
     /// [`LIMIT_PASSES`] times), so a clamp never silently breaks the hierarchy.
     fn solve(&mut self, q: &[f64]) {
@@ -495,6 +504,13 @@ impl Controller {
             }
             self.telemetry.task_error_norms[k] = norm(e);
             e.iter_mut().for_each(|x| *x *= level.gain);
+            if self.config.solver.feedforward && !level.task.is_joint_space() {
+                let ff = &mut self.feedforward[..m];
+                level
+                    .task
+                    .feedforward(&self.targets, &self.targets_next, ff);
+                e.iter_mut().zip(ff.iter()).for_each(|(x, f)| *x += f);
+            }
         }
         self.telemetry.stack_len = self.levels.len();
 

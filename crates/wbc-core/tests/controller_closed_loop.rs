@@ -104,13 +104,10 @@ fn the_four_tasks_converge_from_the_rest_posture() {
     assert!((t.com[0] - target.com.x).abs() < 1e-4);
 }
 
-#[test]
-fn ten_walking_cycles_stay_inside_the_limits() {
-    let (model, mut cfg) = hoap3();
-    cfg.stabilizer.enabled = false;
-    // The walking pattern keeps the feet parallel: start from the rest posture
-    // with the hip yaw and roll and the ankle roll at zero.
-    let mut q = rest(&model);
+/// The walking pattern keeps the feet parallel: the rest posture with the hip
+/// yaw and roll and the ankle roll at zero.
+fn walk_start(model: &Model) -> Vec<f64> {
+    let mut q = rest(model);
     for n in [
         "WAIST_R_LR_joint",
         "R_LR_R_LAA_joint",
@@ -121,6 +118,60 @@ fn ten_walking_cycles_stay_inside_the_limits() {
     ] {
         q[model.joint_index(n).unwrap()] = 0.0;
     }
+    q
+}
+
+/// Worst CoM and relative-feet position errors over one walking cycle after
+/// the start ramp, on the kinematic plant.
+fn walking_lag(feedforward: bool) -> (f64, f64) {
+    let (model, mut cfg) = hoap3();
+    cfg.stabilizer.enabled = false;
+    cfg.solver.feedforward = feedforward;
+    let mut q = walk_start(&model);
+    let mut ctrl = Controller::new(model, cfg).unwrap();
+    let walk = WalkParams::default();
+    let (from, to) = (walk.start_ramp, walk.start_ramp + 2.0 * walk.period);
+    ctrl.set_reference(ReferenceRequest::Walk {
+        params: walk,
+        from_stance: true,
+    })
+    .unwrap();
+    let inf = |e: &[f64]| e.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let (mut com, mut rfp) = (0.0f64, 0.0f64);
+    for k in 0..(to / 1e-3) as usize {
+        let t = k as f64 * 1e-3;
+        q = ctrl.step(&q, &FORCES, t).unwrap().to_vec();
+        if t >= from {
+            let tel = ctrl.telemetry();
+            com = com.max(inf(&tel.com_error));
+            rfp = rfp.max(inf(&tel.relative_feet_pose_error[..3]));
+        }
+    }
+    (com, rfp)
+}
+
+#[test]
+fn feedforward_removes_the_tracking_lag_of_a_walk() {
+    let (com_ff, rfp_ff) = walking_lag(true);
+    let (com_lag, rfp_lag) = walking_lag(false);
+    println!("worst CoM error {com_ff:.2e} (without feedforward {com_lag:.2e}), feet {rfp_ff:.2e} ({rfp_lag:.2e})");
+    // Without it, a first-order tracker of gain k lags a motion of speed v by v / k.
+    assert!(com_lag > 5e-3, "CoM lag {com_lag}");
+    assert!(
+        com_ff < 1e-3 && com_ff < com_lag / 10.0,
+        "CoM {com_ff} vs {com_lag}"
+    );
+    assert!(
+        rfp_ff < 1e-3 && rfp_ff < rfp_lag / 3.0,
+        "feet {rfp_ff} vs {rfp_lag}"
+    );
+}
+
+#[test]
+fn ten_walking_cycles_stay_inside_the_limits() {
+    let (model, mut cfg) = hoap3();
+    cfg.stabilizer.enabled = false;
+    let mut q = walk_start(&model);
     let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
     let walk = WalkParams::default();
     let cycles = 10.0 * walk.period + walk.start_ramp;
@@ -140,8 +191,8 @@ fn ten_walking_cycles_stay_inside_the_limits() {
             worst_rfp = worst_rfp.max(e[..3].iter().map(|x| x.abs()).fold(0.0, f64::max));
         }
     }
-    // The feet follow the pattern closely (the lag of a first-order tracker).
-    assert!(worst_rfp < 5e-3, "relative feet error up to {worst_rfp}");
+    // The feet follow the pattern closely (the feedforward leaves no lag).
+    assert!(worst_rfp < 1e-3, "relative feet error up to {worst_rfp}");
 }
 
 #[test]

@@ -163,3 +163,80 @@ fn joint_limits_pull_towards_comfort() {
     let range = model.upper_limits()[0] - model.lower_limits()[0];
     assert!(((ep[0] - e[0]) / H + 2.0 / range).abs() < 1e-6);
 }
+
+/// The feedforward of each task is the change of its error when only the
+/// target moves by one period: exact for positions; for orientations up to
+/// the Baker-Campbell-Hausdorff term |e| |d| / 2 (small while tracking).
+#[test]
+fn feedforward_is_the_error_change_of_a_moving_target() {
+    let model = model();
+    let mut r = common::rng(17);
+    let mut tasks: Vec<Box<dyn Task>> = vec![
+        Box::new(RelativeFeetPoseTask {
+            left_foot: model.frame("L_FOOT").unwrap(),
+        }),
+        Box::new(ComTask),
+        Box::new(BodyOrientationTask::new(
+            model.frame("WAIST").unwrap(),
+            model.nq(),
+        )),
+    ];
+    for _ in 0..100 {
+        let q = common::random_q(&mut r, model.nq());
+        let now = targets_at(&model, &q);
+        // A target one period later: moved by about 1 mm and 1 mrad.
+        let d = common::random_q(&mut r, 6);
+        let step = nalgebra::Vector3::new(d[0], d[1], d[2]) * 1e-3;
+        let delta = nalgebra::Vector3::new(d[3], d[4], d[5]) * 1e-3;
+        let turn = nalgebra::UnitQuaternion::from_scaled_axis(delta);
+        let next = Targets {
+            left_in_right: nalgebra::Isometry3::from_parts(
+                (now.left_in_right.translation.vector + step).into(),
+                turn * now.left_in_right.rotation,
+            ),
+            com: now.com + step,
+            body: turn * now.body,
+            ..now
+        };
+        // Away from the target, so the error is not zero.
+        let mut q_off = q.clone();
+        q_off.iter_mut().for_each(|x| *x += 0.01);
+        for task in tasks.iter_mut() {
+            let (e_now, _) = evaluate(task.as_mut(), &model, &q_off, &now);
+            let (e_next, _) = evaluate(task.as_mut(), &model, &q_off, &next);
+            let mut ff = vec![0.0; task.dim()];
+            task.feedforward(&now, &next, &mut ff);
+            let angular_rows = match task.name() {
+                "body_orientation" => 0..3,
+                "relative_feet_pose" => 3..6,
+                _ => 0..0,
+            };
+            let e_ang = angular_rows
+                .clone()
+                .map(|r| e_now[r] * e_now[r])
+                .sum::<f64>()
+                .sqrt();
+            for row in 0..task.dim() {
+                let change = e_next[row] - e_now[row];
+                let tol = if angular_rows.contains(&row) {
+                    0.5 * e_ang * delta.norm() + delta.norm_squared()
+                } else {
+                    1e-15
+                };
+                assert!(
+                    (ff[row] - change).abs() <= tol,
+                    "{} row {row}: feedforward {} vs change {change}",
+                    task.name(),
+                    ff[row]
+                );
+            }
+            assert!(ff.iter().any(|x| x.abs() > 1e-5), "{}", task.name());
+        }
+    }
+    // A joint-space task's target is not in the Targets: no feedforward.
+    let limits = JointLimitsTask::new(model.lower_limits(), model.upper_limits());
+    let mut ff = vec![1.0; model.nq()];
+    let t = Targets::default();
+    limits.feedforward(&t, &t, &mut ff);
+    assert!(ff.iter().all(|&x| x == 0.0));
+}

@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, DMatrixViewMut};
 
-use super::{Task, TaskContext};
+use super::{Targets, Task, TaskContext};
 use crate::jacobian::frame_jacobian;
 use crate::kinematics::frame_placement;
 use crate::model::FrameId;
@@ -58,6 +58,15 @@ impl Task for BodyOrientationTask {
         {
             jacobian.copy_from(&self.scratch.rows(3, 3));
         }
+    }
+
+    /// The tilt of eq. (20) is feedback: only the reference moves ahead.
+    fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
+        let e = so3::orientation_error(
+            &next.body.to_rotation_matrix(),
+            &now.body.to_rotation_matrix(),
+        );
+        out[..3].copy_from_slice(e.as_slice());
     }
 
     fn as_any_mut(&mut self) -> &mut dyn std::any::Any {

@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrixViewMut;
 
-use super::{Task, TaskContext};
+use super::{Targets, Task, TaskContext};
 
 /// Tracks `Targets::com + Targets::com_correction`, both in the right-foot frame.
 #[derive(Debug, Clone, Default)]
@@ -28,6 +28,11 @@ impl Task for ComTask {
         let e = ctx.targets.com - c + ctx.targets.com_correction;
         error[..3].copy_from_slice(e.as_slice());
         let _ = crate::com::com_jacobian(ctx.model, ctx.data, Some(ctx.reference), jacobian);
+    }
+
+    /// The stabilizer's correction is feedback: only the reference moves ahead.
+    fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
+        out[..3].copy_from_slice((next.com - now.com).as_slice());
     }
 
     fn as_any_mut(&mut self) -> &mut dyn std::any::Any {

@@ -71,6 +71,14 @@ pub trait Task: Send + std::fmt::Debug {
     /// Writes the error (desired minus current, so that J dq = e closes it) and,
     /// for an operational task, the `dim x nq` Jacobian.
     fn compute(&mut self, ctx: &TaskContext, error: &mut [f64], jacobian: &mut DMatrixViewMut<f64>);
+    /// The target's own displacement from `now` to `next` (one period later), in
+    /// the error's coordinates: the feedforward of closed-loop IK, added to the
+    /// gain-scaled error so that a moving reference is tracked without lag.
+    /// Zero for a task whose target does not come from [`Targets`].
+    fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
+        let _ = (now, next);
+        out.fill(0.0);
+    }
     /// Lets a caller reach the concrete task (to change its target).
     fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
 }

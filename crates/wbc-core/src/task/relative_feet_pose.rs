@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrixViewMut;
 
-use super::{Task, TaskContext};
+use super::{Targets, Task, TaskContext};
 use crate::jacobian::frame_jacobian;
 use crate::kinematics::frame_placement;
 use crate::model::FrameId;
@@ -49,6 +49,18 @@ impl Task for RelativeFeetPoseTask {
             Some(ctx.reference),
             jacobian,
         );
+    }
+
+    /// Same coordinates as the error: translation, then log(R_next R_now^T).
+    fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
+        let (a, b) = (&now.left_in_right, &next.left_in_right);
+        let dp = b.translation.vector - a.translation.vector;
+        let dr = so3::orientation_error(
+            &b.rotation.to_rotation_matrix(),
+            &a.rotation.to_rotation_matrix(),
+        );
+        out[..3].copy_from_slice(dp.as_slice());
+        out[3..6].copy_from_slice(dr.as_slice());
     }
 
     fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
