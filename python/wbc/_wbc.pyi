@@ -255,6 +255,7 @@ class Controller:
         double_support: float = 0.5,
         com_sway: float = 1.0,
         start_ramp: float = 2.0,
+        com_drop: float = 0.01,
         step_width: float | None = None,
         com_height: float | None = None,
         com_offset: tuple[float, float] = (0.0, 0.0),
@@ -263,6 +264,8 @@ class Controller:
 
         With ``step_width`` and ``com_height`` both ``None`` they are taken from the
         captured stance; give both to set them (one alone raises ``ConfigError``).
+        ``com_height`` is the height at the start; the CoM comes down by ``com_drop``
+        over the start ramp so that the knees stay bent through the sway.
         Raises ``ConfigError`` for a refused value.
         """
 

@@ -349,7 +349,7 @@ impl PyController {
 
     /// Cyclic walking (sections 3.4-3.5), left foot first. With `step_width` and
     /// `com_height` both None they are taken from the captured stance; give both
-    /// to set them.
+    /// to set them. The CoM comes down by `com_drop` over the start ramp.
     #[pyo3(signature = (
         step_length=WalkParams::default().step_length,
         step_height=WalkParams::default().step_height,
@@ -357,6 +357,7 @@ impl PyController {
         double_support=WalkParams::default().double_support,
         com_sway=WalkParams::default().com_sway,
         start_ramp=WalkParams::default().start_ramp,
+        com_drop=WalkParams::default().com_drop,
         step_width=None,
         com_height=None,
         com_offset=(0.0, 0.0),
@@ -370,6 +371,7 @@ impl PyController {
         double_support: f64,
         com_sway: f64,
         start_ramp: f64,
+        com_drop: f64,
         step_width: Option<f64>,
         com_height: Option<f64>,
         com_offset: (f64, f64),
@@ -392,6 +394,7 @@ impl PyController {
             period,
             double_support,
             com_height,
+            com_drop,
             com_sway,
             com_offset: [com_offset.0, com_offset.1],
             start_ramp,

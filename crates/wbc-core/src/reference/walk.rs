@@ -43,8 +43,13 @@ pub struct WalkParams {
     pub period: f64,
     /// Share of each half-cycle with both feet down, in [0, 1).
     pub double_support: f64,
-    /// CoM height above the ground (m).
+    /// CoM height above the ground at t = 0 (m).
     pub com_height: f64,
+    /// How far the CoM comes down from `com_height` over the start ramp (m):
+    /// with the CoM over the support foot at a standing height, the stance
+    /// leg would reach its straight-knee limit, and a straight swing leg
+    /// cannot lift its foot without racing its knee.
+    pub com_drop: f64,
     /// Lateral CoM amplitude as a share of half the step width: 1 puts the
     /// CoM over the support foot at mid-stance.
     pub com_sway: f64,
@@ -69,6 +74,7 @@ impl Default for WalkParams {
             period: 3.0,
             double_support: 0.5,
             com_height: 0.28,
+            com_drop: 0.01,
             com_sway: 1.0,
             com_offset: [0.0, 0.0],
             start_ramp: 2.0,
@@ -105,6 +111,11 @@ impl WalkParams {
             fin(self.com_height) && self.com_height > 0.0,
             "com_height",
             "must be finite and > 0",
+        )?;
+        require(
+            fin(self.com_drop) && self.com_drop >= 0.0 && self.com_drop < self.com_height,
+            "com_drop",
+            "must be finite, >= 0 and below com_height",
         )?;
         require(
             fin(self.com_sway) && self.com_sway >= 0.0,
@@ -235,6 +246,17 @@ impl WalkReference {
         }
     }
 
+    /// CoM height above the ground: lowered by `com_drop` over the start ramp.
+    fn height(&self, t: f64) -> f64 {
+        let p = &self.params;
+        let down = if p.start_ramp > 0.0 {
+            smooth((t / p.start_ramp).clamp(0.0, 1.0))
+        } else {
+            1.0
+        };
+        p.com_height - p.com_drop * down
+    }
+
     /// Lateral CoM offset from the mid-line between the feet, towards +y (m).
     fn sway(&self, t: f64, ph: &Phase) -> f64 {
         let p = &self.params;
@@ -299,7 +321,7 @@ impl Reference for WalkReference {
                 Translation3::new(rel_x, w, rel_z),
                 UnitQuaternion::identity(),
             ),
-            com: Vector3::new(com_x, com_y, p.com_height + com_dz),
+            com: Vector3::new(com_x, com_y, self.height(t) + com_dz),
             body: UnitQuaternion::identity(),
         }
     }
@@ -359,6 +381,29 @@ mod tests {
     }
 
     #[test]
+    fn com_comes_down_over_the_start_ramp() {
+        let r = walk();
+        let p = params();
+        let z = |t: f64| r.sample(t).com.z;
+        assert_eq!(z(0.0), p.com_height);
+        assert!((z(0.5 * p.start_ramp) - (p.com_height - 0.5 * p.com_drop)).abs() < 1e-15);
+        assert_eq!(z(p.start_ramp), p.com_height - p.com_drop);
+        // Minimum jerk: leaves and arrives at rest (central differences).
+        let e = 1e-4;
+        for t in [e, p.start_ramp - e, p.start_ramp + e] {
+            assert!(((z(t + e) - z(t - e)) / (2.0 * e)).abs() < 1e-6, "t = {t}");
+        }
+        let bad = WalkParams {
+            com_drop: p.com_height,
+            ..p.clone()
+        };
+        assert_eq!(
+            WalkReference::new(&bad).err().map(|e| e.field),
+            Some("com_drop")
+        );
+    }
+
+    #[test]
     fn continuous_and_c1_at_1khz() {
         // Max speed of any output is below 0.3 m/s (swing x: 2 s * 15/8 / 0.7 s
         // = 0.16 m/s) and max acceleration below 2 m/s^2; a jump in position or
@@ -412,7 +457,12 @@ mod tests {
                 Support::Double => {
                     double += 1;
                     assert_eq!(z, 0.0, "t = {t}");
-                    assert_eq!(s.com.z, params().com_height);
+                    let p = params();
+                    if t >= p.start_ramp {
+                        assert_eq!(s.com.z, p.com_height - p.com_drop, "t = {t}");
+                    } else {
+                        assert!(s.com.z <= p.com_height && s.com.z >= p.com_height - p.com_drop);
+                    }
                 }
                 Support::Right => {
                     lifted += 1;
@@ -446,7 +496,7 @@ mod tests {
         // Right swing peak: the left foot appears below and level with it in x.
         let peak = r.sample(start + 1.5 * half);
         assert!((peak.left_in_right.translation.vector.z + p.step_height).abs() < 1e-15);
-        assert!((peak.com.z - (p.com_height - p.step_height)).abs() < 1e-15);
+        assert!((peak.com.z - (p.com_height - p.com_drop - p.step_height)).abs() < 1e-15);
     }
 
     #[test]
