@@ -388,3 +388,37 @@ fn bench_runs_the_controller_without_allocating() -> TestResult {
     );
     Ok(())
 }
+
+/// The shipped walking scenarios (experiments 3 and 4, with and without the
+/// stabilizer) walk to their end on the reduced plant, feet lifted.
+#[test]
+fn shipped_walking_scenarios_walk_to_the_end() -> TestResult {
+    let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let names = [
+        "walk_slope_on",
+        "walk_slope_off",
+        "walk_payload_on",
+        "walk_payload_off",
+    ];
+    let out = tempfile::tempdir()?;
+    let mut args = vec!["run".to_string()];
+    for name in names {
+        args.push(scenarios.join(format!("{name}.toml")).display().to_string());
+    }
+    args.extend(["--jobs".into(), "2".into(), "--out".into()]);
+    args.push(out.path().display().to_string());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = wbc(&args)?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for name in names {
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(
+            out.path().join(name).join("summary.json"),
+        )?)?;
+        assert_eq!(s["status"], "ok", "{name}: {s}");
+        // A third of the time or more on one foot: it walked.
+        let single = s["single_support_steps"].as_f64().unwrap_or(0.0);
+        let steps = s["steps"].as_f64().unwrap_or(f64::INFINITY);
+        assert!(single > steps / 3.0, "{name}: {single} of {steps} steps");
+    }
+    Ok(())
+}

@@ -21,7 +21,7 @@ use crate::task::{
 use crate::telemetry::{Telemetry, MAX_STACK};
 
 /// Re-solves allowed per step when joints reach their limits: bounded time.
-pub const LIMIT_PASSES: usize = 4;
+pub const LIMIT_PASSES: usize = 6;
 
 /// Why a step was refused; the previous command is held.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -472,9 +472,10 @@ impl Controller {
 
     /// Eq. (21)-(27) over the stack. Each level's error is its gain times the
     /// tracking error, plus (with `solver.feedforward`) the reference's own
-    /// displacement over the period, so low gains filter without lagging. A joint the solution would push through a
-    /// limit is locked there and the stack solved again without it (at most
-    /// [`LIMIT_PASSES`] times), so a clamp never silently breaks the hierarchy.
+    /// displacement over the period, so low gains filter without lagging. The
+    /// joint the solution pushes furthest through its bound is locked there and
+    /// the stack solved again without it (at most [`LIMIT_PASSES`] times), so a
+    /// clamp never silently breaks the hierarchy.
     fn solve(&mut self, q: &[f64]) {
         let ctx = TaskContext {
             model: &self.model,
@@ -542,7 +543,9 @@ impl Controller {
                     self.hierarchy.push(j, &self.residual[..m]);
                 }
             }
-            let mut newly = false;
+            // Only the joint furthest beyond its bound is locked per pass: the
+            // others' excess may be the first one's doing (an active-set step).
+            let mut worst: Option<(usize, f64)> = None;
             let dq = self.hierarchy.dq();
             for i in 0..nq {
                 if self.locked[i] {
@@ -551,15 +554,17 @@ impl Controller {
                 }
                 self.dq[i] = dq[i];
                 let want = q[i] + dq[i];
-                if self.controlled[i] && (want < lo(i, q[i]) || want > hi(i, q[i])) {
-                    self.locked[i] = true;
-                    self.dq_locked[i] = want.clamp(lo(i, q[i]), hi(i, q[i])) - q[i];
-                    newly = true;
+                let excess = (lo(i, q[i]) - want).max(want - hi(i, q[i]));
+                if self.controlled[i] && excess > 0.0 && worst.is_none_or(|(_, w)| excess > w) {
+                    worst = Some((i, excess));
                 }
             }
-            if !newly {
+            let Some((i, _)) = worst else {
                 break;
-            }
+            };
+            self.locked[i] = true;
+            self.dq_locked[i] = (q[i] + self.dq[i]).clamp(lo(i, q[i]), hi(i, q[i])) - q[i];
+            self.dq[i] = self.dq_locked[i];
         }
     }
 
