@@ -26,6 +26,8 @@ WALK: dict[str, float] = {
     "double_support": 0.5,
     "start_ramp": 2.0,
     "com_sway": 1.0,
+    # Walk 1 cm below the standing height, so the knees stay bent through the sway.
+    "com_drop": 0.01,
 }
 """Walking pattern of experiments 3 and 4 (step width and CoM height come from the stance).
 
