@@ -1,6 +1,6 @@
 //! SO(3) exponential and logarithm, used by every orientation error (eq. 3, 7).
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 
 /// Rotation of angle |w| about w (Rodrigues).
 pub fn exp(w: &Vector3<f64>) -> Rotation3<f64> {
@@ -43,6 +43,20 @@ pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
 /// w = e (per control period) closes it to first order.
 pub fn orientation_error(desired: &Rotation3<f64>, current: &Rotation3<f64>) -> Vector3<f64> {
     log(&(desired * current.inverse()))
+}
+
+/// Pose error driving `current` towards `desired`: the translation difference
+/// and the [`orientation_error`], both in the frame the two poses are expressed in.
+pub fn pose_error(
+    desired: &Isometry3<f64>,
+    current: &Isometry3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let dp = desired.translation.vector - current.translation.vector;
+    let dr = orientation_error(
+        &desired.rotation.to_rotation_matrix(),
+        &current.rotation.to_rotation_matrix(),
+    );
+    (dp, dr)
 }
 
 /// Skew-symmetric matrix [v]x, with [v]x u = v x u.

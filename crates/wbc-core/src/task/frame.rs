@@ -64,11 +64,7 @@ impl Task for FrameTask {
         jacobian: &mut DMatrixViewMut<f64>,
     ) {
         let current = frame_placement(ctx.data, self.frame, Some(ctx.reference));
-        let dp = self.target.translation.vector - current.translation.vector;
-        let dr = so3::orientation_error(
-            &self.target.rotation.to_rotation_matrix(),
-            &current.rotation.to_rotation_matrix(),
-        );
+        let (dp, dr) = so3::pose_error(&self.target, &current);
         if frame_jacobian(
             ctx.model,
             ctx.data,

@@ -33,12 +33,7 @@ impl Task for RelativeFeetPoseTask {
         jacobian: &mut DMatrixViewMut<f64>,
     ) {
         let current = frame_placement(ctx.data, self.left_foot, Some(ctx.reference));
-        let desired = &ctx.targets.left_in_right;
-        let dp = desired.translation.vector - current.translation.vector;
-        let dr = so3::orientation_error(
-            &desired.rotation.to_rotation_matrix(),
-            &current.rotation.to_rotation_matrix(),
-        );
+        let (dp, dr) = so3::pose_error(&ctx.targets.left_in_right, &current);
         error[..3].copy_from_slice(dp.as_slice());
         error[3..6].copy_from_slice(dr.as_slice());
         // Shape fixed at construction: cannot fail.
@@ -53,12 +48,7 @@ impl Task for RelativeFeetPoseTask {
 
     /// Same coordinates as the error: translation, then log(R_next R_now^T).
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
-        let (a, b) = (&now.left_in_right, &next.left_in_right);
-        let dp = b.translation.vector - a.translation.vector;
-        let dr = so3::orientation_error(
-            &b.rotation.to_rotation_matrix(),
-            &a.rotation.to_rotation_matrix(),
-        );
+        let (dp, dr) = so3::pose_error(&next.left_in_right, &now.left_in_right);
         out[..3].copy_from_slice(dp.as_slice());
         out[3..6].copy_from_slice(dr.as_slice());
     }
