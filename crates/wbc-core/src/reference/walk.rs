@@ -246,15 +246,19 @@ impl WalkReference {
         }
     }
 
-    /// CoM height above the ground: lowered by `com_drop` over the start ramp.
-    fn height(&self, t: f64) -> f64 {
-        let p = &self.params;
-        let down = if p.start_ramp > 0.0 {
-            smooth((t / p.start_ramp).clamp(0.0, 1.0))
+    /// Progress of the start ramp at `t`: 0 -> 1 with minimum jerk (1 without a ramp).
+    fn ramp(&self, t: f64) -> f64 {
+        let r = self.params.start_ramp;
+        if r > 0.0 {
+            smooth((t / r).clamp(0.0, 1.0))
         } else {
             1.0
-        };
-        p.com_height - p.com_drop * down
+        }
+    }
+
+    /// CoM height above the ground: lowered by `com_drop` over the start ramp.
+    fn height(&self, t: f64) -> f64 {
+        self.params.com_height - self.params.com_drop * self.ramp(t)
     }
 
     /// Lateral CoM offset from the mid-line between the feet, towards +y (m).
@@ -274,12 +278,7 @@ impl WalkReference {
             }
             None => {
                 let half = 0.5 * p.period;
-                let ramp = if p.start_ramp > 0.0 {
-                    smooth((t / p.start_ramp).clamp(0.0, 1.0))
-                } else {
-                    1.0
-                };
-                -amplitude * ramp * (PI * (t - p.start_ramp) / half).sin()
+                -amplitude * self.ramp(t) * (PI * (t - p.start_ramp) / half).sin()
             }
         }
     }
