@@ -341,8 +341,13 @@ impl Controller {
             // Checked by set_reference; a stance never fails.
             self.reference = build_reference(&self.request, &stance, self.h_com).ok();
         }
+        let ahead = self.config.solver.feedforward;
         let (sample, next) = match &self.reference {
-            Some(r) => (r.sample(t - t0), r.sample(t - t0 + self.config.dt)),
+            Some(r) if ahead => (r.sample(t - t0), r.sample(t - t0 + self.config.dt)),
+            Some(r) => {
+                let s = r.sample(t - t0);
+                (s, s)
+            }
             None => (stance, stance),
         };
         let out = self.stabilize(forces);
