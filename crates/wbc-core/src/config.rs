@@ -132,6 +132,10 @@ pub struct ControllerConfig {
     pub stabilizer: StabilizerParams,
     #[serde(default)]
     pub joints: JointsConfig,
+    /// Other stabilizers by name (`[stabilizer_variants.<name>]`), each a
+    /// whole `[stabilizer]` table, so that laws are compared from one file.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub stabilizer_variants: BTreeMap<String, StabilizerParams>,
 }
 
 fn default_dt() -> f64 {
@@ -165,6 +169,32 @@ impl ControllerConfig {
             reason: e.to_string(),
         })?;
         Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// This configuration with `[stabilizer_variants.<name>]` as its stabilizer;
+    /// `"default"` is `[stabilizer]` itself. The `enabled` switch is kept.
+    pub fn with_stabilizer_variant(&self, name: &str) -> Result<ControllerConfig, ConfigError> {
+        let mut cfg = self.clone();
+        if name != "default" {
+            let v = self
+                .stabilizer_variants
+                .get(name)
+                .ok_or_else(|| ConfigError::Invalid {
+                    field: format!("stabilizer_variants.{name}"),
+                    reason: format!(
+                        "no such variant; the file defines: default{}",
+                        self.stabilizer_variants
+                            .keys()
+                            .map(|k| format!(", {k}"))
+                            .collect::<String>()
+                    ),
+                })?;
+            cfg.stabilizer = StabilizerParams {
+                enabled: self.stabilizer.enabled,
+                ..v.clone()
+            };
+        }
+        Ok(cfg)
     }
 
     pub fn to_toml_string(&self) -> String {
@@ -227,6 +257,13 @@ impl ControllerConfig {
             .map_err(|e| ConfigError::Invalid {
                 field: format!("stabilizer.{}", e.field),
                 reason: e.reason.to_string(),
-            })
+            })?;
+        for (name, v) in &self.stabilizer_variants {
+            v.validate().map_err(|e| ConfigError::Invalid {
+                field: format!("stabilizer_variants.{name}.{}", e.field),
+                reason: e.reason.to_string(),
+            })?;
+        }
+        Ok(())
     }
 }

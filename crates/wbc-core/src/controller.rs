@@ -13,7 +13,9 @@ use crate::model::{FrameId, Model};
 pub use crate::reference::request::ReferenceRequest;
 use crate::reference::request::{build_reference, default_sample};
 use crate::reference::{AnyReference, Reference, ReferenceSample};
-use crate::stabilizer::{foot_zmp, FootZmp, Stabilizer, StabilizerOutput};
+use crate::stabilizer::{
+    cart_table_zmp, foot_zmp, DesiredZmp, FootZmp, Stabilizer, StabilizerOutput, SupportPolygon,
+};
 use crate::task::{
     BodyOrientationTask, ComTask, JointLimitsTask, RelativeFeetPoseTask, Targets, Task,
     TaskContext, MAX_TASK_DIM,
@@ -341,16 +343,27 @@ impl Controller {
             // Checked by set_reference; a stance never fails.
             self.reference = build_reference(&self.request, &stance, self.h_com).ok();
         }
-        let ahead = self.config.solver.feedforward;
-        let (sample, next) = match &self.reference {
-            Some(r) if ahead => (r.sample(t - t0), r.sample(t - t0 + self.config.dt)),
+        let dt = self.config.dt;
+        let from_reference = self.config.stabilizer.desired_zmp == DesiredZmp::Reference;
+        let ahead = self.config.solver.feedforward || from_reference;
+        let (prev, sample, next) = match &self.reference {
+            Some(r) if ahead => (
+                r.sample(t - t0 - dt),
+                r.sample(t - t0),
+                r.sample(t - t0 + dt),
+            ),
             Some(r) => {
                 let s = r.sample(t - t0);
-                (s, s)
+                (s, s, s)
             }
-            None => (stance, stance),
+            None => (stance, stance, stance),
         };
-        let out = self.stabilize(forces);
+        let out = self.stabilize(forces, [&prev, &sample, &next]);
+        let next = if self.config.solver.feedforward {
+            next
+        } else {
+            sample
+        };
 
         let targets = |s: &ReferenceSample| Targets {
             left_in_right: s.left_in_right,
@@ -415,7 +428,7 @@ impl Controller {
 
     /// ZMP per foot from its FSRs, expressed about its sole centre and in the
     /// right-foot frame; then the stabilizer (eq. 11-20).
-    fn stabilize(&mut self, forces: &[f64]) -> StabilizerOutput {
+    fn stabilize(&mut self, forces: &[f64], samples: [&ReferenceSample; 3]) -> StabilizerOutput {
         let min_force = self.config.stabilizer.min_force;
         let fl = [forces[0], forces[1], forces[2], forces[3]];
         let fr = [forces[4], forces[5], forces[6], forces[7]];
@@ -433,8 +446,20 @@ impl Controller {
             .vector;
         let pl = in_right(self.frames.left_sensors, zl.zmp, &self.data);
         let pr = in_right(self.frames.right_sensors, zr.zmp, &self.data);
-        let dz_left = (left_centre - pl).xy();
-        let dz_right = (-pr).xy();
+        let (zd_left, zd_right) = match self.config.stabilizer.desired_zmp {
+            DesiredZmp::FootCentre => (left_centre.xy(), Vector2::zeros()),
+            DesiredZmp::Reference => {
+                let support = self.support_polygon(zl.in_contact, zr.in_contact);
+                let dt = self.config.dt;
+                let desired = |left: bool| {
+                    let z = cart_table_zmp(samples, dt, left).unwrap_or(samples[1].com.xy());
+                    support.project(&z)
+                };
+                (desired(true), desired(false))
+            }
+        };
+        let dz_left = zd_left - pl.xy();
+        let dz_right = zd_right - pr.xy();
         let out = self.stabilizer.update(
             dz_left,
             dz_right,
@@ -461,7 +486,7 @@ impl Controller {
         );
         self.margins.update(&ml, &mr);
         let t = &mut self.telemetry;
-        t.zmp_desired = [[left_centre.x, left_centre.y], [0.0, 0.0]];
+        t.zmp_desired = [[zd_left.x, zd_left.y], [zd_right.x, zd_right.y]];
         t.zmp_measured = [[pl.x, pl.y], [pr.x, pr.y]];
         t.normal_force = [zl.normal_force, zr.normal_force];
         t.in_contact = [zl.in_contact, zr.in_contact];
@@ -473,6 +498,43 @@ impl Controller {
             [f64::NAN, f64::NAN]
         };
         out
+    }
+
+    /// The sensor rectangles of the feet in contact, shrunk by
+    /// `stabilizer.zmp_margin`, and their convex hull in the right-foot frame:
+    /// where the measured ZMP can be, less the margin kept from tipping.
+    fn support_polygon(&self, left: bool, right: bool) -> SupportPolygon {
+        let margin = self.config.stabilizer.zmp_margin;
+        let mut corners = [Vector2::zeros(); 8];
+        let mut n = 0;
+        let r = self.frames.right;
+        for (on, sensors, fsr) in [
+            (left, self.frames.left_sensors, &self.left_fsr),
+            (right, self.frames.right_sensors, &self.right_fsr),
+        ] {
+            if !on {
+                continue;
+            }
+            let (lo, hi) = fsr.iter().fold(
+                (
+                    Vector2::repeat(f64::INFINITY),
+                    Vector2::repeat(f64::NEG_INFINITY),
+                ),
+                |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+            );
+            let centre = (lo + hi) * 0.5;
+            let half = ((hi - lo) * 0.5).map(|h| (h - margin).max(0.0));
+            let placement = frame_placement(&self.data, sensors, Some(r));
+            for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                let c = centre + Vector2::new(sx * half.x, sy * half.y);
+                corners[n] = placement
+                    .transform_point(&nalgebra::Point3::new(c.x, c.y, 0.0))
+                    .coords
+                    .xy();
+                n += 1;
+            }
+        }
+        SupportPolygon::from_points(&corners[..n])
     }
 
     /// Eq. (21)-(27) over the stack. Each level's error is its gain times the

@@ -2,15 +2,19 @@
 //! sensors, weighted ZMP error (eq. 11-14), nonlinear PID (eq. 15-17),
 //! spherical projection onto the CoM task (eq. 18-19) and body tilt (eq. 20).
 
+pub mod desired_zmp;
 pub mod npid;
 pub mod sphere;
 #[allow(clippy::module_inception)]
 pub mod stabilizer;
+pub mod support_polygon;
 pub mod zmp;
 
-pub use npid::{nonlinear_gain, Npid, Npid2, NpidParams};
+pub use desired_zmp::{cart_table_zmp, DesiredZmp, GRAVITY};
+pub use npid::{nonlinear_gain, FastSign, Npid, Npid2, NpidParams};
 pub use sphere::{spherical_projection, tilt_compensation, MAX_SPHERE_ANGLE};
 pub use stabilizer::{Stabilizer, StabilizerOutput, StabilizerParams};
+pub use support_polygon::SupportPolygon;
 pub use zmp::{foot_zmp, zmp_error, FootZmp};
 
 /// A stabilizer parameter outside its valid range, named by its path in the

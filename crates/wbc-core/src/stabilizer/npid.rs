@@ -7,6 +7,32 @@ use serde::{Deserialize, Serialize};
 
 use super::ParamError;
 
+/// Which way the fast terms (proportional, derivative) of eq. (15) push the CoM.
+///
+/// With `e = desired - measured` ZMP, `Static` moves the CoM towards the
+/// desired ZMP (the printed paper: ZMP ahead, CoM back); `Dynamic` moves it
+/// the other way, which accelerates it towards the ZMP excess and so brings the
+/// ZMP back at once through `p = c - (h/g) c''` (the published stabilizers'
+/// sign for fast feedback; see docs/stabilizer.md for the closed loop).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FastSign {
+    /// `u = + (k_p(e) e + k_d(de) de) + k_i int(e)`: eq. (15) as printed.
+    #[default]
+    Static,
+    /// `u = - (k_p(e) e + k_d(de) de) + k_i int(e)`: the integral keeps the static sign.
+    Dynamic,
+}
+
+impl FastSign {
+    fn factor(self) -> f64 {
+        match self {
+            FastSign::Static => 1.0,
+            FastSign::Dynamic => -1.0,
+        }
+    }
+}
+
 /// Gains and limits of one NPID axis.
 ///
 /// The error is a ZMP error in m and the output a CoM displacement in m, so
@@ -36,6 +62,12 @@ pub struct NpidParams {
     pub output_limit: f64,
     /// Cut-off of the derivative low-pass, in Hz; 0 disables the filter.
     pub derivative_filter_hz: f64,
+    /// Cut-off of a low-pass on the error the proportional term sees, in Hz;
+    /// 0 disables it. A fast ZMP feedback on a stiff robot must not reach the
+    /// servo and contact modes.
+    pub proportional_filter_hz: f64,
+    /// Sign of the proportional and derivative terms.
+    pub fast_sign: FastSign,
 }
 
 impl Default for NpidParams {
@@ -51,6 +83,8 @@ impl Default for NpidParams {
             integral_limit: 0.03,
             output_limit: 0.04,
             derivative_filter_hz: 20.0,
+            proportional_filter_hz: 0.0,
+            fast_sign: FastSign::Static,
         }
     }
 }
@@ -75,12 +109,25 @@ impl NpidParams {
         check(finite_pos(self.delta1), "delta1", "must be finite and > 0")?;
         check(finite_pos(self.alpha2), "alpha2", "must be finite and > 0")?;
         check(finite_pos(self.delta2), "delta2", "must be finite and > 0")?;
-        check(self.integral_limit >= 0.0, "integral_limit", "must be >= 0")?;
-        check(self.output_limit >= 0.0, "output_limit", "must be >= 0")?;
         check(
-            self.derivative_filter_hz >= 0.0,
+            finite_nonneg(self.integral_limit),
+            "integral_limit",
+            "must be finite and >= 0",
+        )?;
+        check(
+            finite_nonneg(self.output_limit),
+            "output_limit",
+            "must be finite and >= 0",
+        )?;
+        check(
+            finite_nonneg(self.derivative_filter_hz),
             "derivative_filter_hz",
-            "must be >= 0",
+            "must be finite and >= 0",
+        )?;
+        check(
+            finite_nonneg(self.proportional_filter_hz),
+            "proportional_filter_hz",
+            "must be finite and >= 0",
         )?;
         Ok(())
     }
@@ -105,6 +152,17 @@ pub fn nonlinear_gain(k: f64, x: f64, alpha: f64, delta: f64) -> f64 {
     }
 }
 
+/// Share of the gap closed per period by a first-order low-pass of cut-off
+/// `hz` (backward Euler of `RC = 1 / (2 pi hz)`); 1, no filter, for `hz = 0`.
+fn low_pass_share(hz: f64, dt: f64) -> f64 {
+    if hz > 0.0 && hz.is_finite() {
+        let rc = 1.0 / (2.0 * std::f64::consts::PI * hz);
+        dt / (dt + rc)
+    } else {
+        1.0
+    }
+}
+
 /// Symmetric saturation that cannot panic (a NaN limit means no limit).
 pub(crate) fn saturate(x: f64, limit: f64) -> f64 {
     let l = limit.abs();
@@ -126,6 +184,8 @@ pub struct Npid {
     previous_error: f64,
     has_previous: bool,
     filtered_derivative: f64,
+    /// Low-passed error seen by the proportional term.
+    filtered_error: f64,
     output: f64,
 }
 
@@ -149,6 +209,7 @@ impl Npid {
             previous_error: 0.0,
             has_previous: false,
             filtered_derivative: 0.0,
+            filtered_error: 0.0,
             output: 0.0,
         }
     }
@@ -173,6 +234,7 @@ impl Npid {
         self.previous_error = 0.0;
         self.has_previous = false;
         self.filtered_derivative = 0.0;
+        self.filtered_error = 0.0;
         self.output = 0.0;
     }
 
@@ -217,17 +279,14 @@ impl Npid {
         } else {
             0.0
         };
-        // First-order low-pass (backward Euler of RC = 1 / (2 pi f_c)).
-        let a = if p.derivative_filter_hz > 0.0 && p.derivative_filter_hz.is_finite() {
-            let rc = 1.0 / (2.0 * std::f64::consts::PI * p.derivative_filter_hz);
-            dt / (dt + rc)
-        } else {
-            1.0
-        };
+        let a = low_pass_share(p.derivative_filter_hz, dt);
         let d_filt = self.filtered_derivative + a * (raw_derivative - self.filtered_derivative);
+        let b = low_pass_share(p.proportional_filter_hz, dt);
+        let e_filt = self.filtered_error + b * (error - self.filtered_error);
 
-        let prop = nonlinear_gain(p.kp, error, p.alpha1, p.delta1) * error;
-        let deriv = nonlinear_gain(p.kd, d_filt, p.alpha2, p.delta2) * d_filt;
+        let sign = p.fast_sign.factor();
+        let prop = sign * nonlinear_gain(p.kp, e_filt, p.alpha1, p.delta1) * e_filt;
+        let deriv = sign * nonlinear_gain(p.kd, d_filt, p.alpha2, p.delta2) * d_filt;
 
         let mut integral = self.integral;
         if integrate {
@@ -242,11 +301,12 @@ impl Npid {
         }
 
         let out = saturate(prop + deriv + integral, p.output_limit);
-        if !(out.is_finite() && d_filt.is_finite()) {
+        if !(out.is_finite() && d_filt.is_finite() && e_filt.is_finite()) {
             return self.output;
         }
         self.integral = integral;
         self.filtered_derivative = d_filt;
+        self.filtered_error = e_filt;
         self.previous_error = error;
         self.has_previous = true;
         self.output = out;
@@ -308,6 +368,7 @@ mod tests {
             integral_limit: 1e3,
             output_limit: 1e3,
             derivative_filter_hz: 0.0,
+            ..NpidParams::default()
         }
     }
 
@@ -484,10 +545,51 @@ mod tests {
     }
 
     #[test]
+    fn dynamic_sign_flips_the_fast_terms_only() {
+        // kp = 1, kd = 0.1, ki = 2, error ramp 0.01 then 0.02: derivative 10 m/s.
+        let run = |sign: FastSign| {
+            let mut c = Npid::new(NpidParams {
+                fast_sign: sign,
+                ..linear(1.0, 0.1, 2.0)
+            })
+            .expect("valid");
+            c.update(0.01, 0.001);
+            (c.update(0.02, 0.001), c.integral())
+        };
+        let (u_static, i_static) = run(FastSign::Static);
+        let (u_dynamic, i_dynamic) = run(FastSign::Dynamic);
+        // Integral 2 * (0.01 + 0.02) * 1 ms = 6e-5 in both; fast part 0.02 + 0.1 * 10 = 1.02.
+        assert!((i_static - 6e-5).abs() < 1e-15 && i_static == i_dynamic);
+        assert!((u_static - (1.02 + 6e-5)).abs() < 1e-12, "{u_static}");
+        assert!((u_dynamic - (-1.02 + 6e-5)).abs() < 1e-12, "{u_dynamic}");
+    }
+
+    #[test]
+    fn proportional_low_pass_reaches_63_percent_after_one_time_constant() {
+        let hz = 2.0;
+        let mut c = Npid::new(NpidParams {
+            proportional_filter_hz: hz,
+            ..linear(1.0, 0.0, 0.0)
+        })
+        .expect("valid");
+        let rc = 1.0 / (2.0 * std::f64::consts::PI * hz);
+        let n = (rc / 1e-4).round() as usize;
+        let mut u = 0.0;
+        for _ in 0..n {
+            u = c.update(1.0, 1e-4);
+        }
+        // Backward Euler at dt = RC / 796: within 0.1 % of 1 - 1/e.
+        assert!((u - (1.0 - (-1.0f64).exp())).abs() < 1e-3, "{u}");
+    }
+
+    #[test]
     fn params_parse_from_toml_with_defaults() {
         let p: NpidParams = toml::from_str("kp = 2.0").expect("parses");
         assert_eq!(p.kp, 2.0);
         assert_eq!(p.ki, NpidParams::default().ki);
         assert!(toml::from_str::<NpidParams>("kq = 2.0").is_err());
+        let p: NpidParams = toml::from_str("fast_sign = \"dynamic\"").expect("parses");
+        assert_eq!(p.fast_sign, FastSign::Dynamic);
+        assert!(toml::from_str::<NpidParams>("fast_sign = \"fast\"").is_err());
     }
 }

@@ -5,6 +5,7 @@
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::desired_zmp::DesiredZmp;
 use super::npid::{Npid2, NpidParams};
 use super::sphere::{spherical_projection, tilt_compensation};
 use super::zmp::zmp_error;
@@ -25,6 +26,12 @@ pub struct StabilizerParams {
     /// Time (s) for the output to fade fully out when disabled, or in when
     /// enabled; 0 switches at once.
     pub fade_time: f64,
+    /// Where the desired ZMP of eq. (11)-(12) comes from.
+    pub desired_zmp: DesiredZmp,
+    /// Distance (m) the desired ZMP keeps inside the support polygon (the
+    /// sensor rectangles of the feet in contact): the stabilizer acts before
+    /// a foot tips, not after.
+    pub zmp_margin: f64,
 }
 
 impl Default for StabilizerParams {
@@ -36,6 +43,8 @@ impl Default for StabilizerParams {
             min_force: 10.0,
             enabled: true,
             fade_time: 0.5,
+            desired_zmp: DesiredZmp::Reference,
+            zmp_margin: 0.01,
         }
     }
 }
@@ -50,6 +59,9 @@ impl StabilizerParams {
         }
         if !(self.fade_time.is_finite() && self.fade_time >= 0.0) {
             return Err(ParamError::new("fade_time", "must be finite and >= 0"));
+        }
+        if !(self.zmp_margin.is_finite() && self.zmp_margin >= 0.0) {
+            return Err(ParamError::new("zmp_margin", "must be finite and >= 0"));
         }
         Ok(())
     }
@@ -264,6 +276,7 @@ mod tests {
             integral_limit: 0.02,
             output_limit: 0.04,
             derivative_filter_hz: 0.0,
+            ..NpidParams::default()
         };
         StabilizerParams {
             npid_x: axis.clone(),
@@ -271,6 +284,7 @@ mod tests {
             min_force: 10.0,
             enabled: true,
             fade_time: 0.2,
+            ..StabilizerParams::default()
         }
     }
 

@@ -1,0 +1,214 @@
+//! The support polygon: the convex hull of the sensor rectangles of the feet
+//! in contact, in the right-sole frame, so the desired ZMP can be kept where
+//! the feet can put it (section 2.2.3, Fig. 8).
+
+use nalgebra::Vector2;
+
+/// Most vertices a hull of two feet can have (two rectangles).
+pub const MAX_VERTICES: usize = 8;
+
+/// A convex polygon of at most [`MAX_VERTICES`] vertices, counter-clockwise,
+/// held by value: building and querying it never allocates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SupportPolygon {
+    vertices: [Vector2<f64>; MAX_VERTICES],
+    n: usize,
+}
+
+impl Default for SupportPolygon {
+    fn default() -> Self {
+        Self {
+            vertices: [Vector2::zeros(); MAX_VERTICES],
+            n: 0,
+        }
+    }
+}
+
+fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
+}
+
+/// Nearest point to `p` on the segment `a`-`b`.
+fn nearest_on_segment(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
+    let d = b - a;
+    let len2 = d.norm_squared();
+    if len2 <= 0.0 {
+        return *a;
+    }
+    let s = ((p - a).dot(&d) / len2).clamp(0.0, 1.0);
+    a + d * s
+}
+
+impl SupportPolygon {
+    /// Convex hull of `points` (Andrew's monotone chain); points past the
+    /// first [`MAX_VERTICES`] and non-finite ones are ignored.
+    pub fn from_points(points: &[Vector2<f64>]) -> Self {
+        let mut pts = [Vector2::zeros(); MAX_VERTICES];
+        let mut m = 0;
+        for p in points.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
+            if m == MAX_VERTICES {
+                break;
+            }
+            pts[m] = *p;
+            m += 1;
+        }
+        // Insertion sort by (x, y): at most 8 points.
+        for i in 1..m {
+            let mut j = i;
+            while j > 0 && (pts[j].x, pts[j].y) < (pts[j - 1].x, pts[j - 1].y) {
+                pts.swap(j, j - 1);
+                j -= 1;
+            }
+        }
+        let mut hull = [Vector2::zeros(); 2 * MAX_VERTICES];
+        let mut k = 0;
+        for i in 0..m {
+            while k >= 2 && cross(&hull[k - 2], &hull[k - 1], &pts[i]) <= 0.0 {
+                k -= 1;
+            }
+            hull[k] = pts[i];
+            k += 1;
+        }
+        let lower = k + 1;
+        for i in (0..m.saturating_sub(1)).rev() {
+            while k >= lower && cross(&hull[k - 2], &hull[k - 1], &pts[i]) <= 0.0 {
+                k -= 1;
+            }
+            hull[k] = pts[i];
+            k += 1;
+        }
+        // The chain ends on its first point; one or two points stay as they are.
+        let n = if m <= 1 { m } else { (k - 1).min(MAX_VERTICES) };
+        let mut vertices = [Vector2::zeros(); MAX_VERTICES];
+        vertices[..n].copy_from_slice(&hull[..n]);
+        Self { vertices, n }
+    }
+
+    /// The vertices, counter-clockwise (empty when no foot is in contact).
+    pub fn vertices(&self) -> &[Vector2<f64>] {
+        &self.vertices[..self.n]
+    }
+
+    /// Whether `p` is inside or on the boundary.
+    pub fn contains(&self, p: &Vector2<f64>) -> bool {
+        match self.n {
+            0 => false,
+            1 | 2 => (self.project(p) - p).norm() <= 1e-12,
+            n => (0..n).all(|i| cross(&self.vertices[i], &self.vertices[(i + 1) % n], p) >= 0.0),
+        }
+    }
+
+    /// `p` itself when inside, else the nearest point of the boundary; `p`
+    /// when the polygon is empty (no support, nothing to keep it in).
+    pub fn project(&self, p: &Vector2<f64>) -> Vector2<f64> {
+        let n = self.n;
+        if n == 0 {
+            return *p;
+        }
+        if n >= 3 && self.contains(p) {
+            return *p;
+        }
+        let mut best = self.vertices[0];
+        let mut best_d = (best - p).norm_squared();
+        for i in 0..n {
+            let q = nearest_on_segment(p, &self.vertices[i], &self.vertices[(i + 1) % n]);
+            let d = (q - p).norm_squared();
+            if d < best_d {
+                best = q;
+                best_d = d;
+            }
+        }
+        best
+    }
+
+    /// Signed distance from `p` to the boundary, positive inside (m); `None`
+    /// without support. The margin the ZMP keeps from tipping a foot.
+    pub fn margin(&self, p: &Vector2<f64>) -> Option<f64> {
+        if self.n == 0 {
+            return None;
+        }
+        let mut d = f64::INFINITY;
+        for i in 0..self.n {
+            let q = nearest_on_segment(p, &self.vertices[i], &self.vertices[(i + 1) % self.n]);
+            d = d.min((q - p).norm());
+        }
+        Some(if self.n >= 3 && self.contains(p) {
+            d
+        } else {
+            -d
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64) -> Vector2<f64> {
+        Vector2::new(x, y)
+    }
+
+    fn rect(cx: f64, cy: f64, hx: f64, hy: f64) -> [Vector2<f64>; 4] {
+        [
+            v(cx - hx, cy - hy),
+            v(cx + hx, cy - hy),
+            v(cx + hx, cy + hy),
+            v(cx - hx, cy + hy),
+        ]
+    }
+
+    #[test]
+    fn hull_of_two_feet_side_by_side_is_their_bounding_rectangle() {
+        let mut pts = [Vector2::zeros(); 8];
+        pts[..4].copy_from_slice(&rect(0.0, 0.0, 0.04, 0.02));
+        pts[4..].copy_from_slice(&rect(0.0, 0.09, 0.04, 0.02));
+        let h = SupportPolygon::from_points(&pts);
+        assert_eq!(h.vertices().len(), 4);
+        for c in rect(0.0, 0.045, 0.04, 0.065) {
+            assert!(h.vertices().iter().any(|p| (p - c).norm() < 1e-15), "{c}");
+        }
+        // The midpoint between the feet is inside; a point beyond a toe is not.
+        assert!(h.contains(&v(0.0, 0.045)));
+        assert!(!h.contains(&v(0.05, 0.045)));
+        assert!((h.project(&v(0.05, 0.045)) - v(0.04, 0.045)).norm() < 1e-15);
+        assert!((h.margin(&v(0.0, 0.045)).expect("support") - 0.04).abs() < 1e-15);
+        assert!((h.margin(&v(0.05, 0.045)).expect("support") + 0.01).abs() < 1e-15);
+    }
+
+    #[test]
+    fn staggered_feet_give_a_hexagon_with_the_diagonal_edges() {
+        let mut pts = [Vector2::zeros(); 8];
+        pts[..4].copy_from_slice(&rect(0.0, 0.0, 0.04, 0.02));
+        pts[4..].copy_from_slice(&rect(0.03, 0.09, 0.04, 0.02));
+        let h = SupportPolygon::from_points(&pts);
+        assert_eq!(h.vertices().len(), 6);
+        // Counter-clockwise: every turn is to the left.
+        let n = h.vertices().len();
+        for i in 0..n {
+            let (a, b, c) = (
+                h.vertices()[i],
+                h.vertices()[(i + 1) % n],
+                h.vertices()[(i + 2) % n],
+            );
+            assert!(cross(&a, &b, &c) > 0.0);
+        }
+        // Just outside the diagonal from the right toe to the left toe.
+        assert!(!h.contains(&v(0.069, 0.045)));
+        assert!(h.contains(&v(0.05, 0.045)));
+    }
+
+    #[test]
+    fn one_foot_and_degenerate_inputs() {
+        let h = SupportPolygon::from_points(&rect(0.01, 0.0, 0.04, 0.02));
+        assert_eq!(h.vertices().len(), 4);
+        assert!((h.project(&v(0.0, 0.5)) - v(0.0, 0.02)).norm() < 1e-15);
+        let empty = SupportPolygon::from_points(&[]);
+        assert_eq!(empty.project(&v(1.0, 2.0)), v(1.0, 2.0));
+        assert_eq!(empty.margin(&v(1.0, 2.0)), None);
+        let point = SupportPolygon::from_points(&[v(1.0, 1.0), v(1.0, 1.0)]);
+        assert!((point.project(&v(0.0, 1.0)) - v(1.0, 1.0)).norm() < 1e-15);
+        let nan = SupportPolygon::from_points(&[v(f64::NAN, 0.0), v(0.0, 0.0), v(1.0, 0.0)]);
+        assert_eq!(nan.vertices().len(), 2);
+        assert!((nan.project(&v(0.5, 1.0)) - v(0.5, 0.0)).norm() < 1e-15);
+    }
+}
