@@ -156,6 +156,16 @@ class ControllerConfig:
     @stabilizer_enabled.setter
     def stabilizer_enabled(self, on: bool) -> None: ...
     @property
+    def stabilizer_variants(self) -> list[str]:
+        """Stabilizers the file defines besides ``default`` (``[stabilizer_variants.<name>]``)."""
+    def use_stabilizer_variant(self, name: str) -> None:
+        """Use ``[stabilizer_variants.<name>]`` (or ``default``) as the stabilizer."""
+    @property
+    def feedforward(self) -> bool:
+        """Whether each task adds its reference's displacement over the next period."""
+    @feedforward.setter
+    def feedforward(self, on: bool) -> None: ...
+    @property
     def max_joint_velocity(self) -> float:
         """Bound on every joint's speed in the command [rad/s]."""
 

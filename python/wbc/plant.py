@@ -37,6 +37,7 @@ import mujoco
 import numpy as np
 
 from .fall import FallDetector, FallEvent, tilt_of
+from .foot_events import FootEdgeMonitor
 from .hoap3 import REST_POSTURE
 from .scenes import ROBOT_CONAFFINITY, ROBOT_CONTYPE, FlatScene, Scene
 
@@ -62,6 +63,8 @@ Row 0 is the left sole, row 1 the right sole; channels 0..3 are Fujitsu's
 right front, left front, right back, left back.
 """
 
+PLATE_GEOMS = ("L_SOLE_geom", "R_SOLE_geom")
+"""Sole plate geoms (left, right): allowed to touch the ground, counted as foot-edge events."""
 SOLE_BODIES = ("L_SOLE_ANKLE", "R_SOLE_ANKLE")
 """Sole frames (ankle axis projected on the sole), same row order as the FSRs."""
 
@@ -348,11 +351,15 @@ class Hoap3Plant:
             ]
         )
         self._foot_geoms = [self._subtree_geoms(self._body_id(n)) for n in ("L_AAA", "R_AAA")]
+        # A foot on its plate or on an edge is an event (wbc.foot_events), not a fall.
         self.fall_detector = FallDetector(
             m,
-            allowed_geoms=[f"{p}_fsr{ch}" for p in ("L", "R") for ch in range(4)],
+            allowed_geoms=[*(f"{p}_fsr{ch}" for p in ("L", "R") for ch in range(4)), *PLATE_GEOMS],
             ground_height=self.scene.ground_height,
             **dict(fall_detector or {}),
+        )
+        self.foot_events = FootEdgeMonitor(
+            m, PLATE_GEOMS, FSR_POSITIONS, self.fall_detector.is_robot_geom, DT
         )
         self._fall: FallEvent | None = None
         self._force6 = np.zeros(6)
@@ -449,6 +456,7 @@ class Hoap3Plant:
         self.scene.reset(m, d)
         mujoco.mj_forward(m, d)
         self._fall = None
+        self.foot_events.reset()
 
     def step(self, n: int = 1) -> None:
         """Advance the physics by ``n`` steps of :data:`DT` (scene parts move first)."""

@@ -112,6 +112,36 @@ impl PyControllerConfig {
         self.inner.stabilizer.enabled = on;
     }
 
+    /// Names of the stabilizers the file defines besides `default` (`[stabilizer]`),
+    /// from its `[stabilizer_variants.<name>]` tables.
+    #[getter]
+    fn stabilizer_variants(&self) -> Vec<String> {
+        self.inner.stabilizer_variants.keys().cloned().collect()
+    }
+
+    /// Makes `[stabilizer_variants.<name>]` (or `default`, `[stabilizer]`) the
+    /// stabilizer in use; the on/off switch is kept. Raises `wbc.ConfigError`
+    /// for an unknown name, listing the known ones.
+    fn use_stabilizer_variant(&mut self, name: &str) -> PyResult<()> {
+        self.inner = self
+            .inner
+            .with_stabilizer_variant(name)
+            .map_err(config_error)?;
+        Ok(())
+    }
+
+    /// Whether each task adds its reference's displacement over the next period
+    /// (`solver.feedforward`).
+    #[getter]
+    fn feedforward(&self) -> bool {
+        self.inner.solver.feedforward
+    }
+
+    #[setter]
+    fn set_feedforward(&mut self, on: bool) {
+        self.inner.solver.feedforward = on;
+    }
+
     /// Bound on every joint's speed in the command [rad/s].
     #[getter]
     fn max_joint_velocity(&self) -> f64 {

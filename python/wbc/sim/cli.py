@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-EXPERIMENT_NAMES = ("stability", "slope", "walk-slope", "walk-payload")
+EXPERIMENT_NAMES = ("stability", "stability-paper", "slope", "walk-slope", "walk-payload", "walk")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -32,14 +32,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "experiment",
         choices=(*EXPERIMENT_NAMES, "all"),
-        help="stability (exp. 1), slope (exp. 2), walk-slope (exp. 3), walk-payload "
-        "(exp. 4), or all of them with and without the stabilizer (plus comparison.md/csv)",
+        help="stability (exp. 1), stability-paper (exp. 1 with the paper's slow CoM task), "
+        "slope (exp. 2), walk-slope (exp. 3), walk-payload (exp. 4), walk (flat, 60 s), "
+        "or all of them with every stabilizer (plus comparison.md/csv)",
     )
     p.add_argument(
         "--stabilizer",
-        choices=("on", "off", "both"),
+        choices=("on", "off", "paper", "both", "all"),
         default=None,
-        help="stabilizer switch (default: on for one experiment, both for 'all')",
+        help="on: the project's stabilizer; paper: the printed law; off; both: on and off; "
+        "all: off, paper and on (default: on for one experiment, all for 'all')",
     )
     p.add_argument("--out", type=Path, default=Path("wbc-sim-out"), help="output directory")
     p.add_argument(
@@ -66,11 +68,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="joint positions given to the controller: its previous command (default) or "
         "the plant's measured ones",
     )
-    p.add_argument(
-        "--sole-contact-ok",
-        action="store_true",
-        help="a sole plate touching the ground is not a fall (default: only the FSRs may)",
-    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -84,7 +81,12 @@ def _print_run(result: Any) -> None:
     )
     extra = ""
     if s.get("com_amplitude_at_fall") is not None:
-        extra += f", amplitude at fall {100 * s['com_amplitude_at_fall']:.1f} cm"
+        extra += f", commanded amplitude at fall {100 * s['com_amplitude_at_fall']:.1f} cm"
+    if s.get("realized_com_amplitude_at_fall") is not None:
+        extra += f" (realized {100 * s['realized_com_amplitude_at_fall']:.1f} cm)"
+    events = s.get("foot_edge_events")
+    if events:
+        extra += f", foot-edge events {events['total']}"
     if s.get("max_com_excursion") is not None:
         extra += f", max CoM x excursion {100 * s['max_com_excursion']:.1f} cm"
     if s.get("mx_min") is not None and s.get("my_min") is not None:
@@ -113,8 +115,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             return 2
     names = list(EXPERIMENT_NAMES) if args.experiment == "all" else [args.experiment]
-    switch = args.stabilizer or ("both" if args.experiment == "all" else "on")
-    settings = {"on": [True], "off": [False], "both": [True, False]}[switch]
+    switch = args.stabilizer or ("all" if args.experiment == "all" else "on")
+    settings = {
+        "on": ["on"],
+        "off": ["off"],
+        "paper": ["paper"],
+        "both": ["off", "on"],
+        "all": ["off", "paper", "on"],
+    }[switch]
     summaries = []
     try:
         for name in names:
@@ -131,7 +139,6 @@ def main(argv: Sequence[str] | None = None) -> int:
                     urdf=urdf,
                     config=config,
                     joint_state=args.joint_state,
-                    sole_contact_ok=args.sole_contact_ok,
                 )
                 summaries.append(result.summary)
                 _print_run(result)

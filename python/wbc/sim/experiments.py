@@ -57,6 +57,8 @@ class Experiment:
         params: the scenario's parameters, copied into the summary.
         amplitude: for the growing sine, the commanded CoM amplitude [m] as a
             function of the time since the reference started [s].
+        configure: changes the protocol makes to the controller configuration,
+            the same with and without the stabilizer (``None``: the file's).
     """
 
     name: str
@@ -66,6 +68,17 @@ class Experiment:
     start: Callable[[Any], None]
     params: Mapping[str, object] = field(default_factory=dict)
     amplitude: Callable[[float], float] | None = None
+    configure: Callable[[Any], None] | None = None
+
+
+PAPER_COM_GAIN = 0.0005
+"""CoM task gain of the paper-protocol stability run (a 2 s time constant at 1 kHz)."""
+
+
+def _paper_protocol(cfg: Any) -> None:
+    """The paper's experiment 1 as its numbers suggest: a slow CoM task, no feedforward."""
+    cfg.gains = {"com": PAPER_COM_GAIN}
+    cfg.feedforward = False
 
 
 def _start_sine(ctrl: Any) -> None:
@@ -115,6 +128,22 @@ EXPERIMENTS: dict[str, Experiment] = {
             amplitude=_sine_amplitude,
         ),
         Experiment(
+            name="stability-paper",
+            title="Exp. 1, paper protocol: slow CoM task (gain 0.0005), no feedforward",
+            duration=40.0,
+            make_scene=_flat,
+            start=_start_sine,
+            params={
+                "a0": 0.0,
+                "growth_m_s": SINE_GROWTH,
+                "period_s": SINE_PERIOD,
+                "com_gain": PAPER_COM_GAIN,
+                "feedforward": False,
+            },
+            amplitude=_sine_amplitude,
+            configure=_paper_protocol,
+        ),
+        Experiment(
             name="slope",
             title="Exp. 2: standing on a board tilting slowly to 12 degrees",
             duration=TILT_DELAY + TILT_MAX_DEG / TILT_RATE_DEG_S + 3.0,
@@ -142,6 +171,15 @@ EXPERIMENTS: dict[str, Experiment] = {
             start=_start_walk,
             params={"payload_kg": 0.5, "payload_body": "R_HAND", **WALK},
         ),
+        Experiment(
+            name="walk",
+            title="Walking on flat ground for 60 s",
+            duration=60.0,
+            make_scene=_flat,
+            start=_start_walk,
+            params=dict(WALK),
+        ),
     )
 }
-"""The four experiments by name, in the paper's order."""
+"""The four experiments by name, in the paper's order, with the paper-protocol
+variant of the first and flat walking."""

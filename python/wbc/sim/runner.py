@@ -195,9 +195,24 @@ class Progress:
             sys.stderr.write("\n")
 
 
-def run_dir_name(experiment: str, stabilizer: bool) -> str:
-    """``<experiment>-on`` or ``<experiment>-off``."""
-    return f"{experiment}-{'on' if stabilizer else 'off'}"
+STABILIZERS: dict[str, str | None] = {"off": None, "paper": "paper", "on": "default"}
+"""Stabilizer choices of a run and the configuration's variant each uses: ``off``;
+``paper``, the printed law (``[stabilizer_variants.paper]``); ``on``, the project's
+(``[stabilizer]``)."""
+
+
+def stabilizer_choice(stabilizer: bool | str) -> str:
+    """``on``, ``off`` or ``paper`` from a switch or a name; raises ``ValueError`` otherwise."""
+    if isinstance(stabilizer, bool):
+        return "on" if stabilizer else "off"
+    if stabilizer not in STABILIZERS:
+        raise ValueError(f"stabilizer must be one of {tuple(STABILIZERS)}, not {stabilizer!r}")
+    return stabilizer
+
+
+def run_dir_name(experiment: str, stabilizer: bool | str) -> str:
+    """``<experiment>-on``, ``<experiment>-paper`` or ``<experiment>-off``."""
+    return f"{experiment}-{stabilizer_choice(stabilizer)}"
 
 
 def _open_video(plant: Any, path: Path) -> Any:
@@ -226,7 +241,7 @@ def _wall_clock() -> Iterator[list[float]]:
 
 def run_experiment(
     experiment: str | Experiment,
-    stabilizer: bool,
+    stabilizer: bool | str,
     out: str | Path,
     *,
     duration: float | None = None,
@@ -238,13 +253,13 @@ def run_experiment(
     urdf: str | Path = DEFAULT_URDF,
     config: str | Path = DEFAULT_CONFIG,
     joint_state: str = "command",
-    sole_contact_ok: bool = False,
 ) -> RunResult:
     """Run one experiment with the stabilizer on or off.
 
     Args:
         experiment: an :class:`Experiment` or its name in :data:`EXPERIMENTS`.
-        stabilizer: the stabilizer switch (the only difference between on and off).
+        stabilizer: ``"off"``, ``"paper"`` (the printed law) or ``"on"`` (the
+            project's), or a bool for on/off: the only difference between runs.
         out: output root; the run writes into ``out/<experiment>-<on|off>/``.
         duration: run time after the settling stance [s] (default: the experiment's).
         video: film the run (skipped with a notice when rendering is unavailable).
@@ -260,9 +275,6 @@ def run_experiment(
             ``"command"``, its own previous command (starting from the plant's
             measured rest posture; the loop then closes through the FSRs), or
             ``"measured"``, the plant's joint positions.
-        sole_contact_ok: also allow the sole plates (not only the FSR
-            spheres) to touch the world; a fall is then only a low waist, a
-            tilted trunk or another body's contact.
 
     Returns:
         The summary and the files written.
@@ -273,10 +285,11 @@ def run_experiment(
     from ..plant import DT, Hoap3Plant
 
     exp = EXPERIMENTS[experiment] if isinstance(experiment, str) else experiment
+    choice = stabilizer_choice(stabilizer)
     w = core()
     run_time = exp.duration if duration is None else float(duration)
     total = settle + run_time
-    directory = Path(out) / run_dir_name(exp.name, stabilizer)
+    directory = Path(out) / run_dir_name(exp.name, choice)
     directory.mkdir(parents=True, exist_ok=True)
     files: dict[str, Path] = {}
     np.random.seed(seed)
@@ -285,11 +298,16 @@ def run_experiment(
         raise ValueError(f"joint_state must be one of {JOINT_STATES}, not {joint_state!r}")
     model = w.Model.from_urdf(str(urdf))
     cfg = w.ControllerConfig.from_toml(str(config))
+    variant = STABILIZERS[choice]
+    if variant is not None:
+        cfg.use_stabilizer_variant(variant)
+    if exp.configure is not None:
+        exp.configure(cfg)
     # Switched in the configuration, so that "off" is off from the first step
     # (switching a built controller fades the stabilizer's output out over time).
-    cfg.stabilizer_enabled = bool(stabilizer)
+    cfg.stabilizer_enabled = variant is not None
     ctrl = w.Controller(model, cfg)
-    ctrl.stabilizer_enabled = bool(stabilizer)
+    ctrl.stabilizer_enabled = variant is not None
     ctrl.set_reference_stance()
     joint_names = list(model.joint_names)
 
@@ -298,15 +316,6 @@ def run_experiment(
     plant.set_joint_order(joint_names)
     plant.reset(np.array([posture[n] for n in joint_names]))
     q_cmd = plant.q()
-    if sole_contact_ok:
-        from ..fall import FallDetector
-
-        fsr = [f"{p}_fsr{ch}" for p in ("L", "R") for ch in range(4)]
-        plant.fall_detector = FallDetector(
-            plant.model,
-            allowed_geoms=[*fsr, "L_SOLE_geom", "R_SOLE_geom"],
-            ground_height=plant.scene.ground_height,
-        )
 
     mcap_path = directory / "log.mcap"
     logger = w.McapLogger(str(mcap_path), joint_names)
@@ -314,7 +323,7 @@ def run_experiment(
     recorder = _open_video(plant, directory / "video.mp4") if video else None
 
     trace = Trace()
-    bar = Progress(total, run_dir_name(exp.name, stabilizer), enabled=progress)
+    bar = Progress(total, run_dir_name(exp.name, choice), enabled=progress)
     n_steps = round(total / DT)
     n_settle = round(settle / DT)
     steps = 0
@@ -348,6 +357,7 @@ def run_experiment(
                 telemetry = ctrl.telemetry()
                 trace.append(telemetry, plant)
                 plant.step()
+                plant.foot_events.update(plant.data, plant.fsr_forces())
                 steps += 1
                 if recorder is not None:
                     r0 = time.perf_counter()
@@ -372,7 +382,7 @@ def run_experiment(
     arrays = trace.arrays()
     summary = _summarize(
         exp,
-        stabilizer,
+        choice,
         arrays,
         telemetry,
         stance,
@@ -388,7 +398,7 @@ def run_experiment(
         seed=seed,
     )
     summary["joint_state"] = joint_state
-    summary["sole_contact_ok"] = sole_contact_ok
+    summary["foot_edge_events"] = plant.foot_events.counts.as_dict()
     files["summary"] = directory / "summary.json"
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
 
@@ -413,9 +423,31 @@ def _finite_or_none(x: float | None) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def _realized_amplitude(
+    exp: Experiment, a: Mapping[str, np.ndarray], base: np.ndarray, ref_start: float, end: float
+) -> float | None:
+    """CoM x excursion of the plant at the last commanded sine peak completed before ``end``.
+
+    Peaks of ``A(t) sin(2 pi t / T)`` are at ``(k / 2 + 1 / 4) T``; the excursion
+    is the largest ``|c_x - c_x(stance)|`` within a quarter period of that peak.
+    """
+    period = exp.params.get("period_s")
+    if exp.amplitude is None or not isinstance(period, (int, float)):
+        return None
+    t = a["t"] - ref_start
+    k = math.floor(2.0 * (end - ref_start) / period - 1.0)
+    if k < 0:
+        return None
+    peak = (0.5 * k + 0.25) * period
+    sel = np.abs(t - peak) <= 0.25 * period
+    if not np.any(sel):
+        return None
+    return float(np.max(np.abs(a["com_plant"][sel, 0] - base[0])))
+
+
 def _summarize(
     exp: Experiment,
-    stabilizer: bool,
+    stabilizer: str,
     a: Mapping[str, np.ndarray],
     last: Mapping[str, Any],
     stance: Mapping[str, Any] | None,
@@ -436,6 +468,7 @@ def _summarize(
     fall_time = float(fall.time) if fell else None
     cause = str(fall.cause) if fell else error
     amp = None
+    realized = None
     if exp.amplitude is not None and fell and ref_start is not None:
         amp = exp.amplitude(fall_time - ref_start)
     max_exc = None
@@ -447,6 +480,8 @@ def _summarize(
             d = np.abs(a["com_plant"][sel, :2] - base)
             max_exc = float(d[:, 0].max())
             max_xy = [float(d[:, 0].max()), float(d[:, 1].max())]
+            if fall_time is not None:
+                realized = _realized_amplitude(exp, a, base, ref_start, fall_time)
     track = None
     if len(a["t"]) > 0:
         err = a["com_plant"][:, :2] - a["com_desired"][:, :2]
@@ -454,12 +489,14 @@ def _summarize(
     return {
         "experiment": exp.name,
         "title": exp.title,
-        "stabilizer": bool(stabilizer),
+        "stabilizer": stabilizer != "off",
+        "stabilizer_variant": stabilizer,
         "fell": fell,
         "fall_time": fall_time,
         "fall_cause": cause,
         "interrupted": interrupted,
         "com_amplitude_at_fall": amp,
+        "realized_com_amplitude_at_fall": realized,
         "max_com_excursion": max_exc,
         "max_com_offset_xy": max_xy,
         "max_com_tracking_error": track,

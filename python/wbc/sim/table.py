@@ -1,4 +1,5 @@
-"""Comparison table of several runs: ``comparison.md`` and ``comparison.csv``."""
+"""Comparison of runs: ``comparison.csv`` (one row per run) and ``comparison.md``
+(one block per experiment, one column per stabilizer: off, paper, project)."""
 
 from __future__ import annotations
 
@@ -8,72 +9,134 @@ from pathlib import Path
 from typing import Any
 
 COLUMNS = (
-    ("experiment", "experiment"),
-    ("stabilizer", "stabilizer"),
-    ("fell", "fell"),
-    ("fall_time_s", "fall time [s]"),
-    ("fall_cause", "cause"),
-    ("com_amplitude_at_fall_m", "amplitude at fall [m]"),
-    ("max_com_excursion_m", "max CoM x excursion [m]"),
-    ("mx_min_m", "Mx_min [m]"),
-    ("my_min_m", "My_min [m]"),
-    ("duration_s", "simulated [s]"),
-    ("rtf", "RTF"),
+    "experiment",
+    "stabilizer",
+    "fell",
+    "fall_time_s",
+    "fall_cause",
+    "foot_edge_events",
+    "plate_contacts",
+    "edge_rotations",
+    "mx_min_m",
+    "my_min_m",
+    "commanded_amplitude_at_fall_m",
+    "realized_amplitude_at_fall_m",
+    "duration_s",
+    "rtf",
 )
-"""(CSV column, Markdown header) pairs, in order."""
+"""CSV columns, in order."""
+
+STABILIZER_ORDER = ("off", "paper", "on")
+"""Column order of the Markdown table."""
+STABILIZER_TITLES = {"off": "off", "paper": "paper (printed law)", "on": "project"}
 
 
 def row(summary: Mapping[str, Any]) -> dict[str, Any]:
-    """One table row (CSV column names) from a run summary."""
-    stab = "on" if summary.get("stabilizer") else "off"
+    """One CSV row from a run summary."""
+    events = summary.get("foot_edge_events") or {}
     fell = "interrupted" if summary.get("interrupted") else ("yes" if summary.get("fell") else "no")
+    variant = summary.get("stabilizer_variant") or ("on" if summary.get("stabilizer") else "off")
     return {
         "experiment": summary.get("experiment"),
-        "stabilizer": stab,
+        "stabilizer": variant,
         "fell": fell,
         "fall_time_s": summary.get("fall_time"),
         "fall_cause": summary.get("fall_cause"),
-        "com_amplitude_at_fall_m": summary.get("com_amplitude_at_fall"),
-        "max_com_excursion_m": summary.get("max_com_excursion"),
+        "foot_edge_events": events.get("total"),
+        "plate_contacts": sum(events.get("plate_contacts", [])) if events else None,
+        "edge_rotations": sum(events.get("edge_rotations", [])) if events else None,
         "mx_min_m": summary.get("mx_min"),
         "my_min_m": summary.get("my_min"),
+        "commanded_amplitude_at_fall_m": summary.get("com_amplitude_at_fall"),
+        "realized_amplitude_at_fall_m": summary.get("realized_com_amplitude_at_fall"),
         "duration_s": summary.get("duration"),
         "rtf": summary.get("real_time_factor"),
     }
 
 
-def _cell(v: Any) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v).replace("|", "/")
+def _time_since_start(summary: Mapping[str, Any], key: str) -> float | None:
+    t = summary.get(key)
+    start = summary.get("reference_start")
+    if t is None or start is None:
+        return None
+    return float(t) - float(start)
+
+
+def _cm(x: Any) -> str:
+    return "-" if x is None else f"{100.0 * float(x):.2f}"
+
+
+def _cells(summary: Mapping[str, Any] | None) -> dict[str, str]:
+    if summary is None:
+        return {}
+    r = row(summary)
+    if r["fell"] == "yes":
+        t = _time_since_start(summary, "fall_time")
+        fell = f"fell at {t:.2f} s" if t is not None else "fell"
+    elif r["fell"] == "no":
+        t = _time_since_start(summary, "duration")
+        fell = f"up ({t:.0f} s)" if t is not None else "up"
+    else:
+        fell = r["fell"]
+    return {
+        "outcome": fell,
+        "foot-edge events (plate / edge)": (
+            "-"
+            if r["foot_edge_events"] is None
+            else f"{r['foot_edge_events']} ({r['plate_contacts']} / {r['edge_rotations']})"
+        ),
+        "Mx_min [cm]": _cm(r["mx_min_m"]),
+        "My_min [cm]": _cm(r["my_min_m"]),
+        "commanded amplitude at fall [cm]": _cm(r["commanded_amplitude_at_fall_m"]),
+        "realized CoM amplitude at fall [cm]": _cm(r["realized_amplitude_at_fall_m"]),
+    }
+
+
+def markdown(summaries: Sequence[Mapping[str, Any]]) -> str:
+    """The Markdown comparison: per experiment, one row per figure, one column per stabilizer."""
+    by: dict[str, dict[str, Mapping[str, Any]]] = {}
+    for s in summaries:
+        by.setdefault(str(s.get("experiment")), {})[row(s)["stabilizer"]] = s
+    present = [v for v in STABILIZER_ORDER if any(v in runs for runs in by.values())]
+    lines = [
+        "| experiment | figure | " + " | ".join(STABILIZER_TITLES[v] for v in present) + " |",
+        "|---|---|" + "---|" * len(present),
+    ]
+    for name, runs in by.items():
+        cells = {v: _cells(runs.get(v)) for v in present}
+        figures = [f for f in _cells(next(iter(runs.values())))]
+        if not any(r.get("commanded_amplitude_at_fall_m") for r in map(row, runs.values())):
+            figures = [f for f in figures if "amplitude" not in f]
+        for i, fig in enumerate(figures):
+            label = name if i == 0 else ""
+            vals = " | ".join(cells[v].get(fig, "-") for v in present)
+            lines.append(f"| {label} | {fig} | {vals} |")
+    return "\n".join(lines) + "\n"
 
 
 def write_comparison(summaries: Sequence[Mapping[str, Any]], out: str | Path) -> list[Path]:
     """Write ``comparison.csv`` and ``comparison.md`` in ``out``; returns both paths."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = [row(s) for s in summaries]
     csv_path = out / "comparison.csv"
     with csv_path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=[c for c, _ in COLUMNS])
+        w = csv.DictWriter(f, fieldnames=list(COLUMNS))
         w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+        for s in summaries:
+            w.writerow({k: ("" if v is None else v) for k, v in row(s).items()})
     md_path = out / "comparison.md"
-    lines = [
-        "# Experiments with and without the stabilizer",
+    text = [
+        "# Experiments: stabilizer off, the printed law, the project's",
         "",
-        "Margins are the run minima of Mx and My (negative: the ZMP left the",
-        "shrunk support area); the amplitude at fall is the commanded CoM sine",
-        "amplitude at the fall time (experiment 1). RTF: simulated time over",
-        "wall time of the closed loop.",
+        "Times from the start of the experiment's reference. A fall is the robot going",
+        "down (waist low, trunk tilted past 45 degrees, or a body other than a foot",
+        "touching the ground); foot-edge events are onsets of a sole plate touching the",
+        "ground or of a loaded foot's centre of pressure on its pad rectangle's edge.",
+        "Margins are against the sole rectangle (paper, section 2.2.3); the pads keep",
+        "the measured ZMP 1.25 cm (x) and 1.30 cm (y) inside it, so those values mean",
+        "the ZMP is at the support's edge.",
         "",
-        "| " + " | ".join(h for _, h in COLUMNS) + " |",
-        "|" + "|".join("---" for _ in COLUMNS) + "|",
+        markdown(summaries),
     ]
-    for r in rows:
-        lines.append("| " + " | ".join(_cell(r[c]) for c, _ in COLUMNS) + " |")
-    md_path.write_text("\n".join(lines) + "\n")
+    md_path.write_text("\n".join(text))
     return [md_path, csv_path]

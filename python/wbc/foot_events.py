@@ -1,0 +1,144 @@
+"""Foot-edge events: a foot standing on an edge instead of its whole support.
+
+The HOAP-3 foot stands on its four sensor pads; the sole plate sits
+:data:`wbc.plant.SOLE_CLEARANCE` above the pads' plane. Two things can happen
+to a loaded foot short of a fall, and both are counted here, not as falls:
+
+* **plate contact**: the sole plate touches the ground (the foot has rolled
+  over a pad edge far enough, or landed on an edge of uneven ground);
+* **edge rotation**: the foot's centre of pressure reaches the edge of the
+  pad rectangle (within :data:`EDGE_TOLERANCE`), which is the ZMP at the
+  support boundary: the foot is about to rotate, or rotating, about that edge.
+
+An event is counted at its onset (a foot entering the state); its duration is
+accumulated as well.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+EDGE_TOLERANCE = 0.002
+"""Distance of the centre of pressure to the pad rectangle's edge that counts as on it [m]."""
+MIN_LOAD = 10.0
+"""Normal force below which a foot is not loaded (the HOAP-3's own FSR threshold) [N]."""
+
+
+@dataclass
+class FootEdgeCounts:
+    """Onsets and time spent per kind of event, per foot (index 0 left, 1 right)."""
+
+    plate_contacts: list[int] = field(default_factory=lambda: [0, 0])
+    edge_rotations: list[int] = field(default_factory=lambda: [0, 0])
+    plate_time: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    edge_time: list[float] = field(default_factory=lambda: [0.0, 0.0])
+
+    @property
+    def total(self) -> int:
+        """All onsets of both kinds on both feet."""
+        return sum(self.plate_contacts) + sum(self.edge_rotations)
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready form."""
+        return {
+            "total": self.total,
+            "plate_contacts": list(self.plate_contacts),
+            "edge_rotations": list(self.edge_rotations),
+            "plate_time_s": [round(t, 4) for t in self.plate_time],
+            "edge_time_s": [round(t, 4) for t in self.edge_time],
+        }
+
+
+def distance_to_rectangle_edge(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """Distance from a point inside the rectangle ``[lo, hi]`` to its boundary (0 outside) [m]."""
+    return float(max(0.0, min(p[0] - lo[0], hi[0] - p[0], p[1] - lo[1], hi[1] - p[1])))
+
+
+class FootEdgeMonitor:
+    """Counts foot-edge events of a plant, one call per step.
+
+    Args:
+        model: the compiled model.
+        plate_geoms: the sole plate geom of each foot (left, right).
+        fsr_positions: pad positions per foot, shape (2, 4, 2), in each sole frame.
+        is_robot_geom: whether a geom belongs to the robot.
+        dt: time per call [s].
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        plate_geoms: tuple[str, str],
+        fsr_positions: np.ndarray,
+        is_robot_geom: Callable[[int], bool],
+        dt: float,
+    ) -> None:
+        self._plates = [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) for name in plate_geoms
+        ]
+        for name, gid in zip(plate_geoms, self._plates):
+            if gid < 0:
+                raise ValueError(f"no geom named {name!r}")
+        self._is_robot = is_robot_geom
+        self._pos = np.asarray(fsr_positions, dtype=float)
+        self._lo = self._pos.min(axis=1)
+        self._hi = self._pos.max(axis=1)
+        self._dt = float(dt)
+        self._plate_on = [False, False]
+        self._edge_on = [False, False]
+        self.counts = FootEdgeCounts()
+
+    def reset(self) -> None:
+        """Forget every event (a new run)."""
+        self._plate_on = [False, False]
+        self._edge_on = [False, False]
+        self.counts = FootEdgeCounts()
+
+    def plates_touching(self, data: mujoco.MjData) -> list[bool]:
+        """Whether each sole plate touches a world geom in ``data``."""
+        out = [False, False]
+        n = data.ncon
+        if n == 0:
+            return out
+        geoms = data.contact.geom[:n]
+        for i in range(n):
+            g1, g2 = int(geoms[i, 0]), int(geoms[i, 1])
+            for row, plate in enumerate(self._plates):
+                other = g2 if g1 == plate else g1 if g2 == plate else -1
+                if other >= 0 and not self._is_robot(other) and data.contact.dist[i] <= 0.0:
+                    out[row] = True
+        return out
+
+    def on_edge(self, forces: np.ndarray) -> list[bool]:
+        """Whether each loaded foot has its centre of pressure on the pad rectangle's edge."""
+        out = [False, False]
+        for row in range(2):
+            f = np.clip(np.asarray(forces[row], dtype=float), 0.0, None)
+            total = float(f.sum())
+            if total < MIN_LOAD:
+                continue
+            cop = (f[:, None] * self._pos[row]).sum(axis=0) / total
+            d = distance_to_rectangle_edge(cop, self._lo[row], self._hi[row])
+            out[row] = d <= EDGE_TOLERANCE
+        return out
+
+    def update(self, data: mujoco.MjData, forces: np.ndarray) -> None:
+        """Account one step: ``forces`` are the plant's FSR readings, shape (2, 4)."""
+        plates = self.plates_touching(data)
+        edges = self.on_edge(forces)
+        c = self.counts
+        for row in range(2):
+            if plates[row]:
+                c.plate_time[row] += self._dt
+                if not self._plate_on[row]:
+                    c.plate_contacts[row] += 1
+            if edges[row]:
+                c.edge_time[row] += self._dt
+                if not self._edge_on[row]:
+                    c.edge_rotations[row] += 1
+        self._plate_on = plates
+        self._edge_on = edges
