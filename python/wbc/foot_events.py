@@ -10,12 +10,14 @@ to a loaded foot short of a fall, and both are counted here, not as falls:
   pad rectangle (within :data:`EDGE_TOLERANCE`), which is the ZMP at the
   support boundary: the foot is about to rotate, or rotating, about that edge.
 
-An event is counted at its onset (a foot entering the state); its duration is
-accumulated as well.
+An event is counted at its onset (a foot entering the state), unless the
+same foot left the same state less than :data:`DEBOUNCE` before (contact
+chatter is one event); its duration is accumulated as well.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -24,6 +26,8 @@ import numpy as np
 
 EDGE_TOLERANCE = 0.002
 """Distance of the centre of pressure to the pad rectangle's edge that counts as on it [m]."""
+DEBOUNCE = 0.1
+"""Gap below which leaving and re-entering a state is one event [s]."""
 MIN_LOAD = 10.0
 """Normal force below which a foot is not loaded (the HOAP-3's own FSR threshold) [N]."""
 
@@ -88,14 +92,14 @@ class FootEdgeMonitor:
         self._lo = self._pos.min(axis=1)
         self._hi = self._pos.max(axis=1)
         self._dt = float(dt)
-        self._plate_on = [False, False]
-        self._edge_on = [False, False]
-        self.counts = FootEdgeCounts()
+        self.reset()
 
     def reset(self) -> None:
         """Forget every event (a new run)."""
         self._plate_on = [False, False]
         self._edge_on = [False, False]
+        # Time since each foot last left each state (plate, edge).
+        self._since_off = [[math.inf, math.inf], [math.inf, math.inf]]
         self.counts = FootEdgeCounts()
 
     def plates_touching(self, data: mujoco.MjData) -> list[bool]:
@@ -132,13 +136,19 @@ class FootEdgeMonitor:
         edges = self.on_edge(forces)
         c = self.counts
         for row in range(2):
-            if plates[row]:
-                c.plate_time[row] += self._dt
-                if not self._plate_on[row]:
-                    c.plate_contacts[row] += 1
-            if edges[row]:
-                c.edge_time[row] += self._dt
-                if not self._edge_on[row]:
-                    c.edge_rotations[row] += 1
+            since = self._since_off[row]
+            for k, (now, before, onsets, durations) in enumerate(
+                (
+                    (plates[row], self._plate_on[row], c.plate_contacts, c.plate_time),
+                    (edges[row], self._edge_on[row], c.edge_rotations, c.edge_time),
+                )
+            ):
+                if now:
+                    durations[row] += self._dt
+                    if not before and since[k] >= DEBOUNCE:
+                        onsets[row] += 1
+                    since[k] = 0.0
+                else:
+                    since[k] += self._dt
         self._plate_on = plates
         self._edge_on = edges

@@ -14,7 +14,8 @@ pub use crate::reference::request::ReferenceRequest;
 use crate::reference::request::{build_reference, default_sample};
 use crate::reference::{AnyReference, Reference, ReferenceSample};
 use crate::stabilizer::{
-    cart_table_zmp, foot_zmp, DesiredZmp, FootZmp, Stabilizer, StabilizerOutput, SupportPolygon,
+    cart_table_zmp, foot_zmp, DesiredZmp, FootDamping, FootLoad, FootZmp, Stabilizer,
+    StabilizerOutput, SupportPolygon,
 };
 use crate::task::{
     BodyOrientationTask, ComTask, JointLimitsTask, RelativeFeetPoseTask, Targets, Task,
@@ -68,6 +69,7 @@ pub struct Controller {
     hierarchy: Hierarchy,
     controlled: Vec<bool>,
     stabilizer: Stabilizer,
+    foot_damping: FootDamping,
     margins: MarginTracker,
     request: ReferenceRequest,
     /// The request made concrete once the stance is known.
@@ -174,6 +176,13 @@ impl Controller {
                 field: format!("stabilizer.{}", e.field),
                 reason: e.reason.into(),
             })?;
+        let foot_damping =
+            FootDamping::new(config.stabilizer.foot_damping.clone()).map_err(|e| {
+                ConfigError::Invalid {
+                    field: format!("stabilizer.foot_damping.{}", e.field),
+                    reason: e.reason.into(),
+                }
+            })?;
         let v2 = |p: &[f64; 2]| Vector2::new(p[0], p[1]);
         let right_fsr = config.feet.right_fsr.each_ref().map(v2);
         let left_fsr = config.feet.left_fsr.each_ref().map(v2);
@@ -211,6 +220,7 @@ impl Controller {
             levels,
             controlled,
             stabilizer,
+            foot_damping,
             right_fsr,
             left_fsr,
             model,
@@ -372,8 +382,9 @@ impl Controller {
             com_correction: out.com_correction,
             tilt: out.tilt,
         };
-        self.targets = targets(&sample);
-        self.targets_next = targets(&next);
+        let angles = self.foot_damping.angles();
+        self.targets = comply(targets(&sample), angles);
+        self.targets_next = comply(targets(&next), angles);
         self.solve(q);
         self.write_command(q);
         self.record(t, &sample, &out);
@@ -460,6 +471,15 @@ impl Controller {
         };
         let dz_left = zd_left - pl.xy();
         let dz_right = zd_right - pr.xy();
+        let load = |z: &FootZmp, fsr: &[Vector2<f64>; 4]| FootLoad {
+            cop: z.zmp,
+            force: z.normal_force,
+            loaded: z.in_contact,
+            pads: pad_box(fsr),
+        };
+        let loads = [load(&zl, &self.left_fsr), load(&zr, &self.right_fsr)];
+        self.foot_damping
+            .update(loads, self.stabilizer.enabled(), self.config.dt);
         let out = self.stabilizer.update(
             dz_left,
             dz_right,
@@ -689,6 +709,39 @@ impl Controller {
         tel.mx_min = self.margins.mx_min().unwrap_or(nan);
         tel.my_min = self.margins.my_min().unwrap_or(nan);
     }
+}
+
+/// Lower and upper corners of the rectangle spanned by a foot's sensor pads.
+fn pad_box(fsr: &[Vector2<f64>; 4]) -> (Vector2<f64>, Vector2<f64>) {
+    fsr.iter().fold(
+        (
+            Vector2::repeat(f64::INFINITY),
+            Vector2::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+    )
+}
+
+/// The targets with each foot turned by its compliance rotation (foot
+/// damping): the references are designed in the right sole's nominal frame,
+/// which the right foot's rotation turns, so every target seen from the
+/// actual right sole turns back by it, and the left foot's turns on top.
+fn comply(mut t: Targets, angles: [Vector2<f64>; 2]) -> Targets {
+    let rot = |a: Vector2<f64>| UnitQuaternion::from_scaled_axis(Vector3::new(a.x, a.y, 0.0));
+    let (left, right) = (rot(angles[0]), rot(angles[1]));
+    if angles[0] == Vector2::zeros() && angles[1] == Vector2::zeros() {
+        return t;
+    }
+    let back = right.inverse();
+    t.left_in_right = nalgebra::Isometry3::from_parts(
+        (back * t.left_in_right.translation.vector).into(),
+        back * t.left_in_right.rotation * left,
+    );
+    t.com = back * t.com;
+    t.com_correction = back * t.com_correction;
+    t.body = back * t.body;
+    t.tilt = back * t.tilt;
+    t
 }
 
 fn norm(e: &[f64]) -> f64 {

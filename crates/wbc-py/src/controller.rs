@@ -398,6 +398,7 @@ impl PyController {
             com_sway,
             com_offset: [com_offset.0, com_offset.1],
             start_ramp,
+            ..defaults
         };
         self.set_reference(ReferenceRequest::Walk {
             params,

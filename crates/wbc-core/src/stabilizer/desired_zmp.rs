@@ -28,9 +28,11 @@ pub enum DesiredZmp {
 /// from three samples one period apart (`dt`), in the right-sole frame.
 ///
 /// The support foot's frame is the one fixed in the world, so the CoM's
-/// acceleration is taken there: seen from the right sole while the right foot
-/// swings, the reference's CoM moves with the frame, not with the robot.
-/// Returns `None` when the height above that sole is not positive.
+/// acceleration and height are taken there: seen from the right sole while
+/// the right foot swings, the reference's CoM moves with the frame, not with
+/// the robot. The point is then placed about the CoM as seen from the right
+/// sole, so that both feet give the same point whenever neither moves.
+/// Returns `None` when the height above the support sole is not positive.
 pub fn cart_table_zmp(
     samples: [&ReferenceSample; 3],
     dt: f64,
@@ -52,14 +54,13 @@ pub fn cart_table_zmp(
         return None;
     }
     let acc = (next - 2.0 * cur + prev) / (dt * dt);
-    let zmp = cur - acc * (h / GRAVITY);
-    let on_sole = Point3::new(zmp.x, zmp.y, 0.0);
-    let p = if left_support {
-        samples[1].left_in_right.transform_point(&on_sole).coords
+    let acc_in_right = if left_support {
+        samples[1].left_in_right.rotation * acc
     } else {
-        on_sole.coords
+        acc
     };
-    p.iter().all(|x| x.is_finite()).then(|| p.xy())
+    let p = samples[1].com.xy() - acc_in_right.xy() * (h / GRAVITY);
+    p.iter().all(|x| x.is_finite()).then_some(p)
 }
 
 #[cfg(test)]

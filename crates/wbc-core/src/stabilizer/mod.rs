@@ -3,6 +3,7 @@
 //! spherical projection onto the CoM task (eq. 18-19) and body tilt (eq. 20).
 
 pub mod desired_zmp;
+pub mod foot_damping;
 pub mod npid;
 pub mod sphere;
 #[allow(clippy::module_inception)]
@@ -11,6 +12,7 @@ pub mod support_polygon;
 pub mod zmp;
 
 pub use desired_zmp::{cart_table_zmp, DesiredZmp, GRAVITY};
+pub use foot_damping::{FootDamping, FootDampingParams, FootLoad};
 pub use npid::{nonlinear_gain, FastSign, Npid, Npid2, NpidParams};
 pub use sphere::{spherical_projection, tilt_compensation, MAX_SPHERE_ANGLE};
 pub use stabilizer::{Stabilizer, StabilizerOutput, StabilizerParams};

@@ -6,6 +6,7 @@ use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::desired_zmp::DesiredZmp;
+use super::foot_damping::FootDampingParams;
 use super::npid::{Npid2, NpidParams};
 use super::sphere::{spherical_projection, tilt_compensation};
 use super::zmp::zmp_error;
@@ -32,6 +33,9 @@ pub struct StabilizerParams {
     /// sensor rectangles of the feet in contact): the stabilizer acts before
     /// a foot tips, not after.
     pub zmp_margin: f64,
+    /// Feet that yield to an edge load (ankle damping), so they settle on
+    /// uneven ground.
+    pub foot_damping: FootDampingParams,
 }
 
 impl Default for StabilizerParams {
@@ -45,6 +49,7 @@ impl Default for StabilizerParams {
             fade_time: 0.5,
             desired_zmp: DesiredZmp::Reference,
             zmp_margin: 0.01,
+            foot_damping: FootDampingParams::default(),
         }
     }
 }
@@ -63,6 +68,9 @@ impl StabilizerParams {
         if !(self.zmp_margin.is_finite() && self.zmp_margin >= 0.0) {
             return Err(ParamError::new("zmp_margin", "must be finite and >= 0"));
         }
+        self.foot_damping
+            .validate()
+            .map_err(|e| e.within("foot_damping"))?;
         Ok(())
     }
 }
