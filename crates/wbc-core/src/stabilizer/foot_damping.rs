@@ -6,9 +6,11 @@
 //! Per foot, with `d` the centre of pressure's excess beyond the pad
 //! rectangle shrunk by `edge_margin`, `f` the normal force and `theta` the
 //! foot's compliance rotation (roll, pitch) in its sole frame:
-//! `theta' = (d_y f, -d_x f) / damping - theta / return_time` (unloaded feet
-//! only return). The moment `(d_y f, -d_x f)` is the ground's about the
-//! shrunk rectangle, so the foot turns the way a free ankle would.
+//! `theta' = (d_y f, -d_x f) / damping - theta / return_time`. The moment
+//! `(d_y f, -d_x f)` is the ground's about the shrunk rectangle, so the foot
+//! turns the way a free ankle would; the return term makes a foot held on a
+//! slope rest with its centre of pressure just past the band's inner edge,
+//! `theta / (return_time f) * damping` deep, and a lifted foot come back.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -23,7 +25,7 @@ pub struct FootDampingParams {
     pub enabled: bool,
     /// Ankle damping `D` (N m s / rad): a larger value yields more slowly.
     pub damping: f64,
-    /// Time constant (s) with which an unloaded foot returns to its nominal orientation.
+    /// Time constant (s) with which a foot returns to its nominal orientation.
     pub return_time: f64,
     /// Depth (m) of the band along the pads' edges that drives the yield:
     /// a centre of pressure further inside leaves the foot as it is.
@@ -132,12 +134,7 @@ impl FootDamping {
             } else {
                 Vector2::zeros()
             };
-            let step = if active && p.enabled && load.loaded {
-                drive
-            } else {
-                leak
-            };
-            let next = (*theta + step).map(|a| a.clamp(-p.max_angle, p.max_angle));
+            let next = (*theta + drive + leak).map(|a| a.clamp(-p.max_angle, p.max_angle));
             if next.iter().all(|a| a.is_finite()) {
                 *theta = next;
             }
@@ -202,6 +199,16 @@ mod tests {
         }
         let back = fd.angles()[0].y / l.y;
         assert!((back - (-1.0f64).exp()).abs() < 0.01, "{back}");
+    }
+
+    #[test]
+    fn a_held_edge_load_settles_where_the_return_balances_it() {
+        let mut fd = damping();
+        // 2 mm past the toe band at 40 N: theta = -0.002 * 40 * 0.5 s / 1 = -0.04 rad.
+        for _ in 0..10_000 {
+            fd.update([load(0.0525, 0.0, 40.0), load(0.0, 0.0, 40.0)], true, 1e-3);
+        }
+        assert!((fd.angles()[0].y + 0.04).abs() < 1e-4, "{}", fd.angles()[0]);
     }
 
     #[test]
