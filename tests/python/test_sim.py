@@ -153,37 +153,112 @@ def test_interrupted_run_leaves_readable_log(tmp_path: Path) -> None:
     assert counts and set(counts.values()) == {700}, counts
 
 
+def _summary(experiment: str, variant: str, **kw: object) -> dict[str, object]:
+    base: dict[str, object] = {
+        "experiment": experiment,
+        "stabilizer": variant != "off",
+        "stabilizer_variant": variant,
+        "fell": False,
+        "fall_time": None,
+        "fall_cause": None,
+        "reference_start": 1.0,
+        "duration": 21.0,
+        "com_amplitude_at_fall": None,
+        "realized_com_amplitude_at_fall": None,
+        "mx_min": 0.0125,
+        "my_min": 0.013,
+        "foot_edge_events": {"total": 3, "plate_contacts": [1, 0], "edge_rotations": [1, 1]},
+        "real_time_factor": 3.0,
+        "interrupted": False,
+    }
+    base.update(kw)
+    return base
+
+
 def test_comparison_table(tmp_path: Path) -> None:
     rows = [
-        {
-            "experiment": "stability",
-            "stabilizer": True,
-            "fell": True,
-            "fall_time": 12.5,
-            "fall_cause": "trunk tilt",
-            "com_amplitude_at_fall": 0.115,
-            "mx_min": -0.01,
-            "my_min": 0.02,
-            "real_time_factor": 3.0,
-            "interrupted": False,
-        },
-        {
-            "experiment": "stability",
-            "stabilizer": False,
-            "fell": False,
-            "fall_time": None,
-            "fall_cause": None,
-            "com_amplitude_at_fall": None,
-            "mx_min": 0.01,
-            "my_min": 0.02,
-            "real_time_factor": 3.0,
-            "interrupted": False,
-        },
+        _summary(
+            "stability",
+            "on",
+            fell=True,
+            fall_time=13.5,
+            fall_cause="trunk tilt",
+            com_amplitude_at_fall=0.115,
+            realized_com_amplitude_at_fall=0.04,
+        ),
+        _summary("stability", "off", fell=True, fall_time=11.0, com_amplitude_at_fall=0.1),
+        _summary("stability", "paper", fell=True, fall_time=12.0, com_amplitude_at_fall=0.105),
+        _summary("walk", "on"),
+        _summary("walk", "off", mx_min=None),
     ]
     md, csv_path = write_comparison(rows, tmp_path)
     text = md.read_text()
-    assert "| stability | on | yes | 12.5 | trunk tilt | 0.115 |" in text
-    assert len(csv_path.read_text().strip().splitlines()) == 3
+    header = "| experiment | figure | off | paper (printed law) | project |"
+    assert header in text
+    assert "| stability | outcome | fell at 10.00 s | fell at 11.00 s | fell at 12.50 s |" in text
+    assert "|  | commanded amplitude at fall [cm] | 10.00 | 10.50 | 11.50 |" in text
+    assert "|  | realized CoM amplitude at fall [cm] | - | - | 4.00 |" in text
+    assert "| walk | outcome | up (20 s) | - | up (20 s) |" in text
+    assert "|  | foot-edge events (plate / edge) | 3 (1 / 2) | - | 3 (1 / 2) |" in text
+    assert "|  | Mx_min [cm] | - | - | 1.25 |" in text
+    # No amplitude rows for an experiment without one.
+    walk_block = text.split("| walk |")[1]
+    assert "amplitude" not in walk_block
+    lines = csv_path.read_text().strip().splitlines()
+    assert len(lines) == 6 and lines[0].startswith("experiment,stabilizer,fell")
+
+
+def test_a_plate_on_the_ground_is_an_event_and_a_toppled_robot_a_fall() -> None:
+    import mujoco
+    from wbc.hoap3 import STANDING_POSTURE
+    from wbc.plant import Hoap3Plant
+
+    plant = Hoap3Plant(ROOT / "models" / "hoap3.urdf", FlatScene())
+    names = plant.joint_names
+    plant.reset(np.array([STANDING_POSTURE[n] for n in names]))
+    m, d = plant.model, plant.data
+    root = int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")])
+    # 3 mm lower: the pads sink 3 mm, the plates (2 mm above them) 1 mm.
+    d.qpos[root + 2] -= 0.003
+    mujoco.mj_forward(m, d)
+    assert plant.fall_detector.check(d) is None
+    plant.foot_events.update(d, plant.fsr_forces())
+    counts = plant.foot_events.counts
+    assert counts.plate_contacts == [1, 1]
+    assert counts.edge_rotations == [0, 0]
+    # Lying on its back: a fall, named.
+    d.qpos[root + 2] = 0.08
+    d.qpos[root + 3 : root + 7] = [np.cos(np.pi / 4), 0.0, -np.sin(np.pi / 4), 0.0]
+    mujoco.mj_forward(m, d)
+    fall = plant.fall_detector.check(d)
+    assert fall is not None and ("trunk tilt" in fall.cause or "waist height" in fall.cause)
+
+
+def test_a_foot_on_its_toes_is_on_its_edge() -> None:
+    from wbc.plant import Hoap3Plant
+
+    plant = Hoap3Plant(ROOT / "models" / "hoap3.urdf", FlatScene())
+    toes = np.array([[20.0, 20.0, 0.0, 0.0], [10.0, 10.0, 10.0, 10.0]])
+    assert plant.foot_events.on_edge(toes) == [True, False]
+    # Below the 10 N load threshold a foot is not standing on anything.
+    assert plant.foot_events.on_edge(toes * 0.2) == [False, False]
+    # Contact chatter within 0.1 s is one event; a later return is another.
+    mon = plant.foot_events
+    even = np.full((2, 4), 10.0)
+    for forces in [toes] * 5 + [even] * 50 + [toes] * 5 + [even] * 200 + [toes] * 5:
+        mon.update(plant.data, forces)
+    assert mon.counts.edge_rotations == [2, 0]
+
+
+def test_the_paper_stabilizer_is_a_variant_of_the_configuration(tmp_path: Path) -> None:
+    require_bindings()
+    cfg = wbc.ControllerConfig.from_toml(str(ROOT / "models" / "hoap3.toml"))
+    assert cfg.stabilizer_variants == ["paper"]
+    with pytest.raises(wbc.ConfigError, match="default, paper"):
+        cfg.use_stabilizer_variant("nope")
+    r = run_experiment(FLAT, "paper", tmp_path, duration=0.5, settle=0.5, video=False, progress=False)
+    assert r.summary["stabilizer_variant"] == "paper" and r.summary["stabilizer"] is True
+    assert r.directory.name == "standing-paper"
 
 
 def test_cli_parser() -> None:

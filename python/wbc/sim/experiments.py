@@ -158,7 +158,8 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment(
             name="walk-slope",
             title="Exp. 3: walking onto a 5 degree slope",
-            duration=30.0,
+            # The feet reach the slope 18 s after the walk starts: 22 s on it.
+            duration=40.0,
             make_scene=_slope,
             start=_start_walk,
             params={"slope_deg": 5.0, "slope_start_x_m": 0.30, **WALK},
