@@ -473,7 +473,6 @@ impl Controller {
         let dz_right = zd_right - pr.xy();
         let load = |z: &FootZmp, fsr: &[Vector2<f64>; 4]| FootLoad {
             cop: z.zmp,
-            force: z.normal_force,
             loaded: z.in_contact,
             pads: pad_box(fsr),
         };

@@ -1,16 +1,18 @@
-//! Foot damping: each foot yields, like a damped ankle, to the ground moment
-//! that puts its centre of pressure on the edge of its pads, so a stiff foot
-//! that lands on an edge of uneven or sloped ground settles flat on it
-//! (after Kajita et al. 2010's foot damping control, the paper's ref. 5).
+//! Foot damping: each foot yields, like a compliant ankle, when its centre of
+//! pressure reaches the edge of its pads, so a stiff foot that lands on an
+//! edge of uneven or sloped ground settles flat on it (after the foot damping
+//! of Kajita et al. 2010, the paper's ref. 5, in the centre-of-pressure form
+//! of Caron et al. 2019's ankle admittance).
 //!
 //! Per foot, with `d` the centre of pressure's excess beyond the pad
-//! rectangle shrunk by `edge_margin`, `f` the normal force and `theta` the
-//! foot's compliance rotation (roll, pitch) in its sole frame:
-//! `theta' = (d_y f, -d_x f) / damping - theta / return_time`. The moment
-//! `(d_y f, -d_x f)` is the ground's about the shrunk rectangle, so the foot
-//! turns the way a free ankle would; the return term makes a foot held on a
-//! slope rest with its centre of pressure just past the band's inner edge,
-//! `theta / (return_time f) * damping` deep, and a lifted foot come back.
+//! rectangle shrunk by `edge_margin` and `theta` the foot's compliance
+//! rotation (roll, pitch) in its sole frame:
+//! `theta' = admittance (d_y, -d_x) - theta / return_time`. `(d_y, -d_x)` is
+//! the direction of the ground's moment about the shrunk rectangle, so the
+//! foot turns the way a free ankle would, and as fast on a light touchdown as
+//! under the whole weight; the return term makes a foot held on a slope rest
+//! with its centre of pressure `theta / (return_time admittance)` past the
+//! band's inner edge, and a lifted foot come back.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -23,8 +25,8 @@ use super::ParamError;
 pub struct FootDampingParams {
     /// Whether the feet yield at all.
     pub enabled: bool,
-    /// Ankle damping `D` (N m s / rad): a larger value yields more slowly.
-    pub damping: f64,
+    /// Rotation rate per metre of centre-of-pressure excess (rad / (s m)).
+    pub admittance: f64,
     /// Time constant (s) with which a foot returns to its nominal orientation.
     pub return_time: f64,
     /// Depth (m) of the band along the pads' edges that drives the yield:
@@ -38,7 +40,7 @@ impl Default for FootDampingParams {
     fn default() -> Self {
         Self {
             enabled: false,
-            damping: 1.0,
+            admittance: 100.0,
             return_time: 0.5,
             edge_margin: 0.005,
             max_angle: 0.2,
@@ -50,8 +52,8 @@ impl FootDampingParams {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
         let positive = |x: f64| x.is_finite() && x > 0.0;
-        if !positive(self.damping) {
-            return Err(ParamError::new("damping", "must be finite and > 0"));
+        if !positive(self.admittance) {
+            return Err(ParamError::new("admittance", "must be finite and > 0"));
         }
         if !positive(self.return_time) {
             return Err(ParamError::new("return_time", "must be finite and > 0"));
@@ -71,8 +73,6 @@ impl FootDampingParams {
 pub struct FootLoad {
     /// Measured centre of pressure (m).
     pub cop: Vector2<f64>,
-    /// Normal force (N); below the stabilizer's `min_force` the foot is unloaded.
-    pub force: f64,
     /// Whether the foot counts as loaded.
     pub loaded: bool,
     /// Lower and upper corners of the pad rectangle (m).
@@ -130,7 +130,7 @@ impl FootDamping {
             let leak = -*theta * (dt / p.return_time).min(1.0);
             let drive = if active && p.enabled && load.loaded {
                 let d = edge_excess(load.cop, load.pads.0, load.pads.1, p.edge_margin);
-                Vector2::new(d.y, -d.x) * (load.force * dt / p.damping)
+                Vector2::new(d.y, -d.x) * (p.admittance * dt)
             } else {
                 Vector2::zeros()
             };
@@ -154,7 +154,6 @@ mod tests {
     fn load(x: f64, y: f64, force: f64) -> FootLoad {
         FootLoad {
             cop: Vector2::new(x, y),
-            force,
             loaded: force >= 5.0,
             pads: pads(),
         }
@@ -178,10 +177,10 @@ mod tests {
             1e-3,
         );
         // Pitch < 0 lifts the toe (rotation about +y sends +x down for > 0).
-        assert!((a[0].y - (-0.001 * 40.0 * 1e-3)).abs() < 1e-12, "{}", a[0]);
+        assert!((a[0].y - (-0.001 * 100.0 * 1e-3)).abs() < 1e-12, "{}", a[0]);
         assert_eq!(a[0].x, 0.0);
         // CoP 4 mm past the inner band's left edge (0.0135): roll > 0 lifts the +y edge.
-        assert!((a[1].x - 0.004 * 40.0 * 1e-3).abs() < 1e-12, "{}", a[1]);
+        assert!((a[1].x - 0.004 * 100.0 * 1e-3).abs() < 1e-12, "{}", a[1]);
         assert_eq!(a[1].y, 0.0);
     }
 
@@ -204,11 +203,11 @@ mod tests {
     #[test]
     fn a_held_edge_load_settles_where_the_return_balances_it() {
         let mut fd = damping();
-        // 2 mm past the toe band at 40 N: theta = -0.002 * 40 * 0.5 s / 1 = -0.04 rad.
+        // 2 mm past the toe band: theta = -0.002 m * 100 /(s m) * 0.5 s = -0.1 rad.
         for _ in 0..10_000 {
             fd.update([load(0.0525, 0.0, 40.0), load(0.0, 0.0, 40.0)], true, 1e-3);
         }
-        assert!((fd.angles()[0].y + 0.04).abs() < 1e-4, "{}", fd.angles()[0]);
+        assert!((fd.angles()[0].y + 0.1).abs() < 1e-3, "{}", fd.angles()[0]);
     }
 
     #[test]
@@ -223,7 +222,7 @@ mod tests {
         }
         assert!(fd.angles()[0].y.abs() < 1e-6);
         assert!(FootDamping::new(FootDampingParams {
-            damping: 0.0,
+            admittance: 0.0,
             ..FootDampingParams::default()
         })
         .is_err());
