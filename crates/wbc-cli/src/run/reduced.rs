@@ -419,4 +419,64 @@ mod tests {
         assert!(jump < 0.01, "{jump} m/s^2 in one period");
         Ok(())
     }
+
+    /// Closed loop on the reduced plant: the controller's command is the next
+    /// measured q, the CoM carries `offset` (a load the kinematics does not
+    /// see). Returns the controller's CoM offset from its reference along x
+    /// after `steps`, and the last ZMP error along x.
+    fn stand_with_offset(
+        cfg: ControllerConfig,
+        offset: f64,
+        steps: usize,
+    ) -> Result<(f64, f64, f64), ReducedError> {
+        let (model, _) = hoap3();
+        let disturbances = PlantDisturbances {
+            com_offset: [offset, 0.0, 0.0],
+            ..PlantDisturbances::default()
+        };
+        let mut plant = ReducedPlant::new(&model, &cfg, disturbances)?;
+        let mut ctrl = wbc_core::Controller::new(model.clone(), cfg).expect("controller");
+        let mut q = crate::control::initial_posture(&model);
+        let mut first_u = 0.0;
+        for k in 0..steps {
+            let m = plant.measure(&q, [0.0; 2])?;
+            q = ctrl
+                .step(&q, &m.forces, k as f64 * 1e-3)
+                .expect("step")
+                .to_vec();
+            if k == 600 {
+                first_u = ctrl.telemetry().stabilizer_u[0];
+            }
+        }
+        let t = ctrl.telemetry();
+        Ok((t.com[0] - t.com_desired[0], t.zmp_error[0], first_u))
+    }
+
+    /// A load 1 cm ahead of the CoM puts the ZMP 1 cm ahead: the static-sign
+    /// integral moves the robot's own CoM 1 cm back, until the ZMP error is
+    /// gone; the dynamic-sign proportional term first pushes forward.
+    #[test]
+    fn on_the_reduced_plant_the_integral_removes_a_load_and_the_fast_term_leans_into_it(
+    ) -> Result<(), ReducedError> {
+        let (_, cfg) = hoap3();
+        assert_eq!(
+            cfg.stabilizer.npid_x.fast_sign,
+            wbc_core::stabilizer::FastSign::Dynamic
+        );
+        let (shift, error, first_u) = stand_with_offset(cfg.clone(), 0.01, 12_000)?;
+        assert!((shift + 0.01).abs() < 1e-3, "CoM shift {shift}");
+        assert!(error.abs() < 5e-4, "ZMP error left {error}");
+        // 0.1 s after the fade-in started (0.5 s), the fast term dominates.
+        let mut fast_only = cfg.clone();
+        fast_only.stabilizer.npid_x.ki = 0.0;
+        let (_, _, u_fast) = stand_with_offset(fast_only, 0.01, 700)?;
+        assert!(u_fast > 1e-4, "fast term {u_fast}");
+        assert!(first_u.is_finite());
+        // Without the stabilizer the kinematic CoM stays on its reference.
+        let mut off = cfg;
+        off.stabilizer.enabled = false;
+        let (shift, error, _) = stand_with_offset(off, 0.01, 3000)?;
+        assert!(shift.abs() < 1e-3 && error < -0.009, "{shift} {error}");
+        Ok(())
+    }
 }
