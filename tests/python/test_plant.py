@@ -215,14 +215,20 @@ def test_non_sole_contact_is_a_fall() -> None:
     assert fall.time == 0.0
 
 
-def test_sole_plate_on_floor_is_a_fall(plant: Hoap3Plant) -> None:
+def test_sole_plate_on_floor_is_an_event_and_sinking_to_the_knees_a_fall(plant: Hoap3Plant) -> None:
     # Sink the robot by 4 mm: the sole plates (2 mm above the spheres' lowest
-    # points) now touch the floor.
+    # points) now touch the floor: a foot-edge event, not a fall.
     plant.reset(np.zeros(26))
     plant.data.qpos[2] -= 0.004
     plant.forward()
+    assert plant.check_fall() is None
+    assert plant.foot_events.plates_touching(plant.data) == [True, True]
+    # Sunk to the knees: the waist is low and the shins touch the floor.
+    plant.reset(np.zeros(26))
+    plant.data.qpos[2] -= 0.15
+    plant.forward()
     fall = plant.check_fall()
-    assert fall is not None and "SOLE" in fall.cause
+    assert fall is not None
 
 
 def test_low_waist_and_tilt_are_falls(plant: Hoap3Plant) -> None:
