@@ -14,6 +14,8 @@ The four scenes follow the paper's experiments:
   of the robot, then a level plateau.
 * :class:`PayloadScene`: flat floor and a 0.5 kg mass welded to the right hand.
 
+:class:`WithPayload` adds a payload to any other scene (parameter sweeps).
+
 Collision bits: every geom a scene adds to the world uses :data:`WORLD_CONTYPE`
 and :data:`WORLD_CONAFFINITY`; the robot's geoms use the complementary pair,
 so the robot collides with the world, never with itself, and world geoms never
@@ -283,6 +285,10 @@ class PayloadScene(Scene):
     def build(self, spec: mujoco.MjSpec) -> None:
         """Add the floor and the payload body under ``body``."""
         add_floor(spec)
+        self.add_to(spec)
+
+    def add_to(self, spec: mujoco.MjSpec) -> None:
+        """Add the payload body under ``body`` (and nothing else)."""
         parent = spec.body(self.body)
         if parent is None:
             raise ValueError(f"payload: no body named {self.body!r} in the model")
@@ -299,6 +305,41 @@ class PayloadScene(Scene):
         )
         geom.contype = ROBOT_CONTYPE
         geom.conaffinity = ROBOT_CONAFFINITY
+
+
+@dataclass
+class WithPayload(Scene):
+    """Another scene with a payload welded to the robot (a slope and a load, say).
+
+    Attributes:
+        base: the surroundings (built, bound and moved as on their own).
+        payload: the payload; only its body is added, not its floor.
+    """
+
+    name: str = "with_payload"
+    base: Scene = field(default_factory=FlatScene)
+    payload: PayloadScene = field(default_factory=PayloadScene)
+
+    def __post_init__(self) -> None:
+        self.name = f"{self.base.name}+payload"
+        self.ground_height = self.base.ground_height
+
+    def build(self, spec: mujoco.MjSpec) -> None:
+        """Build the base scene, then add the payload body."""
+        self.base.build(spec)
+        self.payload.add_to(spec)
+
+    def bind(self, model: mujoco.MjModel) -> None:
+        """Bind the base scene."""
+        self.base.bind(model)
+
+    def reset(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Reset the base scene."""
+        self.base.reset(model, data)
+
+    def update(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Move the base scene's parts."""
+        self.base.update(model, data)
 
 
 SCENES: dict[str, type[Scene]] = {

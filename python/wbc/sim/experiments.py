@@ -173,6 +173,13 @@ EXPERIMENTS: dict[str, Experiment] = {
             params={"payload_kg": 0.5, "payload_body": "R_HAND", **WALK},
         ),
         Experiment(
+            name="stand",
+            title="Standing on flat ground for 10 s",
+            duration=10.0,
+            make_scene=_flat,
+            start=_start_stance,
+        ),
+        Experiment(
             name="walk",
             title="Walking on flat ground for 60 s",
             duration=60.0,
@@ -183,4 +190,4 @@ EXPERIMENTS: dict[str, Experiment] = {
     )
 }
 """The four experiments by name, in the paper's order, with the paper-protocol
-variant of the first and flat walking."""
+variant of the first, standing and flat walking (the bases of parameter sweeps)."""

@@ -39,6 +39,8 @@ SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
 JOINT_STATES = ("command", "measured")
 """Sources of the joint positions handed to the controller, see :func:`run_experiment`."""
+LOG_POLICIES = ("always", "failure", "never")
+"""When a run keeps its MCAP log, see :func:`run_experiment`."""
 VIDEO_FPS = 10.0
 """Video frames per simulated second (offscreen rendering may be software and slow)."""
 VIDEO_SIZE = (320, 240)
@@ -253,6 +255,10 @@ def run_experiment(
     urdf: str | Path = DEFAULT_URDF,
     config: str | Path = DEFAULT_CONFIG,
     joint_state: str = "command",
+    plots: bool = True,
+    log: str = "always",
+    plant_setup: Callable[[Any], None] | None = None,
+    fsr_filter: Callable[[np.ndarray, float], np.ndarray] | None = None,
 ) -> RunResult:
     """Run one experiment with the stabilizer on or off.
 
@@ -275,6 +281,14 @@ def run_experiment(
             ``"command"``, its own previous command (starting from the plant's
             measured rest posture; the loop then closes through the FSRs), or
             ``"measured"``, the plant's joint positions.
+        plots: write the PNG plots.
+        log: the MCAP log: ``"always"`` kept, ``"failure"`` kept only if the
+            run fell or was refused, ``"never"`` not written.
+        plant_setup: called once with the built :class:`wbc.plant.Hoap3Plant`
+            before it is reset (edits of its compiled model: gains, friction).
+        fsr_filter: maps the plant's FSR readings (2, 4) [N] at time t [s] to
+            what the controller is given (noise, bias, a dead channel, delay);
+            fall and foot-edge detection keep the true readings.
 
     Returns:
         The summary and the files written.
@@ -296,6 +310,8 @@ def run_experiment(
 
     if joint_state not in JOINT_STATES:
         raise ValueError(f"joint_state must be one of {JOINT_STATES}, not {joint_state!r}")
+    if log not in LOG_POLICIES:
+        raise ValueError(f"log must be one of {LOG_POLICIES}, not {log!r}")
     model = w.Model.from_urdf(str(urdf))
     cfg = w.ControllerConfig.from_toml(str(config))
     variant = STABILIZERS[choice]
@@ -313,13 +329,16 @@ def run_experiment(
 
     posture = STANDING_POSTURE
     plant = Hoap3Plant(urdf, exp.make_scene(settle))
+    if plant_setup is not None:
+        plant_setup(plant)
     plant.set_joint_order(joint_names)
     plant.reset(np.array([posture[n] for n in joint_names]))
     q_cmd = plant.q()
 
     mcap_path = directory / "log.mcap"
-    logger = w.McapLogger(str(mcap_path), joint_names)
-    files["mcap"] = mcap_path
+    logger = w.McapLogger(str(mcap_path), joint_names) if log != "never" else None
+    if logger is not None:
+        files["mcap"] = mcap_path
     recorder = _open_video(plant, directory / "video.mp4") if video else None
 
     trace = Trace()
@@ -343,7 +362,10 @@ def run_experiment(
                 t = plant.time
                 try:
                     q_in = q_cmd if joint_state == "command" else plant.q()
-                    cmd = ctrl.step(q_in, plant.fsr_forces(), t)
+                    fsr = plant.fsr_forces()
+                    if fsr_filter is not None:
+                        fsr = fsr_filter(fsr, t)
+                    cmd = ctrl.step(q_in, fsr, t)
                 except w.StepError as e:
                     error = f"controller refused the step: {e}"
                     break
@@ -353,7 +375,8 @@ def run_experiment(
                     stance = ctrl.stance
                 q_cmd = np.array(cmd, dtype=float)
                 plant.set_command(q_cmd)
-                logger.log(ctrl, t)
+                if logger is not None:
+                    logger.log(ctrl, t)
                 telemetry = ctrl.telemetry()
                 trace.append(telemetry, plant)
                 plant.step()
@@ -373,7 +396,8 @@ def run_experiment(
         except KeyboardInterrupt:
             interrupted = True
         finally:
-            logger.close()
+            if logger is not None:
+                logger.close()
             bar.update(plant.time)
             bar.close()
     wall = clock[1]
@@ -402,7 +426,10 @@ def run_experiment(
     files["summary"] = directory / "summary.json"
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
 
-    if len(trace) > 0:
+    if log == "failure" and not summary["fell"] and summary["fall_cause"] is None:
+        mcap_path.unlink(missing_ok=True)
+        files.pop("mcap", None)
+    if plots and len(trace) > 0:
         from .plots import plot_run
 
         files.update(plot_run(arrays, directory, summary))
