@@ -4,6 +4,7 @@ Examples::
 
     wbc-sim stability --stabilizer on --out runs
     wbc-sim all --out runs --no-video
+    wbc-sim sweep sweeps/smoke.toml --jobs 2   # see wbc.sim.sweep
 """
 
 from __future__ import annotations
@@ -99,6 +100,11 @@ def _print_run(result: Any) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``wbc-sim``; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["sweep"]:
+        from .sweep.command import main as sweep_main
+
+        return sweep_main(argv[1:])
     args = build_parser().parse_args(argv)
     os.environ.setdefault("MUJOCO_GL", "egl")
     from .runner import DEFAULT_CONFIG, DEFAULT_URDF, run_experiment
