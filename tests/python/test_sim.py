@@ -256,7 +256,9 @@ def test_the_paper_stabilizer_is_a_variant_of_the_configuration(tmp_path: Path) 
     assert cfg.stabilizer_variants == ["paper"]
     with pytest.raises(wbc.ConfigError, match="default, paper"):
         cfg.use_stabilizer_variant("nope")
-    r = run_experiment(FLAT, "paper", tmp_path, duration=0.5, settle=0.5, video=False, progress=False)
+    r = run_experiment(
+        FLAT, "paper", tmp_path, duration=0.5, settle=0.5, video=False, progress=False
+    )
     assert r.summary["stabilizer_variant"] == "paper" and r.summary["stabilizer"] is True
     assert r.directory.name == "standing-paper"
 
