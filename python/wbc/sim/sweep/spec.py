@@ -209,7 +209,8 @@ def parse_sweep(path: str | Path) -> SweepSpec:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         m = re.search(r"line (\d+)", str(e))
-        raise SweepFileError(path, int(m.group(1)) if m else 1, "toml", str(e)) from None
+        line = int(m.group(1)) if m else max(1, len(text.splitlines()))  # "end of document"
+        raise SweepFileError(path, line, "toml", str(e)) from None
     for key in doc:
         if key not in ("sweep", "parameters"):
             raise r.fail(key, "unknown table; a sweep file has [sweep] and [parameters]")
