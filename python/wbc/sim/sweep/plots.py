@@ -20,6 +20,9 @@ from .results import push_limits
 BINS = 8
 """Intervals of a numeric parameter with more distinct values than this."""
 COLORS = {"off": "tab:red", "paper": "tab:orange", "on": "tab:blue"}
+STYLES = {"off": "s--", "paper": "^-.", "on": "o-"}
+"""Line styles: identical curves of two stabilizers stay visible."""
+SIZES = {"off": 9, "paper": 7, "on": 5}
 
 
 def _bins(values: Sequence[Any]) -> tuple[list[Any], list[int]]:
@@ -71,7 +74,12 @@ def plot_survival(
                         up[i] += not r["fell"]
                 ok = n > 0
                 ax.plot(
-                    x[ok], up[ok] / n[ok], "o-", color=COLORS.get(stab), label=f"stabilizer {stab}"
+                    x[ok],
+                    up[ok] / n[ok],
+                    STYLES.get(stab, "o-"),
+                    ms=SIZES.get(stab, 6),
+                    color=COLORS.get(stab),
+                    label=f"stabilizer {stab}",
                 )
             if not numeric:
                 ax.set_xticks(x, [str(v) for v in labels])
