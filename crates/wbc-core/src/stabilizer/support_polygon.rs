@@ -62,19 +62,19 @@ impl SupportPolygon {
         }
         let mut hull = [Vector2::zeros(); 2 * MAX_VERTICES];
         let mut k = 0;
-        for i in 0..m {
-            while k >= 2 && cross(&hull[k - 2], &hull[k - 1], &pts[i]) <= 0.0 {
+        for p in &pts[..m] {
+            while k >= 2 && cross(&hull[k - 2], &hull[k - 1], p) <= 0.0 {
                 k -= 1;
             }
-            hull[k] = pts[i];
+            hull[k] = *p;
             k += 1;
         }
         let lower = k + 1;
-        for i in (0..m.saturating_sub(1)).rev() {
-            while k >= lower && cross(&hull[k - 2], &hull[k - 1], &pts[i]) <= 0.0 {
+        for p in pts[..m.saturating_sub(1)].iter().rev() {
+            while k >= lower && cross(&hull[k - 2], &hull[k - 1], p) <= 0.0 {
                 k -= 1;
             }
-            hull[k] = pts[i];
+            hull[k] = *p;
             k += 1;
         }
         // The chain ends on its first point; one or two points stay as they are.
