@@ -45,8 +45,10 @@ pub struct FeetConfig {
     /// Sole rectangle, y extent (the beta of section 2.2.3).
     pub sole_width: f64,
     /// FSR (x, y) in the right sensor frame, channels 0-3.
+    #[serde(deserialize_with = "crate::exact_array::matrix")]
     pub right_fsr: [[f64; 2]; 4],
     /// FSR (x, y) in the left sensor frame, channels 0-3.
+    #[serde(deserialize_with = "crate::exact_array::matrix")]
     pub left_fsr: [[f64; 2]; 4],
 }
 
@@ -218,6 +220,21 @@ impl ControllerConfig {
         }
         if !(self.solver.limit_margin.is_finite() && self.solver.limit_margin >= 0.0) {
             return bad("solver.limit_margin", "must be >= 0");
+        }
+        if let Some(names) = &self.joints.controlled {
+            if names.is_empty() {
+                return bad(
+                    "joints.controlled",
+                    "is empty: list the joints to move, or leave it out to move them all",
+                );
+            }
+            let mut seen = std::collections::BTreeSet::new();
+            if let Some(twice) = names.iter().find(|n| !seen.insert(n.as_str())) {
+                return Err(ConfigError::Invalid {
+                    field: "joints.controlled".into(),
+                    reason: format!("joint '{twice}' is listed twice"),
+                });
+            }
         }
         if !positive(self.solver.limit_time) {
             return bad("solver.limit_time", "must be a positive number of seconds");

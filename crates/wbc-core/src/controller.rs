@@ -40,7 +40,31 @@ pub enum StepError {
     },
     #[error("time t = {t} is not finite")]
     NonFiniteTime { t: f64 },
+    #[error("q[{index}] ('{joint}') = {value} is beyond ±{MAX_ABS_Q}: not a joint position")]
+    JointOutOfRange {
+        index: usize,
+        joint: String,
+        value: f64,
+    },
+    #[error("force channel {index} ({foot} sole, channel {channel}) = {value} N is beyond ±{MAX_ABS_FORCE} N")]
+    ForceOutOfRange {
+        index: usize,
+        foot: &'static str,
+        channel: usize,
+        value: f64,
+    },
+    #[error("time t = {t} s is beyond ±{MAX_ABS_TIME} s")]
+    TimeOutOfRange { t: f64 },
+    #[error("the solution for q[{index}] ('{joint}') is not finite")]
+    NonFiniteSolution { index: usize, joint: String },
 }
+
+/// Largest |q| a step accepts (rad or m): beyond it, sums of squares overflow.
+pub const MAX_ABS_Q: f64 = 1e6;
+/// Largest |force| a step accepts, N.
+pub const MAX_ABS_FORCE: f64 = 1e6;
+/// Largest |t| a step accepts, s.
+pub const MAX_ABS_TIME: f64 = 1e9;
 
 /// One level of the stack: a task and its gain.
 #[derive(Debug)]
@@ -88,6 +112,8 @@ pub struct Controller {
     free: Vec<bool>,
     dq_locked: Vec<f64>,
     dq: Vec<f64>,
+    /// The command being built; copied to `command` once known finite.
+    candidate: Vec<f64>,
     command: Vec<f64>,
     has_command: bool,
     telemetry: Telemetry,
@@ -114,6 +140,7 @@ impl Controller {
         };
         let body = frame("frames.body", &f.body)?;
         let nq = model.nq();
+        check_ranges(&model, &config)?;
         let controlled = match &config.joints.controlled {
             None => vec![true; nq],
             Some(names) => {
@@ -138,10 +165,12 @@ impl Controller {
                     field: "joints.comfort".into(),
                     joint: name.clone(),
                 })?;
-            if !v.is_finite() {
+            let (lo, hi) = (model.lower_limits()[j], model.upper_limits()[j]);
+            let (lo, hi) = (lo.max(-MAX_ABS_Q), hi.min(MAX_ABS_Q));
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
                 return Err(ConfigError::Invalid {
                     field: format!("joints.comfort.{name}"),
-                    reason: "not finite".into(),
+                    reason: format!("{v} is outside the joint's range [{lo}, {hi}]"),
                 });
             }
             limits.comfort[j] = v;
@@ -194,6 +223,7 @@ impl Controller {
             free: vec![false; nq],
             dq_locked: vec![0.0; nq],
             dq: vec![0.0; nq],
+            candidate: vec![0.0; nq],
             command: vec![0.0; nq],
             has_command: false,
             telemetry: Telemetry::default(),
@@ -362,7 +392,7 @@ impl Controller {
         self.targets = targets(&sample);
         self.targets_next = targets(&next);
         self.solve(q);
-        self.write_command(q);
+        self.write_command(q)?;
         self.record(t, &sample, &out);
         Ok(&self.command)
     }
@@ -381,6 +411,13 @@ impl Controller {
                 joint: self.model.joint_names()[index].clone(),
             });
         }
+        if let Some(index) = q.iter().position(|x| x.abs() > MAX_ABS_Q) {
+            return Err(StepError::JointOutOfRange {
+                index,
+                joint: self.model.joint_names()[index].clone(),
+                value: q[index],
+            });
+        }
         if forces.len() != 8 {
             return Err(StepError::ForcesLength { got: forces.len() });
         }
@@ -392,8 +429,20 @@ impl Controller {
                 channel: index % 4,
             });
         }
+        if let Some(index) = forces.iter().position(|x| x.abs() > MAX_ABS_FORCE) {
+            let foot = if index < 4 { "left" } else { "right" };
+            return Err(StepError::ForceOutOfRange {
+                index,
+                foot,
+                channel: index % 4,
+                value: forces[index],
+            });
+        }
         if !t.is_finite() {
             return Err(StepError::NonFiniteTime { t });
+        }
+        if t.abs() > MAX_ABS_TIME {
+            return Err(StepError::TimeOutOfRange { t });
         }
         Ok(())
     }
@@ -568,13 +617,21 @@ impl Controller {
                 break;
             };
             self.locked[i] = true;
-            self.dq_locked[i] = (q[i] + self.dq[i]).clamp(lo(i, q[i]), hi(i, q[i])) - q[i];
+            // max/min, not clamp: an empty interval must not panic.
+            self.dq_locked[i] = (q[i] + self.dq[i]).max(lo(i, q[i])).min(hi(i, q[i])) - q[i];
             self.dq[i] = self.dq_locked[i];
         }
     }
 
-    /// q + dq, scaled to the speed bound and kept inside the limits.
-    fn write_command(&mut self, q: &[f64]) {
+    /// q + dq, scaled to the speed bound and kept inside the limits; the last safe
+    /// command is replaced only by a finite one.
+    fn write_command(&mut self, q: &[f64]) -> Result<(), StepError> {
+        if let Some(index) = self.dq.iter().position(|x| !x.is_finite()) {
+            return Err(StepError::NonFiniteSolution {
+                index,
+                joint: self.model.joint_names()[index].clone(),
+            });
+        }
         let max_step = self.config.solver.max_joint_velocity * self.config.dt;
         let largest = self.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let scale = if largest > max_step {
@@ -584,22 +641,24 @@ impl Controller {
         };
         let mut clamped = scale < 1.0 || self.locked.iter().any(|&l| l);
         let mut max_joint_step: f64 = 0.0;
+        let mut outside = 0;
         let bounds = Bounds::new(&self.model, &self.config);
+        let (lower, upper) = (self.model.lower_limits(), self.model.upper_limits());
         for (i, &qi) in q.iter().enumerate() {
             let want = qi + self.dq[i] * scale;
-            let (l, h) = (bounds.lo(i, qi), bounds.hi(i, qi));
-            let c = if l <= h {
-                want.clamp(l, h)
-            } else {
-                0.5 * (l + h)
-            };
+            // lo <= hi, both inside the limits: Controller::new checked the ranges.
+            let c = want.max(bounds.lo(i, qi)).min(bounds.hi(i, qi));
             clamped |= c != want;
+            outside += usize::from(!(lower[i]..=upper[i]).contains(&qi));
             max_joint_step = max_joint_step.max((c - qi).abs());
-            self.command[i] = c;
+            self.candidate[i] = c;
         }
+        self.command.copy_from_slice(&self.candidate);
         self.has_command = true;
         self.telemetry.clamped = clamped;
+        self.telemetry.q_outside_limits = outside;
         self.telemetry.max_joint_step = max_joint_step;
+        Ok(())
     }
 
     fn record(&mut self, t: f64, sample: &ReferenceSample, out: &StabilizerOutput) {
@@ -627,6 +686,25 @@ impl Controller {
         tel.mx_min = self.margins.mx_min().unwrap_or(nan);
         tel.my_min = self.margins.my_min().unwrap_or(nan);
     }
+}
+
+/// Every movable joint's range must hold the margin on both sides, or the
+/// command's interval would be empty.
+fn check_ranges(model: &Model, config: &ControllerConfig) -> Result<(), ConfigError> {
+    let margin = config.solver.limit_margin;
+    let names = model.joint_names();
+    for (i, (lo, hi)) in model.lower_limits().iter().zip(model.upper_limits()).enumerate() {
+        if !(hi - lo > 2.0 * margin) {
+            return Err(ConfigError::Invalid {
+                field: "solver.limit_margin".into(),
+                reason: format!(
+                    "{margin} leaves no room in joint '{}', whose range [{lo}, {hi}] must be wider than twice the margin",
+                    names[i]
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn norm(e: &[f64]) -> f64 {

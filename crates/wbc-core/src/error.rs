@@ -44,6 +44,19 @@ pub enum ModelError {
         "link '{link}': inertia tensor is not positive semi-definite (eigenvalues {eigenvalues:?})"
     )]
     InertiaNotPsd { link: String, eigenvalues: [f64; 3] },
+    #[error("URDF document of {bytes} bytes is larger than the {limit} accepted")]
+    TooLarge { bytes: u64, limit: usize },
+    #[error("URDF XML error: line {line}: elements nested deeper than {limit}")]
+    TooDeep { line: usize, limit: usize },
+    #[error("{element}: field '{field}' = {value} is out of range: {expected}")]
+    OutOfRange {
+        element: String,
+        field: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    #[error("joint '{joint}': <mimic joint=\"{leader}\"> is not supported (the joint would be driven by another, which the controller does not model)")]
+    MimicUnsupported { joint: String, leader: String },
     #[error("joint '{joint}': lower limit {lower} is above upper limit {upper}")]
     LimitsInverted {
         joint: String,

@@ -26,24 +26,48 @@ impl<'a> Bounds<'a> {
         }
     }
 
-    /// Lowest command for joint `i` at `qi`: towards the limit (plus margin) at most
-    /// `damper` of the distance left, so the joint's speed falls to zero smoothly;
-    /// a joint already beyond it is brought back at the speed bound.
-    pub(crate) fn lo(&self, i: usize, qi: f64) -> f64 {
-        let l = self.lower[i] + self.margin;
-        if qi <= l {
-            return l.min(qi + self.max_step);
+    /// The interval of joint `i`'s command at `qi`, never empty and inside the
+    /// limits. Towards a limit (plus margin) it covers at most `damper` of the
+    /// distance left, so the joint's speed falls to zero smoothly; a joint within
+    /// the margin leaves it at the speed bound; one measured beyond its limits
+    /// is taken from the limit.
+    pub(crate) fn range(&self, i: usize, qi: f64) -> (f64, f64) {
+        let (lower, upper) = (self.lower[i], self.upper[i]);
+        let (l, h) = (lower + self.margin, upper - self.margin);
+        let q = qi.max(lower).min(upper);
+        let mut lo = if q <= l {
+            l.min(q + self.max_step)
+        } else {
+            q - ((q - l) * self.damper).min(self.max_step)
+        };
+        let mut hi = if q >= h {
+            h.max(q - self.max_step)
+        } else {
+            q + ((h - q) * self.damper).min(self.max_step)
+        };
+        // Leaving the margin at the speed bound may outrun a slow damper.
+        if q < l {
+            hi = hi.max(lo);
         }
-        qi - ((qi - l) * self.damper).min(self.max_step)
+        if q > h {
+            lo = lo.min(hi);
+        }
+        if lo > hi {
+            // A range narrower than twice the margin (Controller::new refuses it).
+            let mid = 0.5 * (lo + hi);
+            return (mid, mid);
+        }
+        (lo, hi)
     }
 
-    /// Highest command for joint `i` at `qi`, as [`Bounds::lo`] mirrored.
+    /// Lowest command for joint `i` at `qi` (see [`Bounds::range`]).
+    pub(crate) fn lo(&self, i: usize, qi: f64) -> f64 {
+        self.range(i, qi).0
+    }
+
+    /// Highest command for joint `i` at `qi` (see [`Bounds::range`]).
     pub(crate) fn hi(&self, i: usize, qi: f64) -> f64 {
-        let h = self.upper[i] - self.margin;
-        if qi >= h {
-            return h.max(qi - self.max_step);
-        }
-        qi + ((h - qi) * self.damper).min(self.max_step)
+        self.range(i, qi).1
     }
 }
 
@@ -90,12 +114,28 @@ mod tests {
             q = next;
         }
         assert!(q - limit < 1e-6);
-        // Beyond the limit: brought back at the speed bound; upper side mirrored.
-        assert_eq!(b.lo(0, -1.1), -1.1 + max_step);
+        // Beyond the limits: from the limit, at the speed bound; upper side mirrored.
+        assert_eq!(b.lo(0, -1.1), -1.0 + max_step);
+        assert_eq!(b.hi(0, 100.0), 1.0 - max_step);
         assert_eq!(b.hi(0, 0.5), 0.5 + max_step);
         assert!(
             (b.hi(0, 0.99) - (0.99 + (1.0 - cfg.solver.limit_margin - 0.99) * (1.0 - ratio))).abs()
                 < 1e-15
         );
+    }
+
+    #[test]
+    fn the_interval_is_never_empty_and_never_leaves_the_limits() {
+        let model = Model::from_urdf_str(URDF).expect("model");
+        let mut cfg = config();
+        for limit_time in [1e-4, 0.05, 10.0, 1e6] {
+            cfg.solver.limit_time = limit_time;
+            let b = Bounds::new(&model, &cfg);
+            for k in -3000..=3000 {
+                let q = f64::from(k) * 1e-3;
+                let (lo, hi) = b.range(0, q);
+                assert!(-1.0 <= lo && lo <= hi && hi <= 1.0, "{q}: [{lo}, {hi}]");
+            }
+        }
     }
 }

@@ -9,6 +9,7 @@ pub mod config;
 pub mod controller;
 pub mod data;
 pub mod error;
+pub mod exact_array;
 pub mod hierarchy;
 pub mod jacobian;
 mod joint_bounds;
@@ -22,6 +23,7 @@ pub mod stabilizer;
 pub mod task;
 pub mod telemetry;
 pub mod urdf;
+pub mod urdf_prescan;
 
 pub use config::{ConfigError, ControllerConfig};
 pub use controller::{Controller, ReferenceRequest, StepError};

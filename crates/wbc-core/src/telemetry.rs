@@ -50,6 +50,8 @@ pub struct Telemetry {
     pub my_min: f64,
     /// The command was cut to the speed bound or the joint limits.
     pub clamped: bool,
+    /// Joints whose measured q was outside their limits (the command brings them back).
+    pub q_outside_limits: usize,
     /// Largest |q_cmd - q| of the step.
     pub max_joint_step: f64,
 }

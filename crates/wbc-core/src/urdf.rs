@@ -7,21 +7,38 @@ use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::ModelError;
 use crate::model::{JointKind, Link, Model};
+use crate::urdf_prescan::{prescan, MAX_URDF_BYTES};
+
+/// Largest |length| accepted in an origin, m: beyond, positions lose all precision.
+pub const MAX_LENGTH: f64 = 1e4;
+/// Largest link mass and inertia entry accepted (kg, kg m^2): the total stays finite.
+pub const MAX_MASS: f64 = 1e6;
 
 impl Model {
     /// Loads a URDF file.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Unreadable {
+        let unreadable = |reason: String| ModelError::Unreadable {
             path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
+            reason,
+        };
+        let bytes = std::fs::metadata(path)
+            .map_err(|e| unreadable(e.to_string()))?
+            .len();
+        if bytes > MAX_URDF_BYTES as u64 {
+            return Err(ModelError::TooLarge {
+                bytes,
+                limit: MAX_URDF_BYTES,
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
         Model::from_urdf_str(&text)
     }
 
     /// Loads a URDF document held in memory.
     pub fn from_urdf_str(text: &str) -> Result<Model, ModelError> {
-        let robot = urdf_rs::read_from_string(text).map_err(|e| classify_xml_error(text, e))?;
+        let text = prescan(text)?;
+        let robot = urdf_rs::read_from_string(&text).map_err(|e| classify_xml_error(&text, e))?;
         build(&robot)
     }
 }
@@ -69,8 +86,36 @@ fn finite3(v: &[f64; 3], element: &str, field: &'static str) -> Result<Vector3<f
     }
 }
 
+/// `value` if it is within [0, `max`], else an error naming `element` and `field`.
+fn bounded(
+    value: f64,
+    max: f64,
+    element: &str,
+    field: &'static str,
+    expected: &'static str,
+) -> Result<f64, ModelError> {
+    if !value.is_finite() {
+        return Err(ModelError::NonFinite {
+            element: element.to_string(),
+            field,
+        });
+    }
+    if !(0.0..=max).contains(&value) {
+        return Err(ModelError::OutOfRange {
+            element: element.to_string(),
+            field,
+            value,
+            expected,
+        });
+    }
+    Ok(value)
+}
+
 fn pose(p: &urdf_rs::Pose, element: &str) -> Result<Isometry3<f64>, ModelError> {
     let xyz = finite3(&p.xyz.0, element, "origin xyz")?;
+    for x in xyz.iter() {
+        bounded(x.abs(), MAX_LENGTH, element, "origin xyz", "|x| at most 1e4 m")?;
+    }
     let rpy = finite3(&p.rpy.0, element, "origin rpy")?;
     Ok(Isometry3::from_parts(
         Translation3::from(xyz),
@@ -100,15 +145,13 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<LinkInertia, ModelError> {
             mass,
         });
     }
+    bounded(mass, MAX_MASS, &element, "mass", "at most 1e6 kg")?;
     let i = &inertial.inertia;
     let m = Matrix3::new(
         i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
     );
-    if m.iter().any(|x| !x.is_finite()) {
-        return Err(ModelError::NonFinite {
-            element,
-            field: "inertia",
-        });
+    for x in m.iter() {
+        bounded(x.abs(), MAX_MASS, &element, "inertia", "|entry| at most 1e6 kg m^2")?;
     }
     let eig = m.symmetric_eigenvalues();
     let scale = eig.amax().max(1e-300);
@@ -148,7 +191,18 @@ fn joint_spec(j: &urdf_rs::Joint) -> Result<JointSpec, ModelError> {
             })
         }
     };
+    if let Some(m) = &j.mimic {
+        return Err(ModelError::MimicUnsupported {
+            joint: j.name.clone(),
+            leader: m.joint.clone(),
+        });
+    }
     let placement = pose(&j.origin, &element)?;
+    if kind != JointKind::Fixed {
+        let l = &j.limit;
+        bounded(l.effort, f64::MAX, &element, "limit effort", "0 or more")?;
+        bounded(l.velocity, f64::MAX, &element, "limit velocity", "0 or more")?;
+    }
     let axis = finite3(&j.axis.xyz.0, &element, "axis")?;
     let axis = if kind == JointKind::Fixed && axis.norm() == 0.0 {
         Vector3::x_axis()

@@ -1,0 +1,124 @@
+//! A streaming pass over a URDF document before the recursive parser sees it:
+//! size and nesting are bounded (deep nesting overflows the parser's stack), and
+//! what ROS's parser lets a document leave out is filled in.
+
+use std::borrow::Cow;
+
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::Reader;
+
+use crate::error::ModelError;
+
+/// Largest URDF document accepted, bytes (HOAP-3's is under 100 kB).
+pub const MAX_URDF_BYTES: usize = 32 << 20;
+/// Deepest element nesting accepted (URDF itself needs 5: robot/link/visual/geometry/mesh).
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// The document, checked, with an empty `<texture/>` given `filename=""` as ROS reads it.
+pub(crate) fn prescan(text: &str) -> Result<Cow<'_, str>, ModelError> {
+    if text.len() > MAX_URDF_BYTES {
+        return Err(ModelError::TooLarge {
+            bytes: text.len() as u64,
+            limit: MAX_URDF_BYTES,
+        });
+    }
+    let mut reader = Reader::from_str(text);
+    let mut depth = 0usize;
+    // Byte offsets just after `<texture` of the textures lacking a filename.
+    let mut fill = Vec::new();
+    loop {
+        let start = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
+        let event = reader
+            .read_event()
+            .map_err(|e| ModelError::Xml(format!("line {}: {e}", line_at(text, start))))?;
+        match event {
+            Event::Start(e) => {
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    return Err(ModelError::TooDeep {
+                        line: line_at(text, start),
+                        limit: MAX_XML_DEPTH,
+                    });
+                }
+                note_texture(&e, start, &mut fill);
+            }
+            Event::Empty(e) => note_texture(&e, start, &mut fill),
+            Event::End(_) => depth = depth.saturating_sub(1),
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if fill.is_empty() {
+        return Ok(Cow::Borrowed(text));
+    }
+    let mut out = String::with_capacity(text.len() + 12 * fill.len());
+    let mut from = 0;
+    for at in fill {
+        out.push_str(&text[from..at]);
+        out.push_str(" filename=\"\"");
+        from = at;
+    }
+    out.push_str(&text[from..]);
+    Ok(Cow::Owned(out))
+}
+
+fn note_texture(e: &BytesStart<'_>, start: usize, fill: &mut Vec<usize>) {
+    let is_texture = e.name().as_ref() == b"texture";
+    if is_texture
+        && !e
+            .attributes()
+            .flatten()
+            .any(|a| a.key.as_ref() == b"filename")
+    {
+        fill.push(start + "<texture".len());
+    }
+}
+
+/// 1-based line of a byte offset.
+fn line_at(text: &str, offset: usize) -> usize {
+    let offset = offset.min(text.len());
+    text.as_bytes()[..offset].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deep_nesting_is_refused_before_parsing() {
+        let text = format!(
+            "<robot name=\"r\">\n<link name=\"a\">{}{}</link></robot>",
+            "<x>".repeat(20_000),
+            "</x>".repeat(20_000)
+        );
+        let e = prescan(&text).expect_err("too deep");
+        assert_eq!(
+            e,
+            ModelError::TooDeep {
+                line: 2,
+                limit: MAX_XML_DEPTH
+            }
+        );
+        assert!(e.to_string().contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn an_empty_texture_gets_an_empty_filename() {
+        let text = "<robot name=\"r\"><material name=\"m\"><texture/></material>\
+                    <material name=\"n\"><texture filename=\"a.png\"/><texture></texture></material></robot>";
+        let out = prescan(text).expect("accepted");
+        assert_eq!(
+            out,
+            "<robot name=\"r\"><material name=\"m\"><texture filename=\"\"/></material>\
+             <material name=\"n\"><texture filename=\"a.png\"/><texture filename=\"\"></texture></material></robot>"
+        );
+        assert!(matches!(prescan("<robot/>"), Ok(Cow::Borrowed(_))));
+    }
+
+    #[test]
+    fn a_huge_document_is_refused_by_its_size() {
+        let text = " ".repeat(MAX_URDF_BYTES + 1);
+        let e = prescan(&text).expect_err("too large");
+        assert!(e.to_string().contains(&MAX_URDF_BYTES.to_string()), "{e}");
+    }
+}
