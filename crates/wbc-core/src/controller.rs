@@ -40,20 +40,20 @@ pub enum StepError {
     },
     #[error("time t = {t} is not finite")]
     NonFiniteTime { t: f64 },
-    #[error("q[{index}] ('{joint}') = {value} is beyond ±{MAX_ABS_Q}: not a joint position")]
+    #[error("q[{index}] ('{joint}') = {value:e} is beyond ±{MAX_ABS_Q:e}: not a joint position")]
     JointOutOfRange {
         index: usize,
         joint: String,
         value: f64,
     },
-    #[error("force channel {index} ({foot} sole, channel {channel}) = {value} N is beyond ±{MAX_ABS_FORCE} N")]
+    #[error("force channel {index} ({foot} sole, channel {channel}) = {value:e} N is beyond ±{MAX_ABS_FORCE:e} N")]
     ForceOutOfRange {
         index: usize,
         foot: &'static str,
         channel: usize,
         value: f64,
     },
-    #[error("time t = {t} s is beyond ±{MAX_ABS_TIME} s")]
+    #[error("time t = {t:e} s is beyond ±{MAX_ABS_TIME:e} s")]
     TimeOutOfRange { t: f64 },
     #[error("the solution for q[{index}] ('{joint}') is not finite")]
     NonFiniteSolution { index: usize, joint: String },
@@ -693,7 +693,12 @@ impl Controller {
 fn check_ranges(model: &Model, config: &ControllerConfig) -> Result<(), ConfigError> {
     let margin = config.solver.limit_margin;
     let names = model.joint_names();
-    for (i, (lo, hi)) in model.lower_limits().iter().zip(model.upper_limits()).enumerate() {
+    for (i, (lo, hi)) in model
+        .lower_limits()
+        .iter()
+        .zip(model.upper_limits())
+        .enumerate()
+    {
         if !(hi - lo > 2.0 * margin) {
             return Err(ConfigError::Invalid {
                 field: "solver.limit_margin".into(),

@@ -65,9 +65,15 @@ mod tests {
         assert_eq!((d.m, d.o), ([[1.0, 2.0], [3.0, 4.0]], Some([5.0, 6.0])));
         assert_eq!(parse("m = [[1, 2], [3, 4]]").expect("absent").o, None);
         let e = parse("m = [[1, 2, 9], [3, 4]]").expect_err("a row too long");
-        assert!(e.contains("invalid length 3, expected exactly 2 entries"), "{e}");
+        assert!(
+            e.contains("invalid length 3, expected exactly 2 entries"),
+            "{e}"
+        );
         let e = parse("m = [[1, 2]]").expect_err("a row missing");
-        assert!(e.contains("invalid length 1, expected exactly 2 entries"), "{e}");
+        assert!(
+            e.contains("invalid length 1, expected exactly 2 entries"),
+            "{e}"
+        );
         let e = parse("m = [[1, 2], [3, 4]]\no = [0.0, 1.0, 2.0]").expect_err("too long");
         assert!(e.contains("invalid length 3"), "{e}");
     }

@@ -114,7 +114,13 @@ fn bounded(
 fn pose(p: &urdf_rs::Pose, element: &str) -> Result<Isometry3<f64>, ModelError> {
     let xyz = finite3(&p.xyz.0, element, "origin xyz")?;
     for x in xyz.iter() {
-        bounded(x.abs(), MAX_LENGTH, element, "origin xyz", "|x| at most 1e4 m")?;
+        bounded(
+            x.abs(),
+            MAX_LENGTH,
+            element,
+            "origin xyz",
+            "|x| at most 1e4 m",
+        )?;
     }
     let rpy = finite3(&p.rpy.0, element, "origin rpy")?;
     Ok(Isometry3::from_parts(
@@ -151,7 +157,13 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<LinkInertia, ModelError> {
         i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
     );
     for x in m.iter() {
-        bounded(x.abs(), MAX_MASS, &element, "inertia", "|entry| at most 1e6 kg m^2")?;
+        bounded(
+            x.abs(),
+            MAX_MASS,
+            &element,
+            "inertia",
+            "|entry| at most 1e6 kg m^2",
+        )?;
     }
     let eig = m.symmetric_eigenvalues();
     let scale = eig.amax().max(1e-300);
@@ -201,7 +213,13 @@ fn joint_spec(j: &urdf_rs::Joint) -> Result<JointSpec, ModelError> {
     if kind != JointKind::Fixed {
         let l = &j.limit;
         bounded(l.effort, f64::MAX, &element, "limit effort", "0 or more")?;
-        bounded(l.velocity, f64::MAX, &element, "limit velocity", "0 or more")?;
+        bounded(
+            l.velocity,
+            f64::MAX,
+            &element,
+            "limit velocity",
+            "0 or more",
+        )?;
     }
     let axis = finite3(&j.axis.xyz.0, &element, "axis")?;
     let axis = if kind == JointKind::Fixed && axis.norm() == 0.0 {

@@ -77,7 +77,11 @@ fn note_texture(e: &BytesStart<'_>, start: usize, fill: &mut Vec<usize>) {
 /// 1-based line of a byte offset.
 fn line_at(text: &str, offset: usize) -> usize {
     let offset = offset.min(text.len());
-    text.as_bytes()[..offset].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..offset]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 #[cfg(test)]
