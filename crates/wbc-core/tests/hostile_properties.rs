@@ -1,0 +1,135 @@
+//! Random and hostile models, configurations and step inputs: each gives an
+//! error naming the problem, or a finite command inside the limits.
+
+mod common;
+
+use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+use wbc_core::{Controller, ControllerConfig, Model};
+
+/// Cases per property: enough to find the campaign's failures, seconds in CI.
+const CASES: u32 = 256;
+
+/// Fixed seed: the same cases on every run.
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: CASES,
+        rng_seed: RngSeed::Fixed(13),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+fn hoap3() -> (Model, ControllerConfig) {
+    let model = Model::from_urdf_file(common::hoap3_path()).expect("model");
+    let cfg = ControllerConfig::from_toml_file(common::hoap3_path().with_extension("toml"))
+        .expect("config");
+    (model, cfg)
+}
+
+/// Any f64 a hostile caller may send: ordinary, huge, tiny, signed zeros, non-finite.
+fn hostile_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -3.0..3.0f64,
+        1 => any::<f64>(),
+        1 => prop::sample::select(vec![
+            0.0, -0.0, 1e-320, -1e-320, 1e308, -1e308, 1e6, 100.0, -100.0,
+            f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, f64::MIN_POSITIVE,
+        ]),
+    ]
+}
+
+fn inside(model: &Model, cmd: &[f64]) -> bool {
+    let (lo, hi) = (model.lower_limits(), model.upper_limits());
+    cmd.iter()
+        .enumerate()
+        .all(|(i, c)| c.is_finite() && lo[i] <= *c && *c <= hi[i])
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn hostile_steps_give_an_error_or_a_command_inside_the_limits(
+        steps in prop::collection::vec(
+            (prop::collection::vec(hostile_f64(), 0..40),
+             prop::collection::vec(hostile_f64(), 0..10),
+             hostile_f64()),
+            1..12),
+    ) {
+        let (model, cfg) = hoap3();
+        let nq = model.nq();
+        let mut ctrl = Controller::new(model.clone(), cfg).expect("controller");
+        for (k, (mut q, mut f, t)) in steps.into_iter().enumerate() {
+            // Half the steps with the right lengths, so that the solver runs.
+            if k % 2 == 0 {
+                q.resize(nq, 0.3);
+                f.resize(8, 10.0);
+            }
+            let held = ctrl.command().to_vec();
+            match ctrl.step(&q, &f, t) {
+                Ok(cmd) => prop_assert!(inside(&model, cmd), "{cmd:?}"),
+                Err(e) => {
+                    prop_assert!(!e.to_string().is_empty());
+                    prop_assert_eq!(ctrl.command(), held.as_slice());
+                }
+            }
+            prop_assert!(ctrl.command().iter().all(|x| x.is_finite()));
+        }
+    }
+
+    #[test]
+    fn hostile_solver_settings_are_refused_or_give_commands_inside_the_limits(
+        damping in hostile_f64(),
+        max_joint_velocity in hostile_f64(),
+        limit_margin in hostile_f64(),
+        limit_time in hostile_f64(),
+        dt in hostile_f64(),
+        gain in hostile_f64(),
+        comfort in hostile_f64(),
+        q in prop::collection::vec(-3.0..3.0f64, 40),
+    ) {
+        let (model, mut cfg) = hoap3();
+        cfg.solver.damping = damping;
+        cfg.solver.max_joint_velocity = max_joint_velocity;
+        cfg.solver.limit_margin = limit_margin;
+        cfg.solver.limit_time = limit_time;
+        cfg.dt = dt;
+        cfg.gains.com = gain;
+        cfg.joints.comfort.insert("R_LFE_R_KN_joint".into(), comfort);
+        match Controller::new(model.clone(), cfg) {
+            Err(e) => prop_assert!(e.to_string().contains("config field"), "{e}"),
+            Ok(mut ctrl) => {
+                let mut q = q[..model.nq()].to_vec();
+                for k in 0..5 {
+                    let cmd = ctrl.step(&q, &[10.0; 8], k as f64 * 1e-3).expect("valid inputs");
+                    prop_assert!(inside(&model, cmd), "{cmd:?}");
+                    q = cmd.to_vec();
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn random_trees_with_hostile_numbers_are_refused_or_loaded(
+        seed in any::<u64>(),
+        n in 1usize..12,
+        edits in prop::collection::vec((0usize..4000, hostile_f64()), 0..4),
+    ) {
+        let mut text = common::random_urdf(seed, n);
+        // Overwrite numbers of the document with hostile ones.
+        for (at, v) in edits {
+            let quotes: Vec<usize> = text.match_indices("=\"").map(|(i, _)| i + 2).collect();
+            let Some(&start) = quotes.get(at % quotes.len().max(1)) else { continue };
+            let end = start + text[start..].find('"').unwrap_or(0);
+            text.replace_range(start..end, &format!("{v:e}"));
+        }
+        match Model::from_urdf_str(&text) {
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+            Ok(model) => {
+                prop_assert!(model.total_mass().is_finite());
+                prop_assert!(model.lower_limits().iter().zip(model.upper_limits()).all(|(l, h)| l <= h));
+            }
+        }
+    }
+}
