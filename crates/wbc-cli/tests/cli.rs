@@ -422,3 +422,41 @@ fn shipped_walking_scenarios_walk_to_the_end() -> TestResult {
     }
     Ok(())
 }
+
+#[test]
+fn an_empty_scenario_names_its_missing_field() -> TestResult {
+    let (dir, file) = scenario(false, "")?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_bad_input(&o, &file, 1, "name");
+    Ok(())
+}
+
+#[test]
+fn an_extra_array_entry_is_refused() -> TestResult {
+    let (dir, file) = scenario(true, "[disturbances]\nground_tilt_deg = [0.0, 1.0, 2.0]\n")?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_bad_input(&o, &file, 7, "disturbances.ground_tilt_deg");
+    assert!(stderr(&o).contains("invalid length 3"), "{}", stderr(&o));
+    Ok(())
+}
+
+#[test]
+fn too_many_jobs_are_capped_with_a_note() -> TestResult {
+    let (dir, file) = scenario(true, "")?;
+    let out = dir.path().join("out");
+    let o = wbc(&[
+        "run",
+        &file.display().to_string(),
+        "-j",
+        "65535",
+        "--out",
+        &out.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--jobs 65535 capped to 1"),
+        "{}",
+        stderr(&o)
+    );
+    Ok(())
+}

@@ -13,8 +13,8 @@ use wbc_core::task::{FrameTask, FrameTaskKind};
 use wbc_core::{Controller, ReferenceRequest, Telemetry};
 
 use crate::config::PyControllerConfig;
-use crate::convert::{fixed, matrix, real_array, shape_string, vector};
-use crate::errors::{config_error, invalid, step_error};
+use crate::convert::{fixed, matrix, real_array, real_scalar, shape_string, vector};
+use crate::errors::{config_error, guarded, internal_error, invalid, step_error};
 use crate::model::PyModel;
 
 /// The controller and what the bindings keep beside it.
@@ -95,7 +95,7 @@ fn placement(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Isometry3<f64>> {
 /// a `TypeError` stays one.
 fn to_config(py: Python<'_>, e: PyErr) -> PyErr {
     if e.is_instance_of::<PyValueError>(py) {
-        crate::errors::ConfigError::new_err(e.value(py).to_string())
+        crate::errors::config_message(e.value(py).to_string())
     } else {
         e
     }
@@ -207,8 +207,9 @@ impl PyController {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         forces: &Bound<'py, PyAny>,
-        t: f64,
+        t: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t = real_scalar(t, "t")?;
         let nq = self.joint_names.len();
         let refuse = |message: String| {
             let inner = self.lock();
@@ -232,7 +233,7 @@ impl PyController {
         let result = py.detach(|| {
             let mut inner = self.lock();
             let inner = &mut *inner;
-            match inner.ctrl.step(&q, &f, t) {
+            guarded(|| match inner.ctrl.step(&q, &f, t) {
                 Ok(cmd) => {
                     let cmd = cmd.to_vec();
                     inner.last_q.clear();
@@ -240,11 +241,15 @@ impl PyController {
                     Ok(cmd)
                 }
                 Err(e) => Err(e.to_string()),
-            }
+            })
         });
         match result {
-            Ok(cmd) => Ok(PyArray1::from_vec(py, cmd)),
-            Err(message) => Err(refuse(message)),
+            Ok(Ok(cmd)) => Ok(PyArray1::from_vec(py, cmd)),
+            Ok(Err(message)) => Err(refuse(message)),
+            Err(panic) => {
+                let inner = self.lock();
+                Err(internal_error(py, panic, Self::command_array(py, &inner)))
+            }
         }
     }
 

@@ -21,6 +21,7 @@ pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64
         check_length(a.len(), nq)?;
         return read(a);
     }
+    refuse_bools(q, "q", 0)?;
     let py = q.py();
     let asarray = py.import("numpy")?.getattr("asarray")?;
     let arr = asarray.call1((q,)).map_err(|e| {
@@ -153,6 +154,7 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         return Ok((view.as_array().to_vec(), vec![a.len()]));
     }
     let py = obj.py();
+    refuse_bools(obj, what, 0)?;
     if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>()
     {
         return Err(PyTypeError::new_err(format!(
@@ -231,6 +233,52 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         }
     };
     Ok((values, shape))
+}
+
+/// Nesting of lists looked into for booleans: deeper than any shape the bindings take.
+const BOOL_SEARCH_DEPTH: usize = 3;
+
+/// `TypeError` for a boolean, numpy's included, anywhere in nested lists or tuples:
+/// numpy would quietly turn `[0.1, True]` into `[0.1, 1.0]`.
+fn refuse_bools(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<()> {
+    if is_bool(obj) {
+        return Err(PyTypeError::new_err(format!(
+            "{what} must hold real numbers, got a bool"
+        )));
+    }
+    if depth >= BOOL_SEARCH_DEPTH {
+        return Ok(());
+    }
+    let items = if let Ok(l) = obj.cast::<pyo3::types::PyList>() {
+        l.iter().collect::<Vec<_>>()
+    } else if let Ok(t) = obj.cast::<pyo3::types::PyTuple>() {
+        t.iter().collect()
+    } else {
+        return Ok(());
+    };
+    for item in items {
+        refuse_bools(&item, what, depth + 1)?;
+    }
+    Ok(())
+}
+
+fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
+    obj.is_instance_of::<pyo3::types::PyBool>()
+        || obj
+            .get_type()
+            .name()
+            .is_ok_and(|n| n.to_string() == "bool" || n.to_string() == "bool_")
+}
+
+/// A real number named `what`; `TypeError` for a bool or a non-number.
+pub(crate) fn real_scalar(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+    if is_bool(obj) {
+        return Err(PyTypeError::new_err(format!(
+            "{what} must be a real number, got a bool"
+        )));
+    }
+    obj.extract::<f64>()
+        .map_err(|_| PyTypeError::new_err(format!("{what} must be a real number")))
 }
 
 /// A real array of exactly `shape`, with finite entries; `ValueError` naming the

@@ -1,26 +1,121 @@
 //! How the core's errors become Python exceptions.
 //!
-//! - a robot description that cannot become a model: `wbc.ModelError`, a subclass of
+//! Every wbc exception derives from `wbc.Error`:
+//! - a robot description that cannot become a model: `wbc.ModelError`, also a
 //!   `ValueError` (the input is a value of the right type that is wrong), carrying the
 //!   core's message, which names the link, joint or field at fault;
+//! - a refused configuration: `wbc.ConfigError`, a refused step: `wbc.StepError`,
+//!   both `ValueError`s;
+//! - a panic of the core, which no input should cause: `wbc.InternalError`, also a
+//!   `RuntimeError`; the controller stays usable and its last safe command held;
 //! - a frame name the model does not know: `KeyError` naming it;
 //! - a configuration of the wrong length or with a non-finite entry: `ValueError`.
 
-use pyo3::create_exception;
-use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
-use pyo3::PyErr;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use pyo3::exceptions::{PyException, PyKeyError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
 use wbc_core::{KinematicsError, ModelError as CoreModelError, UnknownFrame};
 
-create_exception!(
-    wbc,
-    ModelError,
-    PyValueError,
-    "A robot description (URDF) that cannot become a model. The message names the link, \
-     joint or field at fault. Subclass of ValueError."
-);
+/// The exception classes, made once per interpreter.
+pub(crate) struct Classes {
+    pub(crate) error: Py<PyType>,
+    pub(crate) model: Py<PyType>,
+    pub(crate) config: Py<PyType>,
+    pub(crate) step: Py<PyType>,
+    pub(crate) internal: Py<PyType>,
+}
+
+static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
+
+/// A class `wbc.<name>` deriving from `bases`.
+fn class(
+    py: Python<'_>,
+    name: &str,
+    bases: &[&Bound<'_, PyType>],
+    doc: &str,
+) -> PyResult<Py<PyType>> {
+    let ns = PyDict::new(py);
+    ns.set_item("__module__", "wbc")?;
+    ns.set_item("__doc__", doc)?;
+    let bases = PyTuple::new(py, bases)?;
+    let ty = py.get_type::<PyType>().call1((name, bases, ns))?;
+    Ok(ty.cast_into::<PyType>()?.unbind())
+}
+
+pub(crate) fn classes(py: Python<'_>) -> PyResult<&Classes> {
+    CLASSES.get_or_try_init(py, || {
+        let error = class(
+            py,
+            "Error",
+            &[&py.get_type::<PyException>()],
+            "Base of every wbc exception.",
+        )?;
+        let e = error.bind(py);
+        let value = py.get_type::<PyValueError>();
+        let runtime = py.get_type::<PyRuntimeError>();
+        Ok(Classes {
+            model: class(
+                py,
+                "ModelError",
+                &[e, &value],
+                "A robot description (URDF) that cannot become a model. The message names \
+                 the link, joint or field at fault. Subclass of wbc.Error and ValueError.",
+            )?,
+            config: class(
+                py,
+                "ConfigError",
+                &[e, &value],
+                "A controller configuration or parameter that is refused. The message is the \
+                 core's: it names the file and line, or the field, at fault. Subclass of \
+                 wbc.Error and ValueError.",
+            )?,
+            step: class(
+                py,
+                "StepError",
+                &[e, &value],
+                "A control step refused for its inputs (wrong length or shape, a non-finite \
+                 or out-of-range joint position, force or time) or for a non-finite solution. \
+                 `command` is the last safe command (None before any accepted step). \
+                 Subclass of wbc.Error and ValueError.",
+            )?,
+            internal: class(
+                py,
+                "InternalError",
+                &[e, &runtime],
+                "A panic of the core (a bug: no input should cause one), caught at the \
+                 binding boundary. The controller stays usable; `command` is the last safe \
+                 command. Subclass of wbc.Error and RuntimeError.",
+            )?,
+            error,
+        })
+    })
+}
+
+/// An exception of class `pick` with `message`.
+fn raise(py: Python<'_>, pick: fn(&Classes) -> &Py<PyType>, message: String) -> PyErr {
+    match classes(py) {
+        Ok(c) => PyErr::from_type(pick(c).bind(py).clone(), message),
+        Err(e) => e,
+    }
+}
+
+/// Runs `f`, turning a panic into the panic's message, so none crosses into Python.
+pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_owned());
+        format!("internal error in wbc (please report it): {what}")
+    })
+}
 
 pub(crate) fn model_error(e: CoreModelError) -> PyErr {
-    ModelError::new_err(e.to_string())
+    Python::attach(|py| raise(py, |c| &c.model, e.to_string()))
 }
 
 pub(crate) fn unknown_frame(e: UnknownFrame) -> PyErr {
@@ -39,25 +134,13 @@ pub(crate) fn kinematics_error(e: KinematicsError) -> PyErr {
     }
 }
 
-create_exception!(
-    wbc,
-    ConfigError,
-    PyValueError,
-    "A controller configuration or parameter that is refused. The message is the core's: \
-     it names the file and line, or the field, at fault. Subclass of ValueError."
-);
-
-create_exception!(
-    wbc,
-    StepError,
-    PyValueError,
-    "A control step refused for its inputs (wrong length or shape, non-finite joint \
-     position, force or time). The controller is unchanged; `command` is the last safe \
-     command (None before any accepted step). Subclass of ValueError."
-);
-
 pub(crate) fn config_error(e: wbc_core::ConfigError) -> PyErr {
-    ConfigError::new_err(e.to_string())
+    config_message(e.to_string())
+}
+
+/// A `ConfigError` with a message of the bindings' own.
+pub(crate) fn config_message(message: String) -> PyErr {
+    Python::attach(|py| raise(py, |c| &c.config, message))
 }
 
 /// A `ConfigError` about one argument, in the core's wording.
@@ -70,12 +153,23 @@ pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> PyErr {
 
 /// A `StepError` carrying the last safe command as its `command` attribute.
 pub(crate) fn step_error(
-    py: pyo3::Python<'_>,
+    py: Python<'_>,
     message: String,
-    command: Option<pyo3::Bound<'_, pyo3::PyAny>>,
+    command: Option<Bound<'_, PyAny>>,
 ) -> PyErr {
-    use pyo3::types::PyAnyMethods;
-    let err = StepError::new_err(message);
+    with_command(py, raise(py, |c| &c.step, message), command)
+}
+
+/// An `InternalError` (a caught panic) carrying the last safe command.
+pub(crate) fn internal_error(
+    py: Python<'_>,
+    message: String,
+    command: Option<Bound<'_, PyAny>>,
+) -> PyErr {
+    with_command(py, raise(py, |c| &c.internal, message), command)
+}
+
+fn with_command(py: Python<'_>, err: PyErr, command: Option<Bound<'_, PyAny>>) -> PyErr {
     let value = err.value(py);
     let command = command.unwrap_or_else(|| py.None().into_bound(py));
     if let Err(e) = value.setattr("command", command) {
@@ -91,5 +185,23 @@ pub(crate) fn log_error(e: wbc_core::log::LogError) -> PyErr {
             pyo3::exceptions::PyOSError::new_err(e.to_string())
         }
         _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::guarded;
+
+    #[test]
+    fn a_panic_becomes_its_message() {
+        assert_eq!(guarded(|| 2 + 2), Ok(4));
+        let e = guarded(|| std::hint::black_box(0.5f64).clamp(1.0, std::hint::black_box(0.0)))
+            .expect_err("panics");
+        assert!(
+            e.starts_with("internal error in wbc") && e.contains("min > max"),
+            "{e}"
+        );
+        let owned = guarded(|| panic!("step {} of {}", 3, 4)).expect_err("panics");
+        assert!(owned.ends_with("step 3 of 4"), "{owned}");
     }
 }

@@ -1,6 +1,6 @@
 //! Python bindings of wbc-core: the extension module `wbc._wbc`, re-exported by the
 //! `wbc` package. numpy arrays in and out; every core error becomes a Python exception
-//! (see [`errors`]), none of them a panic.
+//! (see [`errors`]); a panic of the core is caught at the boundary.
 
 mod config;
 mod controller;
@@ -14,12 +14,19 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
-    m.add("ModelError", py.get_type::<errors::ModelError>())?;
-    m.add("ConfigError", py.get_type::<errors::ConfigError>())?;
-    let step_error = py.get_type::<errors::StepError>();
+    let c = errors::classes(py)?;
+    for (name, class) in [
+        ("Error", &c.error),
+        ("ModelError", &c.model),
+        ("ConfigError", &c.config),
+        ("StepError", &c.step),
+        ("InternalError", &c.internal),
+    ] {
+        m.add(name, class.bind(py))?;
+    }
     // Before any accepted step there is no safe command.
-    step_error.setattr("command", py.None())?;
-    m.add("StepError", step_error)?;
+    c.step.bind(py).setattr("command", py.None())?;
+    c.internal.bind(py).setattr("command", py.None())?;
     m.add_class::<model::PyModel>()?;
     m.add_class::<config::PyControllerConfig>()?;
     m.add_class::<controller::PyController>()?;

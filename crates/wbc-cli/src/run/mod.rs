@@ -98,10 +98,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
     })?;
     signals::install();
     let stop = signals::stop_flag();
-    let jobs = args.jobs.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        usize::from,
-    );
+    let jobs = worker_count(args.jobs, scenarios.len());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
@@ -188,6 +185,20 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
     std::fs::write(&table, csv)
         .map_err(|e| CliError::runtime(format!("cannot write {}: {e}", table.display())))?;
     Ok(exit)
+}
+
+/// Runs at a time: as asked, but no more than the CPUs or the runs.
+fn worker_count(asked: Option<u16>, runs: usize) -> usize {
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cap = cpus.min(runs).max(1);
+    match asked.map(usize::from) {
+        Some(n) if n > cap => {
+            eprintln!("wbc: note: --jobs {n} capped to {cap} ({cpus} CPUs available, {runs} runs)");
+            cap
+        }
+        Some(n) => n,
+        None => cap,
+    }
 }
 
 /// A CSV field, quoted when it needs to be.

@@ -92,6 +92,7 @@ pub struct Payload {
     /// kg.
     pub mass: f64,
     /// m, in the frame of `link`, or in the reference frame without one.
+    #[serde(deserialize_with = "wbc_core::exact_array::array")]
     pub position: [f64; 3],
     /// The link the mass is fixed to (it moves with it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -113,12 +114,20 @@ pub struct SensorNoise {
 #[serde(deny_unknown_fields)]
 pub struct Disturbances {
     /// m.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "wbc_core::exact_array::option"
+    )]
     pub com_offset: Option<[f64; 3]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub payload: Option<Payload>,
     /// Roll, pitch, degrees.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "wbc_core::exact_array::option"
+    )]
     pub ground_tilt_deg: Option<[f64; 2]>,
     /// When the tilt starts growing, s.
     #[serde(skip_serializing_if = "Option::is_none")]

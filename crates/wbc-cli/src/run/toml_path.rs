@@ -96,6 +96,10 @@ pub fn key_path_at(text: &str, offset: usize) -> KeyPath {
         .unwrap_or_default();
 
     let mut path = KeyPath::default();
+    if lines.is_empty() {
+        // An empty document: nothing is around the offset.
+        return path;
+    }
     if let Some(&(_, line)) = lines.get(at) {
         if let Some(h) = header_path(line) {
             path.containers = h;
@@ -217,6 +221,12 @@ mod tests {
         let offset = text.find(needle).unwrap_or(usize::MAX);
         assert!(offset != usize::MAX, "{needle} not in text");
         key_path_at(text, offset)
+    }
+
+    #[test]
+    fn an_empty_document_has_an_empty_path() {
+        assert_eq!(key_path_at("", 0), KeyPath::default());
+        assert_eq!(key_path_at("", 5), KeyPath::default());
     }
 
     #[test]
