@@ -18,13 +18,23 @@ float32 arrays are converted to float64. Booleans, complex numbers and strings r
 
 _F64Array: TypeAlias = npt.NDArray[np.float64]
 
-class ModelError(ValueError):
+class Error(Exception):
+    """Base of every wbc exception."""
+
+class InternalError(Error, RuntimeError):
+    """A panic of the core (a bug: no input should cause one), caught at the binding
+    boundary. The controller stays usable; ``command`` is its last safe command."""
+
+    command: _F64Array | None
+
+class ModelError(Error, ValueError):
     """A robot description (URDF) that cannot become a model.
 
     The message names the link, joint or field at fault (unreadable file, XML error,
     missing parent or child link, cycle, several roots, unknown joint type, zero axis,
-    non-finite number, negative mass, inertia not positive semi-definite, lower limit
-    above upper).
+    non-finite or out-of-range number, negative mass, inertia not positive
+    semi-definite, lower limit above upper, ``<mimic>``, nesting deeper than 64 or a
+    document larger than 32 MiB).
     """
 
 class Model:
@@ -97,17 +107,19 @@ class Model:
         """Jacobian of the centre of mass seen from ``reference``, expressed in it,
         shape ``(3, nq)``."""
 
-class ConfigError(ValueError):
+class ConfigError(Error, ValueError):
     """A controller configuration or parameter that is refused.
 
     The message is the core's: it names the file and line (TOML syntax or type
     errors), or the field at fault (``gains.com``, ``frames.body``,
-    ``reference.period``, ...). Subclass of ``ValueError``.
+    ``reference.period``, ...). Subclass of ``wbc.Error`` and ``ValueError``.
     """
 
-class StepError(ValueError):
+class StepError(Error, ValueError):
     """A control step refused for its inputs: ``q`` or ``forces`` of the wrong
-    shape, a non-finite joint position, force or time. Subclass of ``ValueError``.
+    shape, a non-finite or out-of-range joint position (beyond 1e6), force (beyond
+    1e6 N) or time (beyond 1e9 s); or for a non-finite solution. Subclass of
+    ``wbc.Error`` and ``ValueError``.
 
     The controller is left as it was. ``command`` is its last safe command (the
     one to keep sending), ``None`` before any accepted step.
@@ -181,8 +193,10 @@ class Controller:
         (row 0 left, row 1 right). ``t``: time [s].
 
         Raises ``StepError`` (carrying ``.command``) for a wrong shape or length or a
-        non-finite entry of ``q``, ``forces`` or ``t``; ``TypeError`` for values that
-        are not real numbers (strings, booleans, complex).
+        non-finite or out-of-range entry of ``q``, ``forces`` or ``t``; ``TypeError``
+        for values that are not real numbers (strings, booleans, complex). A measured
+        ``q`` outside the limits is brought back inside (``telemetry()
+        ["q_outside_limits"]`` counts those joints). The GIL is released meanwhile.
         """
 
     @property
@@ -200,7 +214,7 @@ class Controller:
         ``relative_feet_pose_error`` (6,), ``com_error``, ``body_orientation_error``
         (3,); ``task_error_norms`` (``stack_len``,), ``stack_len``, ``task_names``;
         ``mx``, ``my``, ``mx_min``, ``my_min`` (NaN when unknown); ``clamped``,
-        ``max_joint_step``.
+        ``max_joint_step``; ``q_outside_limits`` (joints measured beyond their limits).
         """
 
     def levels(self) -> list[dict[str, Any]]:

@@ -22,7 +22,7 @@ TELEMETRY_KEYS = {
     "stabilizer_enabled", "zmp_error", "stabilizer_u", "com_correction", "tilt",
     "stabilizer_fade", "relative_feet_pose_error", "com_error",
     "body_orientation_error", "task_error_norms", "stack_len", "task_names",
-    "mx", "my", "mx_min", "my_min", "clamped", "max_joint_step",
+    "mx", "my", "mx_min", "my_min", "clamped", "max_joint_step", "q_outside_limits",
 }  # fmt: skip
 
 

@@ -7,6 +7,7 @@ mod compare;
 mod control;
 mod exit;
 mod inputs;
+mod log_recover;
 mod model_info;
 mod reference;
 mod run;
@@ -48,6 +49,10 @@ enum Command {
     /// step, for the side-by-side run against Pinocchio (benches/pinocchio).
     #[command(name = "bench-compare", after_help = EXIT_CODES_HELP)]
     BenchCompare(compare::CompareArgs),
+    /// Work on MCAP logs: `wbc log recover IN OUT` rewrites a log cut short
+    /// (a killed run) into a complete, indexed one.
+    #[command(after_help = EXIT_CODES_HELP)]
+    Log(log_recover::LogArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +63,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Model(args) => model_info::run(args).map(|()| Exit::Ok),
         Command::BenchCompare(args) => compare::run(args).map(|()| Exit::Ok),
+        Command::Log(args) => log_recover::run(args).map(|()| Exit::Ok),
     };
     match result {
         Ok(exit) => exit.into(),

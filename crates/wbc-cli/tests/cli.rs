@@ -291,7 +291,7 @@ fn killed_bench_leaves_a_readable_log() -> TestResult {
     let bytes = std::fs::read(&log)?;
     let stream =
         mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())?;
-    let mut n = 0;
+    let mut n = 0u64;
     for m in stream {
         if m.is_err() {
             break;
@@ -300,6 +300,29 @@ fn killed_bench_leaves_a_readable_log() -> TestResult {
     }
     // About 1.5 s of 2 messages per step, less the last 100 ms at most.
     assert!(n > 1000, "only {n} messages survived");
+    // `wbc log recover` rewrites them into a complete, indexed file.
+    let fixed = dir.path().join("recovered.mcap");
+    let o = wbc(&[
+        "log",
+        "recover",
+        &log.display().to_string(),
+        &fixed.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{n} messages recovered")));
+    let bytes = std::fs::read(&fixed)?;
+    let summary = mcap::Summary::read(&bytes)?.ok_or("no summary")?;
+    assert_eq!(summary.stats.ok_or("no statistics")?.message_count, n);
+    assert_eq!(mcap::MessageStream::new(&bytes)?.count() as u64, n);
+    // Not a log: exit 3 naming the file.
+    let o = wbc(&[
+        "log",
+        "recover",
+        &model().display().to_string(),
+        &fixed.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(3));
+    assert!(stderr(&o).contains("not an MCAP file"), "{}", stderr(&o));
     Ok(())
 }
 

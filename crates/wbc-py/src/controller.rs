@@ -143,6 +143,7 @@ fn telemetry_dict<'py>(
     d.set_item("my_min", t.my_min)?;
     d.set_item("clamped", t.clamped)?;
     d.set_item("max_joint_step", t.max_joint_step)?;
+    d.set_item("q_outside_limits", t.q_outside_limits)?;
     Ok(d)
 }
 

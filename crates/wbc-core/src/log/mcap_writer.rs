@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use mcap::records::MessageHeader;
 
@@ -84,7 +85,12 @@ pub struct McapLog {
     flush_anchor_ns: Option<u64>,
     messages_since_flush: usize,
     bytes_since_flush: usize,
+    /// Wall-clock time of the last flush: a slow or stalled log time still flushes.
+    flushed_at: Instant,
 }
+
+/// Longest wall-clock time between two flushes while messages come in.
+pub const MAX_FLUSH_WALL_TIME: Duration = Duration::from_secs(1);
 
 impl std::fmt::Debug for McapLog {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -139,6 +145,7 @@ impl McapLog {
             flush_anchor_ns: None,
             messages_since_flush: 0,
             bytes_since_flush: 0,
+            flushed_at: Instant::now(),
         };
         // Put the header on disk at once: even an empty, interrupted log is
         // then recognisably an MCAP file.
@@ -232,7 +239,8 @@ impl McapLog {
         let anchor = *self.flush_anchor_ns.get_or_insert(log_time_ns);
         let due = log_time_ns.saturating_sub(anchor) >= self.options.flush_interval_ns
             || self.bytes_since_flush >= self.options.chunk_bytes
-            || self.messages_since_flush >= self.options.flush_messages;
+            || self.messages_since_flush >= self.options.flush_messages
+            || self.flushed_at.elapsed() >= MAX_FLUSH_WALL_TIME;
         if due {
             self.flush()?;
             self.flush_anchor_ns = Some(log_time_ns);
@@ -251,6 +259,7 @@ impl McapLog {
         })?;
         self.messages_since_flush = 0;
         self.bytes_since_flush = 0;
+        self.flushed_at = Instant::now();
         Ok(())
     }
 

@@ -17,6 +17,7 @@
 //!   (default 256 KiB),
 //! - [`LogOptions::flush_messages`] messages have been written since then
 //!   (default 2000),
+//! - [`MAX_FLUSH_WALL_TIME`] (1 s) of wall-clock time has passed since then,
 //! - [`McapLog::flush`] is called.
 //!
 //! So when the process dies (a crash, `SIGKILL`, a panic that aborts) the file
@@ -38,7 +39,8 @@
 //!   raises; `make_reader` needs the summary, which such a file lacks.
 //!
 //! The unit tests of `mcap_writer.rs` cut a file at offsets all along it and
-//! check this.
+//! check this. [`recover`] (the CLI's `wbc log recover IN OUT`) rewrites such a
+//! file into a complete, indexed one that every reader opens, `make_reader` too.
 //! The operating system writes the data to the disk on its own schedule: a
 //! power loss can lose more; [`McapLog::finish`] syncs the file to the disk.
 //!
@@ -47,9 +49,11 @@
 
 mod controller_step;
 mod mcap_writer;
+mod recover;
 pub mod schemas;
 
-pub use mcap_writer::{ChannelId, Compression, LogOptions, McapLog};
+pub use mcap_writer::{ChannelId, Compression, LogOptions, McapLog, MAX_FLUSH_WALL_TIME};
+pub use recover::{recover, Recovered};
 pub use schemas::{TelemetryLog, TelemetryNames};
 
 use std::path::PathBuf;
@@ -90,6 +94,12 @@ pub enum LogError {
     /// A write, channel or flush after [`McapLog::finish`].
     #[error("the log is already finished")]
     Finished,
+    /// A file to read that does not begin as an MCAP file does.
+    #[error("log file {}: not an MCAP file (no MCAP magic at its start)", path.display())]
+    NotMcap {
+        /// The file.
+        path: PathBuf,
+    },
     /// A telemetry array whose length does not match the channel's layout.
     #[error("{topic}: {field} has {got} values, the channel expects {expected}")]
     Length {

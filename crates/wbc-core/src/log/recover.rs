@@ -1,0 +1,108 @@
+//! Rewrites a log cut short (a killed process, a full disk) into a complete,
+//! indexed MCAP file holding every message of its complete chunks.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use super::LogError;
+
+/// What a recovery found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Recovered {
+    /// Messages copied to the output.
+    pub messages: u64,
+    /// Why reading stopped before the end of the input, if it did (the cut).
+    pub cut: Option<String>,
+}
+
+/// Copies every readable message of `input` to a new, finished `output`.
+pub fn recover(input: &Path, output: &Path) -> Result<Recovered, LogError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| LogError::Io { path, source }
+    };
+    let mcap = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| LogError::Mcap { path, source }
+    };
+    let bytes = std::fs::read(input).map_err(io(input))?;
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(LogError::NotMcap {
+            path: input.to_path_buf(),
+        });
+    }
+    let stream =
+        mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
+            .map_err(mcap(input))?;
+    let file = File::create(output).map_err(io(output))?;
+    let mut writer = mcap::WriteOptions::new()
+        .library(concat!(
+            "wbc-core/",
+            env!("CARGO_PKG_VERSION"),
+            " (recovered)"
+        ))
+        .create(BufWriter::new(file))
+        .map_err(mcap(output))?;
+    let mut found = Recovered {
+        messages: 0,
+        cut: None,
+    };
+    for message in stream {
+        match message {
+            Ok(m) => {
+                writer.write(&m).map_err(mcap(output))?;
+                found.messages += 1;
+            }
+            Err(e) => {
+                found.cut = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    writer.finish().map_err(mcap(output))?;
+    Ok(found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::McapLog;
+
+    #[test]
+    fn a_cut_log_is_rewritten_complete() {
+        let dir = std::env::temp_dir().join(format!("wbc-recover-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let (whole, cut, out) = (dir.join("a.mcap"), dir.join("b.mcap"), dir.join("c.mcap"));
+        let mut log = McapLog::create(&whole).expect("log");
+        let ch = log
+            .channel("/x", "x", r#"{"type": "object"}"#)
+            .expect("channel");
+        for k in 0..5000u64 {
+            log.write(ch, k * 1_000_000, br#"{"v": 1}"#).expect("write");
+        }
+        log.flush().expect("flush");
+        drop(log);
+        // Cut inside the summary: every chunk stays, the index is gone.
+        let bytes = std::fs::read(&whole).expect("read");
+        std::fs::write(&cut, &bytes[..bytes.len() - 200]).expect("cut");
+        let found = recover(&cut, &out).expect("recover");
+        assert_eq!(found.messages, 5000);
+        let out_bytes = std::fs::read(&out).expect("output");
+        let summary = mcap::Summary::read(&out_bytes)
+            .expect("indexed")
+            .expect("summary");
+        assert_eq!(summary.stats.expect("stats").message_count, 5000);
+        assert_eq!(
+            mcap::MessageStream::new(&out_bytes)
+                .expect("strict")
+                .count(),
+            5000
+        );
+        // Not an MCAP file at all: a clear error naming it.
+        std::fs::write(&cut, b"not a log").expect("write");
+        let e = recover(&cut, &out).expect_err("refused");
+        assert!(e.to_string().contains("b.mcap"), "{e}");
+        std::fs::remove_dir_all(&dir).expect("clean");
+    }
+}
