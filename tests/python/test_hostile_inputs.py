@@ -83,7 +83,7 @@ def test_a_knee_beyond_its_limit_is_brought_back(hoap3: wbc.Model) -> None:
 def test_booleans_are_not_numbers(hoap3: wbc.Model) -> None:
     ctrl = controller(hoap3)
     q = list(middle(hoap3))
-    with pytest.raises(TypeError, match="t must be a real number, got a bool"):
+    with pytest.raises(TypeError, match="argument 't' must be a real number, got a bool"):
         ctrl.step(q, FORCES, True)
     with pytest.raises(TypeError, match="q must hold real numbers, got a bool"):
         ctrl.step([True] + q[1:], FORCES, 0.0)
@@ -104,7 +104,7 @@ def test_an_empty_texture_is_accepted_and_mimic_refused(hoap3: wbc.Model) -> Non
     text = HOAP3_URDF.read_text()
     textured = text.replace("</robot>", "<material name='m'><texture/></material></robot>")
     assert wbc.Model.from_urdf_string(textured).nq == hoap3.nq
-    limit = re.search(r"<joint name=\"R_LFE_R_KN_joint\".*?(<limit[^>]*/>)", text, re.S)
+    limit = re.search(r"<joint name=\"R_LFE_R_KN_joint\".*?(<limit[^>]*/>)", text, re.DOTALL)
     assert limit is not None
     mimic = text.replace(limit.group(1), limit.group(1) + "<mimic joint='ghost'/>", 1)
     with pytest.raises(wbc.ModelError, match=r"R_LFE_R_KN_joint.*mimic joint=\"ghost\""):

@@ -699,7 +699,8 @@ fn check_ranges(model: &Model, config: &ControllerConfig) -> Result<(), ConfigEr
         .zip(model.upper_limits())
         .enumerate()
     {
-        if !(hi - lo > 2.0 * margin) {
+        // The model has no NaN limit (urdf.rs refuses them).
+        if hi - lo <= 2.0 * margin {
             return Err(ConfigError::Invalid {
                 field: "solver.limit_margin".into(),
                 reason: format!(

@@ -267,18 +267,25 @@ fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
         || obj
             .get_type()
             .name()
-            .is_ok_and(|n| n.to_string() == "bool" || n.to_string() == "bool_")
+            .is_ok_and(|n| n == "bool" || n == "bool_")
 }
 
 /// A real number named `what`; `TypeError` for a bool or a non-number.
 pub(crate) fn real_scalar(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
     if is_bool(obj) {
         return Err(PyTypeError::new_err(format!(
-            "{what} must be a real number, got a bool"
+            "argument '{what}' must be a real number, got a bool"
         )));
     }
-    obj.extract::<f64>()
-        .map_err(|_| PyTypeError::new_err(format!("{what} must be a real number")))
+    obj.extract::<f64>().map_err(|_| {
+        let type_name = obj
+            .get_type()
+            .name()
+            .map_or_else(|_| "object".to_owned(), |n| n.to_string());
+        PyTypeError::new_err(format!(
+            "argument '{what}' must be a real number, got '{type_name}'"
+        ))
+    })
 }
 
 /// A real array of exactly `shape`, with finite entries; `ValueError` naming the
