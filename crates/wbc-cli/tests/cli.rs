@@ -483,3 +483,52 @@ fn too_many_jobs_are_capped_with_a_note() -> TestResult {
     );
     Ok(())
 }
+
+#[test]
+fn reference_times_that_would_overflow_are_refused() -> TestResult {
+    for (field, value) in [("period", "1e-320"), ("start_ramp", "1e308")] {
+        let body = format!("[reference]\nkind = \"walk\"\n{field} = {value}\n");
+        let (dir, file) = scenario(true, &body)?;
+        let o = run_scenario(&file, &dir.path().join("out"))?;
+        assert_bad_input(&o, &file, 8, &format!("reference.{field}"));
+    }
+    Ok(())
+}
+
+#[test]
+fn errors_in_tables_cite_the_field_line() -> TestResult {
+    let cases = [
+        (
+            "[gains]\ncom = 0.01\njoint_limits = 2.0\n",
+            8,
+            "gains.joint_limits",
+        ),
+        (
+            "[disturbances]\ntilt_ramp = 1.0\ntilt_start = -1.0\n",
+            8,
+            "disturbances.tilt_start",
+        ),
+        (
+            "[disturbances]\n\nsensor_noise = { seed = 1, std_n = -0.3 }\n",
+            8,
+            "disturbances.sensor_noise.std_n",
+        ),
+    ];
+    for (body, line, field) in cases {
+        let (dir, file) = scenario(true, body)?;
+        let o = run_scenario(&file, &dir.path().join("out"))?;
+        assert_bad_input(&o, &file, line, field);
+    }
+    Ok(())
+}
+
+#[test]
+fn an_unknown_payload_link_is_bad_input() -> TestResult {
+    let body =
+        "[disturbances]\npayload = { mass = 0.5, position = [0.0, 0.0, 0.0], link = \"NOPE\" }\n";
+    let (dir, file) = scenario(true, body)?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("disturbances.payload.link") && stderr(&o).contains("'NOPE'"));
+    Ok(())
+}

@@ -79,7 +79,22 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
         match inputs::load_model(&s.model)
             .and_then(|m| control::load_config(&s.config).map(|c| (m, c)))
         {
-            Ok(m) => models.push(m),
+            Ok(m) => {
+                // A payload's link is checked here, with the inputs, not at run time.
+                let link = s
+                    .disturbances
+                    .payload
+                    .as_ref()
+                    .and_then(|p| p.link.as_ref());
+                if let Some(link) = link.filter(|l| m.0.frame(l).is_err()) {
+                    errors.push(format!(
+                        "scenario {}: field `disturbances.payload.link`: the model {} has no link '{link}'",
+                        s.file.display(),
+                        s.model.display()
+                    ));
+                }
+                models.push(m);
+            }
             Err(e) => errors.push(format!("scenario {}: {e}", s.file.display())),
         }
     }

@@ -290,6 +290,26 @@ impl Checker<'_> {
         }
     }
 
+    /// Where the field named by the dotted `field` is written in the table that
+    /// starts at `table`: its `key =`, or the table's start if it is not found.
+    fn at(&self, table: usize, field: &str) -> usize {
+        let key = field.rsplit('.').next().unwrap_or(field);
+        let rest = &self.text[table.min(self.text.len())..];
+        let mut from = 0;
+        while let Some(i) = rest[from..].find(key) {
+            let i = from + i;
+            let before = rest[..i].chars().next_back();
+            let after = rest[i + key.len()..].trim_start_matches([' ', '\t']);
+            if matches!(before, None | Some(' ' | '\t' | '\n' | '{' | ','))
+                && after.starts_with('=')
+            {
+                return table + i;
+            }
+            from = i + key.len();
+        }
+        table
+    }
+
     fn number(
         &self,
         v: &Spanned<f64>,
@@ -369,7 +389,7 @@ impl Checker<'_> {
                 ] {
                     if let Some(v) = v {
                         if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                            return Err(self.error(start, field, format!("{v} is out of range: a gain is a share of the error per period, 0 to 1")));
+                            return Err(self.error(self.at(start, field), field, format!("{v} is out of range: a gain is a share of the error per period, 0 to 1")));
                         }
                     }
                 }
@@ -403,20 +423,24 @@ impl Checker<'_> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if let Some(c) = &d.com_offset {
             if !finite(c) {
-                return Err(self.error(start, "disturbances.com_offset", "values must be finite"));
+                return Err(self.error(
+                    self.at(start, "disturbances.com_offset"),
+                    "disturbances.com_offset",
+                    "values must be finite",
+                ));
             }
         }
         if let Some(p) = &d.payload {
             if !(p.mass.is_finite() && p.mass > 0.0) {
                 return Err(self.error(
-                    start,
+                    self.at(start, "disturbances.payload.mass"),
                     "disturbances.payload.mass",
                     format!("{} is out of range: above 0 kg", p.mass),
                 ));
             }
             if !finite(&p.position) {
                 return Err(self.error(
-                    start,
+                    self.at(start, "disturbances.payload.position"),
                     "disturbances.payload.position",
                     "values must be finite",
                 ));
@@ -425,7 +449,7 @@ impl Checker<'_> {
         if let Some(t) = &d.ground_tilt_deg {
             if !t.iter().all(|a| a.is_finite() && a.abs() < 45.0) {
                 return Err(self.error(
-                    start,
+                    self.at(start, "disturbances.ground_tilt_deg"),
                     "disturbances.ground_tilt_deg",
                     "roll and pitch must be finite, below 45 degrees",
                 ));
@@ -438,7 +462,7 @@ impl Checker<'_> {
             if let Some(v) = v {
                 if !(v.is_finite() && v >= 0.0) {
                     return Err(self.error(
-                        start,
+                        self.at(start, field),
                         field,
                         format!("{v} is out of range: 0 s or more"),
                     ));
@@ -448,7 +472,7 @@ impl Checker<'_> {
         if let Some(n) = &d.sensor_noise {
             if !(n.std_n.is_finite() && n.std_n >= 0.0) {
                 return Err(self.error(
-                    start,
+                    self.at(start, "disturbances.sensor_noise.std_n"),
                     "disturbances.sensor_noise.std_n",
                     format!("{} is out of range: 0 N or more", n.std_n),
                 ));
@@ -525,7 +549,13 @@ impl Checker<'_> {
                     |x| (0.0..=0.2).contains(&x),
                     "0 to 0.2 m",
                 )?,
-                period: num(&r.period, "period", 1.5, |x| x > 0.0, "above 0 s")?,
+                period: num(
+                    &r.period,
+                    "period",
+                    1.5,
+                    |x| (1e-3..=1e6).contains(&x),
+                    "1 ms to 1e6 s",
+                )?,
                 growth: num(
                     &r.growth,
                     "growth",
@@ -549,7 +579,13 @@ impl Checker<'_> {
                     |x| (0.0..=0.1).contains(&x),
                     "0 to 0.1 m",
                 )?,
-                period: num(&r.period, "period", walk.period, |x| x > 0.0, "above 0 s")?,
+                period: num(
+                    &r.period,
+                    "period",
+                    walk.period,
+                    |x| (1e-3..=1e6).contains(&x),
+                    "1 ms to 1e6 s",
+                )?,
                 double_support: num(
                     &r.double_support,
                     "double_support",
@@ -561,8 +597,8 @@ impl Checker<'_> {
                     &r.start_ramp,
                     "start_ramp",
                     walk.start_ramp,
-                    |x| x >= 0.0,
-                    "0 s or more",
+                    |x| (0.0..=1e6).contains(&x),
+                    "0 to 1e6 s",
                 )?,
             },
         })

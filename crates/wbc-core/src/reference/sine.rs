@@ -40,9 +40,9 @@ impl SineParams {
         require(self.a0.is_finite(), "a0", "must be finite")?;
         require(self.growth.is_finite(), "growth", "must be finite")?;
         require(
-            self.period.is_finite() && self.period > 0.0,
+            self.period.is_finite() && (1e-3..=1e6).contains(&self.period),
             "period",
-            "must be finite and > 0",
+            "must be 1 ms to 1e6 s",
         )?;
         Ok(())
     }

@@ -98,9 +98,9 @@ impl WalkParams {
             "must be finite and >= 0",
         )?;
         require(
-            fin(self.period) && self.period > 0.0,
+            fin(self.period) && (1e-3..=1e6).contains(&self.period),
             "period",
-            "must be finite and > 0",
+            "must be 1 ms to 1e6 s",
         )?;
         require(
             fin(self.double_support) && (0.0..1.0).contains(&self.double_support),
@@ -128,9 +128,9 @@ impl WalkParams {
             "must be finite",
         )?;
         require(
-            fin(self.start_ramp) && self.start_ramp >= 0.0,
+            fin(self.start_ramp) && (0.0..=1e6).contains(&self.start_ramp),
             "start_ramp",
-            "must be finite and >= 0",
+            "must be 0 to 1e6 s",
         )?;
         Ok(())
     }
