@@ -532,3 +532,46 @@ fn an_unknown_payload_link_is_bad_input() -> TestResult {
     assert!(stderr(&o).contains("disturbances.payload.link") && stderr(&o).contains("'NOPE'"));
     Ok(())
 }
+
+#[test]
+fn sigterm_stops_capped_workers_and_finishes_the_table() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    std::fs::copy(model().with_extension("toml"), dir.path().join("c.toml"))?;
+    let mut files = Vec::new();
+    for k in 0..3 {
+        let file = dir.path().join(format!("long{k}.toml"));
+        std::fs::write(
+            &file,
+            format!(
+                "name = \"long{k}\"\nduration = 3600.0\nmodel = {:?}\nconfig = \"c.toml\"\nstabilizer = true\n",
+                model().display().to_string()
+            ),
+        )?;
+        files.push(file.display().to_string());
+    }
+    let out = dir.path().join("out");
+    let mut args = vec![
+        "run".to_owned(),
+        "-j".into(),
+        "65535".into(),
+        "--out".into(),
+    ];
+    args.push(out.display().to_string());
+    args.extend(files);
+    let child = Command::new(env!("CARGO_BIN_EXE_wbc"))
+        .args(&args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()?;
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()?;
+    assert!(kill.success());
+    let o = child.wait_with_output()?;
+    // Interrupted runs are not ok (exit 1), and every one is in the table.
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let table = std::fs::read_to_string(out.join("summary.csv"))?;
+    assert_eq!(table.matches(",interrupted,").count(), 3, "{table}");
+    Ok(())
+}
