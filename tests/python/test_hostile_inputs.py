@@ -157,14 +157,17 @@ SOLVER_FIELDS = ["damping", "max_joint_velocity", "limit_margin", "limit_time"]
 @CASES
 @seed(13)
 @given(
-    values=st.fixed_dictionaries({k: hostile_floats() for k in SOLVER_FIELDS}),
-    comfort=hostile_floats(),
+    # Each setting hostile or left as the file has it (None), so that many get to step.
+    values=st.fixed_dictionaries(
+        {k: st.one_of(st.none(), hostile_floats()) for k in [*SOLVER_FIELDS, KNEE]}
+    ),
 )
-def test_hostile_configs(hoap3: wbc.Model, values: dict[str, float], comfort: float) -> None:
+def test_hostile_configs(hoap3: wbc.Model, values: dict[str, float | None]) -> None:
     text = TOML
     # Python's repr spells the non-finite values as TOML does (nan, inf, -inf).
-    for key, v in {**values, KNEE: comfort}.items():
-        text = re.sub(rf"(?m)^{key} = .*$", f"{key} = {v!r}", text)
+    for key, v in values.items():
+        if v is not None:
+            text = re.sub(rf"(?m)^{key} = .*$", f"{key} = {v!r}", text)
     try:
         ctrl = controller(hoap3, text)
     except wbc.ConfigError as e:

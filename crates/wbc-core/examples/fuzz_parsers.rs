@@ -57,10 +57,20 @@ fn mutate(rng: &mut StdRng, text: &str) -> String {
         }
         3 => b.truncate(at),
         4 => {
-            // A number (or quoted value) replaced by a hostile one.
+            // A number replaced by a hostile one.
+            let starts: Vec<usize> = (0..b.len())
+                .filter(|&i| {
+                    (b[i].is_ascii_digit() || b[i] == b'-')
+                        && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'.'))
+                })
+                .collect();
+            if starts.is_empty() {
+                return String::from_utf8_lossy(&b).into_owned();
+            }
+            let at = starts[rng.random_range(0..starts.len())];
             let end = b[at..]
                 .iter()
-                .position(|c| matches!(c, b' ' | b'"' | b',' | b']' | b'\n'))
+                .position(|c| !(c.is_ascii_alphanumeric() || matches!(c, b'.' | b'-' | b'+')))
                 .map_or(b.len(), |p| at + p);
             let v = HOSTILE[rng.random_range(0..HOSTILE.len())];
             b.splice(at..end, v.bytes());

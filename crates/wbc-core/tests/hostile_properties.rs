@@ -80,23 +80,28 @@ proptest! {
 
     #[test]
     fn hostile_solver_settings_are_refused_or_give_commands_inside_the_limits(
-        damping in hostile_f64(),
-        max_joint_velocity in hostile_f64(),
-        limit_margin in hostile_f64(),
-        limit_time in hostile_f64(),
-        dt in hostile_f64(),
-        gain in hostile_f64(),
-        comfort in hostile_f64(),
+        // Each setting hostile half the time, the file's own value otherwise, so
+        // that many cases get past validation and step.
+        damping in prop::option::weighted(0.5, hostile_f64()),
+        max_joint_velocity in prop::option::weighted(0.5, hostile_f64()),
+        limit_margin in prop::option::weighted(0.5, hostile_f64()),
+        limit_time in prop::option::weighted(0.5, hostile_f64()),
+        dt in prop::option::weighted(0.5, hostile_f64()),
+        gain in prop::option::weighted(0.5, hostile_f64()),
+        comfort in prop::option::weighted(0.5, hostile_f64()),
         q in prop::collection::vec(-3.0..3.0f64, 40),
     ) {
         let (model, mut cfg) = hoap3();
-        cfg.solver.damping = damping;
-        cfg.solver.max_joint_velocity = max_joint_velocity;
-        cfg.solver.limit_margin = limit_margin;
-        cfg.solver.limit_time = limit_time;
-        cfg.dt = dt;
-        cfg.gains.com = gain;
-        cfg.joints.comfort.insert("R_LFE_R_KN_joint".into(), comfort);
+        let set = |field: &mut f64, v: Option<f64>| *field = v.unwrap_or(*field);
+        set(&mut cfg.solver.damping, damping);
+        set(&mut cfg.solver.max_joint_velocity, max_joint_velocity);
+        set(&mut cfg.solver.limit_margin, limit_margin);
+        set(&mut cfg.solver.limit_time, limit_time);
+        set(&mut cfg.dt, dt);
+        set(&mut cfg.gains.com, gain);
+        if let Some(c) = comfort {
+            cfg.joints.comfort.insert("R_LFE_R_KN_joint".into(), c);
+        }
         match Controller::new(model.clone(), cfg) {
             Err(e) => prop_assert!(e.to_string().contains("config field"), "{e}"),
             Ok(mut ctrl) => {
