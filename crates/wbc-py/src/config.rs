@@ -7,7 +7,7 @@ use pyo3::types::{PyDict, PyMapping};
 use wbc_core::config::Gains;
 use wbc_core::ControllerConfig;
 
-use crate::errors::{config_error, invalid};
+use crate::errors::{config_error, detached, invalid};
 
 const GAIN_NAMES: [&str; 4] = [
     "relative_feet_pose",
@@ -40,17 +40,20 @@ impl PyControllerConfig {
     /// Reads a TOML file; raises `wbc.ConfigError` naming the file, line or field.
     #[staticmethod]
     fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<PyControllerConfig> {
-        let inner = py
-            .detach(|| ControllerConfig::from_toml_file(&path))
-            .map_err(config_error)?;
+        let inner = detached(py, || ControllerConfig::from_toml_file(&path), config_error)?;
         Ok(PyControllerConfig { inner })
     }
 
     /// Parses a TOML document; `origin` names it in error messages.
     #[staticmethod]
     #[pyo3(signature = (text, origin="<string>"))]
-    fn from_toml_string(text: &str, origin: &str) -> PyResult<PyControllerConfig> {
-        let inner = ControllerConfig::from_toml_str(text, origin).map_err(config_error)?;
+    fn from_toml_string(py: Python<'_>, text: &str, origin: &str) -> PyResult<PyControllerConfig> {
+        let (text, origin) = (text.to_owned(), origin.to_owned());
+        let inner = detached(
+            py,
+            || ControllerConfig::from_toml_str(&text, &origin),
+            config_error,
+        )?;
         Ok(PyControllerConfig { inner })
     }
 

@@ -14,7 +14,7 @@ use wbc_core::{Controller, ReferenceRequest, Telemetry};
 
 use crate::config::PyControllerConfig;
 use crate::convert::{fixed, matrix, real_array, real_scalar, shape_string, vector};
-use crate::errors::{config_error, guarded, internal_error, invalid, step_error};
+use crate::errors::{config_error, detached, guarded, internal_error, invalid, step_error};
 use crate::model::PyModel;
 
 /// The controller and what the bindings keep beside it.
@@ -183,9 +183,7 @@ impl PyController {
     ) -> PyResult<PyController> {
         let model = model.core().clone();
         let config = config.inner.clone();
-        let ctrl = py
-            .detach(|| Controller::new(model, config))
-            .map_err(config_error)?;
+        let ctrl = detached(py, || Controller::new(model, config), config_error)?;
         let joint_names = ctrl.model().joint_names().to_vec();
         Ok(PyController {
             inner: Mutex::new(Inner {

@@ -114,6 +114,19 @@ pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     })
 }
 
+/// `f` with the GIL released: its error mapped by `map`, a panic raised as
+/// `wbc.InternalError`, so that no panic crosses into Python.
+pub(crate) fn detached<T: Send, E: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> Result<T, E> + Send,
+    map: impl FnOnce(E) -> PyErr,
+) -> PyResult<T> {
+    match py.detach(|| guarded(f)) {
+        Ok(result) => result.map_err(map),
+        Err(panic) => Err(internal_error(py, panic, None)),
+    }
+}
+
 pub(crate) fn model_error(e: CoreModelError) -> PyErr {
     Python::attach(|py| raise(py, |c| &c.model, e.to_string()))
 }

@@ -12,7 +12,7 @@ use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::{Data, FrameId, KinematicsError, Model};
 
 use crate::convert::{configuration, matrix, vector};
-use crate::errors::{kinematics_error, model_error, unknown_frame};
+use crate::errors::{detached, kinematics_error, model_error, unknown_frame};
 
 /// A robot model loaded from URDF, with the workspace its kinematic queries write into.
 ///
@@ -58,12 +58,15 @@ impl PyModel {
         query: impl FnOnce(&Model, &Data) -> Result<T, KinematicsError> + Send,
     ) -> PyResult<T> {
         let q = configuration(q, self.model.nq())?;
-        py.detach(|| {
-            let mut data = self.workspace();
-            forward_kinematics(&self.model, &mut data, &q)?;
-            query(&self.model, &data)
-        })
-        .map_err(kinematics_error)
+        detached(
+            py,
+            || {
+                let mut data = self.workspace();
+                forward_kinematics(&self.model, &mut data, &q)?;
+                query(&self.model, &data)
+            },
+            kinematics_error,
+        )
     }
 }
 
@@ -72,9 +75,7 @@ impl PyModel {
     /// Loads a URDF file; raises `wbc.ModelError` naming what is wrong.
     #[staticmethod]
     fn from_urdf(py: Python<'_>, path: PathBuf) -> PyResult<PyModel> {
-        let model = py
-            .detach(|| Model::from_urdf_file(&path))
-            .map_err(model_error)?;
+        let model = detached(py, || Model::from_urdf_file(&path), model_error)?;
         Ok(PyModel::new(model))
     }
 
@@ -82,9 +83,7 @@ impl PyModel {
     #[staticmethod]
     fn from_urdf_string(py: Python<'_>, text: &str) -> PyResult<PyModel> {
         let text = text.to_owned();
-        let model = py
-            .detach(|| Model::from_urdf_str(&text))
-            .map_err(model_error)?;
+        let model = detached(py, || Model::from_urdf_str(&text), model_error)?;
         Ok(PyModel::new(model))
     }
 
