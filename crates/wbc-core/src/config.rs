@@ -192,9 +192,13 @@ impl ControllerConfig {
         if !positive(self.feet.sole_width) {
             return bad("feet.sole_width", "must be positive");
         }
-        let fsr = self.feet.right_fsr.iter().chain(&self.feet.left_fsr);
-        if fsr.flatten().any(|x| !x.is_finite()) {
-            return bad("feet.*_fsr", "positions must be finite");
+        for (name, fsr) in [
+            ("feet.right_fsr", &self.feet.right_fsr),
+            ("feet.left_fsr", &self.feet.left_fsr),
+        ] {
+            if fsr.iter().flatten().any(|x| !x.is_finite()) {
+                return bad(name, "positions must be finite");
+            }
         }
         for (name, g) in [
             ("gains.relative_feet_pose", self.gains.relative_feet_pose),

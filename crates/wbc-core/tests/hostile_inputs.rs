@@ -256,3 +256,10 @@ fn deep_xml_is_refused_before_parsing_and_an_empty_texture_accepted() {
         model().nq()
     );
 }
+
+#[test]
+fn a_non_finite_sensor_position_names_its_array() {
+    let text = toml().replace("left_fsr = [[0.0555,", "left_fsr = [[nan,");
+    let e = ControllerConfig::from_toml_str(&text, "c.toml").expect_err("refused");
+    assert_eq!(invalid_field(e), "feet.left_fsr");
+}
