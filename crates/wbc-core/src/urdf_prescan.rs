@@ -26,6 +26,8 @@ pub(crate) fn prescan(text: &str) -> Result<Cow<'_, str>, ModelError> {
     let mut depth = 0usize;
     // Byte offsets just after `<texture` of the textures lacking a filename.
     let mut fill = Vec::new();
+    // The joint or link being read, for the errors.
+    let mut owner = String::new();
     loop {
         let start = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
         let event = reader
@@ -40,9 +42,14 @@ pub(crate) fn prescan(text: &str) -> Result<Cow<'_, str>, ModelError> {
                         limit: MAX_XML_DEPTH,
                     });
                 }
+                owner = owner_of(&e).unwrap_or(owner);
                 note_texture(&e, start, &mut fill);
+                check_numbers(&e, line_at(text, start), &owner)?;
             }
-            Event::Empty(e) => note_texture(&e, start, &mut fill),
+            Event::Empty(e) => {
+                note_texture(&e, start, &mut fill);
+                check_numbers(&e, line_at(text, start), &owner)?;
+            }
             Event::End(_) => depth = depth.saturating_sub(1),
             Event::Eof => break,
             _ => {}
@@ -60,6 +67,69 @@ pub(crate) fn prescan(text: &str) -> Result<Cow<'_, str>, ModelError> {
     }
     out.push_str(&text[from..]);
     Ok(Cow::Owned(out))
+}
+
+/// The numeric attributes of each URDF element.
+const NUMBERS: &[(&str, &[&str])] = &[
+    ("origin", &["xyz", "rpy"]),
+    ("axis", &["xyz"]),
+    ("mass", &["value"]),
+    ("inertia", &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]),
+    ("limit", &["lower", "upper", "effort", "velocity"]),
+    ("dynamics", &["damping", "friction"]),
+    ("mimic", &["multiplier", "offset"]),
+    ("box", &["size"]),
+    ("cylinder", &["radius", "length"]),
+    ("sphere", &["radius"]),
+    ("mesh", &["scale"]),
+    ("color", &["rgba"]),
+];
+
+/// Every number of a numeric attribute parses and is not NaN (infinite only as a
+/// joint limit), so that the error names the joint or link, the element, the
+/// attribute and the line.
+fn check_numbers(e: &BytesStart<'_>, line: usize, owner: &str) -> Result<(), ModelError> {
+    let name = e.name();
+    let Some((tag, attrs)) = NUMBERS.iter().find(|(n, _)| n.as_bytes() == name.as_ref()) else {
+        return Ok(());
+    };
+    for a in e.attributes().flatten() {
+        let Some(&attr) = attrs.iter().find(|k| k.as_bytes() == a.key.as_ref()) else {
+            continue;
+        };
+        let value = String::from_utf8_lossy(&a.value);
+        for token in value.split_whitespace() {
+            let x: f64 = token.parse().map_err(|_| {
+                ModelError::Xml(format!(
+                    "line {line}: {owner}<{tag}> attribute '{attr}': '{token}' is not a number"
+                ))
+            })?;
+            let limit = *tag == "limit" && matches!(attr, "lower" | "upper");
+            if x.is_nan() || (x.is_infinite() && !limit) {
+                return Err(ModelError::NonFinite {
+                    element: format!("{owner}<{tag}> (line {line})"),
+                    field: attr,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// "joint 'j' " when `e` opens a joint or a link: what later errors are about.
+fn owner_of(e: &BytesStart<'_>) -> Option<String> {
+    let kind = match e.name().as_ref() {
+        b"joint" => "joint",
+        b"link" => "link",
+        _ => return None,
+    };
+    let name = e
+        .attributes()
+        .flatten()
+        .find(|a| a.key.as_ref() == b"name")
+        .map(|a| String::from_utf8_lossy(&a.value).into_owned())
+        .unwrap_or_default();
+    Some(format!("{kind} '{name}' "))
 }
 
 fn note_texture(e: &BytesStart<'_>, start: usize, fill: &mut Vec<usize>) {
@@ -117,6 +187,29 @@ mod tests {
              <material name=\"n\"><texture filename=\"a.png\"/><texture filename=\"\"></texture></material></robot>"
         );
         assert!(matches!(prescan("<robot/>"), Ok(Cow::Borrowed(_))));
+    }
+
+    #[test]
+    fn a_bad_number_names_its_element_attribute_and_line() {
+        let text = "<robot name=\"r\">\n<link name=\"a\"><inertial>\n<mass value=\"1.5x\"/></inertial></link></robot>";
+        let e = prescan(text).expect_err("refused").to_string();
+        assert_eq!(
+            e,
+            "URDF XML error: line 3: link 'a' <mass> attribute 'value': '1.5x' is not a number"
+        );
+        let text = "<robot name=\"r\"><joint name=\"j\"><origin xyz=\"0 NaN 0\"/><limit upper=\"inf\" effort=\"inf\"/></joint></robot>";
+        let e = prescan(text).expect_err("refused").to_string();
+        assert_eq!(
+            e,
+            "joint 'j' <origin> (line 1): field 'xyz' is not a finite number"
+        );
+        let text = text.replace("0 NaN 0", "0 0 0");
+        let e = prescan(&text).expect_err("refused").to_string();
+        assert!(
+            e.starts_with("joint 'j' <limit>") && e.contains("'effort'"),
+            "{e}"
+        );
+        assert!(prescan(&text.replace(" effort=\"inf\"", "")).is_ok());
     }
 
     #[test]

@@ -213,10 +213,15 @@ fn hostile_urdf_values_are_refused_by_name() {
         matches!(
             e,
             ModelError::NonFinite {
-                field: "limit effort",
+                field: "effort",
                 ..
             }
         ),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with(&format!("joint '{KNEE}' <limit> (line ")),
         "{e}"
     );
     let e = with(&format!(r#"{KNEE_LIMIT}<mimic joint="nowhere"/>"#));
