@@ -85,9 +85,9 @@ const NUMBERS: &[(&str, &[&str])] = &[
     ("color", &["rgba"]),
 ];
 
-/// Every number of a numeric attribute parses and is not NaN (infinite only as a
-/// joint limit), so that the error names the joint or link, the element, the
-/// attribute and the line.
+/// Every number of a numeric attribute parses, and a joint limit is not NaN (nor
+/// infinite but for `lower` and `upper`): the error names the joint or link, the
+/// element, the attribute and the line, where the parser's would name none.
 fn check_numbers(e: &BytesStart<'_>, line: usize, owner: &str) -> Result<(), ModelError> {
     let name = e.name();
     let Some((tag, attrs)) = NUMBERS.iter().find(|(n, _)| n.as_bytes() == name.as_ref()) else {
@@ -104,8 +104,11 @@ fn check_numbers(e: &BytesStart<'_>, line: usize, owner: &str) -> Result<(), Mod
                     "line {line}: {owner}<{tag}> attribute '{attr}': '{token}' is not a number"
                 ))
             })?;
-            let limit = *tag == "limit" && matches!(attr, "lower" | "upper");
-            if x.is_nan() || (x.is_infinite() && !limit) {
+            // urdf-rs reads no NaN or infinite effort or velocity, and no NaN
+            // limit; other non-finite numbers are named later, by the model.
+            let limit = *tag == "limit";
+            let bound = matches!(attr, "lower" | "upper");
+            if limit && (x.is_nan() || (x.is_infinite() && !bound)) {
                 return Err(ModelError::NonFinite {
                     element: format!("{owner}<{tag}> (line {line})"),
                     field: attr,
@@ -197,13 +200,15 @@ mod tests {
             e,
             "URDF XML error: line 3: link 'a' <mass> attribute 'value': '1.5x' is not a number"
         );
-        let text = "<robot name=\"r\"><joint name=\"j\"><origin xyz=\"0 NaN 0\"/><limit upper=\"inf\" effort=\"inf\"/></joint></robot>";
-        let e = prescan(text).expect_err("refused").to_string();
-        assert_eq!(
-            e,
-            "joint 'j' <origin> (line 1): field 'xyz' is not a finite number"
-        );
-        let text = text.replace("0 NaN 0", "0 0 0");
+        let text = "<robot name=\"r\"><joint name=\"j\"><origin xyz=\"0 0 0\"/><limit upper=\"inf\" effort=\"inf\"/></joint></robot>";
+        // A NaN origin is left to the model, which names it as an origin of a joint.
+        assert!(prescan(&text.replace("0 0 0", "0 NaN 0")).is_err());
+        assert!(prescan(
+            &text
+                .replace("0 0 0", "0 NaN 0")
+                .replace(" effort=\"inf\"", "")
+        )
+        .is_ok());
         let e = prescan(&text).expect_err("refused").to_string();
         assert!(
             e.starts_with("joint 'j' <limit>") && e.contains("'effort'"),
