@@ -209,7 +209,7 @@ mod tests {
                 .replace(" effort=\"inf\"", "")
         )
         .is_ok());
-        let e = prescan(&text).expect_err("refused").to_string();
+        let e = prescan(text).expect_err("refused").to_string();
         assert!(
             e.starts_with("joint 'j' <limit>") && e.contains("'effort'"),
             "{e}"
