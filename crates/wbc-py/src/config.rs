@@ -7,6 +7,7 @@ use pyo3::types::{PyDict, PyMapping};
 use wbc_core::config::Gains;
 use wbc_core::ControllerConfig;
 
+use crate::convert::Real;
 use crate::errors::{config_error, detached, invalid};
 
 const GAIN_NAMES: [&str; 4] = [
@@ -90,7 +91,7 @@ impl PyControllerConfig {
     fn set_gains(&mut self, gains: &Bound<'_, PyMapping>) -> PyResult<()> {
         let mut new = self.inner.clone();
         for item in gains.items()?.iter() {
-            let (key, value): (String, f64) = item.extract()?;
+            let (key, Real(value)): (String, Real) = item.extract()?;
             let slot = gain_mut(&mut new.gains, &key).ok_or_else(|| {
                 invalid(
                     &format!("gains.{key}"),

@@ -13,7 +13,7 @@ use wbc_core::task::{FrameTask, FrameTaskKind};
 use wbc_core::{Controller, ReferenceRequest, Telemetry};
 
 use crate::config::PyControllerConfig;
-use crate::convert::{fixed, matrix, real_array, real_scalar, shape_string, vector};
+use crate::convert::{fixed, matrix, real_array, shape_string, vector, Real};
 use crate::errors::{config_error, detached, guarded, internal_error, invalid, step_error};
 use crate::model::PyModel;
 
@@ -206,9 +206,9 @@ impl PyController {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         forces: &Bound<'py, PyAny>,
-        t: &Bound<'py, PyAny>,
+        t: Real,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let t = real_scalar(t, "t")?;
+        let t = t.0;
         let nq = self.joint_names.len();
         let refuse = |message: String| {
             let inner = self.lock();
@@ -346,44 +346,48 @@ impl PyController {
 
     /// Experiment 1: the captured stance with the CoM moved along x by
     /// A(t) sin(2 pi t / period), A(t) = a0 + growth t [m, m/s, s].
-    #[pyo3(signature = (a0=0.0, growth=0.002, period=1.5))]
-    fn set_reference_sine(&self, a0: f64, growth: f64, period: f64) -> PyResult<()> {
-        self.set_reference(ReferenceRequest::Sine { a0, growth, period })
+    #[pyo3(signature = (a0=Real(0.0), growth=Real(0.002), period=Real(1.5)))]
+    fn set_reference_sine(&self, a0: Real, growth: Real, period: Real) -> PyResult<()> {
+        self.set_reference(ReferenceRequest::Sine {
+            a0: a0.0,
+            growth: growth.0,
+            period: period.0,
+        })
     }
 
     /// Cyclic walking (sections 3.4-3.5), left foot first. With `step_width` and
     /// `com_height` both None they are taken from the captured stance; give both
     /// to set them. The CoM comes down by `com_drop` over the start ramp.
     #[pyo3(signature = (
-        step_length=WalkParams::default().step_length,
-        step_height=WalkParams::default().step_height,
-        period=WalkParams::default().period,
-        double_support=WalkParams::default().double_support,
-        com_sway=WalkParams::default().com_sway,
-        start_ramp=WalkParams::default().start_ramp,
-        com_drop=WalkParams::default().com_drop,
+        step_length=Real(WalkParams::default().step_length),
+        step_height=Real(WalkParams::default().step_height),
+        period=Real(WalkParams::default().period),
+        double_support=Real(WalkParams::default().double_support),
+        com_sway=Real(WalkParams::default().com_sway),
+        start_ramp=Real(WalkParams::default().start_ramp),
+        com_drop=Real(WalkParams::default().com_drop),
         step_width=None,
         com_height=None,
-        com_offset=(0.0, 0.0),
+        com_offset=(Real(0.0), Real(0.0)),
     ))]
     #[allow(clippy::too_many_arguments)]
     fn set_reference_walk(
         &self,
-        step_length: f64,
-        step_height: f64,
-        period: f64,
-        double_support: f64,
-        com_sway: f64,
-        start_ramp: f64,
-        com_drop: f64,
-        step_width: Option<f64>,
-        com_height: Option<f64>,
-        com_offset: (f64, f64),
+        step_length: Real,
+        step_height: Real,
+        period: Real,
+        double_support: Real,
+        com_sway: Real,
+        start_ramp: Real,
+        com_drop: Real,
+        step_width: Option<Real>,
+        com_height: Option<Real>,
+        com_offset: (Real, Real),
     ) -> PyResult<()> {
         let defaults = WalkParams::default();
         let (from_stance, step_width, com_height) = match (step_width, com_height) {
             (None, None) => (true, defaults.step_width, defaults.com_height),
-            (Some(w), Some(h)) => (false, w, h),
+            (Some(w), Some(h)) => (false, w.0, h.0),
             _ => {
                 return Err(invalid(
                     "reference.step_width",
@@ -392,16 +396,16 @@ impl PyController {
             }
         };
         let params = WalkParams {
-            step_length,
+            step_length: step_length.0,
             step_width,
-            step_height,
-            period,
-            double_support,
+            step_height: step_height.0,
+            period: period.0,
+            double_support: double_support.0,
             com_height,
-            com_drop,
-            com_sway,
-            com_offset: [com_offset.0, com_offset.1],
-            start_ramp,
+            com_drop: com_drop.0,
+            com_sway: com_sway.0,
+            com_offset: [com_offset.0 .0, com_offset.1 .0],
+            start_ramp: start_ramp.0,
         };
         self.set_reference(ReferenceRequest::Walk {
             params,
@@ -436,7 +440,7 @@ impl PyController {
     /// (3 rows); `target`: the 4x4 placement of `frame` in the right-foot frame;
     /// `gain` in [0, 1]. Raises `wbc.ConfigError` for an unknown frame, a name
     /// already in the stack, or a refused value.
-    #[pyo3(signature = (index, name, frame, kind="pose", target=None, gain=0.05))]
+    #[pyo3(signature = (index, name, frame, kind="pose", target=None, gain=Real(0.05)))]
     #[allow(clippy::too_many_arguments)]
     fn insert_frame_task(
         &self,
@@ -445,8 +449,9 @@ impl PyController {
         frame: &str,
         kind: &str,
         target: Option<&Bound<'_, PyAny>>,
-        gain: f64,
+        gain: Real,
     ) -> PyResult<()> {
+        let gain = gain.0;
         let kind = frame_kind(kind)?;
         let target = target
             .ok_or_else(|| PyTypeError::new_err("insert_frame_task() needs a target (4x4)"))?;
@@ -486,7 +491,8 @@ impl PyController {
     }
 
     /// Changes the gain (in [0, 1]) of the level `name`; `KeyError` for an unknown name.
-    fn set_task_gain(&self, name: &str, gain: f64) -> PyResult<()> {
+    fn set_task_gain(&self, name: &str, gain: Real) -> PyResult<()> {
+        let gain = gain.0;
         if !(gain.is_finite() && (0.0..=1.0).contains(&gain)) {
             return Err(invalid(&format!("task '{name}'"), "gain must be in [0, 1]"));
         }

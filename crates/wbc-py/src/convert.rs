@@ -270,22 +270,20 @@ fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
             .is_ok_and(|n| n == "bool" || n == "bool_")
 }
 
-/// A real number named `what`; `TypeError` for a bool or a non-number.
-pub(crate) fn real_scalar(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
-    if is_bool(obj) {
-        return Err(PyTypeError::new_err(format!(
-            "argument '{what}' must be a real number, got a bool"
-        )));
+/// A real-number argument: a float or an int, not a bool (which extracting an
+/// `f64` would quietly take as 0 or 1).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Real(pub(crate) f64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Real {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if is_bool(&obj) {
+            return Err(PyTypeError::new_err("must be a real number, got a bool"));
+        }
+        obj.extract::<f64>().map(Real)
     }
-    obj.extract::<f64>().map_err(|_| {
-        let type_name = obj
-            .get_type()
-            .name()
-            .map_or_else(|_| "object".to_owned(), |n| n.to_string());
-        PyTypeError::new_err(format!(
-            "argument '{what}' must be a real number, got '{type_name}'"
-        ))
-    })
 }
 
 /// A real array of exactly `shape`, with finite entries; `ValueError` naming the

@@ -9,6 +9,7 @@ use pyo3::types::PyTuple;
 use wbc_core::log::{McapLog, TelemetryLog};
 
 use crate::controller::{task_names, PyController};
+use crate::convert::Real;
 use crate::errors::log_error;
 
 enum State {
@@ -79,7 +80,8 @@ impl PyMcapLogger {
     /// accepted step, for a controller of other joints, after `close()`, or for a
     /// negative or non-finite time; `OSError` when the file cannot be written.
     #[pyo3(signature = (ctrl, t=None))]
-    fn log(&self, py: Python<'_>, ctrl: PyRef<'_, PyController>, t: Option<f64>) -> PyResult<()> {
+    fn log(&self, py: Python<'_>, ctrl: PyRef<'_, PyController>, t: Option<Real>) -> PyResult<()> {
+        let t = t.map(|t| t.0);
         let ctrl = &*ctrl;
         py.detach(|| {
             let inner = ctrl.lock();
