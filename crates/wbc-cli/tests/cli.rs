@@ -291,7 +291,7 @@ fn killed_bench_leaves_a_readable_log() -> TestResult {
     let bytes = std::fs::read(&log)?;
     let stream =
         mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())?;
-    let mut n = 0;
+    let mut n = 0u64;
     for m in stream {
         if m.is_err() {
             break;
@@ -300,6 +300,29 @@ fn killed_bench_leaves_a_readable_log() -> TestResult {
     }
     // About 1.5 s of 2 messages per step, less the last 100 ms at most.
     assert!(n > 1000, "only {n} messages survived");
+    // `wbc log recover` rewrites them into a complete, indexed file.
+    let fixed = dir.path().join("recovered.mcap");
+    let o = wbc(&[
+        "log",
+        "recover",
+        &log.display().to_string(),
+        &fixed.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{n} messages recovered")));
+    let bytes = std::fs::read(&fixed)?;
+    let summary = mcap::Summary::read(&bytes)?.ok_or("no summary")?;
+    assert_eq!(summary.stats.ok_or("no statistics")?.message_count, n);
+    assert_eq!(mcap::MessageStream::new(&bytes)?.count() as u64, n);
+    // Not a log: exit 3 naming the file.
+    let o = wbc(&[
+        "log",
+        "recover",
+        &model().display().to_string(),
+        &fixed.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(3));
+    assert!(stderr(&o).contains("not an MCAP file"), "{}", stderr(&o));
     Ok(())
 }
 
@@ -420,5 +443,135 @@ fn shipped_walking_scenarios_walk_to_the_end() -> TestResult {
         let steps = s["steps"].as_f64().unwrap_or(f64::INFINITY);
         assert!(single > steps / 3.0, "{name}: {single} of {steps} steps");
     }
+    Ok(())
+}
+
+#[test]
+fn an_empty_scenario_names_its_missing_field() -> TestResult {
+    let (dir, file) = scenario(false, "")?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_bad_input(&o, &file, 1, "name");
+    Ok(())
+}
+
+#[test]
+fn an_extra_array_entry_is_refused() -> TestResult {
+    let (dir, file) = scenario(true, "[disturbances]\nground_tilt_deg = [0.0, 1.0, 2.0]\n")?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_bad_input(&o, &file, 7, "disturbances.ground_tilt_deg");
+    assert!(stderr(&o).contains("invalid length 3"), "{}", stderr(&o));
+    Ok(())
+}
+
+#[test]
+fn too_many_jobs_are_capped_with_a_note() -> TestResult {
+    let (dir, file) = scenario(true, "")?;
+    let out = dir.path().join("out");
+    let o = wbc(&[
+        "run",
+        &file.display().to_string(),
+        "-j",
+        "65535",
+        "--out",
+        &out.display().to_string(),
+    ])?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--jobs 65535 capped to 1"),
+        "{}",
+        stderr(&o)
+    );
+    Ok(())
+}
+
+#[test]
+fn reference_times_that_would_overflow_are_refused() -> TestResult {
+    for (field, value) in [("period", "1e-320"), ("start_ramp", "1e308")] {
+        let body = format!("[reference]\nkind = \"walk\"\n{field} = {value}\n");
+        let (dir, file) = scenario(true, &body)?;
+        let o = run_scenario(&file, &dir.path().join("out"))?;
+        assert_bad_input(&o, &file, 8, &format!("reference.{field}"));
+    }
+    Ok(())
+}
+
+#[test]
+fn errors_in_tables_cite_the_field_line() -> TestResult {
+    let cases = [
+        (
+            "[gains]\ncom = 0.01\njoint_limits = 2.0\n",
+            8,
+            "gains.joint_limits",
+        ),
+        (
+            "[disturbances]\ntilt_ramp = 1.0\ntilt_start = -1.0\n",
+            8,
+            "disturbances.tilt_start",
+        ),
+        (
+            "[disturbances]\n\nsensor_noise = { seed = 1, std_n = -0.3 }\n",
+            8,
+            "disturbances.sensor_noise.std_n",
+        ),
+    ];
+    for (body, line, field) in cases {
+        let (dir, file) = scenario(true, body)?;
+        let o = run_scenario(&file, &dir.path().join("out"))?;
+        assert_bad_input(&o, &file, line, field);
+    }
+    Ok(())
+}
+
+#[test]
+fn an_unknown_payload_link_is_bad_input() -> TestResult {
+    let body =
+        "[disturbances]\npayload = { mass = 0.5, position = [0.0, 0.0, 0.0], link = \"NOPE\" }\n";
+    let (dir, file) = scenario(true, body)?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("disturbances.payload.link") && stderr(&o).contains("'NOPE'"));
+    Ok(())
+}
+
+#[test]
+fn sigterm_stops_capped_workers_and_finishes_the_table() -> TestResult {
+    let dir = tempfile::tempdir()?;
+    std::fs::copy(model().with_extension("toml"), dir.path().join("c.toml"))?;
+    let mut files = Vec::new();
+    for k in 0..3 {
+        let file = dir.path().join(format!("long{k}.toml"));
+        std::fs::write(
+            &file,
+            format!(
+                "name = \"long{k}\"\nduration = 3600.0\nmodel = {:?}\nconfig = \"c.toml\"\nstabilizer = true\n",
+                model().display().to_string()
+            ),
+        )?;
+        files.push(file.display().to_string());
+    }
+    let out = dir.path().join("out");
+    let mut args = vec![
+        "run".to_owned(),
+        "-j".into(),
+        "65535".into(),
+        "--out".into(),
+    ];
+    args.push(out.display().to_string());
+    args.extend(files);
+    let child = Command::new(env!("CARGO_BIN_EXE_wbc"))
+        .args(&args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()?;
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()?;
+    assert!(kill.success());
+    let o = child.wait_with_output()?;
+    // Interrupted runs are not ok (exit 1), and every one is in the table.
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let table = std::fs::read_to_string(out.join("summary.csv"))?;
+    assert_eq!(table.matches(",interrupted,").count(), 3, "{table}");
     Ok(())
 }

@@ -45,8 +45,10 @@ pub struct FeetConfig {
     /// Sole rectangle, y extent (the beta of section 2.2.3).
     pub sole_width: f64,
     /// FSR (x, y) in the right sensor frame, channels 0-3.
+    #[serde(deserialize_with = "crate::exact_array::matrix")]
     pub right_fsr: [[f64; 2]; 4],
     /// FSR (x, y) in the left sensor frame, channels 0-3.
+    #[serde(deserialize_with = "crate::exact_array::matrix")]
     pub left_fsr: [[f64; 2]; 4],
 }
 
@@ -220,9 +222,13 @@ impl ControllerConfig {
         if !positive(self.feet.sole_width) {
             return bad("feet.sole_width", "must be positive");
         }
-        let fsr = self.feet.right_fsr.iter().chain(&self.feet.left_fsr);
-        if fsr.flatten().any(|x| !x.is_finite()) {
-            return bad("feet.*_fsr", "positions must be finite");
+        for (name, fsr) in [
+            ("feet.right_fsr", &self.feet.right_fsr),
+            ("feet.left_fsr", &self.feet.left_fsr),
+        ] {
+            if fsr.iter().flatten().any(|x| !x.is_finite()) {
+                return bad(name, "positions must be finite");
+            }
         }
         for (name, g) in [
             ("gains.relative_feet_pose", self.gains.relative_feet_pose),
@@ -248,6 +254,21 @@ impl ControllerConfig {
         }
         if !(self.solver.limit_margin.is_finite() && self.solver.limit_margin >= 0.0) {
             return bad("solver.limit_margin", "must be >= 0");
+        }
+        if let Some(names) = &self.joints.controlled {
+            if names.is_empty() {
+                return bad(
+                    "joints.controlled",
+                    "is empty: list the joints to move, or leave it out to move them all",
+                );
+            }
+            let mut seen = std::collections::BTreeSet::new();
+            if let Some(twice) = names.iter().find(|n| !seen.insert(n.as_str())) {
+                return Err(ConfigError::Invalid {
+                    field: "joints.controlled".into(),
+                    reason: format!("joint '{twice}' is listed twice"),
+                });
+            }
         }
         if !positive(self.solver.limit_time) {
             return bad("solver.limit_time", "must be a positive number of seconds");

@@ -21,6 +21,7 @@ pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64
         check_length(a.len(), nq)?;
         return read(a);
     }
+    refuse_bools(q, "q", 0)?;
     let py = q.py();
     let asarray = py.import("numpy")?.getattr("asarray")?;
     let arr = asarray.call1((q,)).map_err(|e| {
@@ -153,6 +154,7 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         return Ok((view.as_array().to_vec(), vec![a.len()]));
     }
     let py = obj.py();
+    refuse_bools(obj, what, 0)?;
     if obj.is_instance_of::<pyo3::types::PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>()
     {
         return Err(PyTypeError::new_err(format!(
@@ -231,6 +233,57 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         }
     };
     Ok((values, shape))
+}
+
+/// Nesting of lists looked into for booleans: deeper than any shape the bindings take.
+const BOOL_SEARCH_DEPTH: usize = 3;
+
+/// `TypeError` for a boolean, numpy's included, anywhere in nested lists or tuples:
+/// numpy would quietly turn `[0.1, True]` into `[0.1, 1.0]`.
+fn refuse_bools(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<()> {
+    if is_bool(obj) {
+        return Err(PyTypeError::new_err(format!(
+            "{what} must hold real numbers, got a bool"
+        )));
+    }
+    if depth >= BOOL_SEARCH_DEPTH {
+        return Ok(());
+    }
+    let items = if let Ok(l) = obj.cast::<pyo3::types::PyList>() {
+        l.iter().collect::<Vec<_>>()
+    } else if let Ok(t) = obj.cast::<pyo3::types::PyTuple>() {
+        t.iter().collect()
+    } else {
+        return Ok(());
+    };
+    for item in items {
+        refuse_bools(&item, what, depth + 1)?;
+    }
+    Ok(())
+}
+
+fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
+    obj.is_instance_of::<pyo3::types::PyBool>()
+        || obj
+            .get_type()
+            .name()
+            .is_ok_and(|n| n == "bool" || n == "bool_")
+}
+
+/// A real-number argument: a float or an int, not a bool (which extracting an
+/// `f64` would quietly take as 0 or 1).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Real(pub(crate) f64);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Real {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if is_bool(&obj) {
+            return Err(PyTypeError::new_err("must be a real number, got a bool"));
+        }
+        obj.extract::<f64>().map(Real)
+    }
 }
 
 /// A real array of exactly `shape`, with finite entries; `ValueError` naming the
