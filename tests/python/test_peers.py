@@ -20,11 +20,10 @@ import record
 import report
 
 STEPS = 150
-PEERS = [
-    name
-    for name, module in (("placo", "placo"), ("mink", "mink"), ("pink", "pink"))
-    if importlib.util.find_spec(module) is not None
-]
+# mink and pink come with the test extra, so a missing one fails the test;
+# placo pins pin==3.8.0 against the tests' pin, so only benches/peers/run.sh
+# runs it (in its own environment), and here only where it is installed.
+PEERS = ["mink", "pink"] + (["placo"] if importlib.util.find_spec("placo") is not None else [])
 
 
 @pytest.fixture(scope="module")
