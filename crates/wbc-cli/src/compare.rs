@@ -2,7 +2,7 @@
 //! (benches/pinocchio/run.sh) sets side by side: wbc's kinematics alone
 //! (forward kinematics, the world-aligned Jacobians of L_FOOT, R_FOOT and
 //! WAIST, the CoM Jacobian relative to R_FOOT) and wbc's whole step, each the
-//! median over batches of calls. Not hard-timed: see `wbc bench` for that.
+//! median over batches of calls, and the stack resolutions per step of the walk. Not hard-timed: see `wbc bench` for that.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -45,6 +45,9 @@ struct CompareReport {
     kinematics_ns: f64,
     /// One `Controller::step` (walking reference, stabilizer on), ns.
     step_ns: f64,
+    /// Stack resolutions per step over the first 10 s of the walk: mean and max.
+    resolutions_mean: f64,
+    resolutions_max: usize,
     /// Model mass and CoM at the posture (root frame), for a cross-check.
     mass: f64,
     com: [f64; 3],
@@ -163,9 +166,22 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
             Ok(cmd) => qs.copy_from_slice(cmd),
             Err(e) => step_error = Some(e),
         }
+        ctrl.telemetry().resolutions
     };
-    median_ns(warm, &mut step);
-    let step_ns = median_ns(args.iterations, &mut step);
+    // The first 10 s of the walk, untimed, counting the stack's resolutions.
+    let walk_steps = (10.0 / dt).round() as u64;
+    let (mut total, mut most) = (0usize, 0usize);
+    for k in 0..walk_steps {
+        let r = step(k);
+        total += r;
+        most = most.max(r);
+    }
+    median_ns(warm, |k| {
+        step(walk_steps + k);
+    });
+    let step_ns = median_ns(args.iterations, |k| {
+        step(walk_steps + warm + k);
+    });
     if let Some(e) = step_error {
         return Err(CliError::runtime(format!("step: {e}")));
     }
@@ -177,6 +193,8 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         fk_ns,
         kinematics_ns,
         step_ns,
+        resolutions_mean: total as f64 / walk_steps.max(1) as f64,
+        resolutions_max: most,
         mass: model.total_mass(),
         com: [c.x, c.y, c.z],
     };

@@ -606,7 +606,9 @@ impl Controller {
         let (lo, hi) = (|i, qi| bounds.lo(i, qi), |i, qi| bounds.hi(i, qi));
         self.locked.fill(false);
         self.dq_locked.fill(0.0);
+        self.telemetry.resolutions = 0;
         for _ in 0..LIMIT_PASSES {
+            self.telemetry.resolutions += 1;
             for i in 0..nq {
                 self.free[i] = self.controlled[i] && !self.locked[i];
             }

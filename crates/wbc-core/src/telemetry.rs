@@ -52,4 +52,6 @@ pub struct Telemetry {
     pub clamped: bool,
     /// Largest |q_cmd - q| of the step.
     pub max_joint_step: f64,
+    /// Times the stack was solved this step (once, plus once per joint locked at a limit).
+    pub resolutions: usize,
 }
