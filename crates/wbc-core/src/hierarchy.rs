@@ -6,6 +6,7 @@
 //! projector a rank-truncated one, so a lower task never moves a higher one.
 //! P is kept as P_0 - Q Q^T with Q the orthonormal directions the levels so
 //! far have taken: cheaper than the n x n matrix, and exactly a projector.
+//! Everything runs on the joints P_0 frees, gathered once per resolution.
 
 use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Vector6};
 
@@ -23,21 +24,29 @@ pub struct LevelReport {
 }
 
 /// Workspace of the recursion for one robot; no allocation after [`Hierarchy::new`].
+///
+/// The recursion runs on the joints the stack may move only (P_0's support):
+/// a locked or uncontrolled joint is a column it never reads, not a zero it
+/// multiplies.
 #[derive(Debug, Clone)]
 pub struct Hierarchy {
     /// Damping lambda of the damped pseudo-inverse J^T (J J^T + lambda^2 I)^-1.
     pub damping: f64,
     /// Squared singular values below this leave the projector (rank truncation).
     pub rank_tolerance: f64,
-    /// Diagonal of P_0: 1 for the joints the stack may move.
-    mask: DVector<f64>,
-    /// Orthonormal columns taken by the levels so far; the first `rank` are used.
-    q: DMatrix<f64>,
+    /// The joints P_0 frees, in order; the first `free` are used.
+    cols: Vec<usize>,
+    free: usize,
+    /// Orthonormal directions taken by the levels so far, `free` entries each,
+    /// one after the other; the first `rank` are used.
+    q: Vec<f64>,
     rank: usize,
+    /// dq on the free joints, and scattered over all of them.
+    dq_free: Vec<f64>,
     dq: DVector<f64>,
-    /// Rows of J P, one per column.
-    jp: DMatrix<f64>,
-    tmp: DVector<f64>,
+    /// Rows of J P on the free joints, one after the other.
+    jp: Vec<f64>,
+    tmp: Vec<f64>,
     p: DMatrix<f64>,
 }
 
@@ -46,12 +55,14 @@ impl Hierarchy {
         Hierarchy {
             damping,
             rank_tolerance,
-            mask: DVector::from_element(nq, 1.0),
-            q: DMatrix::zeros(nq, nq),
+            cols: (0..nq).collect(),
+            free: nq,
+            q: vec![0.0; nq * nq],
             rank: 0,
+            dq_free: vec![0.0; nq],
             dq: DVector::zeros(nq),
-            jp: DMatrix::zeros(nq, MAX_TASK_DIM),
-            tmp: DVector::zeros(nq),
+            jp: vec![0.0; nq * MAX_TASK_DIM],
+            tmp: vec![0.0; nq],
             p: DMatrix::zeros(nq, nq),
         }
     }
@@ -61,43 +72,41 @@ impl Hierarchy {
     pub fn reset(&mut self, controlled: &[bool]) {
         self.dq.fill(0.0);
         self.rank = 0;
-        for (i, m) in self.mask.iter_mut().enumerate() {
-            *m = if controlled.get(i).copied().unwrap_or(false) {
-                1.0
-            } else {
-                0.0
-            };
+        self.free = 0;
+        for i in 0..self.dq.len() {
+            if controlled.get(i).copied().unwrap_or(false) {
+                self.cols[self.free] = i;
+                self.free += 1;
+            }
         }
+        self.dq_free[..self.free].fill(0.0);
     }
 
     /// Adds an operational level (at most [`MAX_TASK_DIM`] rows) with error `e`
     /// already scaled by its gain: eq. (21), (22) and (24).
     pub fn push(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        let n = self.dq.len();
+        let n = self.free;
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let first = self.rank;
         let mut report = LevelReport {
             min_singular_value: f64::INFINITY,
             ..Default::default()
         };
-        let (qs, rows, mask, dq) = (
+        let cols = &self.cols[..n];
+        let (qs, rows, dq) = (
             self.q.as_mut_slice(),
             self.jp.as_mut_slice(),
-            self.mask.as_slice(),
-            self.dq.as_mut_slice(),
+            &mut self.dq_free[..n],
         );
         // Residual e - J dq_{k-1}, and each row of J P = J P_0 - (J Q) Q^T, kept
-        // contiguous (one column of `jp` per row of J).
+        // contiguous: J's free columns gathered, then the directions taken removed.
         let mut res = Vector6::zeros();
         for i in 0..m {
             let row = &mut rows[i * n..(i + 1) * n];
-            let mut jdq = 0.0;
-            for c in 0..n {
-                let v = j[(i, c)];
-                jdq += v * dq[c];
-                row[c] = v * mask[c];
+            for (r, &c) in row.iter_mut().zip(cols) {
+                *r = j[(i, c)];
             }
-            res[i] = e[i] - jdq;
+            res[i] = e[i] - dot(row, dq);
             for t in 0..first {
                 let qt = &qs[t * n..(t + 1) * n];
                 let d = dot(qt, row);
@@ -165,23 +174,30 @@ impl Hierarchy {
             let qt = &qs[(first + t) * n..(first + t + 1) * n];
             axpy(c[t], qt, dq);
         }
+        self.scatter();
         report
     }
 
     /// Closes the stack with a joint-space level, eq. (26): P^+ = P for a projector.
     pub fn push_joint_space(&mut self, e: &[f64]) {
-        let n = self.dq.len();
-        for c in 0..n {
-            self.tmp[c] = (e.get(c).copied().unwrap_or(0.0) - self.dq[c]) * self.mask[c];
+        let n = self.free;
+        let (tmp, dq) = (&mut self.tmp[..n], &mut self.dq_free[..n]);
+        for ((t, &c), d) in tmp.iter_mut().zip(&self.cols[..n]).zip(dq.iter()) {
+            *t = e.get(c).copied().unwrap_or(0.0) - d;
         }
         for t in 0..self.rank {
-            let d = self.q.column(t).dot(&self.tmp);
-            for c in 0..n {
-                self.dq[c] -= d * self.q[(c, t)];
-            }
+            let qt = &self.q[t * n..(t + 1) * n];
+            let d = dot(qt, tmp);
+            axpy(-d, qt, dq);
         }
-        for c in 0..n {
-            self.dq[c] += self.tmp[c];
+        axpy(1.0, tmp, dq);
+        self.scatter();
+    }
+
+    /// Copies dq on the free joints into the full-length dq.
+    fn scatter(&mut self) {
+        for (&c, &d) in self.cols[..self.free].iter().zip(&self.dq_free) {
+            self.dq[c] = d;
         }
     }
 
@@ -197,14 +213,15 @@ impl Hierarchy {
 
     /// The projector onto what the levels so far leave free, P_0 - Q Q^T.
     pub fn projector(&mut self) -> &DMatrix<f64> {
-        let n = self.dq.len();
-        for c in 0..n {
+        let n = self.free;
+        self.p.fill(0.0);
+        for b in 0..n {
             for a in 0..n {
-                let mut v = if a == c { self.mask[a] } else { 0.0 };
+                let mut v = if a == b { 1.0 } else { 0.0 };
                 for t in 0..self.rank {
-                    v -= self.q[(a, t)] * self.q[(c, t)];
+                    v -= self.q[t * n + a] * self.q[t * n + b];
                 }
-                self.p[(a, c)] = v;
+                self.p[(self.cols[a], self.cols[b])] = v;
             }
         }
         &self.p
