@@ -76,7 +76,9 @@ fn the_four_tasks_converge_from_the_rest_posture() {
     )))
     .unwrap();
     let mut last_move = f64::INFINITY;
-    for k in 0..2000 {
+    // 4 s: the waist's comfort (mid-range) is reached through the null space
+    // of the three tasks, its slowest mode.
+    for k in 0..4000 {
         let cmd = ctrl.step(&q, &FORCES, k as f64 * 1e-3).unwrap().to_vec();
         assert!(within_limits(&model, &cmd), "step {k} leaves the limits");
         last_move = cmd
