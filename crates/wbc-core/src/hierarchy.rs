@@ -114,39 +114,53 @@ impl Hierarchy {
             }
         }
         // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
-        // A remainder below the tolerance is a rank-deficient direction.
+        // A remainder below the tolerance is a rank-deficient direction. The
+        // remainders' squared norms are downdated to choose each pivot, and the
+        // pivot's own recomputed; a row taken is done with (its remainder is 0).
         let mut coef = Matrix6::zeros();
         let mut used = [false; MAX_TASK_DIM];
+        let mut norms = [0.0; MAX_TASK_DIM];
+        for (i, nn) in norms.iter_mut().enumerate().take(m) {
+            let row = &rows[i * n..(i + 1) * n];
+            *nn = dot(row, row);
+        }
         for k in 0..m {
             let mut best = (usize::MAX, 0.0);
-            for (i, u) in used.iter().enumerate().take(m) {
-                let row = &rows[i * n..(i + 1) * n];
-                let nn = dot(row, row);
-                if !u && nn > best.1 {
-                    best = (i, nn);
+            for i in 0..m {
+                if !used[i] && norms[i] > best.1 {
+                    best = (i, norms[i]);
                 }
             }
-            let (pivot, nn) = best;
+            let pivot = best.0;
             let col = first + k;
-            if pivot == usize::MAX || nn <= self.rank_tolerance || col >= n {
+            if pivot == usize::MAX || col >= n {
+                break;
+            }
+            let row = &rows[pivot * n..(pivot + 1) * n];
+            let nn = dot(row, row);
+            if nn <= self.rank_tolerance {
                 break;
             }
             used[pivot] = true;
-            let inv = 1.0 / nn.sqrt();
+            let norm = nn.sqrt();
+            let inv = 1.0 / norm;
             let (_, fresh) = qs.split_at_mut(col * n);
             let qc = &mut fresh[..n];
-            for c in 0..n {
-                qc[c] = rows[pivot * n + c] * inv;
+            for (q, r) in qc.iter_mut().zip(row) {
+                *q = r * inv;
             }
+            coef[(pivot, k)] = norm;
             for l in 0..m {
+                if used[l] {
+                    continue;
+                }
                 let row = &mut rows[l * n..(l + 1) * n];
                 let d = dot(qc, row);
                 coef[(l, k)] = d;
-                if !used[l] || l == pivot {
-                    axpy(-d, qc, row);
-                }
+                axpy(-d, qc, row);
+                norms[l] -= d * d;
             }
-            report.min_singular_value = report.min_singular_value.min(nn.sqrt());
+            report.min_singular_value = report.min_singular_value.min(norm);
             report.rank += 1;
         }
         let k = report.rank;
