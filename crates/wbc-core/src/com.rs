@@ -60,7 +60,7 @@ pub fn com_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
             }
             cur = model.links[l].parent;
         }
-        let rt = data.placements[r.0].rotation.inverse();
+        let rt = data.placements[r.0].rotation.inverse().to_rotation_matrix();
         for mut col in out.column_iter_mut() {
             let v = rt * Vector3::new(col[0], col[1], col[2]);
             col[0] = v.x;

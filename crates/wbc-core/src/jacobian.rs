@@ -40,16 +40,22 @@ pub fn frame_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     add_chain(model, data, frame.0, &p, 1.0, out);
     if let Some(r) = reference {
         add_chain(model, data, r.0, &p, -1.0, out);
-        let rt = data.placements[r.0].rotation.inverse();
-        for mut col in out.column_iter_mut() {
-            let v = rt * Vector3::new(col[0], col[1], col[2]);
-            let w = rt * Vector3::new(col[3], col[4], col[5]);
-            col[0] = v.x;
-            col[1] = v.y;
-            col[2] = v.z;
-            col[3] = w.x;
-            col[4] = w.y;
-            col[5] = w.z;
+        // Only the columns of the two chains are non-zero: only they turn (a
+        // common joint's column cancelled exactly to zero, and turns harmlessly twice).
+        let rt = data.placements[r.0].rotation.inverse().to_rotation_matrix();
+        for link in [frame.0, r.0] {
+            let mut cur = Some(link);
+            while let Some(l) = cur {
+                if let Some(j) = model.links[l].q_index {
+                    let v = rt * Vector3::new(out[(0, j)], out[(1, j)], out[(2, j)]);
+                    let w = rt * Vector3::new(out[(3, j)], out[(4, j)], out[(5, j)]);
+                    for k in 0..3 {
+                        out[(k, j)] = v[k];
+                        out[(k + 3, j)] = w[k];
+                    }
+                }
+                cur = model.links[l].parent;
+            }
         }
     }
     Ok(())
