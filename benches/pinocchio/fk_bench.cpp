@@ -7,7 +7,9 @@
 //             x3 + jacobianCenterOfMass(q)  (each call on its own)
 //   shared:   computeJointJacobians + updateFramePlacements + getFrameJacobian
 //             x3 + jacobianCenterOfMass(data)  (one pass, then read-outs)
-// The figure to compare with is the faster of the two.
+// The figure to compare with is the faster of the two. Both are timed on the
+// fixed-base model (as wbc's) and on the free-flyer model (a floating root
+// joint, Pinocchio's usual humanoid model), reported side by side.
 //
 // Usage: fk_bench URDF [ITERATIONS]; prints one JSON object.
 
@@ -61,6 +63,77 @@ double median_ns(F&& f, int batches, int per_batch) {
   return t[batches / 2];
 }
 
+// The timings of one model: the faster of `separate` and `shared`, and FK alone.
+struct Timings {
+  int nq = 0;
+  double separate = 0.0, shared = 0.0, fk = 0.0;
+  double best() const { return std::min(separate, shared); }
+};
+
+Timings time_model(const pin::Model& model, int batches, int per_batch,
+                   double& sink) {
+  pin::Data data(model);
+  Eigen::VectorXd q = pin::neutral(model);
+  for (const auto& [name, value] : kPosture) {
+    if (model.existJointName(name)) {
+      q[model.idx_qs[model.getJointId(name)]] = value;
+    }
+  }
+  const auto frame = [&](const char* name) {
+    if (!model.existFrame(name)) {
+      std::fprintf(stderr, "no frame %s in the model\n", name);
+      std::exit(3);
+    }
+    return model.getFrameId(name);
+  };
+  const pin::FrameIndex lf = frame("L_FOOT"), rf = frame("R_FOOT"),
+                        waist = frame("WAIST");
+  // The last joint's coordinate (never the root's), nudged in the loops.
+  const int k = model.nq - 1;
+
+  pin::Data::Matrix6x jl = pin::Data::Matrix6x::Zero(6, model.nv);
+  pin::Data::Matrix6x jr = jl, jw = jl;
+
+  // Tiny changes of q so that nothing can be hoisted out of the loop.
+  Eigen::VectorXd qi = q;
+  const auto separate = [&](int i) {
+    qi[k] = q[k] + 1e-9 * (i & 7);
+    pin::forwardKinematics(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    pin::computeFrameJacobian(model, data, qi, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::computeFrameJacobian(model, data, qi, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::computeFrameJacobian(model, data, qi, waist, pin::LOCAL_WORLD_ALIGNED, jw);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, qi, false);
+    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
+  };
+  const auto shared = [&](int i) {
+    qi[k] = q[k] + 1e-9 * (i & 7);
+    pin::computeJointJacobians(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::getFrameJacobian(model, data, waist, pin::LOCAL_WORLD_ALIGNED, jw);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
+    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
+  };
+  const auto fk_only = [&](int i) {
+    qi[k] = q[k] + 1e-9 * (i & 7);
+    pin::forwardKinematics(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    sink += data.oMf[lf].translation()[0];
+  };
+
+  // Warm up, then time.
+  median_ns(separate, 100, per_batch);
+  median_ns(shared, 100, per_batch);
+  Timings t;
+  t.nq = model.nq;
+  t.separate = median_ns(separate, batches, per_batch);
+  t.shared = median_ns(shared, batches, per_batch);
+  t.fk = median_ns(fk_only, batches, per_batch);
+  return t;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,77 +145,34 @@ int main(int argc, char** argv) {
   const int per_batch = 100;
   const int batches = static_cast<int>(std::max(1L, iterations / per_batch));
 
-  pin::Model model;
-  pin::urdf::buildModel(argv[1], model);  // fixed base, as wbc
-  pin::Data data(model);
-
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq);
-  for (const auto& [name, value] : kPosture) {
-    if (model.existJointName(name)) {
-      q[model.idx_qs[model.getJointId(name)]] = value;
-    }
-  }
-  const auto frame = [&](const char* name) {
-    if (!model.existFrame(name)) {
-      std::fprintf(stderr, "no frame %s in %s\n", name, argv[1]);
-      std::exit(3);
-    }
-    return model.getFrameId(name);
-  };
-  const pin::FrameIndex lf = frame("L_FOOT"), rf = frame("R_FOOT"),
-                        waist = frame("WAIST");
-
-  pin::Data::Matrix6x jl = pin::Data::Matrix6x::Zero(6, model.nv);
-  pin::Data::Matrix6x jr = jl, jw = jl;
+  pin::Model fixed, flyer;
+  pin::urdf::buildModel(argv[1], fixed);  // fixed base, as wbc
+  pin::urdf::buildModel(argv[1], pin::JointModelFreeFlyer(), flyer);
   double sink = 0.0;
-
-  // Tiny changes of q so that nothing can be hoisted out of the loop.
-  Eigen::VectorXd qi = q;
-  const auto separate = [&](int i) {
-    qi[0] = q[0] + 1e-9 * (i & 7);
-    pin::forwardKinematics(model, data, qi);
-    pin::updateFramePlacements(model, data);
-    pin::computeFrameJacobian(model, data, qi, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::computeFrameJacobian(model, data, qi, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::computeFrameJacobian(model, data, qi, waist, pin::LOCAL_WORLD_ALIGNED, jw);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, qi, false);
-    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
-  };
-  const auto shared = [&](int i) {
-    qi[0] = q[0] + 1e-9 * (i & 7);
-    pin::computeJointJacobians(model, data, qi);
-    pin::updateFramePlacements(model, data);
-    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::getFrameJacobian(model, data, waist, pin::LOCAL_WORLD_ALIGNED, jw);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
-    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
-  };
-  const auto fk_only = [&](int i) {
-    qi[0] = q[0] + 1e-9 * (i & 7);
-    pin::forwardKinematics(model, data, qi);
-    pin::updateFramePlacements(model, data);
-    sink += data.oMf[lf].translation()[0];
-  };
-
-  // Warm up, then time.
-  median_ns(separate, 100, per_batch);
-  median_ns(shared, 100, per_batch);
-  const double t_separate = median_ns(separate, batches, per_batch);
-  const double t_shared = median_ns(shared, batches, per_batch);
-  const double t_fk = median_ns(fk_only, batches, per_batch);
+  const Timings f = time_model(fixed, batches, per_batch, sink);
+  const Timings ff = time_model(flyer, batches, per_batch, sink);
 
   // A cross-check of the model: the CoM at the posture, root frame.
-  pin::centerOfMass(model, data, q);
+  pin::Data data(fixed);
+  Eigen::VectorXd q = pin::neutral(fixed);
+  for (const auto& [name, value] : kPosture) {
+    if (fixed.existJointName(name)) {
+      q[fixed.idx_qs[fixed.getJointId(name)]] = value;
+    }
+  }
+  pin::centerOfMass(fixed, data, q);
   const Eigen::Vector3d c = data.com[0];
 
   std::printf(
       "{\"library\":\"pinocchio %s\",\"nq\":%d,\"iterations\":%ld,"
       "\"fk_frames_ns\":%.1f,\"kinematics_separate_ns\":%.1f,"
       "\"kinematics_shared_ns\":%.1f,\"kinematics_ns\":%.1f,"
+      "\"free_flyer\":{\"nq\":%d,\"fk_frames_ns\":%.1f,"
+      "\"kinematics_separate_ns\":%.1f,\"kinematics_shared_ns\":%.1f,"
+      "\"kinematics_ns\":%.1f},"
       "\"mass\":%.6f,\"com\":[%.9f,%.9f,%.9f],\"sink\":%g}\n",
-      PINOCCHIO_VERSION, model.nq, static_cast<long>(batches) * per_batch, t_fk,
-      t_separate, t_shared, std::min(t_separate, t_shared),
-      pin::computeTotalMass(model), c[0], c[1], c[2], sink * 0.0);
+      PINOCCHIO_VERSION, f.nq, static_cast<long>(batches) * per_batch, f.fk,
+      f.separate, f.shared, f.best(), ff.nq, ff.fk, ff.separate, ff.shared,
+      ff.best(), pin::computeTotalMass(fixed), c[0], c[1], c[2], sink * 0.0);
   return 0;
 }

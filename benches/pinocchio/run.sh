@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Side-by-side kinematics timing of wbc and Pinocchio on models/hoap3.urdf.
 #
+# Pinocchio is timed on the fixed-base model (as wbc's) and on the free-flyer
+# model, both built with -O3 -march=native.
+#
 # Installs Pinocchio's wheel and the header-only packages it needs into the
 # virtual environment (VENV, default: .venv of the repository), builds
 # fk_bench.cpp with g++ against them, builds `wbc` in release, runs both and
@@ -58,11 +61,12 @@ echo "wbc:       $wbc_json"
 python3 - "$pin_json" "$wbc_json" <<'PY'
 import json, sys
 p, w = json.loads(sys.argv[1]), json.loads(sys.argv[2])
-pk = p["kinematics_ns"]
-print(f"pinocchio kinematics (FK + frames + 3 Jacobians + CoM Jacobian): {pk:9.1f} ns")
+pk, pf = p["kinematics_ns"], p["free_flyer"]["kinematics_ns"]
+print(f"pinocchio kinematics (FK + frames + 3 Jacobians + CoM Jacobian): {pk:9.1f} ns fixed base, {pf:.1f} ns free flyer")
 print(f"wbc kinematics (FK + 3 Jacobians + CoM Jacobian in R_FOOT):       {w['kinematics_ns']:9.1f} ns")
 print(f"wbc whole step (walking, stabilizer on):                          {w['step_ns']:9.1f} ns")
 print(f"forward kinematics alone: pinocchio {p['fk_frames_ns']:.1f} ns, wbc {w['fk_ns']:.1f} ns")
 print(f"ratio wbc kinematics / pinocchio kinematics: {w['kinematics_ns'] / pk:.2f}")
-print(f"ratio wbc step / pinocchio kinematics:       {w['step_ns'] / pk:.2f}")
+print(f"ratio wbc step / pinocchio kinematics:       {w['step_ns'] / pk:.2f} fixed base, {w['step_ns'] / pf:.2f} free flyer")
+print(f"stack resolutions per step over a 10 s walk: mean {w['resolutions_mean']:.4f}, max {w['resolutions_max']}")
 PY
