@@ -1,6 +1,7 @@
 //! `wbc bench`: the step in a hard-timed loop, with its latency, wake-up
 //! jitter, deadline misses and allocations.
 
+mod floor;
 mod rt;
 mod stats;
 mod telemetry;
@@ -64,6 +65,10 @@ pub struct BenchArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Skip the floor: the same loop, as long, with an empty workload, run
+    /// after the step's so that the report separates the machine's jitter from the step.
+    #[arg(long)]
+    pub no_floor: bool,
 }
 
 /// What the loop's two hooks share.
@@ -158,6 +163,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let mlock = args.mlock;
     let fifo = args.fifo;
     let rate = args.rate;
+    let with_floor = !args.no_floor;
     let stop = signals::stop_flag();
 
     let handle = std::thread::Builder::new()
@@ -251,14 +257,23 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                     }
                 },
             );
+            // The machine's floor: the same loop, thread and settings, as many
+            // steps, nothing in them (a signal that stopped the step stops it too).
+            let floor = with_floor.then(|| {
+                let config = LoopConfig {
+                    steps: stats.steps,
+                    ..config
+                };
+                timed_loop::run(&config, stop, |_, _| {}, |_, _| {})
+            });
             let state = state.into_inner();
             let step_error = state.step_error.or(state.plant_error);
             let dropped = sender.as_ref().map_or(0, |s| s.dropped());
             drop(sender);
-            (stats, report, dropped, step_error)
+            (stats, floor, report, dropped, step_error)
         })
         .map_err(|e| CliError::runtime(format!("cannot start the loop thread: {e}")))?;
-    let (stats, rt_report, dropped, step_error) = handle
+    let (stats, floor, rt_report, dropped, step_error) = handle
         .join()
         .map_err(|_| CliError::runtime("the loop thread panicked"))?;
     if let Some(writer) = writer {
@@ -267,7 +282,14 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::runtime(format!("MCAP log: {e}")))?;
     }
 
-    let report = BenchReport::new(&stats, rate, workload_name.to_string(), dropped, rt_report);
+    let report = BenchReport::new(
+        &stats,
+        rate,
+        workload_name.to_string(),
+        dropped,
+        rt_report,
+        floor.as_ref(),
+    );
     if args.json {
         let json = serde_json::to_string(&report)
             .map_err(|e| CliError::runtime(format!("cannot encode the report: {e}")))?;

@@ -5,6 +5,7 @@ use std::fmt;
 use hdrhistogram::Histogram;
 use serde::Serialize;
 
+use super::floor::FloorReport;
 use super::rt::RtReport;
 use super::timed_loop::LoopStats;
 
@@ -44,6 +45,8 @@ impl Percentiles {
 pub struct BenchReport {
     pub step_ns: Percentiles,
     pub wake_jitter_ns: Percentiles,
+    /// Release to end of step: the wake-up jitter plus the step.
+    pub latency_ns: Percentiles,
     pub deadline_misses: u64,
     pub allocations_per_step: f64,
     /// Heap allocations counted inside all the steps.
@@ -56,6 +59,8 @@ pub struct BenchReport {
     /// Telemetry samples dropped because the log writer fell behind.
     pub telemetry_dropped: u64,
     pub realtime: RtReport,
+    /// The same loop with an empty workload, run just after (absent with `--no-floor`).
+    pub floor: Option<FloorReport>,
 }
 
 impl BenchReport {
@@ -65,10 +70,12 @@ impl BenchReport {
         workload: String,
         telemetry_dropped: u64,
         realtime: RtReport,
+        floor: Option<&LoopStats>,
     ) -> Self {
         Self {
             step_ns: Percentiles::of(&stats.step_ns),
             wake_jitter_ns: Percentiles::of(&stats.wake_jitter_ns),
+            latency_ns: Percentiles::of(&stats.latency_ns),
             deadline_misses: stats.deadline_misses,
             allocations_per_step: if stats.steps == 0 {
                 0.0
@@ -82,12 +89,18 @@ impl BenchReport {
             workload,
             telemetry_dropped,
             realtime,
+            floor: floor.map(|f| FloorReport::new(f, stats)),
         }
     }
 }
 
-fn us(ns: u64) -> f64 {
-    ns as f64 * 1e-3
+/// One line of the table: a name and five figures in ns, printed in us.
+fn row(f: &mut fmt::Formatter<'_>, name: &str, ns: [f64; 5]) -> fmt::Result {
+    write!(f, "{name:<16}")?;
+    for v in ns {
+        write!(f, "{:>10.2}", v * 1e-3)?;
+    }
+    writeln!(f)
 }
 
 impl fmt::Display for BenchReport {
@@ -102,22 +115,37 @@ impl fmt::Display for BenchReport {
             "{:<16}{:>10}{:>10}{:>10}{:>10}{:>10}",
             "[us]", "p50", "p90", "p99", "p99.9", "max"
         )?;
-        for (name, p) in [
+        let mut rows = vec![
             ("step", &self.step_ns),
             ("wake-up jitter", &self.wake_jitter_ns),
-        ] {
-            writeln!(
+            ("latency", &self.latency_ns),
+        ];
+        if let Some(floor) = &self.floor {
+            rows.push(("floor jitter", &floor.wake_jitter_ns));
+            rows.push(("floor latency", &floor.latency_ns));
+        }
+        for (name, p) in rows {
+            row(
                 f,
-                "{:<16}{:>10.2}{:>10.2}{:>10.2}{:>10.2}{:>10.2}",
                 name,
-                us(p.p50),
-                us(p.p90),
-                us(p.p99),
-                us(p.p999),
-                us(p.max)
+                [p.p50, p.p90, p.p99, p.p999, p.max].map(|v| v as f64),
             )?;
         }
-        writeln!(f, "deadline misses: {}", self.deadline_misses)?;
+        if let Some(floor) = &self.floor {
+            let e = &floor.latency_beyond_floor_ns;
+            row(
+                f,
+                "beyond floor",
+                [e.p50, e.p90, e.p99, e.p999, e.max].map(|v| v as f64),
+            )?;
+            writeln!(
+                f,
+                "deadline misses: {} (floor, empty loop of {} steps: {}; beyond the floor: {})",
+                self.deadline_misses, floor.steps, floor.deadline_misses, floor.misses_beyond_floor
+            )?;
+        } else {
+            writeln!(f, "deadline misses: {}", self.deadline_misses)?;
+        }
         writeln!(
             f,
             "heap allocations per step: {}",

@@ -29,6 +29,9 @@ pub struct LoopStats {
     pub step_ns: Histogram<u64>,
     /// Wake-up jitter: from the release time to the wake-up, in ns.
     pub wake_jitter_ns: Histogram<u64>,
+    /// Latency: from the release time to the end of the step, in ns (what a
+    /// deadline sees: the wake-up jitter plus the step).
+    pub latency_ns: Histogram<u64>,
     /// Steps that ended after their deadline (release + period).
     pub deadline_misses: u64,
     /// Heap allocations counted inside the steps.
@@ -119,6 +122,7 @@ where
 {
     let mut step_ns = histogram();
     let mut wake_jitter_ns = histogram();
+    let mut latency_ns = histogram();
     let mut deadline_misses = 0;
     let mut steps = 0;
     let period_s = config.period_ns as f64 * 1e-9;
@@ -142,6 +146,7 @@ where
 
         step_ns.saturating_record((end - woke).max(1));
         wake_jitter_ns.saturating_record((woke - release).max(1));
+        latency_ns.saturating_record((end - release).max(1));
         if end > deadline {
             deadline_misses += 1;
         }
@@ -151,6 +156,7 @@ where
     LoopStats {
         step_ns,
         wake_jitter_ns,
+        latency_ns,
         deadline_misses,
         allocations: alloc::count() - alloc_before,
         steps,
@@ -176,6 +182,8 @@ mod tests {
         assert_eq!(seen.len(), 50);
         assert_eq!(seen[10], (10, 10.0 * 1e-3));
         assert_eq!(stats.step_ns.len(), 50);
+        assert_eq!(stats.latency_ns.len(), 50);
+        assert!(stats.latency_ns.max() >= stats.step_ns.min());
         // 50 periods of 1 ms: the loop cannot finish early.
         assert!(stats.elapsed_ns >= 49_000_000, "{}", stats.elapsed_ns);
         assert_eq!(stats.allocations, 0, "capacity was reserved");
