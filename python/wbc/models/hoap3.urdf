@@ -1,0 +1,1 @@
+../../../models/hoap3.urdf
