@@ -197,7 +197,7 @@ def test_cli_parser() -> None:
 
 def test_cli_names_a_missing_model(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     missing = tmp_path / "nope.urdf"
-    assert main(["stability", "--urdf", str(missing), "--no-video", "--out", str(tmp_path)]) == 2
+    assert main(["stability", "--urdf", str(missing), "--no-video", "--out", str(tmp_path)]) == 3
     err = capsys.readouterr().err
-    assert str(missing) in err and "--urdf" in err
+    assert err == f"wbc-sim: model {missing}: no such file\n"
     assert not (tmp_path / "stability-on").exists()

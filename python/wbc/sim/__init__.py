@@ -4,18 +4,28 @@ The MuJoCo plant (:mod:`wbc.plant`) and the controller run together at
 1 kHz. :func:`run_experiment` runs one experiment with the stabilizer on or
 off; :data:`EXPERIMENTS` holds the four scenarios; :func:`write_comparison`
 tabulates several runs.
+
+The names are loaded on first use, so that ``wbc.sim.cli`` starts (and tells
+what is missing) without the ``[sim]`` extra installed.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
+from typing import Any
 
 # Offscreen rendering for the videos, chosen before MuJoCo is first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from .experiments import EXPERIMENTS, Experiment
-from .runner import RunResult, StepInfo, run_experiment
-from .table import write_comparison
+_EXPORTS = {
+    "EXPERIMENTS": "experiments",
+    "Experiment": "experiments",
+    "RunResult": "runner",
+    "StepInfo": "runner",
+    "run_experiment": "runner",
+    "write_comparison": "table",
+}
 
 __all__ = [
     "EXPERIMENTS",
@@ -25,3 +35,10 @@ __all__ = [
     "run_experiment",
     "write_comparison",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), name)

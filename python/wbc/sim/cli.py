@@ -4,18 +4,53 @@ Examples::
 
     wbc-sim stability --stabilizer on --out runs
     wbc-sim all --out runs --no-video
+    wbc-sim stability --duration 2 --json
+
+Exit codes: 0 every run stayed up, 1 a run fell, 2 usage, 3 bad input file,
+4 runtime (missing ``[sim]`` dependencies, unwritable outputs), 130 interrupted.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
+
+from . import inputs, requirements
+from .exit_codes import EXIT_CODES_HELP, Exit
 
 EXPERIMENT_NAMES = ("stability", "slope", "walk-slope", "walk-payload")
+
+
+def _number(minimum: float, strict: bool) -> Callable[[str], float]:
+    """An argparse type: a finite float above ``minimum`` (or at it, unless ``strict``)."""
+
+    def parse(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not math.isfinite(x) or x < minimum or (strict and x == minimum):
+            bound = f"> {minimum:g}" if strict else f">= {minimum:g}"
+            raise argparse.ArgumentTypeError(f"{text} is out of range: must be finite and {bound}")
+        return x
+
+    return parse
+
+
+def _seed(text: str) -> int:
+    try:
+        seed = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= seed < 2**32:
+        raise argparse.ArgumentTypeError(f"{text} is out of range: must be in [0, 2^32)")
+    return seed
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -28,6 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
             "flat feet, after a settling stance. Each run writes summary.json, plots, an MCAP log and a "
             "video into OUT/<experiment>-<on|off>/."
         ),
+        epilog=EXIT_CODES_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
         "experiment",
@@ -44,20 +81,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("wbc-sim-out"), help="output directory")
     p.add_argument(
         "--duration",
-        type=float,
+        type=_number(0.0, strict=True),
         default=None,
-        help="run time after the settling stance [s] (default: the experiment's)",
+        help="run time after the settling stance [s], > 0 (default: the experiment's)",
     )
     p.add_argument("--no-video", action="store_true", help="do not render a video")
-    p.add_argument("--seed", type=int, default=0, help="random seed (recorded in the summary)")
     p.add_argument(
-        "--settle", type=float, default=1.0, help="stance time before the experiment [s]"
+        "--seed", type=_seed, default=0, help="random seed (recorded in the summary), in [0, 2^32)"
     )
     p.add_argument(
-        "--urdf", type=Path, default=None, help="robot URDF (default: models/hoap3.urdf)"
+        "--settle",
+        type=_number(0.0, strict=False),
+        default=1.0,
+        help="stance time before the experiment [s], >= 0 (default 1)",
     )
     p.add_argument(
-        "--config", type=Path, default=None, help="controller TOML (default: models/hoap3.toml)"
+        "--urdf",
+        type=Path,
+        default=None,
+        help="robot URDF (default: HOAP-3's, shipped in wbc.models)",
+    )
+    p.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        help="controller TOML (default: HOAP-3's, shipped in wbc.models)",
     )
     p.add_argument(
         "--joint-state",
@@ -72,6 +120,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="a sole plate touching the ground is not a fall (default: only the FSRs may)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the runs' summaries as one JSON object on stdout (and nothing else there)",
+    )
     return p
 
 
@@ -95,27 +148,54 @@ def _print_run(result: Any) -> None:
         print(f"  {kind:10s} {path}")
 
 
+def _failed(summary: dict[str, Any]) -> bool:
+    """Whether a run ended fallen or on a refused step."""
+    return bool(summary["fell"]) or (
+        summary.get("fall_cause") is not None and not summary["interrupted"]
+    )
+
+
+def _json_report(results: list[Any], comparison: list[Path]) -> str:
+    runs = [
+        {
+            **r.summary,
+            "directory": str(r.directory),
+            "files": {k: str(v) for k, v in r.files.items()},
+        }
+        for r in results
+    ]
+    return json.dumps({"runs": runs, "comparison": [str(p) for p in comparison]}, indent=2)
+
+
+def _error(message: str, code: Exit) -> int:
+    print(f"wbc-sim: {message}", file=sys.stderr)
+    return int(code)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``wbc-sim``; returns the exit status."""
+    """Entry point of ``wbc-sim``; returns the exit status (see :class:`Exit`)."""
     args = build_parser().parse_args(argv)
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from .runner import DEFAULT_CONFIG, DEFAULT_URDF, run_experiment
+    absent = requirements.missing(video=not args.no_video)
+    if absent:
+        return _error(requirements.missing_message(absent), Exit.RUNTIME)
+
+    from .. import models
+
+    urdf = args.urdf or models.HOAP3_URDF
+    config = args.config or models.HOAP3_CONFIG
+    try:
+        inputs.load(Path(urdf), Path(config))
+    except inputs.BadInput as e:
+        return _error(str(e), Exit.BAD_INPUT)
+
+    from .runner import run_experiment
     from .table import write_comparison
 
-    urdf = args.urdf or DEFAULT_URDF
-    config = args.config or DEFAULT_CONFIG
-    for path, flag in ((urdf, "--urdf"), (config, "--config")):
-        if not Path(path).is_file():
-            print(
-                f"wbc-sim: {path} not found; run from the wbc repository root "
-                f"(models/ holds hoap3.urdf and hoap3.toml) or pass {flag}",
-                file=sys.stderr,
-            )
-            return 2
     names = list(EXPERIMENT_NAMES) if args.experiment == "all" else [args.experiment]
     switch = args.stabilizer or ("both" if args.experiment == "all" else "on")
     settings = {"on": [True], "off": [False], "both": [True, False]}[switch]
-    summaries = []
+    results = []
     try:
         for name in names:
             for on in settings:
@@ -133,22 +213,29 @@ def main(argv: Sequence[str] | None = None) -> int:
                     joint_state=args.joint_state,
                     sole_contact_ok=args.sole_contact_ok,
                 )
-                summaries.append(result.summary)
-                _print_run(result)
+                results.append(result)
+                if not args.json:
+                    _print_run(result)
     except KeyboardInterrupt:
         print(
             "interrupted: the current run's summary.json and log.mcap are written", file=sys.stderr
         )
-        if summaries:
-            write_comparison(summaries, args.out)
-        return 130
+        if results:
+            write_comparison([r.summary for r in results], args.out)
+        return int(Exit.INTERRUPTED)
+    except OSError as e:
+        return _error(f"cannot write the outputs: {e}", Exit.RUNTIME)
     except RuntimeError as e:
-        print(f"wbc-sim: {e}", file=sys.stderr)
-        return 2
-    if len(summaries) > 1:
-        for path in write_comparison(summaries, args.out):
-            print(f"comparison: {path}")
-    return 0
+        return _error(str(e), Exit.RUNTIME)
+    comparison: list[Path] = []
+    if len(results) > 1:
+        comparison = list(write_comparison([r.summary for r in results], args.out))
+        if not args.json:
+            for path in comparison:
+                print(f"comparison: {path}")
+    if args.json:
+        print(_json_report(results, comparison))
+    return int(Exit.FELL if any(_failed(r.summary) for r in results) else Exit.OK)
 
 
 if __name__ == "__main__":

@@ -23,18 +23,14 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .. import models
 from ..hoap3 import STANDING_POSTURE
 from .experiments import EXPERIMENTS, Experiment
 
-
-def _model_file(name: str) -> Path:
-    """``models/<name>`` of the source tree this package sits in, else of the working directory."""
-    here = Path(__file__).resolve().parents[3] / "models" / name
-    return here if here.exists() else Path.cwd() / "models" / name
-
-
-DEFAULT_URDF = _model_file("hoap3.urdf")
-DEFAULT_CONFIG = _model_file("hoap3.toml")
+DEFAULT_URDF = models.HOAP3_URDF
+"""The robot of every run unless told otherwise: HOAP-3, shipped in :mod:`wbc.models`."""
+DEFAULT_CONFIG = models.HOAP3_CONFIG
+"""HOAP-3's controller configuration, shipped in :mod:`wbc.models`."""
 SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
 JOINT_STATES = ("command", "measured")
@@ -148,13 +144,21 @@ class Trace:
 
 
 class Progress:
-    """A progress bar over simulated time: tqdm if installed, else a plain line."""
+    """A progress bar over simulated time: tqdm if installed, else a plain line.
+
+    It reads ``label |####      | 3.20/10.00 sim s [wall time]`` and, when the
+    run stops early (a fall), it ends full at the time the run ended
+    (``4.00/4.00``) rather than stranded short of the planned total.
+    """
+
+    FORMAT = "{desc} |{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]"
+    """The tqdm bar format: simulated seconds with two decimals."""
 
     def __init__(self, total: float, label: str, enabled: bool = True) -> None:
         self.total = total
         self.label = label
         self.enabled = enabled
-        self._done = 0.0
+        self._t = 0.0
         self._bar: Any = None
         self._last_print = 0.0
         if enabled:
@@ -162,7 +166,7 @@ class Progress:
                 from tqdm import tqdm
 
                 self._bar = tqdm(
-                    total=round(total, 3), desc=label, unit="sim s", leave=True, dynamic_ncols=True
+                    total=total, desc=label, bar_format=self.FORMAT, leave=True, dynamic_ncols=True
                 )
             except ImportError:
                 self._bar = None
@@ -171,27 +175,36 @@ class Progress:
         """Move the bar to simulated time ``t``."""
         if not self.enabled:
             return
+        self._t = min(t, self.total)
         if self._bar is not None:
-            self._bar.update(round(t - self._done, 3))
-            self._done = t
+            self._bar.update(self._t - self._bar.n)
             return
         now = time.monotonic()
         if now - self._last_print > 0.5:
             self._last_print = now
-            frac = min(t / self.total, 1.0) if self.total > 0 else 1.0
-            n = int(30 * frac)
-            sys.stderr.write(
-                f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {t:6.2f}/{self.total:.2f} s"
-            )
-            sys.stderr.flush()
+            self._print_line()
+
+    def _print_line(self) -> None:
+        frac = min(self._t / self.total, 1.0) if self.total > 0 else 1.0
+        n = int(30 * frac)
+        sys.stderr.write(
+            f"\r{self.label} |{'#' * n}{' ' * (30 - n)}| {self._t:.2f}/{self.total:.2f} sim s"
+        )
+        sys.stderr.flush()
 
     def close(self) -> None:
-        """Finish the bar."""
+        """Finish the bar at the last time given to :meth:`update`."""
         if not self.enabled:
             return
         if self._bar is not None:
+            # A run that stopped early (a fall) ends the bar at its own end time.
+            self._bar.total = self._t
+            self._bar.n = self._t
+            self._bar.refresh()
             self._bar.close()
         else:
+            self.total = self._t
+            self._print_line()
             sys.stderr.write("\n")
 
 

@@ -1,0 +1,134 @@
+"""The run's input files, checked before simulating: one line per error.
+
+A URDF or controller TOML that the controller refuses becomes a :class:`BadInput`
+whose message names the file, the line and the field, e.g.
+``config robot.toml:12: field `gains.com`: must be in [0, 1]``, the form the ``wbc``
+binary uses.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import re
+from pathlib import Path
+from typing import Any
+
+_PARSE = re.compile(r"^(?P<origin>.*), line (?P<line>\d+): (?P<message>.*)$", re.DOTALL)
+_FIELD = re.compile(r"^config field '(?P<field>[^']+)': (?P<message>.*)$", re.DOTALL)
+_NAMED = re.compile(r"`(?P<field>[A-Za-z0-9_.]+)`")
+_TABLE = re.compile(r"^\s*\[\[?\s*(?P<name>[^\]]+?)\s*\]\]?\s*(#.*)?$")
+_KEY = re.compile(r"^\s*(?P<key>[A-Za-z0-9_.\"'-]+)\s*=")
+_ELEMENT = re.compile(r"^(?P<kind>joint|link) '(?P<name>[^']+)'")
+_XML_LINE = re.compile(r"\bLine: (?P<line>\d+)")
+
+
+class BadInput(Exception):
+    """An input file the run cannot use; ``str()`` is the one-line message."""
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
+def toml_key_lines(text: str) -> list[tuple[int, str]]:
+    """``(line, dotted key)`` of every ``key = value`` statement of a TOML document.
+
+    Enough for hand-written files: one statement per line, tables by ``[header]``.
+    """
+    table: list[str] = []
+    keys: list[tuple[int, str]] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        header = _TABLE.match(line)
+        if header:
+            table = [p.strip().strip("\"'") for p in header["name"].split(".")]
+            continue
+        key = _KEY.match(line)
+        if key:
+            parts = [p.strip().strip("\"'") for p in key["key"].split(".")]
+            keys.append((number, ".".join(table + parts)))
+    return keys
+
+
+def toml_field_line(text: str, field: str) -> int | None:
+    """The line of the statement that sets ``field`` (dotted, ``*`` allowed), if any."""
+    for number, key in toml_key_lines(text):
+        if fnmatch.fnmatchcase(key, field) or field.startswith(key + "."):
+            return number
+    return None
+
+
+def toml_line_field(text: str, line: int) -> str | None:
+    """The dotted key set on ``line`` (or the closest statement above it), if any."""
+    best = None
+    for number, key in toml_key_lines(text):
+        if number <= line:
+            best = key
+    return best
+
+
+def config_error_message(path: Path, error: Exception) -> str:
+    """The one-line form of a ``wbc.ConfigError`` raised for the file ``path``."""
+    message = _one_line(str(error))
+    try:
+        text = path.read_text()
+    except OSError:
+        return f"config {path}: {message}"
+    parse = _PARSE.match(message)
+    if parse:
+        line = int(parse["line"])
+        named = _NAMED.search(parse["message"])
+        field = toml_line_field(text, line)
+        if named is None and field is not None:
+            return f"config {path}:{line}: field `{field}`: {parse['message']}"
+        return f"config {path}:{line}: {parse['message']}"
+    invalid = _FIELD.match(message)
+    if invalid:
+        field = invalid["field"]
+        line = toml_field_line(text, field)
+        where = f"{path}:{line}" if line is not None else f"{path} (default value)"
+        return f"config {where}: field `{field}`: {invalid['message']}"
+    return f"config {path}: {message}"
+
+
+def model_error_message(path: Path, error: Exception) -> str:
+    """The one-line form of a ``wbc.ModelError`` (or a MuJoCo error) for the URDF ``path``."""
+    message = _one_line(str(error))
+    xml = _XML_LINE.search(message)
+    if xml is not None:
+        return f"model {path}:{xml['line']}: {message}"
+    element = _ELEMENT.match(message)
+    if element is not None:
+        try:
+            lines = path.read_text().splitlines()
+        except OSError:
+            lines = []
+        tag = re.compile(
+            rf"<{element['kind']}\b[^>]*\bname\s*=\s*[\"']{re.escape(element['name'])}[\"']"
+        )
+        for number, line in enumerate(lines, start=1):
+            if tag.search(line):
+                return f"model {path}:{number}: {message}"
+    return f"model {path}: {message}"
+
+
+def load(urdf: Path, config: Path) -> tuple[Any, Any]:
+    """The model and the controller configuration, checked against each other.
+
+    Raises:
+        BadInput: a file is missing, unreadable or refused; the message is one line.
+    """
+    import wbc
+
+    for path, what in ((urdf, "model"), (config, "config")):
+        if not path.is_file():
+            raise BadInput(f"{what} {path}: no such file")
+    try:
+        model = wbc.Model.from_urdf(str(urdf))
+    except ValueError as e:
+        raise BadInput(model_error_message(urdf, e)) from None
+    try:
+        cfg = wbc.ControllerConfig.from_toml(str(config))
+        wbc.Controller(model, cfg)
+    except ValueError as e:
+        raise BadInput(config_error_message(config, e)) from None
+    return model, cfg

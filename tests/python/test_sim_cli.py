@@ -1,0 +1,199 @@
+"""``wbc-sim`` from the outside: the installed console script, its exit codes and errors.
+
+Every run here is the real command in a subprocess started from an empty temporary
+folder, so that nothing of the source tree is within reach: the robot files come from
+the installed package (``wbc.models``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import wbc.models
+
+WBC_SIM = Path(sys.executable).with_name("wbc-sim")
+
+
+def wbc_sim(cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """The installed ``wbc-sim`` with ``args``, run in ``cwd``."""
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    return subprocess.run(
+        [str(WBC_SIM), *args],
+        check=False,
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def one_line(err: str) -> str:
+    """The single line of ``err``; fails if there are more."""
+    lines = err.splitlines()
+    assert len(lines) == 1, f"expected one line, got: {err!r}"
+    return lines[0]
+
+
+def test_console_script_is_installed() -> None:
+    assert WBC_SIM.is_file(), f"no wbc-sim next to {sys.executable}"
+
+
+def test_runs_from_an_empty_folder_with_the_packaged_robot(tmp_path: Path) -> None:
+    r = wbc_sim(
+        tmp_path,
+        *("stability", "--duration", "0.3", "--settle", "0.2", "--no-video", "--quiet"),
+        *("--json", "--out", "out"),
+    )
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    (run,) = report["runs"]
+    assert run["experiment"] == "stability" and run["stabilizer"] is True
+    assert not run["fell"] and run["steps"] == 500
+    assert abs(run["duration"] - 0.5) < 1e-9
+    assert report["comparison"] == []
+    directory = tmp_path / "out" / "stability-on"
+    assert Path(run["directory"]) == Path("out") / "stability-on"
+    for name in ("summary.json", "log.mcap", "com.png", "margins.png", "footprints.png"):
+        assert (directory / name).stat().st_size > 0, name
+    assert json.loads((directory / "summary.json").read_text())["steps"] == 500
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_fall_exits_1(tmp_path: Path) -> None:
+    # The growing sine tips HOAP-3 over after about 3.4 s without the stabilizer.
+    r = wbc_sim(
+        tmp_path,
+        *("stability", "--stabilizer", "off", "--settle", "0.2", "--duration", "8"),
+        *("--no-video", "--quiet", "--out", "out"),
+    )
+    assert r.returncode == 1, r.stderr
+    assert r.stdout.startswith("stability-off: FELL at "), r.stdout
+    summary = json.loads((tmp_path / "out" / "stability-off" / "summary.json").read_text())
+    assert summary["fell"] and 0.2 < summary["fall_time"] < 8.2
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--duration", "-1"], "argument --duration: -1 is out of range: must be finite and > 0"),
+        (["--duration", "0"], "argument --duration: 0 is out of range: must be finite and > 0"),
+        (["--duration", "nan"], "argument --duration: nan is out of range"),
+        (["--duration", "soon"], "argument --duration: 'soon' is not a number"),
+        (["--settle", "-0.5"], "argument --settle: -0.5 is out of range: must be finite and >= 0"),
+        (["--seed", "-3"], "argument --seed: -3 is out of range: must be in [0, 2^32)"),
+        (["--seed", "1.5"], "argument --seed: '1.5' is not an integer"),
+        (["--stabilizer", "maybe"], "argument --stabilizer: invalid choice: 'maybe'"),
+    ],
+)
+def test_usage_errors_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
+    r = wbc_sim(tmp_path, "stability", *args)
+    assert r.returncode == 2
+    assert message in r.stderr.splitlines()[-1], r.stderr
+    assert not (tmp_path / "wbc-sim-out").exists()
+
+
+def test_help_lists_the_exit_codes(tmp_path: Path) -> None:
+    r = wbc_sim(tmp_path, "--help")
+    assert r.returncode == 0
+    for line in ("0    every run stayed up", "1    a run fell", "2    usage", "3    bad input"):
+        assert line in r.stdout, r.stdout
+
+
+def _config_with(tmp_path: Path, key: str, value: str) -> Path:
+    lines = wbc.models.path("hoap3.toml").read_text().splitlines()
+    (i,) = [i for i, line in enumerate(lines) if line.split("=")[0].strip() == key]
+    lines[i] = f"{key} = {value}"
+    path = tmp_path / "robot.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_bad_config_value_names_file_line_and_field(tmp_path: Path) -> None:
+    path = _config_with(tmp_path, "com", "3.0")
+    line = path.read_text().splitlines().index("com = 3.0") + 1
+    r = wbc_sim(tmp_path, "stability", "--config", "robot.toml", "--no-video")
+    assert r.returncode == 3
+    assert one_line(r.stderr) == (
+        f"wbc-sim: config robot.toml:{line}: field `gains.com`: "
+        "must be in [0, 1] (share of the error closed per period)"
+    )
+    assert not (tmp_path / "wbc-sim-out").exists()
+
+
+def test_config_of_the_wrong_type_names_file_line_and_field(tmp_path: Path) -> None:
+    path = _config_with(tmp_path, "com", '"high"')
+    line = path.read_text().splitlines().index('com = "high"') + 1
+    r = wbc_sim(tmp_path, "stability", "--config", "robot.toml", "--no-video")
+    assert r.returncode == 3
+    assert one_line(r.stderr) == (
+        f'wbc-sim: config robot.toml:{line}: field `gains.com`: invalid type: string "high", '
+        "expected f64"
+    )
+
+
+def test_malformed_urdf_names_file_and_line(tmp_path: Path) -> None:
+    lines = wbc.models.path("hoap3.urdf").read_text().splitlines()
+    (i,) = [i for i, line in enumerate(lines) if 'joint name="R_KN_R_AFE_joint"' in line]
+    lines[i] = lines[i].replace('type="revolute"', 'type="revolute" type="fixed"')
+    (tmp_path / "robot.urdf").write_text("\n".join(lines) + "\n")
+    r = wbc_sim(tmp_path, "stability", "--urdf", "robot.urdf", "--no-video")
+    assert r.returncode == 3
+    err = one_line(r.stderr)
+    assert err.startswith(f"wbc-sim: model robot.urdf:{i + 1}: URDF XML error"), err
+    assert "Duplicate attribute" in err
+
+
+def test_urdf_with_a_bad_joint_names_its_line(tmp_path: Path) -> None:
+    lines = wbc.models.path("hoap3.urdf").read_text().splitlines()
+    (i,) = [i for i, line in enumerate(lines) if 'joint name="R_KN_R_AFE_joint"' in line]
+    lines[i + 1] = '    <parent link="GHOST"/>'
+    (tmp_path / "robot.urdf").write_text("\n".join(lines) + "\n")
+    r = wbc_sim(tmp_path, "stability", "--urdf", "robot.urdf", "--no-video")
+    assert r.returncode == 3
+    assert one_line(r.stderr) == (
+        f"wbc-sim: model robot.urdf:{i + 1}: joint 'R_KN_R_AFE_joint': "
+        "parent link 'GHOST' does not exist"
+    )
+
+
+def test_missing_file_exits_3(tmp_path: Path) -> None:
+    r = wbc_sim(tmp_path, "slope", "--config", "none.toml")
+    assert r.returncode == 3
+    assert one_line(r.stderr) == "wbc-sim: config none.toml: no such file"
+
+
+BLOCK_MUJOCO = """
+import sys
+
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("mujoco", "matplotlib"):
+            raise ModuleNotFoundError(f"No module named {name!r}")
+        return None
+
+sys.meta_path.insert(0, Block())
+from wbc.sim.cli import main
+sys.exit(main(["stability", "--out", "out"]))
+"""
+
+
+def test_missing_sim_dependencies_are_named_before_simulating(tmp_path: Path) -> None:
+    r = subprocess.run(
+        [sys.executable, "-c", BLOCK_MUJOCO],
+        check=False,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 4, r.stderr
+    assert one_line(r.stderr) == (
+        "wbc-sim: the simulation needs mujoco, matplotlib, which are not installed; "
+        "install them with: pip install 'wbc[sim]'"
+    )
+    assert not (tmp_path / "out").exists()
