@@ -16,7 +16,7 @@ from wbc.hoap3 import REST_POSTURE
 REPO = Path(__file__).resolve().parents[2]
 HOAP3_URDF = REPO / "models" / "hoap3.urdf"
 
-# Rest ("zero") posture of the HOAP-3 figures, by joint name [rad].
+# Rest ("zero") posture of docs/design.md ("HOAP-3 data"), by joint name [rad].
 HOAP3_REST = REST_POSTURE
 
 

@@ -1,4 +1,4 @@
-"""Checks of models/hoap3.urdf against the HOAP-3 figures (Pinocchio)."""
+"""Checks of models/hoap3.urdf against the HOAP-3 data of docs/design.md (Pinocchio)."""
 
 from pathlib import Path
 

@@ -1,4 +1,4 @@
-"""wbc's kinematics through its Python API, against Pinocchio and against figures.md.
+"""wbc's kinematics through its Python API, against Pinocchio and against the HOAP-3 data of docs/design.md.
 
 Pinocchio (PyPI ``pin``) loads the same URDF file with a fixed base. Joints are
 matched by name and frames by link name (Pinocchio BODY frames); a continuous joint
@@ -257,7 +257,7 @@ def test_random_tree_matches_pinocchio(tree: tuple[RandomTree, Path], max_errors
     compare(model, ref, configurations[-1], other, max_errors, "random trees")
 
 
-# --- figures.md, through wbc's own API ------------------------------------------------
+# --- docs/design.md, "HOAP-3 data", through wbc's own API ------------------------------------------------
 
 
 def test_hoap3_total_mass(hoap3: wbc.Model):
@@ -282,7 +282,7 @@ def test_hoap3_frames_at_zero(hoap3: wbc.Model, frame: str, expected: tuple[floa
 
 
 def test_hoap3_soles_at_rest(hoap3: wbc.Model, hoap3_rest: np.ndarray):
-    # figures.md prints these to 4 digits.
+    # docs/design.md gives these to 4 digits.
     for frame, side in (("R_FOOT", -1.0), ("L_FOOT", 1.0)):
         p = hoap3.frame_placement(hoap3_rest, frame)[:3, 3]
         np.testing.assert_allclose(p, (-0.0251, side * 0.0634, -0.3011), rtol=0, atol=1e-4)

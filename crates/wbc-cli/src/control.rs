@@ -56,10 +56,10 @@ pub fn config_error(path: &Path, e: &ConfigError) -> CliError {
     CliError::bad_input(message)
 }
 
-/// Joints of HOAP-3's rest posture (figures section 4), with the hip yaw and
+/// Joints of HOAP-3's rest posture (docs/design.md, "HOAP-3 data"), with the hip yaw and
 /// roll and the ankle roll at zero so that the feet are parallel, as the
 /// walking pattern keeps them. Joints the model lacks are skipped.
-#[allow(clippy::approx_constant)] // the posture as the HOAP-3 figures print it
+#[allow(clippy::approx_constant)] // the posture as docs/design.md gives it
 const POSTURE: [(&str, f64); 16] = [
     ("CHEST_R_SFE_joint", 0.872665),
     ("R_SFE_R_SAA_joint", -0.523599),

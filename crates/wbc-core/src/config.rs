@@ -36,7 +36,7 @@ pub struct FramesConfig {
     pub body: String,
 }
 
-/// Soles and force sensors (figures.md section 3 for HOAP-3).
+/// Soles and force sensors (docs/design.md, "HOAP-3 data", for HOAP-3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FeetConfig {

@@ -1,5 +1,5 @@
 //! The controller on a kinematic plant (q <- q_cmd): convergence, limits, bounds.
-#![allow(clippy::approx_constant)] // the rest posture as the HOAP-3 figures print it
+#![allow(clippy::approx_constant)] // the rest posture as docs/design.md gives it
 
 mod common;
 
@@ -14,7 +14,7 @@ pub fn hoap3() -> (Model, ControllerConfig) {
     (model, cfg)
 }
 
-/// The rest posture of the HOAP-3 figures, in the model's joint order.
+/// The rest posture of docs/design.md ("HOAP-3 data"), in the model's joint order.
 pub fn rest(model: &Model) -> Vec<f64> {
     let table = [
         ("CHEST_R_SFE_joint", 0.872665),

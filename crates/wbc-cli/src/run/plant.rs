@@ -324,7 +324,7 @@ pub fn cop_of(forces: &[f64], sensors: &[[f64; 2]]) -> Option<[f64; 2]> {
 mod tests {
     use super::*;
 
-    /// HOAP-3's sensors (figures.md section 3) with the feet side by side, in
+    /// HOAP-3's sensors (docs/design.md, "HOAP-3 data") with the feet side by side, in
     /// the right-foot sole frame.
     fn hoap3_feet() -> Feet {
         let right = FootPlacement {

@@ -33,7 +33,7 @@ impl Task for BodyOrientationTask {
         3
     }
 
-    /// Eq. (7) as log(R_d R^T) in the right-foot frame (DESIGN.md section 6),
+    /// Eq. (7) as log(R_d R^T) in the right-foot frame (docs/design.md, "Orientation errors"),
     /// plus the tilt of eq. (20) so the body follows the sphere's radius.
     fn compute(
         &mut self,

@@ -25,7 +25,7 @@ impl Task for RelativeFeetPoseTask {
     }
 
     /// Eq. (2) for the position; eq. (3) replaced by log(R_d R^T) in the right-foot
-    /// frame, the frame of the Jacobian's angular rows (DESIGN.md section 6).
+    /// frame, the frame of the Jacobian's angular rows (docs/design.md, "Orientation errors").
     fn compute(
         &mut self,
         ctx: &TaskContext,
