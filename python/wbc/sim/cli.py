@@ -121,6 +121,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
+        "--viewer",
+        action="store_true",
+        help="watch each run in MuJoCo's viewer, in real time (closing it stops the run)",
+    )
+    p.add_argument(
         "--json",
         action="store_true",
         help="print the runs' summaries as one JSON object on stdout (and nothing else there)",
@@ -180,6 +185,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if absent:
         return _error(requirements.missing_message(absent), Exit.RUNTIME)
 
+    if args.viewer:
+        from .viewer import display_problem
+
+        problem = display_problem()
+        if problem is not None:
+            return _error(problem, Exit.RUNTIME)
+
     from .. import models
 
     urdf = args.urdf or models.HOAP3_URDF
@@ -191,6 +203,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from .runner import run_experiment
     from .table import write_comparison
+    from .viewer import Viewer
 
     names = list(EXPERIMENT_NAMES) if args.experiment == "all" else [args.experiment]
     switch = args.stabilizer or ("both" if args.experiment == "all" else "on")
@@ -199,20 +212,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         for name in names:
             for on in settings:
-                result = run_experiment(
-                    name,
-                    on,
-                    args.out,
-                    duration=args.duration,
-                    video=not args.no_video,
-                    seed=args.seed,
-                    settle=args.settle,
-                    progress=not args.quiet,
-                    urdf=urdf,
-                    config=config,
-                    joint_state=args.joint_state,
-                    sole_contact_ok=args.sole_contact_ok,
-                )
+                viewer = Viewer() if args.viewer else None
+                try:
+                    result = run_experiment(
+                        name,
+                        on,
+                        args.out,
+                        duration=args.duration,
+                        video=not args.no_video,
+                        seed=args.seed,
+                        settle=args.settle,
+                        progress=not args.quiet,
+                        urdf=urdf,
+                        config=config,
+                        joint_state=args.joint_state,
+                        sole_contact_ok=args.sole_contact_ok,
+                        hook=viewer,
+                    )
+                finally:
+                    if viewer is not None:
+                        viewer.close()
                 results.append(result)
                 if not args.json:
                     _print_run(result)
