@@ -59,7 +59,7 @@ pub fn pose_error(
     (dp, dr)
 }
 
-/// Skew-symmetric matrix [v]x, with [v]x u = v x u.
+/// Skew-symmetric matrix `[v]x`, with `[v]x u = v x u`.
 pub fn hat(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }

@@ -1,6 +1,6 @@
 //! Python bindings of wbc-core: the extension module `wbc._wbc`, re-exported by the
 //! `wbc` package. numpy arrays in and out; every core error becomes a Python exception
-//! (see [`errors`]), none of them a panic.
+//! (see `errors.rs`), none of them a panic.
 
 mod config;
 mod controller;
