@@ -312,15 +312,52 @@ class McapLogger:
     a file that ``mcap.reader.NonSeekingReader`` reads up to the last flush.
     """
 
-    def __init__(self, path: str | os.PathLike[str], joint_names: Sequence[str]) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        joint_names: Sequence[str],
+        start_time: float | None = None,
+    ) -> None:
         """Creates (or truncates) ``path`` for a controller of these joints (model
-        order). Raises ``OSError`` when the file cannot be created."""
+        order). Log times are ``start_time`` [s since the Unix epoch; the wall clock
+        now when ``None``] plus the controller time, so Foxglove shows the run at the
+        date it ran. Raises ``OSError`` when the file cannot be created, ``ValueError``
+        for a negative or non-finite ``start_time``."""
 
     def log(self, ctrl: Controller, t: float | None = None) -> None:
         """Writes the last step of ``ctrl`` at time ``t`` [s] (the step's own when
         ``None``). The task layout is fixed at the first call. Raises ``ValueError``
         before the controller's first accepted step, for another joint or task
         layout, after ``close()``, or for a negative or non-finite time."""
+
+    def add_channel(
+        self,
+        topic: str,
+        schema_name: str,
+        schema_encoding: str,
+        schema: bytes,
+        message_encoding: str,
+    ) -> int:
+        """Adds a channel of one's own, e.g. a Foxglove schema: ``add_channel("/tf",
+        "foxglove.FrameTransforms", "protobuf", schema_bytes, "protobuf")``; returns
+        its id for :meth:`write`. The same channel again gives the same id."""
+
+    def write(self, channel: int, t: float, data: bytes) -> None:
+        """Writes one encoded message on a channel of :meth:`add_channel` at
+        controller time ``t`` [s]. Raises ``ValueError`` for an unknown channel, a
+        negative or non-finite time, or after ``close()``."""
+
+    def attach(self, name: str, media_type: str, data: bytes) -> None:
+        """Attaches a file (e.g. the robot's URDF, ``application/xml``), stamped with
+        :attr:`start_time`."""
+
+    @property
+    def start_time(self) -> float:
+        """Log time of controller time 0 [s since the Unix epoch]."""
+
+    @property
+    def start_time_ns(self) -> int:
+        """Log time of controller time 0 [ns since the Unix epoch], exact."""
 
     def flush(self) -> None:
         """Hands the data written so far to the operating system."""

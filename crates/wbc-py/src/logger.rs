@@ -6,7 +6,7 @@ use std::sync::{Mutex, MutexGuard};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use wbc_core::log::{McapLog, TelemetryLog};
+use wbc_core::log::{log_time, unix_now_ns, Encoding, McapLog, TelemetryLog};
 
 use crate::controller::{task_names, PyController};
 use crate::errors::log_error;
@@ -31,11 +31,26 @@ pub struct PyMcapLogger {
     state: Mutex<State>,
     path: PathBuf,
     joint_names: Vec<String>,
+    /// Log time of controller time 0, ns since the Unix epoch.
+    time_origin_ns: u64,
 }
 
 impl PyMcapLogger {
     fn lock(&self) -> MutexGuard<'_, State> {
         self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Runs `f` on the underlying MCAP log, open or not yet opened.
+    fn with_log<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut McapLog) -> Result<T, wbc_core::log::LogError> + Send,
+    ) -> PyResult<T> {
+        py.detach(|| match &mut *self.lock() {
+            State::Created(log) => f(log).map_err(log_error),
+            State::Open(log) => f(log.log_mut()).map_err(log_error),
+            State::Closed => Err(PyValueError::new_err("the log is closed")),
+        })
     }
 
     fn do_close(&self, py: Python<'_>) -> PyResult<()> {
@@ -58,8 +73,27 @@ impl PyMcapLogger {
     /// Creates (or truncates) the file at `path` for a controller of these joints
     /// (in model order). The task channel's layout is taken from the controller at
     /// the first `log` call.
+    ///
+    /// Log times are `start_time` (s since the Unix epoch; the wall clock at
+    /// creation when None) plus the controller time, so that Foxglove shows
+    /// the run at the date it ran; messages keep the controller time in `t`.
     #[new]
-    fn new(py: Python<'_>, path: PathBuf, joint_names: Vec<String>) -> PyResult<PyMcapLogger> {
+    #[pyo3(signature = (path, joint_names, start_time=None))]
+    fn new(
+        py: Python<'_>,
+        path: PathBuf,
+        joint_names: Vec<String>,
+        start_time: Option<f64>,
+    ) -> PyResult<PyMcapLogger> {
+        let time_origin_ns = match start_time {
+            None => unix_now_ns(),
+            Some(s) if s.is_finite() && s >= 0.0 => (s * 1e9).round() as u64,
+            Some(s) => {
+                return Err(PyValueError::new_err(format!(
+                    "start_time {s} is negative or not finite"
+                )))
+            }
+        };
         let mut seen = std::collections::HashSet::new();
         if let Some(d) = joint_names.iter().find(|n| !seen.insert(n.as_str())) {
             return Err(PyValueError::new_err(format!(
@@ -71,6 +105,7 @@ impl PyMcapLogger {
             state: Mutex::new(State::Created(log)),
             path,
             joint_names,
+            time_origin_ns,
         })
     }
 
@@ -98,8 +133,9 @@ impl PyMcapLogger {
                     let joints: Vec<&str> = self.joint_names.iter().map(String::as_str).collect();
                     let names = task_names(c);
                     let tasks: Vec<&str> = names.iter().map(String::as_str).collect();
-                    *state =
-                        State::Open(TelemetryLog::open(log, &joints, &tasks).map_err(log_error)?);
+                    let mut log = TelemetryLog::open(log, &joints, &tasks).map_err(log_error)?;
+                    log.set_time_origin_ns(self.time_origin_ns);
+                    *state = State::Open(log);
                 }
             }
             let log = match &mut *state {
@@ -116,6 +152,66 @@ impl PyMcapLogger {
             log.controller_step(t, &inner.last_q, command, &tel)
                 .map_err(log_error)
         })
+    }
+
+    /// Adds a channel of one's own, e.g. a Foxglove schema:
+    /// `add_channel("/tf", "foxglove.FrameTransforms", "protobuf", schema_bytes,
+    /// "protobuf")`; returns its id for `write`. The same channel again gives the
+    /// same id.
+    fn add_channel(
+        &self,
+        py: Python<'_>,
+        topic: String,
+        schema_name: String,
+        schema_encoding: String,
+        schema: Vec<u8>,
+        message_encoding: String,
+    ) -> PyResult<u16> {
+        let encoding = Encoding {
+            schema_name: &schema_name,
+            schema_encoding: &schema_encoding,
+            schema: &schema,
+            message_encoding: &message_encoding,
+        };
+        let id = self.with_log(py, |log| {
+            log.encoded_channel(&topic, encoding, &std::collections::BTreeMap::new())
+        })?;
+        Ok(id.raw())
+    }
+
+    /// Writes one message (already encoded) on a channel of `add_channel` at
+    /// controller time `t` [s]. Raises `ValueError` for an unknown channel, a
+    /// negative or non-finite time, or after `close()`.
+    fn write(&self, py: Python<'_>, channel: u16, t: f64, data: Vec<u8>) -> PyResult<()> {
+        let time = log_time("McapLogger.write", self.time_origin_ns, t).map_err(log_error)?;
+        self.with_log(py, |log| {
+            log.write(wbc_core::log::ChannelId::from_raw(channel), time, &data)
+        })
+    }
+
+    /// Attaches a file to the log (e.g. the robot's URDF, `application/xml`),
+    /// stamped with `start_time`.
+    fn attach(
+        &self,
+        py: Python<'_>,
+        name: String,
+        media_type: String,
+        data: Vec<u8>,
+    ) -> PyResult<()> {
+        let time = self.time_origin_ns;
+        self.with_log(py, |log| log.attach(&name, &media_type, &data, time))
+    }
+
+    /// Log time of controller time 0, in s since the Unix epoch.
+    #[getter]
+    fn start_time(&self) -> f64 {
+        self.time_origin_ns as f64 * 1e-9
+    }
+
+    /// Log time of controller time 0, in ns since the Unix epoch (exact).
+    #[getter]
+    fn start_time_ns(&self) -> u64 {
+        self.time_origin_ns
     }
 
     /// Hands the data written so far to the operating system.

@@ -26,6 +26,7 @@ import numpy as np
 from .. import models
 from ..hoap3 import STANDING_POSTURE
 from .experiments import EXPERIMENTS, Experiment
+from .foxglove_log import open_log
 
 DEFAULT_URDF = models.HOAP3_URDF
 """The robot of every run unless told otherwise: HOAP-3, shipped in :mod:`wbc.models`."""
@@ -322,7 +323,7 @@ def run_experiment(
         )
 
     mcap_path = directory / "log.mcap"
-    logger = w.McapLogger(str(mcap_path), joint_names)
+    logger = open_log(w.McapLogger(str(mcap_path), joint_names), model, plant, urdf, config)
     files["mcap"] = mcap_path
     recorder = _open_video(plant, directory / "video.mp4") if video else None
 

@@ -148,6 +148,8 @@ pub fn start(
 ) -> Result<(TelemetrySender, TelemetryWriter), LogError> {
     let names: Vec<&str> = joint_names.iter().map(String::as_str).collect();
     let mut log = TelemetryLog::create(path, &names, &TASKS)?;
+    // Log times are the wall clock at the start plus the loop's time.
+    log.set_time_origin_ns(wbc_core::log::unix_now_ns());
     let nq = names.len();
     let (free_tx, free_rx) = mpsc::sync_channel::<Box<Sample>>(POOL);
     let (full_tx, full_rx) = mpsc::sync_channel::<Box<Sample>>(POOL);

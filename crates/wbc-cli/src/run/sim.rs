@@ -159,6 +159,8 @@ pub fn simulate(
     let joints: Vec<&str> = model.joint_names().iter().map(String::as_str).collect();
     let mut log = TelemetryLog::create(&mcap, &joints, &TASKS)
         .map_err(|e| io_error("cannot create the MCAP log", e))?;
+    // Log times are the wall clock at the start plus the simulated time.
+    log.set_time_origin_ns(wbc_core::log::unix_now_ns());
     let log_err = |e| io_error("MCAP log", e);
 
     let steps = (scenario.duration / dt).round() as u64;

@@ -16,6 +16,19 @@ const FILE_BUFFER_BYTES: usize = 64 * 1024;
 /// Per-message overhead of an MCAP message record (opcode, length, header).
 const MESSAGE_RECORD_OVERHEAD: usize = 1 + 8 + 2 + 4 + 8 + 8;
 
+/// How a channel's schema and messages are encoded, for [`McapLog::encoded_channel`].
+#[derive(Debug, Clone, Copy)]
+pub struct Encoding<'a> {
+    /// Schema name, e.g. `foxglove.FrameTransforms`.
+    pub schema_name: &'a str,
+    /// Schema encoding: `jsonschema`, `protobuf`, ...
+    pub schema_encoding: &'a str,
+    /// The schema itself.
+    pub schema: &'a [u8],
+    /// Message encoding: `json`, `protobuf`, ...
+    pub message_encoding: &'a str,
+}
+
 /// A channel of a [`McapLog`], as handed out by [`McapLog::channel`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ChannelId(pub(crate) u16);
@@ -24,6 +37,12 @@ impl ChannelId {
     /// The MCAP channel id (as a reader reports it in `message.channel.id`).
     pub fn raw(self) -> u16 {
         self.0
+    }
+
+    /// The channel of MCAP id `id`; writing on an id the log never handed
+    /// out is refused with [`LogError::UnknownChannel`].
+    pub fn from_raw(id: u16) -> Self {
+        ChannelId(id)
     }
 }
 
@@ -178,6 +197,34 @@ impl McapLog {
                 source,
             });
         }
+        self.encoded_channel(
+            topic,
+            Encoding {
+                schema_name,
+                schema_encoding: "jsonschema",
+                schema: json_schema.as_bytes(),
+                message_encoding: "json",
+            },
+            metadata,
+        )
+    }
+
+    /// Adds a channel of any encoding, e.g. a Foxglove protobuf schema
+    /// (`schema_encoding` `protobuf`, the schema a serialized
+    /// `FileDescriptorSet`, `message_encoding` `protobuf`). The bytes are
+    /// not checked. Adding the same channel again returns the same id.
+    pub fn encoded_channel(
+        &mut self,
+        topic: &str,
+        encoding: Encoding<'_>,
+        metadata: &BTreeMap<String, String>,
+    ) -> Result<ChannelId, LogError> {
+        let Encoding {
+            schema_name,
+            schema_encoding,
+            schema,
+            message_encoding,
+        } = encoding;
         let path = &self.path;
         let writer = self.writer.as_mut().ok_or(LogError::Finished)?;
         let mcap_err = |source| LogError::Mcap {
@@ -185,10 +232,10 @@ impl McapLog {
             source,
         };
         let schema = writer
-            .add_schema(schema_name, "jsonschema", json_schema.as_bytes())
+            .add_schema(schema_name, schema_encoding, schema)
             .map_err(mcap_err)?;
         let id = writer
-            .add_channel(schema, topic, "json", metadata)
+            .add_channel(schema, topic, message_encoding, metadata)
             .map_err(mcap_err)?;
         let index = usize::from(id);
         if self.sequences.len() <= index {
@@ -238,6 +285,32 @@ impl McapLog {
             self.flush_anchor_ns = Some(log_time_ns);
         }
         Ok(())
+    }
+
+    /// Attaches a file (e.g. the robot's URDF, media type `application/xml`)
+    /// at `log_time_ns`. The current chunk is closed first.
+    pub fn attach(
+        &mut self,
+        name: &str,
+        media_type: &str,
+        data: &[u8],
+        log_time_ns: u64,
+    ) -> Result<(), LogError> {
+        let writer = self.writer.as_mut().ok_or(LogError::Finished)?;
+        let attachment = mcap::Attachment {
+            log_time: log_time_ns,
+            create_time: log_time_ns,
+            name: name.to_string(),
+            media_type: media_type.to_string(),
+            data: std::borrow::Cow::Borrowed(data),
+        };
+        writer
+            .attach(&attachment)
+            .map_err(|source| LogError::Mcap {
+                path: self.path.clone(),
+                source,
+            })?;
+        self.flush()
     }
 
     /// Closes the current chunk and writes it, and everything before it, to

@@ -49,8 +49,8 @@ mod controller_step;
 mod mcap_writer;
 pub mod schemas;
 
-pub use mcap_writer::{ChannelId, Compression, LogOptions, McapLog};
-pub use schemas::{TelemetryLog, TelemetryNames};
+pub use mcap_writer::{ChannelId, Compression, Encoding, LogOptions, McapLog};
+pub use schemas::{log_time, unix_now_ns, TelemetryLog, TelemetryNames};
 
 use std::path::PathBuf;
 

@@ -285,12 +285,22 @@ fn check_names(names: &[&str]) -> Result<(), LogError> {
     Ok(())
 }
 
-fn log_time(topic: &'static str, t: f64) -> Result<u64, LogError> {
+/// The log time of controller time `t` [s] for a log whose time 0 is
+/// `origin_ns`; `topic` names the channel in the error for a negative or
+/// non-finite `t`.
+pub fn log_time(topic: &'static str, origin_ns: u64, t: f64) -> Result<u64, LogError> {
     if !t.is_finite() || t < 0.0 {
         return Err(LogError::BadTime { topic, t });
     }
     // Saturates beyond ~584 years, which is not a controller time.
-    Ok((t * 1e9).round() as u64)
+    Ok(origin_ns.saturating_add((t * 1e9).round() as u64))
+}
+
+/// The wall clock now, in ns since the Unix epoch (0 if the clock is before it).
+pub fn unix_now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
 }
 
 /// The channels of a [`TelemetryLog`].
@@ -325,6 +335,8 @@ pub struct TelemetryLog {
     /// `"name":` of each task, escaped once.
     task_keys: Vec<String>,
     buf: String,
+    /// Log time of controller time 0, in ns since the Unix epoch.
+    time_origin_ns: u64,
 }
 
 impl TelemetryLog {
@@ -416,7 +428,22 @@ impl TelemetryLog {
             },
             task_keys,
             buf,
+            time_origin_ns: 0,
         })
+    }
+
+    /// Sets the log time of controller time 0, in ns since the Unix epoch
+    /// (default 0): with [`unix_now_ns`] at the start of a run, Foxglove shows
+    /// the run at the date and hour it ran. Messages keep the controller time
+    /// in their `t` field.
+    pub fn set_time_origin_ns(&mut self, origin_ns: u64) {
+        self.time_origin_ns = origin_ns;
+    }
+
+    /// The log time of controller time `t` [s], in ns; `topic` names the
+    /// channel in the error for a negative or non-finite `t`.
+    pub fn log_time_ns(&self, topic: &'static str, t: f64) -> Result<u64, LogError> {
+        log_time(topic, self.time_origin_ns, t)
     }
 
     /// The joints and tasks this log was opened with.
@@ -462,7 +489,7 @@ impl TelemetryLog {
         position: &[f64],
         command: &[f64],
     ) -> Result<(), LogError> {
-        let time = log_time(JOINT_STATE, t)?;
+        let time = self.log_time_ns(JOINT_STATE, t)?;
         let n = self.names.joints.len();
         for (field, got) in [("position", position.len()), ("command", command.len())] {
             if got != n {
@@ -484,7 +511,7 @@ impl TelemetryLog {
 
     /// `/com`: desired and actual centre of mass.
     pub fn com(&mut self, t: f64, desired: &[f64; 3], actual: &[f64; 3]) -> Result<(), LogError> {
-        let time = log_time(COM, t)?;
+        let time = self.log_time_ns(COM, t)?;
         self.begin(t);
         self.buf.push_str(",\"desired\":");
         push_vec(&mut self.buf, desired);
@@ -502,7 +529,7 @@ impl TelemetryLog {
         left: &[f64; 2],
         right: &[f64; 2],
     ) -> Result<(), LogError> {
-        let time = log_time(ZMP, t)?;
+        let time = self.log_time_ns(ZMP, t)?;
         self.begin(t);
         for (key, v) in [
             (",\"desired\":", desired),
@@ -526,7 +553,7 @@ impl TelemetryLog {
         tilt: &[f64; 3],
         enabled: bool,
     ) -> Result<(), LogError> {
-        let time = log_time(STABILIZER, t)?;
+        let time = self.log_time_ns(STABILIZER, t)?;
         self.begin(t);
         self.buf.push_str(",\"zmp_error\":");
         push_vec(&mut self.buf, zmp_error);
@@ -544,7 +571,7 @@ impl TelemetryLog {
     /// `/task_errors`: one error vector per task, in the order of the task
     /// names; the norms are computed here.
     pub fn task_errors(&mut self, t: f64, errors: &[&[f64]]) -> Result<(), LogError> {
-        let time = log_time(TASK_ERRORS, t)?;
+        let time = self.log_time_ns(TASK_ERRORS, t)?;
         if errors.len() != self.task_keys.len() {
             return Err(LogError::Length {
                 topic: TASK_ERRORS,
@@ -583,7 +610,7 @@ impl TelemetryLog {
         mx_min: f64,
         my_min: f64,
     ) -> Result<(), LogError> {
-        let time = log_time(MARGINS, t)?;
+        let time = self.log_time_ns(MARGINS, t)?;
         self.begin(t);
         for (key, v) in [
             (",\"mx\":", mx),

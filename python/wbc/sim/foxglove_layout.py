@@ -1,0 +1,131 @@
+"""The Foxglove layout shipped with wbc (``docs/foxglove-layout.json``).
+
+The 3D panel draws the robot from ``/robot_description`` at the transforms of
+``/tf``, with the CoM, the ZMPs, the footprints and the support polygon of
+``/scene``; plots beside it show the CoM and the ZMP along x and y (desired
+against actual, in metres) and the stability margins. Built with the Foxglove
+SDK's layout types, so that it stays a layout Foxglove loads.
+
+Regenerate the file with ``python -m wbc.sim.foxglove_layout docs/foxglove-layout.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from .foxglove_log import ROBOT_DESCRIPTION_TOPIC, SCENE_TOPIC, WORLD
+
+
+def _plot(title: str, series: list[tuple[str, str]], y_label: str) -> Any:
+    import foxglove.layouts as fl
+
+    return fl.PlotPanel(
+        title=title,
+        config=fl.PlotConfig(
+            paths=[fl.PlotSeries(value=path, label=label, enabled=True) for path, label in series],
+            show_legend=True,
+            legend_display="top",
+            y_axis_label=y_label,
+        ),
+    )
+
+
+def layout() -> Any:
+    """The layout, as a ``foxglove.layouts.Layout``."""
+    import foxglove.layouts as fl
+
+    three_d = fl.ThreeDeePanel(
+        title="HOAP-3",
+        config=fl.ThreeDeeConfig(
+            follow_tf="R_FOOT",
+            follow_mode="follow-position",
+            layers={
+                "grid": fl.BaseRendererGridLayerSettings(
+                    layer_id="foxglove.Grid",
+                    instance_id="grid",
+                    label="Ground",
+                    frame_id=WORLD,
+                    size=2.0,
+                    divisions=20,
+                ),
+                "robot": fl.BaseRendererUrdfLayerSettings(
+                    layer_id="foxglove.Urdf",
+                    instance_id="robot",
+                    label="HOAP-3",
+                    source_type="topic",
+                    topic=ROBOT_DESCRIPTION_TOPIC,
+                    control_mode="transforms",
+                    display_mode="visual",
+                    fallback_color="#c0c0c0",
+                ),
+            },
+            topics={SCENE_TOPIC: fl.BaseRendererSceneUpdateTopicSettings(visible=True)},
+        ),
+    )
+    plots = fl.SplitContainer(
+        direction="column",
+        items=[
+            fl.SplitItem(
+                content=_plot(
+                    "CoM [m]",
+                    [
+                        ("/com.desired.x", "desired x"),
+                        ("/com.actual.x", "actual x"),
+                        ("/com.desired.y", "desired y"),
+                        ("/com.actual.y", "actual y"),
+                    ],
+                    "m",
+                )
+            ),
+            fl.SplitItem(
+                content=_plot(
+                    "ZMP [m]",
+                    [
+                        ("/zmp.desired.x", "desired x"),
+                        ("/zmp.measured.x", "measured x"),
+                        ("/zmp.desired.y", "desired y"),
+                        ("/zmp.measured.y", "measured y"),
+                    ],
+                    "m",
+                )
+            ),
+            fl.SplitItem(
+                content=_plot(
+                    "Stability margins [m]",
+                    [("/margins.mx", "Mx"), ("/margins.my", "My")],
+                    "m",
+                )
+            ),
+        ],
+    )
+    return fl.Layout(
+        content=fl.SplitContainer(
+            direction="row",
+            items=[
+                fl.SplitItem(proportion=3, content=three_d),
+                fl.SplitItem(proportion=2, content=plots),
+            ],
+        )
+    )
+
+
+def layout_json() -> str:
+    """The layout as the JSON Foxglove imports, indented."""
+    return json.dumps(json.loads(layout().to_json()), indent=2) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write the layout to the file named by the only argument."""
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m wbc.sim.foxglove_layout OUT.json", file=sys.stderr)
+        return 2
+    Path(args[0]).write_text(layout_json())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,186 @@
+"""The run's MCAP log as Foxglove reads it: read back with the ``mcap`` reader.
+
+The 3D channels (``foxglove.FrameTransforms``, ``foxglove.SceneUpdate``), the URDF
+attached and on ``/robot_description``, wall-clock log times, and the shipped layout.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+import wbc
+import wbc.models
+from mcap.reader import make_reader
+from wbc.scenes import FlatScene
+from wbc.sim import Experiment, run_experiment
+from wbc.sim.foxglove_layout import layout_json
+from wbc.sim.foxglove_log import RATE, convex_hull, urdf_joints
+
+REPO = Path(__file__).resolve().parents[2]
+STAND = Experiment(
+    name="standing",
+    title="standing on flat ground",
+    duration=1.0,
+    make_scene=lambda settle: FlatScene(),
+    start=lambda ctrl: ctrl.set_reference_stance(),
+)
+JSON_TOPICS = ("/joint_state", "/com", "/zmp", "/stabilizer", "/task_errors", "/margins")
+
+
+@pytest.fixture(scope="module")
+def log(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    out = tmp_path_factory.mktemp("foxglove")
+    before = time.time_ns()
+    run_experiment(STAND, True, out, duration=0.3, settle=0.2, video=False, progress=False)
+    after = time.time_ns()
+    messages = defaultdict(list)
+    with (out / "standing-on" / "log.mcap").open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        attachments = list(reader.iter_attachments())
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            messages[channel.topic].append((schema, channel, message))
+    return {
+        "before": before,
+        "after": after,
+        "summary": summary,
+        "attachments": attachments,
+        "messages": messages,
+    }
+
+
+def test_schemas_and_encodings(log: dict) -> None:
+    s = log["summary"]
+    found = {
+        ch.topic: (s.schemas[ch.schema_id].name, s.schemas[ch.schema_id].encoding)
+        for ch in s.channels.values()
+    }
+    assert found == {
+        "/tf": ("foxglove.FrameTransforms", "protobuf"),
+        "/scene": ("foxglove.SceneUpdate", "protobuf"),
+        "/robot_description": ("std_msgs/String", "jsonschema"),
+        "/joint_state": ("wbc.JointState", "jsonschema"),
+        "/com": ("wbc.Com", "jsonschema"),
+        "/zmp": ("wbc.Zmp", "jsonschema"),
+        "/stabilizer": ("wbc.Stabilizer", "jsonschema"),
+        "/task_errors": ("wbc.TaskErrors", "jsonschema"),
+        "/margins": ("wbc.Margins", "jsonschema"),
+    }
+    for ch in s.channels.values():
+        assert ch.message_encoding == ("protobuf" if ch.topic in ("/tf", "/scene") else "json")
+
+
+def test_message_counts(log: dict) -> None:
+    counts = {topic: len(ms) for topic, ms in log["messages"].items()}
+    steps = 500  # 0.2 s settling + 0.3 s at 1 kHz
+    frames = math.ceil(steps / 1000 * RATE)
+    assert counts == {
+        **{topic: steps for topic in JSON_TOPICS},
+        "/tf": frames,
+        "/scene": frames,
+        "/robot_description": 1,
+    }
+
+
+def test_log_times_are_wall_clock_and_monotonic(log: dict) -> None:
+    for topic, ms in log["messages"].items():
+        times = [m.log_time for _, _, m in ms]
+        assert all(b > a for a, b in zip(times, times[1:])), topic
+        assert log["before"] <= times[0] <= log["after"], topic
+    first = log["messages"]["/com"][0][2].log_time
+    for _, _, m in log["messages"]["/com"]:
+        # The message keeps the controller time; the log time is the start plus it.
+        t = json.loads(m.data)["t"]
+        assert m.log_time - first == pytest.approx(t * 1e9, abs=1.0)
+
+
+def test_the_urdf_is_attached_and_published(log: dict) -> None:
+    urdf = wbc.models.path("hoap3.urdf").read_text()
+    (attachment,) = log["attachments"]
+    assert attachment.name == "hoap3.urdf" and attachment.media_type == "application/xml"
+    assert attachment.data.decode() == urdf
+    ((_, _, message),) = log["messages"]["/robot_description"]
+    assert json.loads(message.data) == {"data": urdf}
+
+
+def models_links() -> int:
+    return wbc.models.path("hoap3.urdf").read_text().count("<link ")
+
+
+def test_every_link_has_a_transform(log: dict) -> None:
+    links = {child for _, child in urdf_joints(wbc.models.path("hoap3.urdf").read_text())}
+    assert len(links) == models_links() - 1  # every link but the root WAIST
+    for _, _, m in log["messages"]["/tf"]:
+        for name in (*links, "WAIST", "world"):
+            assert name.encode() in m.data, name
+    for _, _, m in log["messages"]["/scene"]:
+        assert b"R_FOOT" in m.data and b"balance" in m.data
+
+
+def test_urdf_joints_are_the_models_frames() -> None:
+    text = wbc.models.path("hoap3.urdf").read_text()
+    joints = urdf_joints(text)
+    assert len(joints) == text.count("<joint ")
+    model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
+    frames = set(model.frame_names)
+    assert {link for pair in joints for link in pair} <= frames
+
+
+def test_convex_hull() -> None:
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5], [1, 0.5]])
+    hull = convex_hull(square)
+    assert hull.tolist() == [[0, 0], [1, 0], [1, 1], [0, 1]]
+    assert convex_hull(np.array([[0, 0], [1, 1]])).shape == (2, 2)
+
+
+def test_shipped_layout_is_the_generated_one() -> None:
+    shipped = (REPO / "docs" / "foxglove-layout.json").read_text()
+    assert shipped == layout_json(), "regenerate: python -m wbc.sim.foxglove_layout"
+
+
+def test_layout_topics_are_in_the_log(log: dict) -> None:
+    text = layout_json()
+    topics = set(log["messages"])
+    cited = {t for t in topics if f'"{t}' in text}
+    assert {"/robot_description", "/scene", "/com", "/zmp", "/margins"} <= cited
+    layout = json.loads(text)
+    paths = [
+        series["value"]
+        for item in layout["content"]["items"][1]["content"]["items"]
+        for series in item["content"]["config"]["paths"]
+    ]
+    messages = log["messages"]
+    for path in paths:
+        topic, *fields = path.split(".")
+        value = json.loads(messages[topic][0][2].data)
+        for f in fields:
+            value = value[f]
+        assert isinstance(value, float), path
+
+
+def test_logger_start_time_and_own_channels(tmp_path: Path) -> None:
+    model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
+    logger = wbc.McapLogger(tmp_path / "x.mcap", model.joint_names, start_time=1.5e9)
+    assert logger.start_time_ns == 1_500_000_000_000_000_000
+    ch = logger.add_channel("/note", "note", "jsonschema", b'{"type":"object"}', "json")
+    assert logger.add_channel("/note", "note", "jsonschema", b'{"type":"object"}', "json") == ch
+    logger.write(ch, 0.25, b"{}")
+    with pytest.raises(ValueError, match="negative or not finite"):
+        logger.write(ch, -1.0, b"{}")
+    with pytest.raises(ValueError, match="unknown channel|channel"):
+        logger.write(ch + 7, 0.3, b"{}")
+    logger.close()
+    with pytest.raises(ValueError, match="closed"):
+        logger.write(ch, 0.5, b"{}")
+    with (tmp_path / "x.mcap").open("rb") as f:
+        ((_, channel, message),) = list(make_reader(f).iter_messages())
+    assert channel.topic == "/note"
+    assert message.log_time == 1_500_000_000_250_000_000
+    with pytest.raises(ValueError, match="start_time"):
+        wbc.McapLogger(tmp_path / "y.mcap", model.joint_names, start_time=float("nan"))
