@@ -4,13 +4,15 @@ The controller of Galdeano, Chemori, Krut and Fraisse (IJHR 2021): a Rust core w
 these Python bindings.
 
 >>> import wbc
->>> model = wbc.Model.from_urdf("models/hoap3.urdf")
+>>> import wbc.models
+>>> model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
 >>> model.nq
 26
->>> ctrl = wbc.Controller(model, wbc.ControllerConfig.from_toml("models/hoap3.toml"))
+>>> ctrl = wbc.Controller(model, wbc.ControllerConfig.from_toml(wbc.models.path("hoap3.toml")))
 >>> cmd = ctrl.step(q, forces, t)  # doctest: +SKIP
 
-``import wbc`` loads only the compiled core and numpy. The simulation modules
+HOAP-3's files ship in :mod:`wbc.models`. ``import wbc`` loads only the compiled
+core and numpy. The simulation modules
 (``wbc.plant``, ``wbc.scenes``, ``wbc.fall``, ...) need the ``sim`` extra (MuJoCo)
 and are imported on first use, either explicitly (``import wbc.scenes``) or as an
 attribute (``wbc.scenes``).
