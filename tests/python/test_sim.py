@@ -93,7 +93,10 @@ def _mcap_counts(path: Path) -> dict[str, int]:
     counts: dict[str, int] = {}
     with path.open("rb") as f:
         reader = make_reader(f)
-        for _schema, channel, message in reader.iter_messages():
+        for schema, channel, message in reader.iter_messages():
+            # wbc's JSON channels, one message per step (the 3D ones: test_foxglove_log.py).
+            if schema is None or not schema.name.startswith("wbc."):
+                continue
             json.loads(message.data)
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
     return counts
