@@ -13,6 +13,7 @@ Exit codes: 0 every run stayed up, 1 a run fell, 2 usage, 3 bad input file,
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import os
@@ -126,6 +127,16 @@ def build_parser() -> argparse.ArgumentParser:
         help="watch each run in MuJoCo's viewer, in real time (closing it stops the run)",
     )
     p.add_argument(
+        "--live",
+        nargs="?",
+        type=int,
+        const=8765,
+        default=None,
+        metavar="PORT",
+        help="serve the runs to Foxglove over its WebSocket server while they go on "
+        "(ws://localhost:PORT, default 8765)",
+    )
+    p.add_argument(
         "--json",
         action="store_true",
         help="print the runs' summaries as one JSON object on stdout (and nothing else there)",
@@ -192,6 +203,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         if problem is not None:
             return _error(problem, Exit.RUNTIME)
 
+    if args.live is not None and not 0 <= args.live < 65536:
+        build_parser().error(f"argument --live: {args.live} is not a TCP port")
+    if args.live is not None and importlib.util.find_spec("foxglove") is None:
+        return _error(
+            f"--live needs the Foxglove SDK (Python 3.10 or later): {requirements.INSTALL_COMMAND}",
+            Exit.RUNTIME,
+        )
+
     from .. import models
 
     urdf = args.urdf or models.HOAP3_URDF
@@ -209,6 +228,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     switch = args.stabilizer or ("both" if args.experiment == "all" else "on")
     settings = {"on": [True], "off": [False], "both": [True, False]}[switch]
     results = []
+    live = None
+    if args.live is not None:
+        from .live import LiveServer
+
+        try:
+            live = LiveServer(port=args.live)
+        except Exception as e:  # noqa: BLE001 - a port in use, a refused bind
+            return _error(f"--live: cannot serve on port {args.live}: {e}", Exit.RUNTIME)
+        print(f"live: Foxglove WebSocket on ws://localhost:{live.port}", file=sys.stderr)
     try:
         for name in names:
             for on in settings:
@@ -228,6 +256,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         joint_state=args.joint_state,
                         sole_contact_ok=args.sole_contact_ok,
                         hook=viewer,
+                        live=live,
                     )
                 finally:
                     if viewer is not None:
@@ -246,6 +275,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _error(f"cannot write the outputs: {e}", Exit.RUNTIME)
     except RuntimeError as e:
         return _error(str(e), Exit.RUNTIME)
+    finally:
+        if live is not None:
+            live.stop()
     comparison: list[Path] = []
     if len(results) > 1:
         comparison = list(write_comparison([r.summary for r in results], args.out))

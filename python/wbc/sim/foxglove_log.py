@@ -96,6 +96,7 @@ class FoxgloveLog:
         sole: sole length and width [m] (``feet.sole_length``, ``feet.sole_width``).
         frames: the right-foot, left-foot and body frames of the configuration.
         rate: 3D messages per simulated second.
+        live: a :class:`wbc.sim.live.LiveServer` to publish the same messages to.
     """
 
     def __init__(
@@ -107,6 +108,7 @@ class FoxgloveLog:
         sole: tuple[float, float],
         frames: tuple[str, str, str] = ("R_FOOT", "L_FOOT", "WAIST"),
         rate: float = RATE,
+        live: Any = None,
     ) -> None:
         import foxglove.messages as fm
 
@@ -116,9 +118,11 @@ class FoxgloveLog:
         self.sole = sole
         self.right, self.left, self.root = frames
         self.rate = rate
+        self.live = live
         self._fm = fm
         self._next = 0.0
         text = Path(urdf).read_text()
+        self._description = {"data": text}
         self.joints = urdf_joints(text)
         self._tf = self._channel(TF_TOPIC, fm.FrameTransforms)
         self._scene = self._channel(SCENE_TOPIC, fm.SceneUpdate)
@@ -126,7 +130,7 @@ class FoxgloveLog:
             ROBOT_DESCRIPTION_TOPIC, "std_msgs/String", "jsonschema", _STRING_SCHEMA, "json"
         )
         logger.attach(Path(urdf).name, "application/xml", text.encode())
-        logger.write(robot, 0.0, json.dumps({"data": text}).encode())
+        logger.write(robot, 0.0, json.dumps(self._description).encode())
 
     def _channel(self, topic: str, message: Any) -> int:
         schema = message.get_schema()
@@ -145,10 +149,46 @@ class FoxgloveLog:
         if t + 1e-9 < self._next:
             return
         self._next = t + 1.0 / self.rate
-        stamp = self._fm.Timestamp(*divmod(self.logger.start_time_ns + round(t * 1e9), 10**9))
+        ns = self.logger.start_time_ns + round(t * 1e9)
+        stamp = self._fm.Timestamp(*divmod(ns, 10**9))
         q = self.plant.q()
-        self.logger.write(self._tf, t, self._transforms(q, stamp).encode())
-        self.logger.write(self._scene, t, self._scene_update(q, ctrl.telemetry(), stamp).encode())
+        tel = ctrl.telemetry()
+        tf = self._transforms(q, stamp)
+        scene = self._scene_update(q, tel, stamp)
+        self.logger.write(self._tf, t, tf.encode())
+        self.logger.write(self._scene, t, scene.encode())
+        if self.live is not None:
+            self._publish(t, ns, tf, scene, tel)
+
+    def _publish(self, t: float, ns: int, tf: Any, scene: Any, tel: Any) -> None:
+        live = self.live
+        live.send(TF_TOPIC, tf.get_schema(), tf.encode(), ns)
+        live.send(SCENE_TOPIC, scene.get_schema(), scene.encode(), ns)
+        if live.description_due(t):
+            live.send_json(ROBOT_DESCRIPTION_TOPIC, self._description, ns)
+
+        def xyz(v: Any) -> dict[str, float | None]:
+            return {k: _finite(x) for k, x in zip("xyz", v)}
+
+        desired = self._desired_zmp(tel)
+        zmp_desired = xyz(desired[:2]) if desired is not None else {"x": None, "y": None}
+        left, right = tel["zmp_measured"]
+        live.send_json(
+            "/com", {"t": t, "desired": xyz(tel["com_desired"]), "actual": xyz(tel["com"])}, ns
+        )
+        live.send_json(
+            "/zmp",
+            {
+                "t": t,
+                "desired": zmp_desired,
+                "measured": xyz(tel["zmp"]),
+                "left": xyz(left),
+                "right": xyz(right),
+            },
+            ns,
+        )
+        margins = {k: _finite(tel[k]) for k in ("mx", "my", "mx_min", "my_min")}
+        live.send_json("/margins", {"t": t, **margins}, ns)
 
     def close(self) -> None:
         """Finish the file."""
@@ -241,6 +281,12 @@ class FoxgloveLog:
         return np.r_[xy, 0.0]
 
 
+def _finite(x: Any) -> float | None:
+    """``x`` as a float, ``None`` when not finite (JSON has no NaN), as in the log."""
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
 def _read_toml(path: Path) -> dict[str, Any]:
     try:
         import tomllib
@@ -250,7 +296,9 @@ def _read_toml(path: Path) -> dict[str, Any]:
         return tomllib.load(f)
 
 
-def open_log(logger: Any, model: Any, plant: Any, urdf: str | Path, config: str | Path) -> Any:
+def open_log(
+    logger: Any, model: Any, plant: Any, urdf: str | Path, config: str | Path, live: Any = None
+) -> Any:
     """``logger`` with Foxglove's 3D channels (:class:`FoxgloveLog`), or as it is, with a
     notice, when the Foxglove SDK is not installed.
 
@@ -260,6 +308,7 @@ def open_log(logger: Any, model: Any, plant: Any, urdf: str | Path, config: str 
         plant: the plant.
         urdf: the robot description.
         config: the controller configuration (TOML) the run uses: soles and frames.
+        live: a :class:`wbc.sim.live.LiveServer` to publish the 3D messages to.
     """
     import importlib.util
     import sys
@@ -280,4 +329,5 @@ def open_log(logger: Any, model: Any, plant: Any, urdf: str | Path, config: str 
         urdf,
         (float(feet["sole_length"]), float(feet["sole_width"])),
         (frames["right_foot"], frames["left_foot"], frames["body"]),
+        live=live,
     )

@@ -253,6 +253,7 @@ def run_experiment(
     config: str | Path = DEFAULT_CONFIG,
     joint_state: str = "command",
     sole_contact_ok: bool = False,
+    live: Any = None,
 ) -> RunResult:
     """Run one experiment with the stabilizer on or off.
 
@@ -277,6 +278,8 @@ def run_experiment(
         sole_contact_ok: also allow the sole plates (not only the FSR
             spheres) to touch the world; a fall is then only a low waist, a
             tilted trunk or another body's contact.
+        live: a :class:`wbc.sim.live.LiveServer` that also gets the log's 3D
+            messages while the run goes on.
 
     Returns:
         The summary and the files written.
@@ -323,7 +326,9 @@ def run_experiment(
         )
 
     mcap_path = directory / "log.mcap"
-    logger = open_log(w.McapLogger(str(mcap_path), joint_names), model, plant, urdf, config)
+    logger = open_log(
+        w.McapLogger(str(mcap_path), joint_names), model, plant, urdf, config, live=live
+    )
     files["mcap"] = mcap_path
     recorder = _open_video(plant, directory / "video.mp4") if video else None
 
