@@ -16,20 +16,13 @@ import numpy as np
 import pytest
 import wbc
 import wbc.models
+from helpers import STAND
 from mcap.reader import make_reader
-from wbc.scenes import FlatScene
-from wbc.sim import Experiment, run_experiment
+from wbc.sim import run_experiment
 from wbc.sim.foxglove_layout import layout_json
 from wbc.sim.foxglove_log import RATE, convex_hull, urdf_joints
 
 REPO = Path(__file__).resolve().parents[2]
-STAND = Experiment(
-    name="standing",
-    title="standing on flat ground",
-    duration=1.0,
-    make_scene=lambda settle: FlatScene(),
-    start=lambda ctrl: ctrl.set_reference_stance(),
-)
 JSON_TOPICS = ("/joint_state", "/com", "/zmp", "/stabilizer", "/task_errors", "/margins")
 
 

@@ -18,18 +18,11 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
-from wbc.scenes import FlatScene
-from wbc.sim import Experiment, run_experiment
+from helpers import STAND
+from wbc.sim import run_experiment
 from wbc.sim.foxglove_log import RATE
 from wbc.sim.live import LiveServer
 
-STAND = Experiment(
-    name="standing",
-    title="standing on flat ground",
-    duration=1.0,
-    make_scene=lambda settle: FlatScene(),
-    start=lambda ctrl: ctrl.set_reference_stance(),
-)
 TOPICS = {"/tf", "/scene", "/robot_description", "/com", "/zmp", "/margins"}
 
 

@@ -24,19 +24,13 @@ except ImportError:
     # An installed wheel built before the sim package existed: use the sources.
     wbc.__path__.append(str(ROOT / "python" / "wbc"))
 
-from wbc.scenes import FlatScene
-from wbc.sim import EXPERIMENTS, Experiment, StepInfo, run_experiment
+from helpers import STAND
+from wbc.sim import EXPERIMENTS, StepInfo, run_experiment
 from wbc.sim.cli import build_parser, main
 from wbc.sim.runner import core
 from wbc.sim.table import write_comparison
 
-FLAT = Experiment(
-    name="standing",
-    title="standing on flat ground",
-    duration=4.0,
-    make_scene=lambda settle: FlatScene(),
-    start=lambda ctrl: ctrl.set_reference_stance(),
-)
+FLAT = STAND
 
 
 def require_bindings() -> None:

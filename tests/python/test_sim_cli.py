@@ -8,29 +8,20 @@ the installed package (``wbc.models``).
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import wbc.models
+from helpers import BIN, run
 
-WBC_SIM = Path(sys.executable).with_name("wbc-sim")
+WBC_SIM = BIN / "wbc-sim"
 
 
 def wbc_sim(cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
     """The installed ``wbc-sim`` with ``args``, run in ``cwd``."""
-    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
-    return subprocess.run(
-        [str(WBC_SIM), *args],
-        check=False,
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    return run([str(WBC_SIM), *args], cwd)
 
 
 def one_line(err: str) -> str:
@@ -114,34 +105,40 @@ def _config_with(tmp_path: Path, key: str, value: str) -> Path:
     return path
 
 
-def test_bad_config_value_names_file_line_and_field(tmp_path: Path) -> None:
-    path = _config_with(tmp_path, "com", "3.0")
-    line = path.read_text().splitlines().index("com = 3.0") + 1
+@pytest.mark.parametrize(
+    ("value", "reason"),
+    [
+        ("3.0", "must be in [0, 1] (share of the error closed per period)"),
+        ('"high"', 'invalid type: string "high", expected f64'),
+    ],
+)
+def test_bad_config_value_names_file_line_and_field(
+    tmp_path: Path, value: str, reason: str
+) -> None:
+    path = _config_with(tmp_path, "com", value)
+    line = path.read_text().splitlines().index(f"com = {value}") + 1
     r = wbc_sim(tmp_path, "stability", "--config", "robot.toml", "--no-video")
     assert r.returncode == 3
-    assert one_line(r.stderr) == (
-        f"wbc-sim: config robot.toml:{line}: field `gains.com`: "
-        "must be in [0, 1] (share of the error closed per period)"
-    )
+    assert one_line(r.stderr) == f"wbc-sim: config robot.toml:{line}: field `gains.com`: {reason}"
     assert not (tmp_path / "wbc-sim-out").exists()
 
 
-def test_config_of_the_wrong_type_names_file_line_and_field(tmp_path: Path) -> None:
-    path = _config_with(tmp_path, "com", '"high"')
-    line = path.read_text().splitlines().index('com = "high"') + 1
-    r = wbc_sim(tmp_path, "stability", "--config", "robot.toml", "--no-video")
-    assert r.returncode == 3
-    assert one_line(r.stderr) == (
-        f'wbc-sim: config robot.toml:{line}: field `gains.com`: invalid type: string "high", '
-        "expected f64"
-    )
+def _urdf_with(tmp_path: Path, line: int, text: str) -> None:
+    """HOAP-3's URDF as ``robot.urdf`` with line ``line`` (0-based) replaced by ``text``."""
+    lines = wbc.models.path("hoap3.urdf").read_text().splitlines()
+    lines[line] = text
+    (tmp_path / "robot.urdf").write_text("\n".join(lines) + "\n")
+
+
+def _knee_joint_line() -> int:
+    lines = wbc.models.path("hoap3.urdf").read_text().splitlines()
+    (i,) = [i for i, line in enumerate(lines) if 'joint name="R_KN_R_AFE_joint"' in line]
+    return i
 
 
 def test_malformed_urdf_names_file_and_line(tmp_path: Path) -> None:
-    lines = wbc.models.path("hoap3.urdf").read_text().splitlines()
-    (i,) = [i for i, line in enumerate(lines) if 'joint name="R_KN_R_AFE_joint"' in line]
-    lines[i] = lines[i].replace('type="revolute"', 'type="revolute" type="fixed"')
-    (tmp_path / "robot.urdf").write_text("\n".join(lines) + "\n")
+    i = _knee_joint_line()
+    _urdf_with(tmp_path, i, '  <joint name="R_KN_R_AFE_joint" type="revolute" type="fixed">')
     r = wbc_sim(tmp_path, "stability", "--urdf", "robot.urdf", "--no-video")
     assert r.returncode == 3
     err = one_line(r.stderr)
@@ -150,10 +147,8 @@ def test_malformed_urdf_names_file_and_line(tmp_path: Path) -> None:
 
 
 def test_urdf_with_a_bad_joint_names_its_line(tmp_path: Path) -> None:
-    lines = wbc.models.path("hoap3.urdf").read_text().splitlines()
-    (i,) = [i for i, line in enumerate(lines) if 'joint name="R_KN_R_AFE_joint"' in line]
-    lines[i + 1] = '    <parent link="GHOST"/>'
-    (tmp_path / "robot.urdf").write_text("\n".join(lines) + "\n")
+    i = _knee_joint_line()
+    _urdf_with(tmp_path, i + 1, '    <parent link="GHOST"/>')
     r = wbc_sim(tmp_path, "stability", "--urdf", "robot.urdf", "--no-video")
     assert r.returncode == 3
     assert one_line(r.stderr) == (

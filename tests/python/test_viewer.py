@@ -14,17 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from wbc.scenes import FlatScene
-from wbc.sim import Experiment, run_experiment
+from helpers import STAND
+from wbc.sim import run_experiment
 from wbc.sim.viewer import Viewer, ViewerError
-
-STAND = Experiment(
-    name="standing",
-    title="standing on flat ground",
-    duration=1.0,
-    make_scene=lambda settle: FlatScene(),
-    start=lambda ctrl: ctrl.set_reference_stance(),
-)
 
 
 class Window:
