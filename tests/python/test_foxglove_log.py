@@ -30,7 +30,7 @@ JSON_TOPICS = ("/joint_state", "/com", "/zmp", "/stabilizer", "/task_errors", "/
 def log(tmp_path_factory: pytest.TempPathFactory) -> dict:
     out = tmp_path_factory.mktemp("foxglove")
     before = time.time_ns()
-    run_experiment(STAND, True, out, duration=0.3, settle=0.2, video=False, progress=False)
+    run_experiment(STAND, True, out, duration=1.5, settle=0.2, video=False, progress=False)
     after = time.time_ns()
     messages = defaultdict(list)
     with (out / "standing-on" / "log.mcap").open("rb") as f:
@@ -71,8 +71,10 @@ def test_schemas_and_encodings(log: dict) -> None:
 
 def test_message_counts(log: dict) -> None:
     counts = {topic: len(ms) for topic, ms in log["messages"].items()}
-    steps = 500  # 0.2 s settling + 0.3 s at 1 kHz
+    steps = 1700  # 0.2 s settling + 1.5 s at 1 kHz
+    # Frames at k / RATE: 51 of them (a rate that slipped to whole steps, 34 ms, gives 50).
     frames = math.ceil(steps / 1000 * RATE)
+    assert frames == 51
     assert counts == {
         **{topic: steps for topic in JSON_TOPICS},
         "/tf": frames,

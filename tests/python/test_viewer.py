@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from helpers import STAND
 from wbc.sim import run_experiment
@@ -51,10 +52,10 @@ def test_redraws_at_the_frame_rate(tmp_path: Path) -> None:
     viewer.close()
     assert not r.summary["fell"] and r.summary["steps"] == 500
     assert window.model is not None and window.closed
-    # 0.5 s at 20 frames per simulated second: a frame at 1 ms, then every 50 ms.
-    assert viewer.frames == len(window.synced_at) == 10
-    gaps = [b - a for a, b in zip(window.synced_at, window.synced_at[1:])]
-    assert all(abs(g - 0.05) < 1.5e-3 for g in gaps), gaps
+    # 0.5 s at 20 frames per simulated second: the first step (1 ms), then k * 50 ms.
+    assert viewer.frames == len(window.synced_at) == 11
+    assert window.synced_at[0] == pytest.approx(0.001)
+    np.testing.assert_allclose(window.synced_at[1:], 0.05 * np.arange(1, 11), atol=1e-9)
 
 
 def test_keeps_real_time(tmp_path: Path) -> None:
@@ -83,8 +84,9 @@ def test_closing_the_window_stops_the_run(tmp_path: Path) -> None:
         )
     summary = (tmp_path / "standing-on" / "summary.json").read_text()
     assert '"interrupted": true' in summary
-    # Three frames, 0.1 s apart from the first step: the run stops at the next step.
-    assert window.synced_at[-1] == pytest.approx(0.201, abs=1e-9)
+    # Three frames (1 ms, 0.1 s, 0.2 s): the run stops at the next step.
+    assert window.synced_at == pytest.approx([0.001, 0.1, 0.2], abs=1e-9)
+    assert '"steps": 201' in summary
 
 
 def test_a_window_that_cannot_open_is_a_viewer_error(tmp_path: Path) -> None:

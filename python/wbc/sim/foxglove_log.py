@@ -148,7 +148,9 @@ class FoxgloveLog:
         self.logger.log(ctrl, t)
         if t + 1e-9 < self._next:
             return
-        self._next = t + 1.0 / self.rate
+        # Frames at k / rate: a fixed rate, not one that drifts to the next control step.
+        while self._next <= t + 1e-9:
+            self._next += 1.0 / self.rate
         ns = self.logger.start_time_ns + round(t * 1e9)
         stamp = self._fm.Timestamp(*divmod(ns, 10**9))
         q = self.plant.q()

@@ -63,7 +63,8 @@ class Viewer:
             raise KeyboardInterrupt
         if info.t + 1e-9 < self._next_frame:
             return
-        self._next_frame = info.t + 1.0 / self.fps
+        while self._next_frame <= info.t + 1e-9:  # frames at k / fps, no drift
+            self._next_frame += 1.0 / self.fps
         self._handle.sync()
         self.frames += 1
         if self.realtime:
