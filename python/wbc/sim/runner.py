@@ -413,8 +413,10 @@ def run_experiment(
 
     if len(trace) > 0:
         from .plots import plot_run
+        from .zmp_plot import plot_zmp
 
         files.update(plot_run(arrays, directory, summary))
+        files.update(plot_zmp(arrays, directory, summary))
     if recorder is not None:
         try:
             files["video"] = recorder.close()
