@@ -285,7 +285,7 @@ fn check_names(names: &[&str]) -> Result<(), LogError> {
     Ok(())
 }
 
-/// The log time of controller time `t` [s] for a log whose time 0 is
+/// The log time of controller time `t` (s) for a log whose time 0 is
 /// `origin_ns`; `topic` names the channel in the error for a negative or
 /// non-finite `t`.
 pub fn log_time(topic: &'static str, origin_ns: u64, t: f64) -> Result<u64, LogError> {
@@ -440,7 +440,7 @@ impl TelemetryLog {
         self.time_origin_ns = origin_ns;
     }
 
-    /// The log time of controller time `t` [s], in ns; `topic` names the
+    /// The log time of controller time `t` (s), in ns; `topic` names the
     /// channel in the error for a negative or non-finite `t`.
     pub fn log_time_ns(&self, topic: &'static str, t: f64) -> Result<u64, LogError> {
         log_time(topic, self.time_origin_ns, t)
