@@ -47,6 +47,7 @@
 
 mod controller_step;
 mod mcap_writer;
+mod messages;
 pub mod schemas;
 
 pub use mcap_writer::{ChannelId, Compression, Encoding, LogOptions, McapLog};

@@ -20,6 +20,9 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use serde_json::{json, Value};
+
+use super::messages::{self, schema_of};
 use super::{ChannelId, LogError, LogOptions, McapLog};
 
 /// Topic of the joint positions and commands.
@@ -35,182 +38,68 @@ pub const TASK_ERRORS: &str = "/task_errors";
 /// Topic of the stability margins.
 pub const MARGINS: &str = "/margins";
 
-const SCHEMA_DRAFT: &str = "https://json-schema.org/draft/2020-12/schema";
-
-const NUMBER: &str = r#"{"type":"number"}"#;
-const T_PROPERTY: &str = r#""t":{"type":"number","description":"controller time [s]"}"#;
-
-fn vec_schema(axes: &[&str], description: &str) -> String {
-    let mut s = String::from(r#"{"type":"object","description":"#);
-    push_json_string(&mut s, description);
-    s.push_str(r#","properties":{"#);
-    for (i, axis) in axes.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        let _ = write!(s, r#""{axis}":{NUMBER}"#);
-    }
-    s.push_str(r#"},"required":["#);
-    for (i, axis) in axes.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        let _ = write!(s, r#""{axis}""#);
-    }
-    s.push_str("]}");
-    s
-}
-
-fn xy(description: &str) -> String {
-    vec_schema(&["x", "y"], description)
-}
-
-fn xyz(description: &str) -> String {
-    vec_schema(&["x", "y", "z"], description)
-}
-
-/// Builds an object schema from `(name, schema)` properties, all required,
-/// with `t` first.
-fn object_schema(title: &str, description: &str, properties: &[(&str, String)]) -> String {
-    let mut s = format!(r#"{{"$schema":"{SCHEMA_DRAFT}","title":"#);
-    push_json_string(&mut s, title);
-    s.push_str(r#","description":"#);
-    push_json_string(&mut s, description);
-    s.push_str(r#","type":"object","properties":{"#);
-    s.push_str(T_PROPERTY);
-    for (name, schema) in properties {
-        s.push(',');
-        push_json_string(&mut s, name);
-        s.push(':');
-        s.push_str(schema);
-    }
-    s.push_str(r#"},"required":["t""#);
-    for (name, _) in properties {
-        s.push(',');
-        push_json_string(&mut s, name);
-    }
-    s.push_str("]}");
-    s
-}
-
-fn number_array(description: &str) -> String {
-    let mut s = String::from(r#"{"type":"array","items":{"type":"number"},"description":"#);
-    push_json_string(&mut s, description);
-    s.push('}');
-    s
+/// A generated schema with its description set (naming the joints or tasks
+/// a channel is for).
+fn with_description(mut schema: Value, description: String) -> String {
+    schema["description"] = Value::String(description);
+    schema.to_string()
 }
 
 /// The JSON schema of `/joint_state` for these joints (in model order).
 pub fn joint_state_schema(joint_names: &[&str]) -> String {
-    let names = joint_names.join(", ");
-    object_schema(
-        "wbc.JointState",
-        &format!("Joint positions and commands [rad], one value per joint in this order: {names}"),
-        &[
-            ("position", number_array("measured joint positions q [rad]")),
-            (
-                "command",
-                number_array("commanded joint positions q_cmd [rad]"),
-            ),
-        ],
+    with_description(
+        schema_of::<messages::JointState>(),
+        format!(
+            "Joint positions and commands [rad], one value per joint in this order: {}",
+            joint_names.join(", ")
+        ),
     )
 }
 
 /// The JSON schema of `/com`.
 pub fn com_schema() -> String {
-    object_schema(
-        "wbc.Com",
-        "Centre of mass in the right-foot sole frame [m]",
-        &[
-            ("desired", xyz("reference CoM [m]")),
-            ("actual", xyz("CoM from the kinematics [m]")),
-        ],
-    )
+    schema_of::<messages::Com>().to_string()
 }
 
 /// The JSON schema of `/zmp`.
 pub fn zmp_schema() -> String {
-    object_schema(
-        "wbc.Zmp",
-        "Zero-moment points in the right-foot sole frame [m]",
-        &[
-            ("desired", xy("reference ZMP [m]")),
-            ("measured", xy("ZMP from the 8 force sensors [m]")),
-            ("left", xy("centre of pressure of the left foot [m]")),
-            ("right", xy("centre of pressure of the right foot [m]")),
-        ],
-    )
+    schema_of::<messages::Zmp>().to_string()
 }
 
 /// The JSON schema of `/stabilizer`.
 pub fn stabilizer_schema() -> String {
-    object_schema(
-        "wbc.Stabilizer",
-        "ZMP stabilizer: error, NPID output and the corrections it makes",
-        &[
-            ("zmp_error", xy("weighted ZMP error, eq. (14) [m]")),
-            ("u", xy("NPID output, eq. (15) [m]")),
-            (
-                "com_correction",
-                xyz("CoM correction after the spherical projection, eq. (18) [m]"),
-            ),
-            (
-                "tilt",
-                xyz("body orientation correction, eq. (20) [rad, rotation vector]"),
-            ),
-            (
-                "enabled",
-                r#"{"type":"boolean","description":"whether the stabilizer acts"}"#.to_string(),
-            ),
-        ],
-    )
+    schema_of::<messages::Stabilizer>().to_string()
 }
 
-/// The JSON schema of `/task_errors` for these tasks (in priority order).
+/// The JSON schema of `/task_errors` for these tasks (in priority order):
+/// the generated maps, with one named property per task.
 pub fn task_errors_schema(task_names: &[&str]) -> String {
-    let mut errors = String::from(r#"{"type":"object","properties":{"#);
-    let mut norms = String::from(r#"{"type":"object","properties":{"#);
-    for (i, name) in task_names.iter().enumerate() {
-        if i > 0 {
-            errors.push(',');
-            norms.push(',');
-        }
-        push_json_string(&mut errors, name);
-        errors.push_str(r#":{"type":"array","items":{"type":"number"}}"#);
-        push_json_string(&mut norms, name);
-        norms.push(':');
-        norms.push_str(NUMBER);
+    let mut schema = schema_of::<messages::TaskErrors>();
+    for (field, item) in [
+        (
+            "errors",
+            json!({"type": "array", "items": {"type": "number"}}),
+        ),
+        ("norms", json!({"type": "number"})),
+    ] {
+        let properties: serde_json::Map<String, Value> = task_names
+            .iter()
+            .map(|n| ((*n).to_string(), item.clone()))
+            .collect();
+        schema["properties"][field]["properties"] = Value::Object(properties);
     }
-    errors.push_str(r#"},"description":"error vector of each task, per control period"}"#);
-    norms.push_str(r#"},"description":"Euclidean norm of each task error"}"#);
-    object_schema(
-        "wbc.TaskErrors",
-        &format!(
+    with_description(
+        schema,
+        format!(
             "Task errors, by task in priority order: {}",
             task_names.join(", ")
         ),
-        &[("errors", errors), ("norms", norms)],
     )
 }
 
 /// The JSON schema of `/margins`.
 pub fn margins_schema() -> String {
-    let m = |d: &str| {
-        let mut s = String::from(r#"{"type":"number","description":"#);
-        push_json_string(&mut s, d);
-        s.push('}');
-        s
-    };
-    object_schema(
-        "wbc.Margins",
-        "Stability margins of the ZMP to the support polygon, section 2.2.3 [m]",
-        &[
-            ("mx", m("current margin along x [m]")),
-            ("my", m("current margin along y [m]")),
-            ("mx_min", m("smallest margin along x over the interval [m]")),
-            ("my_min", m("smallest margin along y over the interval [m]")),
-        ],
-    )
+    schema_of::<messages::Margins>().to_string()
 }
 
 /// Appends `value` as a JSON string literal.
