@@ -24,19 +24,13 @@ except ImportError:
     # An installed wheel built before the sim package existed: use the sources.
     wbc.__path__.append(str(ROOT / "python" / "wbc"))
 
-from wbc.scenes import FlatScene
-from wbc.sim import EXPERIMENTS, Experiment, StepInfo, run_experiment
+from helpers import STAND
+from wbc.sim import EXPERIMENTS, StepInfo, run_experiment
 from wbc.sim.cli import build_parser, main
 from wbc.sim.runner import core
 from wbc.sim.table import write_comparison
 
-FLAT = Experiment(
-    name="standing",
-    title="standing on flat ground",
-    duration=4.0,
-    make_scene=lambda settle: FlatScene(),
-    start=lambda ctrl: ctrl.set_reference_stance(),
-)
+FLAT = STAND
 
 
 def require_bindings() -> None:
@@ -93,7 +87,10 @@ def _mcap_counts(path: Path) -> dict[str, int]:
     counts: dict[str, int] = {}
     with path.open("rb") as f:
         reader = make_reader(f)
-        for _schema, channel, message in reader.iter_messages():
+        for schema, channel, message in reader.iter_messages():
+            # wbc's JSON channels, one message per step (the 3D ones: test_foxglove_log.py).
+            if schema is None or not schema.name.startswith("wbc."):
+                continue
             json.loads(message.data)
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
     return counts
@@ -274,7 +271,7 @@ def test_cli_parser() -> None:
 
 def test_cli_names_a_missing_model(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     missing = tmp_path / "nope.urdf"
-    assert main(["stability", "--urdf", str(missing), "--no-video", "--out", str(tmp_path)]) == 2
+    assert main(["stability", "--urdf", str(missing), "--no-video", "--out", str(tmp_path)]) == 3
     err = capsys.readouterr().err
-    assert str(missing) in err and "--urdf" in err
+    assert err == f"wbc-sim: model {missing}: no such file\n"
     assert not (tmp_path / "stability-on").exists()

@@ -1,6 +1,6 @@
 //! Python bindings of wbc-core: the extension module `wbc._wbc`, re-exported by the
 //! `wbc` package. numpy arrays in and out; every core error becomes a Python exception
-//! (see [`errors`]); a panic of the core is caught at the boundary.
+//! (see `errors.rs`); a panic of the core is caught at the boundary.
 
 mod config;
 mod controller;

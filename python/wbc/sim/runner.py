@@ -23,18 +23,15 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .. import models
 from ..hoap3 import STANDING_POSTURE
 from .experiments import EXPERIMENTS, Experiment
+from .foxglove_log import open_log
 
-
-def _model_file(name: str) -> Path:
-    """``models/<name>`` of the source tree this package sits in, else of the working directory."""
-    here = Path(__file__).resolve().parents[3] / "models" / name
-    return here if here.exists() else Path.cwd() / "models" / name
-
-
-DEFAULT_URDF = _model_file("hoap3.urdf")
-DEFAULT_CONFIG = _model_file("hoap3.toml")
+DEFAULT_URDF = models.HOAP3_URDF
+"""The robot of every run unless told otherwise: HOAP-3, shipped in :mod:`wbc.models`."""
+DEFAULT_CONFIG = models.HOAP3_CONFIG
+"""HOAP-3's controller configuration, shipped in :mod:`wbc.models`."""
 SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
 JOINT_STATES = ("command", "measured")
@@ -150,13 +147,21 @@ class Trace:
 
 
 class Progress:
-    """A progress bar over simulated time: tqdm if installed, else a plain line."""
+    """A progress bar over simulated time: tqdm if installed, else a plain line.
+
+    It reads ``label |####      | 3.20/10.00 sim s [wall time]`` and, when the
+    run stops early (a fall), it ends full at the time the run ended
+    (``4.00/4.00``) rather than stranded short of the planned total.
+    """
+
+    FORMAT = "{desc} |{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]"
+    """The tqdm bar format: simulated seconds with two decimals."""
 
     def __init__(self, total: float, label: str, enabled: bool = True) -> None:
         self.total = total
         self.label = label
         self.enabled = enabled
-        self._done = 0.0
+        self._t = 0.0
         self._bar: Any = None
         self._last_print = 0.0
         if enabled:
@@ -164,7 +169,7 @@ class Progress:
                 from tqdm import tqdm
 
                 self._bar = tqdm(
-                    total=round(total, 3), desc=label, unit="sim s", leave=True, dynamic_ncols=True
+                    total=total, desc=label, bar_format=self.FORMAT, leave=True, dynamic_ncols=True
                 )
             except ImportError:
                 self._bar = None
@@ -173,27 +178,36 @@ class Progress:
         """Move the bar to simulated time ``t``."""
         if not self.enabled:
             return
+        self._t = min(t, self.total)
         if self._bar is not None:
-            self._bar.update(round(t - self._done, 3))
-            self._done = t
+            self._bar.update(self._t - self._bar.n)
             return
         now = time.monotonic()
         if now - self._last_print > 0.5:
             self._last_print = now
-            frac = min(t / self.total, 1.0) if self.total > 0 else 1.0
-            n = int(30 * frac)
-            sys.stderr.write(
-                f"\r{self.label} [{'#' * n}{'.' * (30 - n)}] {t:6.2f}/{self.total:.2f} s"
-            )
-            sys.stderr.flush()
+            self._print_line()
+
+    def _print_line(self) -> None:
+        frac = min(self._t / self.total, 1.0) if self.total > 0 else 1.0
+        n = int(30 * frac)
+        sys.stderr.write(
+            f"\r{self.label} |{'#' * n}{' ' * (30 - n)}| {self._t:.2f}/{self.total:.2f} sim s"
+        )
+        sys.stderr.flush()
 
     def close(self) -> None:
-        """Finish the bar."""
+        """Finish the bar at the last time given to :meth:`update`."""
         if not self.enabled:
             return
         if self._bar is not None:
+            # A run that stopped early (a fall) ends the bar at its own end time.
+            self._bar.total = self._t
+            self._bar.n = self._t
+            self._bar.refresh()
             self._bar.close()
         else:
+            self.total = self._t
+            self._print_line()
             sys.stderr.write("\n")
 
 
@@ -259,6 +273,7 @@ def run_experiment(
     log: str = "always",
     plant_setup: Callable[[Any], None] | None = None,
     fsr_filter: Callable[[np.ndarray, float], np.ndarray] | None = None,
+    live: Any = None,
 ) -> RunResult:
     """Run one experiment with the stabilizer on or off.
 
@@ -289,6 +304,8 @@ def run_experiment(
         fsr_filter: maps the plant's FSR readings (2, 4) [N] at time t [s] to
             what the controller is given (noise, bias, a dead channel, delay);
             fall and foot-edge detection keep the true readings.
+        live: a :class:`wbc.sim.live.LiveServer` that also gets the log's 3D
+            messages while the run goes on.
 
     Returns:
         The summary and the files written.
@@ -336,8 +353,11 @@ def run_experiment(
     q_cmd = plant.q()
 
     mcap_path = directory / "log.mcap"
-    logger = w.McapLogger(str(mcap_path), joint_names) if log != "never" else None
-    if logger is not None:
+    logger = None
+    if log != "never":
+        logger = open_log(
+            w.McapLogger(str(mcap_path), joint_names), model, plant, urdf, config, live=live
+        )
         files["mcap"] = mcap_path
     recorder = _open_video(plant, directory / "video.mp4") if video else None
 
@@ -431,8 +451,10 @@ def run_experiment(
         files.pop("mcap", None)
     if plots and len(trace) > 0:
         from .plots import plot_run
+        from .zmp_plot import plot_zmp
 
         files.update(plot_run(arrays, directory, summary))
+        files.update(plot_zmp(arrays, directory, summary))
     if recorder is not None:
         try:
             files["video"] = recorder.close()

@@ -49,12 +49,13 @@
 
 mod controller_step;
 mod mcap_writer;
+mod messages;
 mod recover;
 pub mod schemas;
 
-pub use mcap_writer::{ChannelId, Compression, LogOptions, McapLog, MAX_FLUSH_WALL_TIME};
+pub use mcap_writer::{ChannelId, Compression, Encoding, LogOptions, McapLog, MAX_FLUSH_WALL_TIME};
 pub use recover::{recover, Recovered};
-pub use schemas::{TelemetryLog, TelemetryNames};
+pub use schemas::{log_time, unix_now_ns, TelemetryLog, TelemetryNames};
 
 use std::path::PathBuf;
 

@@ -20,6 +20,9 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use serde_json::{json, Value};
+
+use super::messages::{self, schema_of};
 use super::{ChannelId, LogError, LogOptions, McapLog};
 
 /// Topic of the joint positions and commands.
@@ -35,182 +38,68 @@ pub const TASK_ERRORS: &str = "/task_errors";
 /// Topic of the stability margins.
 pub const MARGINS: &str = "/margins";
 
-const SCHEMA_DRAFT: &str = "https://json-schema.org/draft/2020-12/schema";
-
-const NUMBER: &str = r#"{"type":"number"}"#;
-const T_PROPERTY: &str = r#""t":{"type":"number","description":"controller time [s]"}"#;
-
-fn vec_schema(axes: &[&str], description: &str) -> String {
-    let mut s = String::from(r#"{"type":"object","description":"#);
-    push_json_string(&mut s, description);
-    s.push_str(r#","properties":{"#);
-    for (i, axis) in axes.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        let _ = write!(s, r#""{axis}":{NUMBER}"#);
-    }
-    s.push_str(r#"},"required":["#);
-    for (i, axis) in axes.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        let _ = write!(s, r#""{axis}""#);
-    }
-    s.push_str("]}");
-    s
-}
-
-fn xy(description: &str) -> String {
-    vec_schema(&["x", "y"], description)
-}
-
-fn xyz(description: &str) -> String {
-    vec_schema(&["x", "y", "z"], description)
-}
-
-/// Builds an object schema from `(name, schema)` properties, all required,
-/// with `t` first.
-fn object_schema(title: &str, description: &str, properties: &[(&str, String)]) -> String {
-    let mut s = format!(r#"{{"$schema":"{SCHEMA_DRAFT}","title":"#);
-    push_json_string(&mut s, title);
-    s.push_str(r#","description":"#);
-    push_json_string(&mut s, description);
-    s.push_str(r#","type":"object","properties":{"#);
-    s.push_str(T_PROPERTY);
-    for (name, schema) in properties {
-        s.push(',');
-        push_json_string(&mut s, name);
-        s.push(':');
-        s.push_str(schema);
-    }
-    s.push_str(r#"},"required":["t""#);
-    for (name, _) in properties {
-        s.push(',');
-        push_json_string(&mut s, name);
-    }
-    s.push_str("]}");
-    s
-}
-
-fn number_array(description: &str) -> String {
-    let mut s = String::from(r#"{"type":"array","items":{"type":"number"},"description":"#);
-    push_json_string(&mut s, description);
-    s.push('}');
-    s
+/// A generated schema with its description set (naming the joints or tasks
+/// a channel is for).
+fn with_description(mut schema: Value, description: String) -> String {
+    schema["description"] = Value::String(description);
+    schema.to_string()
 }
 
 /// The JSON schema of `/joint_state` for these joints (in model order).
 pub fn joint_state_schema(joint_names: &[&str]) -> String {
-    let names = joint_names.join(", ");
-    object_schema(
-        "wbc.JointState",
-        &format!("Joint positions and commands [rad], one value per joint in this order: {names}"),
-        &[
-            ("position", number_array("measured joint positions q [rad]")),
-            (
-                "command",
-                number_array("commanded joint positions q_cmd [rad]"),
-            ),
-        ],
+    with_description(
+        schema_of::<messages::JointState>(),
+        format!(
+            "Joint positions and commands [rad], one value per joint in this order: {}",
+            joint_names.join(", ")
+        ),
     )
 }
 
 /// The JSON schema of `/com`.
 pub fn com_schema() -> String {
-    object_schema(
-        "wbc.Com",
-        "Centre of mass in the right-foot sole frame [m]",
-        &[
-            ("desired", xyz("reference CoM [m]")),
-            ("actual", xyz("CoM from the kinematics [m]")),
-        ],
-    )
+    schema_of::<messages::Com>().to_string()
 }
 
 /// The JSON schema of `/zmp`.
 pub fn zmp_schema() -> String {
-    object_schema(
-        "wbc.Zmp",
-        "Zero-moment points in the right-foot sole frame [m]",
-        &[
-            ("desired", xy("reference ZMP [m]")),
-            ("measured", xy("ZMP from the 8 force sensors [m]")),
-            ("left", xy("centre of pressure of the left foot [m]")),
-            ("right", xy("centre of pressure of the right foot [m]")),
-        ],
-    )
+    schema_of::<messages::Zmp>().to_string()
 }
 
 /// The JSON schema of `/stabilizer`.
 pub fn stabilizer_schema() -> String {
-    object_schema(
-        "wbc.Stabilizer",
-        "ZMP stabilizer: error, NPID output and the corrections it makes",
-        &[
-            ("zmp_error", xy("weighted ZMP error, eq. (14) [m]")),
-            ("u", xy("NPID output, eq. (15) [m]")),
-            (
-                "com_correction",
-                xyz("CoM correction after the spherical projection, eq. (18) [m]"),
-            ),
-            (
-                "tilt",
-                xyz("body orientation correction, eq. (20) [rad, rotation vector]"),
-            ),
-            (
-                "enabled",
-                r#"{"type":"boolean","description":"whether the stabilizer acts"}"#.to_string(),
-            ),
-        ],
-    )
+    schema_of::<messages::Stabilizer>().to_string()
 }
 
-/// The JSON schema of `/task_errors` for these tasks (in priority order).
+/// The JSON schema of `/task_errors` for these tasks (in priority order):
+/// the generated maps, with one named property per task.
 pub fn task_errors_schema(task_names: &[&str]) -> String {
-    let mut errors = String::from(r#"{"type":"object","properties":{"#);
-    let mut norms = String::from(r#"{"type":"object","properties":{"#);
-    for (i, name) in task_names.iter().enumerate() {
-        if i > 0 {
-            errors.push(',');
-            norms.push(',');
-        }
-        push_json_string(&mut errors, name);
-        errors.push_str(r#":{"type":"array","items":{"type":"number"}}"#);
-        push_json_string(&mut norms, name);
-        norms.push(':');
-        norms.push_str(NUMBER);
+    let mut schema = schema_of::<messages::TaskErrors>();
+    for (field, item) in [
+        (
+            "errors",
+            json!({"type": "array", "items": {"type": "number"}}),
+        ),
+        ("norms", json!({"type": "number"})),
+    ] {
+        let properties: serde_json::Map<String, Value> = task_names
+            .iter()
+            .map(|n| ((*n).to_string(), item.clone()))
+            .collect();
+        schema["properties"][field]["properties"] = Value::Object(properties);
     }
-    errors.push_str(r#"},"description":"error vector of each task, per control period"}"#);
-    norms.push_str(r#"},"description":"Euclidean norm of each task error"}"#);
-    object_schema(
-        "wbc.TaskErrors",
-        &format!(
+    with_description(
+        schema,
+        format!(
             "Task errors, by task in priority order: {}",
             task_names.join(", ")
         ),
-        &[("errors", errors), ("norms", norms)],
     )
 }
 
 /// The JSON schema of `/margins`.
 pub fn margins_schema() -> String {
-    let m = |d: &str| {
-        let mut s = String::from(r#"{"type":"number","description":"#);
-        push_json_string(&mut s, d);
-        s.push('}');
-        s
-    };
-    object_schema(
-        "wbc.Margins",
-        "Stability margins of the ZMP to the support polygon, section 2.2.3 [m]",
-        &[
-            ("mx", m("current margin along x [m]")),
-            ("my", m("current margin along y [m]")),
-            ("mx_min", m("smallest margin along x over the interval [m]")),
-            ("my_min", m("smallest margin along y over the interval [m]")),
-        ],
-    )
+    schema_of::<messages::Margins>().to_string()
 }
 
 /// Appends `value` as a JSON string literal.
@@ -285,12 +174,22 @@ fn check_names(names: &[&str]) -> Result<(), LogError> {
     Ok(())
 }
 
-fn log_time(topic: &'static str, t: f64) -> Result<u64, LogError> {
+/// The log time of controller time `t` (s) for a log whose time 0 is
+/// `origin_ns`; `topic` names the channel in the error for a negative or
+/// non-finite `t`.
+pub fn log_time(topic: &'static str, origin_ns: u64, t: f64) -> Result<u64, LogError> {
     if !t.is_finite() || t < 0.0 {
         return Err(LogError::BadTime { topic, t });
     }
     // Saturates beyond ~584 years, which is not a controller time.
-    Ok((t * 1e9).round() as u64)
+    Ok(origin_ns.saturating_add((t * 1e9).round() as u64))
+}
+
+/// The wall clock now, in ns since the Unix epoch (0 if the clock is before it).
+pub fn unix_now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
 }
 
 /// The channels of a [`TelemetryLog`].
@@ -325,6 +224,8 @@ pub struct TelemetryLog {
     /// `"name":` of each task, escaped once.
     task_keys: Vec<String>,
     buf: String,
+    /// Log time of controller time 0, in ns since the Unix epoch.
+    time_origin_ns: u64,
 }
 
 impl TelemetryLog {
@@ -416,7 +317,22 @@ impl TelemetryLog {
             },
             task_keys,
             buf,
+            time_origin_ns: 0,
         })
+    }
+
+    /// Sets the log time of controller time 0, in ns since the Unix epoch
+    /// (default 0): with [`unix_now_ns`] at the start of a run, Foxglove shows
+    /// the run at the date and hour it ran. Messages keep the controller time
+    /// in their `t` field.
+    pub fn set_time_origin_ns(&mut self, origin_ns: u64) {
+        self.time_origin_ns = origin_ns;
+    }
+
+    /// The log time of controller time `t` (s), in ns; `topic` names the
+    /// channel in the error for a negative or non-finite `t`.
+    pub fn log_time_ns(&self, topic: &'static str, t: f64) -> Result<u64, LogError> {
+        log_time(topic, self.time_origin_ns, t)
     }
 
     /// The joints and tasks this log was opened with.
@@ -462,7 +378,7 @@ impl TelemetryLog {
         position: &[f64],
         command: &[f64],
     ) -> Result<(), LogError> {
-        let time = log_time(JOINT_STATE, t)?;
+        let time = self.log_time_ns(JOINT_STATE, t)?;
         let n = self.names.joints.len();
         for (field, got) in [("position", position.len()), ("command", command.len())] {
             if got != n {
@@ -484,7 +400,7 @@ impl TelemetryLog {
 
     /// `/com`: desired and actual centre of mass.
     pub fn com(&mut self, t: f64, desired: &[f64; 3], actual: &[f64; 3]) -> Result<(), LogError> {
-        let time = log_time(COM, t)?;
+        let time = self.log_time_ns(COM, t)?;
         self.begin(t);
         self.buf.push_str(",\"desired\":");
         push_vec(&mut self.buf, desired);
@@ -502,7 +418,7 @@ impl TelemetryLog {
         left: &[f64; 2],
         right: &[f64; 2],
     ) -> Result<(), LogError> {
-        let time = log_time(ZMP, t)?;
+        let time = self.log_time_ns(ZMP, t)?;
         self.begin(t);
         for (key, v) in [
             (",\"desired\":", desired),
@@ -526,7 +442,7 @@ impl TelemetryLog {
         tilt: &[f64; 3],
         enabled: bool,
     ) -> Result<(), LogError> {
-        let time = log_time(STABILIZER, t)?;
+        let time = self.log_time_ns(STABILIZER, t)?;
         self.begin(t);
         self.buf.push_str(",\"zmp_error\":");
         push_vec(&mut self.buf, zmp_error);
@@ -544,7 +460,7 @@ impl TelemetryLog {
     /// `/task_errors`: one error vector per task, in the order of the task
     /// names; the norms are computed here.
     pub fn task_errors(&mut self, t: f64, errors: &[&[f64]]) -> Result<(), LogError> {
-        let time = log_time(TASK_ERRORS, t)?;
+        let time = self.log_time_ns(TASK_ERRORS, t)?;
         if errors.len() != self.task_keys.len() {
             return Err(LogError::Length {
                 topic: TASK_ERRORS,
@@ -583,7 +499,7 @@ impl TelemetryLog {
         mx_min: f64,
         my_min: f64,
     ) -> Result<(), LogError> {
-        let time = log_time(MARGINS, t)?;
+        let time = self.log_time_ns(MARGINS, t)?;
         self.begin(t);
         for (key, v) in [
             (",\"mx\":", mx),
