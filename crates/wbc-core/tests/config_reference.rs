@@ -11,7 +11,7 @@ use wbc_core::{ConfigError, ControllerConfig};
 type TestResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Tables whose keys are data (joint names), documented as one row.
-const MAP_KEYS: [&str; 1] = ["joints.comfort"];
+const MAP_KEYS: [&str; 2] = ["joints.comfort", "stabilizer_variants"];
 
 struct Row {
     key: String,
@@ -111,7 +111,7 @@ fn the_defaults_are_those_the_parser_fills_in() -> TestResult {
                 "{} is documented as required",
                 row.key
             ),
-            "all joints" => assert!(!defaults.contains_key(&row.key), "{}", row.key),
+            "all joints" | "none" => assert!(!defaults.contains_key(&row.key), "{}", row.key),
             "mid-range" => assert_eq!(
                 defaults.get(&row.key),
                 Some(&Value::Table(toml::Table::new())),
@@ -164,6 +164,7 @@ fn the_bounds_are_those_the_validation_enforces() -> TestResult {
             "> 0" => (vec![1e-6, 1.0], vec![0.0, -1.0, f64::NAN, f64::INFINITY]),
             ">= 0" => (vec![0.0, 1.0], vec![-1e-6, f64::NAN]),
             "[0, 1]" => (vec![0.0, 0.5, 1.0], vec![-1e-6, 1.0 + 1e-6, f64::NAN]),
+            "[0, 0.5]" => (vec![0.0, 0.25, 0.5], vec![-1e-6, 0.5 + 1e-6, f64::NAN]),
             other => {
                 assert!(
                     ["", "finite", "a frame of the model", "joints of the model"].contains(&other),
