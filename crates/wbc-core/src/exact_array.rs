@@ -16,7 +16,7 @@ where
         .map_err(|_| D::Error::invalid_length(got, &format!("exactly {N} entries").as_str()))
 }
 
-/// As [`array`], for a field that may be absent (use with `#[serde(default)]`).
+/// As [`array()`], for a field that may be absent (use with `#[serde(default)]`).
 pub fn option<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
 where
     D: Deserializer<'de>,
