@@ -9,6 +9,8 @@ nav:
   - Bring your own robot: own-robot.md
   - Configuration reference: configuration.md
   - Design notes: design.md
+  - The stabilizer: stabilizer.md
+  - Robustness sweeps: sweeps.md
   - Logs in Foxglove: foxglove.md
   - Python API: api.md
 validation:

@@ -22,7 +22,7 @@ SOURCES = [
 # A file name ending in .md (the only kind of design document the sources cite).
 CITED = re.compile(r"(?<![\w/.-])((?:[\w.-]+/)*[\w.-]+\.md)\b")
 # Files a run writes, not documents of the repository.
-WRITTEN = {"comparison.md"}
+WRITTEN = {"comparison.md", "runs/comparison.md", "summary.md"}
 
 
 def cited_documents(path: Path) -> set[str]:
