@@ -2,7 +2,8 @@
 
 The loop every integration has: read joints and force sensors, ``step``, send the
 command. Here the "robot" applies the command perfectly and the feet carry half
-the weight each, so the run shows the controller alone: HOAP-3 settles into the
+the weight each (fixed readings, so the stabilizer is off), so the run shows the
+kinematic controller alone: HOAP-3 settles into the
 stance for 1 s (the CoM moves to the centre of the feet), then sways its CoM
 along a sine of 1 cm for 2 s at 1 kHz, and the script prints how closely the
 CoM followed the sway.
@@ -28,6 +29,9 @@ def main(duration: float = 3.0) -> float:
     """Run the loop for ``duration`` seconds; return the largest CoM error of the sway [m]."""
     model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
     config = wbc.ControllerConfig.from_toml(wbc.models.path("hoap3.toml"))
+    # The readings below stay put while the CoM sways, which a real robot's would
+    # not: the stabilizer would rightly act on them, so it is off here.
+    config.stabilizer_enabled = False
     ctrl = wbc.Controller(model, config)
     q = np.array([STANDING_POSTURE[name] for name in model.joint_names])
     # Both soles flat and loaded evenly: each FSR carries an eighth of the weight.

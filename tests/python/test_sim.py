@@ -25,6 +25,7 @@ except ImportError:
     wbc.__path__.append(str(ROOT / "python" / "wbc"))
 
 from helpers import STAND
+from wbc.scenes import FlatScene
 from wbc.sim import EXPERIMENTS, StepInfo, run_experiment
 from wbc.sim.cli import build_parser, main
 from wbc.sim.runner import core
