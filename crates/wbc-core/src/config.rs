@@ -16,10 +16,19 @@ pub enum ConfigError {
     Parse { origin: String, message: String },
     #[error("config field '{field}': {reason}")]
     Invalid { field: String, reason: String },
-    #[error("config field '{field}': unknown frame '{frame}'")]
-    UnknownFrame { field: String, frame: String },
-    #[error("config field '{field}': unknown joint '{joint}'")]
-    UnknownJoint { field: String, joint: String },
+    /// `hint`: the closest names known ("; did you mean ...?"), or empty.
+    #[error("config field '{field}': unknown frame '{frame}'{hint}")]
+    UnknownFrame {
+        field: String,
+        frame: String,
+        hint: String,
+    },
+    #[error("config field '{field}': unknown joint '{joint}'{hint}")]
+    UnknownJoint {
+        field: String,
+        joint: String,
+        hint: String,
+    },
 }
 
 /// Frames the controller works with, by name.

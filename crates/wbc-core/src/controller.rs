@@ -130,9 +130,10 @@ impl Controller {
     pub fn new(model: Model, config: ControllerConfig) -> Result<Controller, ConfigError> {
         config.validate()?;
         let frame = |field: &str, name: &str| {
-            model.frame(name).map_err(|_| ConfigError::UnknownFrame {
+            model.frame(name).map_err(|e| ConfigError::UnknownFrame {
                 field: field.to_string(),
                 frame: name.to_string(),
+                hint: e.hint,
             })
         };
         let f = &config.frames;
@@ -155,6 +156,7 @@ impl Controller {
                         .ok_or_else(|| ConfigError::UnknownJoint {
                             field: "joints.controlled".into(),
                             joint: n.clone(),
+                            hint: model.joint_hint(n),
                         })?;
                     mask[j] = true;
                 }
@@ -168,6 +170,7 @@ impl Controller {
                 .ok_or_else(|| ConfigError::UnknownJoint {
                     field: "joints.comfort".into(),
                     joint: name.clone(),
+                    hint: model.joint_hint(name),
                 })?;
             let (lo, hi) = (model.lower_limits()[j], model.upper_limits()[j]);
             let (lo, hi) = (lo.max(-MAX_ABS_Q), hi.min(MAX_ABS_Q));

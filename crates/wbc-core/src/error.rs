@@ -67,5 +67,9 @@ pub enum ModelError {
 
 /// A frame name that the model does not know.
 #[derive(Debug, Error, Clone, PartialEq, Eq)]
-#[error("unknown frame '{0}'")]
-pub struct UnknownFrame(pub String);
+#[error("unknown frame '{name}'{hint}")]
+pub struct UnknownFrame {
+    pub name: String,
+    /// The closest frame names ("; did you mean ...?"), or empty.
+    pub hint: String,
+}

@@ -17,6 +17,7 @@ pub mod kinematics;
 pub mod log;
 pub mod margins;
 pub mod model;
+pub mod names;
 pub mod reference;
 pub mod so3;
 pub mod stabilizer;

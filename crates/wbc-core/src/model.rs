@@ -105,7 +105,20 @@ impl Model {
         self.by_name
             .get(name)
             .map(|&i| FrameId(i))
-            .ok_or_else(|| UnknownFrame(name.to_string()))
+            .ok_or_else(|| UnknownFrame {
+                name: name.to_string(),
+                hint: self.frame_hint(name),
+            })
+    }
+
+    /// The closest frame names to `name`, as the tail of an error message.
+    pub fn frame_hint(&self, name: &str) -> String {
+        crate::names::did_you_mean(name, self.frame_names())
+    }
+
+    /// The closest joint names to `name`, as the tail of an error message.
+    pub fn joint_hint(&self, name: &str) -> String {
+        crate::names::did_you_mean(name, self.joint_names.iter().map(String::as_str))
     }
 
     pub fn frame_name(&self, frame: FrameId) -> &str {

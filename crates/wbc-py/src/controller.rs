@@ -459,10 +459,11 @@ impl PyController {
         let target = placement("target", target)?;
         let mut inner = self.lock();
         let ctrl = &mut inner.ctrl;
-        let id = ctrl.model().frame(frame).map_err(|_| {
+        let id = ctrl.model().frame(frame).map_err(|e| {
             config_error(wbc_core::ConfigError::UnknownFrame {
                 field: "frame".into(),
                 frame: frame.into(),
+                hint: e.hint,
             })
         })?;
         if ctrl.levels().iter().any(|l| l.task.name() == name) {

@@ -5,6 +5,7 @@ use std::sync::{Mutex, MutexGuard};
 
 use nalgebra::{DMatrix, Matrix4, Vector3};
 use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use wbc_core::com::{com, com_jacobian};
 use wbc_core::jacobian::frame_jacobian;
@@ -103,6 +104,16 @@ impl PyModel {
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.model.joint_names().to_vec()
+    }
+
+    /// Index in q of the joint `name`; `KeyError` naming the closest joints otherwise.
+    fn joint_index(&self, name: &str) -> PyResult<usize> {
+        self.model.joint_index(name).ok_or_else(|| {
+            PyKeyError::new_err(format!(
+                "unknown joint '{name}'{}",
+                self.model.joint_hint(name)
+            ))
+        })
     }
 
     /// Frame (link) names, root first.

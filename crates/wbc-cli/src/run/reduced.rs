@@ -28,10 +28,14 @@ pub enum ReducedError {
     Plant(#[from] PlantError),
     #[error("kinematics: {0}")]
     Kinematics(#[from] KinematicsError),
-    #[error("config field '{field}': unknown frame '{frame}'")]
-    UnknownFrame { field: &'static str, frame: String },
-    #[error("disturbances.payload.link: the model has no link '{0}'")]
-    UnknownPayloadLink(String),
+    #[error("config field '{field}': unknown frame '{frame}'{hint}")]
+    UnknownFrame {
+        field: &'static str,
+        frame: String,
+        hint: String,
+    },
+    #[error("disturbances.payload.link: the model has no link '{0}'{1}")]
+    UnknownPayloadLink(String, String),
 }
 
 /// A small deterministic normal generator (SplitMix64 and Box-Muller), so
@@ -140,9 +144,10 @@ impl ReducedPlant {
         disturbances: PlantDisturbances,
     ) -> Result<Self, ReducedError> {
         let frame = |field: &'static str, name: &str| {
-            model.frame(name).map_err(|_| ReducedError::UnknownFrame {
+            model.frame(name).map_err(|e| ReducedError::UnknownFrame {
                 field,
                 frame: name.to_string(),
+                hint: e.hint,
             })
         };
         let f = &config.frames;
@@ -154,7 +159,7 @@ impl ReducedPlant {
                     Some(name) => Some(
                         model
                             .frame(&name)
-                            .map_err(|_| ReducedError::UnknownPayloadLink(name.clone()))?,
+                            .map_err(|e| ReducedError::UnknownPayloadLink(name.clone(), e.hint))?,
                     ),
                 };
                 (m, link, p)
