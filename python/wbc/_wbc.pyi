@@ -66,6 +66,10 @@ class Model:
     def joint_names(self) -> list[str]:
         """Movable joint names, in the order of ``q``."""
 
+    def joint_index(self, name: str) -> int:
+        """Index in ``q`` of the joint ``name``. Raises ``KeyError`` naming the
+        closest joint names for an unknown one."""
+
     @property
     def frame_names(self) -> list[str]:
         """Frame (link) names, root first."""
@@ -87,7 +91,7 @@ class Model:
     ) -> _F64Array:
         """Placement of ``frame`` in ``reference``: a 4x4 homogeneous matrix.
 
-        Raises ``KeyError`` for an unknown frame name.
+        Raises ``KeyError`` for an unknown frame name, naming the closest ones.
         """
 
     def frame_jacobian(
@@ -97,7 +101,7 @@ class Model:
         shape ``(6, nq)``: rows 0-2 the velocity of the frame origin, rows 3-5 the
         angular velocity.
 
-        Raises ``KeyError`` for an unknown frame name.
+        Raises ``KeyError`` for an unknown frame name, naming the closest ones.
         """
 
     def com(self, q: _Configuration, reference: str | None = None) -> _F64Array:
@@ -173,13 +177,53 @@ class ControllerConfig:
     def use_stabilizer_variant(self, name: str) -> None:
         """Use ``[stabilizer_variants.<name>]`` (or ``default``) as the stabilizer."""
     @property
-    def feedforward(self) -> bool:
-        """Whether each task adds its reference's displacement over the next period."""
-    @feedforward.setter
-    def feedforward(self, on: bool) -> None: ...
+    def solver(self) -> dict[str, float | bool]:
+        """Solver options (``[solver]``): ``damping``, ``rank_tolerance``,
+        ``max_joint_velocity``, ``limit_margin``, ``limit_time`` (numbers) and
+        ``feedforward`` (bool).
+
+        Setting takes a mapping of some or all of them; an unknown name, a value of
+        the wrong type or a refused value raises ``ConfigError`` naming the field.
+        """
+
+    @solver.setter
+    def solver(self, options: Mapping[str, float | bool]) -> None: ...
+    @property
+    def damping(self) -> float:
+        """Damping lambda of the pseudo-inverse (``solver.damping``, >= 0)."""
+
+    @damping.setter
+    def damping(self, value: float) -> None: ...
+    @property
+    def rank_tolerance(self) -> float:
+        """Squared singular values below this leave the projectors (>= 0)."""
+
+    @rank_tolerance.setter
+    def rank_tolerance(self, value: float) -> None: ...
     @property
     def max_joint_velocity(self) -> float:
-        """Bound on every joint's speed in the command [rad/s]."""
+        """Bound on every joint's speed in the command [rad/s] (> 0)."""
+
+    @max_joint_velocity.setter
+    def max_joint_velocity(self, value: float) -> None: ...
+    @property
+    def limit_margin(self) -> float:
+        """How far inside each joint's limits the command stays [rad or m] (>= 0)."""
+
+    @limit_margin.setter
+    def limit_margin(self, value: float) -> None: ...
+    @property
+    def limit_time(self) -> float:
+        """Time constant of the approach to a joint limit [s] (> 0)."""
+
+    @limit_time.setter
+    def limit_time(self, value: float) -> None: ...
+    @property
+    def feedforward(self) -> bool:
+        """Whether each task adds its reference's displacement over the next period."""
+
+    @feedforward.setter
+    def feedforward(self, on: bool) -> None: ...
 
 class Controller:
     """The whole-body controller: the four-level stack (relative feet pose, CoM,

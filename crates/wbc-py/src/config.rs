@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyMapping};
-use wbc_core::config::Gains;
+use wbc_core::config::{Gains, SolverConfig};
 use wbc_core::ControllerConfig;
 
 use crate::convert::Real;
@@ -16,6 +16,26 @@ const GAIN_NAMES: [&str; 4] = [
     "body_orientation",
     "joint_limits",
 ];
+
+const SOLVER_NAMES: [&str; 6] = [
+    "damping",
+    "rank_tolerance",
+    "max_joint_velocity",
+    "limit_margin",
+    "limit_time",
+    "feedforward",
+];
+
+fn solver_real_mut<'a>(s: &'a mut SolverConfig, name: &str) -> Option<&'a mut f64> {
+    match name {
+        "damping" => Some(&mut s.damping),
+        "rank_tolerance" => Some(&mut s.rank_tolerance),
+        "max_joint_velocity" => Some(&mut s.max_joint_velocity),
+        "limit_margin" => Some(&mut s.limit_margin),
+        "limit_time" => Some(&mut s.limit_time),
+        _ => None,
+    }
+}
 
 fn gain_mut<'a>(g: &'a mut Gains, name: &str) -> Option<&'a mut f64> {
     match name {
@@ -34,6 +54,18 @@ fn gain_mut<'a>(g: &'a mut Gains, name: &str) -> Option<&'a mut f64> {
 #[pyclass(name = "ControllerConfig", module = "wbc")]
 pub struct PyControllerConfig {
     pub(crate) inner: ControllerConfig,
+}
+
+impl PyControllerConfig {
+    /// Applies `change` to a copy and keeps it only if the whole configuration
+    /// still validates, so that a refused change leaves this one as it was.
+    fn update(&mut self, change: impl FnOnce(&mut ControllerConfig)) -> PyResult<()> {
+        let mut new = self.inner.clone();
+        change(&mut new);
+        new.validate().map_err(config_error)?;
+        self.inner = new;
+        Ok(())
+    }
 }
 
 #[pymethods]
@@ -89,10 +121,10 @@ impl PyControllerConfig {
 
     #[setter]
     fn set_gains(&mut self, gains: &Bound<'_, PyMapping>) -> PyResult<()> {
-        let mut new = self.inner.clone();
+        let mut new = self.inner.gains.clone();
         for item in gains.items()?.iter() {
             let (key, Real(value)): (String, Real) = item.extract()?;
-            let slot = gain_mut(&mut new.gains, &key).ok_or_else(|| {
+            let slot = gain_mut(&mut new, &key).ok_or_else(|| {
                 invalid(
                     &format!("gains.{key}"),
                     format!("unknown gain, expected one of {}", GAIN_NAMES.join(", ")),
@@ -100,9 +132,7 @@ impl PyControllerConfig {
             })?;
             *slot = value;
         }
-        new.validate().map_err(config_error)?;
-        self.inner = new;
-        Ok(())
+        self.update(|c| c.gains = new)
     }
 
     /// Whether the stabilizer acts at start-up (`stabilizer.enabled`).
@@ -112,8 +142,8 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_stabilizer_enabled(&mut self, on: bool) {
-        self.inner.stabilizer.enabled = on;
+    fn set_stabilizer_enabled(&mut self, on: bool) -> PyResult<()> {
+        self.update(|c| c.stabilizer.enabled = on)
     }
 
     /// Names of the stabilizers the file defines besides `default` (`[stabilizer]`),
@@ -134,6 +164,111 @@ impl PyControllerConfig {
         Ok(())
     }
 
+    /// Solver options by name (`[solver]`): damping, rank_tolerance,
+    /// max_joint_velocity, limit_margin, limit_time (numbers) and feedforward
+    /// (bool). Setting takes a mapping of some or all of them.
+    #[getter]
+    fn solver<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let s = &self.inner.solver;
+        d.set_item("damping", s.damping)?;
+        d.set_item("rank_tolerance", s.rank_tolerance)?;
+        d.set_item("max_joint_velocity", s.max_joint_velocity)?;
+        d.set_item("limit_margin", s.limit_margin)?;
+        d.set_item("limit_time", s.limit_time)?;
+        d.set_item("feedforward", s.feedforward)?;
+        Ok(d)
+    }
+
+    #[setter]
+    fn set_solver(&mut self, options: &Bound<'_, PyMapping>) -> PyResult<()> {
+        let mut solver = self.inner.solver.clone();
+        for item in options.items()?.iter() {
+            let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
+            let field = format!("solver.{key}");
+            if key == "feedforward" {
+                solver.feedforward = value.extract().map_err(|_| {
+                    invalid(&field, format!("must be a bool, got {}", type_name(&value)))
+                })?;
+            } else if let Some(slot) = solver_real_mut(&mut solver, &key) {
+                let Real(x) = value.extract().map_err(|_| {
+                    invalid(
+                        &field,
+                        format!("must be a number, got {}", type_name(&value)),
+                    )
+                })?;
+                *slot = x;
+            } else {
+                return Err(invalid(
+                    &field,
+                    format!(
+                        "unknown solver option, expected one of {}",
+                        SOLVER_NAMES.join(", ")
+                    ),
+                ));
+            }
+        }
+        self.update(|c| c.solver = solver)
+    }
+
+    /// Damping lambda of the pseudo-inverse (`solver.damping`, >= 0).
+    #[getter]
+    fn damping(&self) -> f64 {
+        self.inner.solver.damping
+    }
+
+    #[setter]
+    fn set_damping(&mut self, value: Real) -> PyResult<()> {
+        self.update(|c| c.solver.damping = value.0)
+    }
+
+    /// Squared singular values below this leave the projectors
+    /// (`solver.rank_tolerance`, >= 0).
+    #[getter]
+    fn rank_tolerance(&self) -> f64 {
+        self.inner.solver.rank_tolerance
+    }
+
+    #[setter]
+    fn set_rank_tolerance(&mut self, value: Real) -> PyResult<()> {
+        self.update(|c| c.solver.rank_tolerance = value.0)
+    }
+
+    /// Bound on every joint's speed in the command [rad/s]
+    /// (`solver.max_joint_velocity`, > 0).
+    #[getter]
+    fn max_joint_velocity(&self) -> f64 {
+        self.inner.solver.max_joint_velocity
+    }
+
+    #[setter]
+    fn set_max_joint_velocity(&mut self, value: Real) -> PyResult<()> {
+        self.update(|c| c.solver.max_joint_velocity = value.0)
+    }
+
+    /// How far inside each joint's limits the command stays [rad or m]
+    /// (`solver.limit_margin`, >= 0).
+    #[getter]
+    fn limit_margin(&self) -> f64 {
+        self.inner.solver.limit_margin
+    }
+
+    #[setter]
+    fn set_limit_margin(&mut self, value: Real) -> PyResult<()> {
+        self.update(|c| c.solver.limit_margin = value.0)
+    }
+
+    /// Time constant of the approach to a limit [s] (`solver.limit_time`, > 0).
+    #[getter]
+    fn limit_time(&self) -> f64 {
+        self.inner.solver.limit_time
+    }
+
+    #[setter]
+    fn set_limit_time(&mut self, value: Real) -> PyResult<()> {
+        self.update(|c| c.solver.limit_time = value.0)
+    }
+
     /// Whether each task adds its reference's displacement over the next period
     /// (`solver.feedforward`).
     #[getter]
@@ -142,14 +277,8 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_feedforward(&mut self, on: bool) {
-        self.inner.solver.feedforward = on;
-    }
-
-    /// Bound on every joint's speed in the command [rad/s].
-    #[getter]
-    fn max_joint_velocity(&self) -> f64 {
-        self.inner.solver.max_joint_velocity
+    fn set_feedforward(&mut self, on: bool) -> PyResult<()> {
+        self.update(|c| c.solver.feedforward = on)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -168,4 +297,12 @@ impl PyControllerConfig {
             self.inner.frames.body
         )
     }
+}
+
+/// The Python type name of `v`, for messages.
+fn type_name(v: &Bound<'_, PyAny>) -> String {
+    v.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into())
 }
