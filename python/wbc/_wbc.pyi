@@ -2,11 +2,24 @@
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Any, Literal
+from typing import Any, Literal, final
 
 import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self, TypeAlias
+
+__all__ = [
+    "ConfigError",
+    "Controller",
+    "ControllerConfig",
+    "Error",
+    "InternalError",
+    "McapLogger",
+    "Model",
+    "ModelError",
+    "StepError",
+    "__version__",
+]
 
 __version__: str
 
@@ -37,6 +50,7 @@ class ModelError(Error, ValueError):
     document larger than 32 MiB).
     """
 
+@final
 class Model:
     """A robot model loaded from URDF, with its own kinematics workspace.
 
@@ -131,6 +145,7 @@ class StepError(Error, ValueError):
 
     command: _F64Array | None
 
+@final
 class ControllerConfig:
     """Everything the controller needs beside the model (see ``models/hoap3.toml``).
 
@@ -225,6 +240,7 @@ class ControllerConfig:
     @feedforward.setter
     def feedforward(self, on: bool) -> None: ...
 
+@final
 class Controller:
     """The whole-body controller: the four-level stack (relative feet pose, CoM,
     body orientation, joint limits) with the ZMP stabilizer, every target in the
@@ -234,7 +250,7 @@ class Controller:
     Calls on one controller are serialised; the GIL is released during ``step``.
     """
 
-    def __init__(self, model: Model, config: ControllerConfig) -> None:
+    def __new__(cls, model: Model, config: ControllerConfig) -> Self:
         """Raises ``ConfigError`` when a frame or joint named by ``config`` is not in
         ``model``, or a value is refused."""
 
@@ -369,6 +385,7 @@ class Controller:
         """Changes the gain (in [0, 1]) of the level ``name``; ``KeyError`` for an
         unknown name, ``ConfigError`` for a refused gain."""
 
+@final
 class McapLogger:
     """An MCAP log of a controller run (Foxglove opens it): per ``log`` call, one
     JSON message on each of ``/joint_state`` (position, command), ``/com``,
@@ -380,12 +397,12 @@ class McapLogger:
     a file that ``mcap.reader.NonSeekingReader`` reads up to the last flush.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         path: str | os.PathLike[str],
         joint_names: Sequence[str],
         start_time: float | None = None,
-    ) -> None:
+    ) -> Self:
         """Creates (or truncates) ``path`` for a controller of these joints (model
         order). Log times are ``start_time`` [s since the Unix epoch; the wall clock
         now when ``None``] plus the controller time, so Foxglove shows the run at the
@@ -438,6 +455,9 @@ class McapLogger:
     @property
     def path(self) -> os.PathLike[str]:
         """The file being written."""
+
+    def __del__(self) -> None:
+        """Closes the file if ``close()`` was not called."""
 
     def __enter__(self) -> Self: ...
     def __exit__(self, *args: object) -> bool: ...

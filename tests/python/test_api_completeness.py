@@ -4,6 +4,8 @@ with the closest ones, and the stub checked against the compiled module."""
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -169,3 +171,20 @@ def test_frame_task_on_a_missing_frame_suggests(hoap3: wbc.Model) -> None:
     ctrl = wbc.Controller(hoap3, wbc.ControllerConfig.from_toml(HOAP3_TOML))
     with pytest.raises(wbc.ConfigError, match=r"unknown frame 'R_HAN'; did you mean 'R_HAND'"):
         ctrl.insert_frame_task(0, "hand", "R_HAN", target=np.eye(4))
+
+
+# --- stub -----------------------------------------------------------------------
+
+
+def test_stub_matches_the_compiled_module() -> None:
+    """mypy's stubtest, with no allowlist: every name, signature and default agree."""
+    pytest.importorskip("mypy")
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "wbc._wbc"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        check=False,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "Success: no issues found" in out.stdout

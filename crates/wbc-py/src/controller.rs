@@ -346,7 +346,10 @@ impl PyController {
 
     /// Experiment 1: the captured stance with the CoM moved along x by
     /// A(t) sin(2 pi t / period), A(t) = a0 + growth t [m, m/s, s].
-    #[pyo3(signature = (a0=Real(0.0), growth=Real(0.002), period=Real(1.5)))]
+    #[pyo3(
+        signature = (a0=Real(0.0), growth=Real(0.002), period=Real(1.5)),
+        text_signature = "($self, a0=0.0, growth=0.002, period=1.5)"
+    )]
     fn set_reference_sine(&self, a0: Real, growth: Real, period: Real) -> PyResult<()> {
         self.set_reference(ReferenceRequest::Sine {
             a0: a0.0,
@@ -369,7 +372,12 @@ impl PyController {
         step_width=None,
         com_height=None,
         com_offset=(Real(0.0), Real(0.0)),
-    ))]
+    ),
+    // The defaults as Python sees them (stubtest checks them against the stub).
+    text_signature = "($self, step_length=0.03, step_height=0.02, period=3.0, \
+        double_support=0.5, com_sway=1.0, start_ramp=2.0, com_drop=0.01, \
+        step_width=None, com_height=None, com_offset=(0.0, 0.0))"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn set_reference_walk(
         &self,
@@ -441,7 +449,10 @@ impl PyController {
     /// (3 rows); `target`: the 4x4 placement of `frame` in the right-foot frame;
     /// `gain` in [0, 1]. Raises `wbc.ConfigError` for an unknown frame, a name
     /// already in the stack, or a refused value.
-    #[pyo3(signature = (index, name, frame, kind="pose", target=None, gain=Real(0.05)))]
+    #[pyo3(
+        signature = (index, name, frame, kind="pose", target=None, gain=Real(0.05)),
+        text_signature = "($self, index, name, frame, kind='pose', target=None, gain=0.05)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn insert_frame_task(
         &self,
