@@ -15,7 +15,7 @@ def _clock(seconds: float) -> str:
 class SweepProgress:
     """One line per finished run on ``stream``: ``[done/total] falls errors | elapsed ETA``.
 
-    The ETA assumes the runs left take as long as those done in this session.
+    The ETA assumes the runs left take as long as those this invocation has done.
     """
 
     def __init__(
