@@ -3,9 +3,11 @@
 
 mod common;
 
+use common::hoap3;
+
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
-use wbc_core::{Controller, ControllerConfig, Model};
+use wbc_core::{Controller, Model};
 
 /// Cases per property: enough to find the campaign's failures, seconds in CI.
 const CASES: u32 = 256;
@@ -18,13 +20,6 @@ fn config() -> ProptestConfig {
         failure_persistence: None,
         ..ProptestConfig::default()
     }
-}
-
-fn hoap3() -> (Model, ControllerConfig) {
-    let model = Model::from_urdf_file(common::hoap3_path()).expect("model");
-    let cfg = ControllerConfig::from_toml_file(common::hoap3_path().with_extension("toml"))
-        .expect("config");
-    (model, cfg)
 }
 
 /// Any f64 a hostile caller may send: ordinary, huge, tiny, signed zeros, non-finite.

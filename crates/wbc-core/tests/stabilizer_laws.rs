@@ -5,42 +5,12 @@
 
 mod common;
 
+use common::{hoap3, rest};
+
 use nalgebra::{Point3, Vector2};
 use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::stabilizer::{DesiredZmp, FastSign};
 use wbc_core::{Controller, ControllerConfig, Data, Model, ReferenceRequest};
-
-fn hoap3() -> (Model, ControllerConfig) {
-    let model = Model::from_urdf_file(common::hoap3_path()).expect("model");
-    let cfg = ControllerConfig::from_toml_file(common::hoap3_path().with_extension("toml"))
-        .expect("config");
-    (model, cfg)
-}
-
-/// The rest posture's legs and arms (the HOAP-3 figures), in model order.
-fn rest(model: &Model) -> Vec<f64> {
-    let table = [
-        ("CHEST_R_SFE_joint", 0.872665),
-        ("CHEST_L_SFE_joint", 0.872665),
-        ("WAIST_R_LR_joint", -0.174533),
-        ("R_LR_R_LAA_joint", -0.087266),
-        ("R_LAA_R_LFE_joint", -0.174533),
-        ("R_LFE_R_KN_joint", 0.349066),
-        ("R_KN_R_AFE_joint", -0.174533),
-        ("R_AFE_R_AAA_joint", 0.104720),
-        ("WAIST_L_LR_joint", 0.174533),
-        ("L_LR_L_LAA_joint", 0.087266),
-        ("L_LAA_L_LFE_joint", -0.174533),
-        ("L_LFE_L_KN_joint", 0.349066),
-        ("L_KN_L_AFE_joint", -0.174533),
-        ("L_AFE_L_AAA_joint", -0.104720),
-    ];
-    let mut q = vec![0.0; model.nq()];
-    for (n, v) in table {
-        q[model.joint_index(n).expect("joint")] = v;
-    }
-    q
-}
 
 /// The 8 FSR readings (left 0-3, right 0-3) of a robot weighing `weight`
 /// whose ZMP is `p` (right-foot frame) and whose feet are where `q` puts them:
