@@ -1,7 +1,7 @@
 //! The 1 kHz entry point: the four-level stack of section 2.3 with the
 //! stabilizer of section 2.2, in one allocation-free step.
 
-use nalgebra::{DMatrix, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{DMatrix, Isometry3, UnitQuaternion, Vector2, Vector3};
 
 use crate::config::{ConfigError, ControllerConfig};
 use crate::data::Data;
@@ -123,6 +123,9 @@ pub struct Controller {
     telemetry: Telemetry,
     right_fsr: [Vector2<f64>; 4],
     left_fsr: [Vector2<f64>; 4],
+    /// Lower and upper corners of each foot's pad rectangle (left, right),
+    /// in its sensor frame: fixed by the configuration.
+    pads: [(Vector2<f64>, Vector2<f64>); 2],
 }
 
 impl Controller {
@@ -254,6 +257,7 @@ impl Controller {
             controlled,
             stabilizer,
             foot_damping,
+            pads: [pad_box(&left_fsr), pad_box(&right_fsr)],
             right_fsr,
             left_fsr,
             model,
@@ -498,21 +502,25 @@ impl Controller {
         let zl = foot_zmp(&fl, &self.left_fsr, min_force);
         let zr = foot_zmp(&fr, &self.right_fsr, min_force);
         let r = self.frames.right;
+        let sensors_in_right = [
+            frame_placement(&self.data, self.frames.left_sensors, Some(r)),
+            frame_placement(&self.data, self.frames.right_sensors, Some(r)),
+        ];
         // Sensor-frame ZMP -> point in the right-foot frame.
-        let in_right = |sensors: FrameId, z: Vector2<f64>, data: &Data| {
-            frame_placement(data, sensors, Some(r))
+        let in_right = |placement: &Isometry3<f64>, z: Vector2<f64>| {
+            placement
                 .transform_point(&nalgebra::Point3::new(z.x, z.y, 0.0))
                 .coords
         };
         let left_centre = frame_placement(&self.data, self.frames.left, Some(r))
             .translation
             .vector;
-        let pl = in_right(self.frames.left_sensors, zl.zmp, &self.data);
-        let pr = in_right(self.frames.right_sensors, zr.zmp, &self.data);
+        let pl = in_right(&sensors_in_right[0], zl.zmp);
+        let pr = in_right(&sensors_in_right[1], zr.zmp);
         let (zd_left, zd_right) = match self.config.stabilizer.desired_zmp {
             DesiredZmp::FootCentre => (left_centre.xy(), Vector2::zeros()),
             DesiredZmp::Reference => {
-                let support = self.support_polygon(zl.in_contact, zr.in_contact);
+                let support = self.support_polygon(zl.in_contact, zr.in_contact, &sensors_in_right);
                 let dt = self.config.dt;
                 let desired = |left: bool| {
                     let z = cart_table_zmp(samples, dt, left).unwrap_or(samples[1].com.xy());
@@ -523,12 +531,12 @@ impl Controller {
         };
         let dz_left = zd_left - pl.xy();
         let dz_right = zd_right - pr.xy();
-        let load = |z: &FootZmp, fsr: &[Vector2<f64>; 4]| FootLoad {
+        let load = |z: &FootZmp, pads: (Vector2<f64>, Vector2<f64>)| FootLoad {
             cop: z.zmp,
             loaded: z.in_contact,
-            pads: pad_box(fsr),
+            pads,
         };
-        let loads = [load(&zl, &self.left_fsr), load(&zr, &self.right_fsr)];
+        let loads = [load(&zl, self.pads[0]), load(&zr, self.pads[1])];
         self.foot_damping
             .update(loads, self.stabilizer.enabled(), self.config.dt);
         let out = self.stabilizer.update(
@@ -574,28 +582,24 @@ impl Controller {
     /// The sensor rectangles of the feet in contact, shrunk by
     /// `stabilizer.zmp_margin`, and their convex hull in the right-foot frame:
     /// where the measured ZMP can be, less the margin kept from tipping.
-    fn support_polygon(&self, left: bool, right: bool) -> SupportPolygon {
+    fn support_polygon(
+        &self,
+        left: bool,
+        right: bool,
+        sensors_in_right: &[Isometry3<f64>; 2],
+    ) -> SupportPolygon {
         let margin = self.config.stabilizer.zmp_margin;
         let mut corners = [Vector2::zeros(); 8];
         let mut n = 0;
-        let r = self.frames.right;
-        for (on, sensors, fsr) in [
-            (left, self.frames.left_sensors, &self.left_fsr),
-            (right, self.frames.right_sensors, &self.right_fsr),
+        for (on, (lo, hi), placement) in [
+            (left, self.pads[0], &sensors_in_right[0]),
+            (right, self.pads[1], &sensors_in_right[1]),
         ] {
             if !on {
                 continue;
             }
-            let (lo, hi) = fsr.iter().fold(
-                (
-                    Vector2::repeat(f64::INFINITY),
-                    Vector2::repeat(f64::NEG_INFINITY),
-                ),
-                |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-            );
             let centre = (lo + hi) * 0.5;
             let half = ((hi - lo) * 0.5).map(|h| (h - margin).max(0.0));
-            let placement = frame_placement(&self.data, sensors, Some(r));
             for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
                 let c = centre + Vector2::new(sx * half.x, sy * half.y);
                 corners[n] = placement
@@ -796,7 +800,7 @@ fn comply(mut t: Targets, angles: [Vector2<f64>; 2]) -> Targets {
         return t;
     }
     let back = right.inverse();
-    t.left_in_right = nalgebra::Isometry3::from_parts(
+    t.left_in_right = Isometry3::from_parts(
         (back * t.left_in_right.translation.vector).into(),
         back * t.left_in_right.rotation * left,
     );
