@@ -392,16 +392,19 @@ impl Controller {
         }
         let dt = self.config.dt;
         let from_reference = self.config.stabilizer.desired_zmp == DesiredZmp::Reference;
+        // The period before only for the desired ZMP's acceleration; the one
+        // after for it and for the feedforward.
         let ahead = self.config.solver.feedforward || from_reference;
         let (prev, sample, next) = match &self.reference {
-            Some(r) if ahead => (
-                r.sample(t - t0 - dt),
-                r.sample(t - t0),
-                r.sample(t - t0 + dt),
-            ),
             Some(r) => {
                 let s = r.sample(t - t0);
-                (s, s, s)
+                let prev = if from_reference {
+                    r.sample(t - t0 - dt)
+                } else {
+                    s
+                };
+                let next = if ahead { r.sample(t - t0 + dt) } else { s };
+                (prev, s, next)
             }
             None => (stance, stance, stance),
         };
@@ -794,11 +797,11 @@ fn pad_box(fsr: &[Vector2<f64>; 4]) -> (Vector2<f64>, Vector2<f64>) {
 /// which the right foot's rotation turns, so every target seen from the
 /// actual right sole turns back by it, and the left foot's turns on top.
 fn comply(mut t: Targets, angles: [Vector2<f64>; 2]) -> Targets {
-    let rot = |a: Vector2<f64>| UnitQuaternion::from_scaled_axis(Vector3::new(a.x, a.y, 0.0));
-    let (left, right) = (rot(angles[0]), rot(angles[1]));
     if angles[0] == Vector2::zeros() && angles[1] == Vector2::zeros() {
         return t;
     }
+    let rot = |a: Vector2<f64>| UnitQuaternion::from_scaled_axis(Vector3::new(a.x, a.y, 0.0));
+    let (left, right) = (rot(angles[0]), rot(angles[1]));
     let back = right.inverse();
     t.left_in_right = Isometry3::from_parts(
         (back * t.left_in_right.translation.vector).into(),
