@@ -254,7 +254,13 @@ class Controller:
         """Raises ``ConfigError`` when a frame or joint named by ``config`` is not in
         ``model``, or a value is refused."""
 
-    def step(self, q: npt.ArrayLike, forces: npt.ArrayLike, t: float) -> _F64Array:
+    def step(
+        self,
+        q: npt.ArrayLike,
+        forces: npt.ArrayLike,
+        t: float,
+        measured: npt.ArrayLike | None = None,
+    ) -> _F64Array:
         """One control period; returns the joint command, shape ``(nq,)``, in the
         order of ``joint_names``, within the joint limits and the speed bound.
 

@@ -378,9 +378,27 @@ impl Controller {
     /// normal forces (left sole channels 0-3, then right 0-3), `t` the time.
     /// Returns the joint command, inside the joint limits.
     pub fn step(&mut self, q: &[f64], forces: &[f64], t: f64) -> Result<&[f64], StepError> {
+        self.step_with_measured(q, q, forces, t)
+    }
+
+    /// [`Self::step`] with the task errors and Jacobians taken at the
+    /// `measured` joint positions while the command still integrates from
+    /// `q` (the previous command): the servos' deflection under load (a
+    /// drooping hip, a swing foot tilted by its leg's compliance) then shows in
+    /// the errors and is corrected, as an integral action through the servos.
+    pub fn step_with_measured(
+        &mut self,
+        q: &[f64],
+        measured: &[f64],
+        forces: &[f64],
+        t: f64,
+    ) -> Result<&[f64], StepError> {
         self.check_inputs(q, forces, t)?;
+        if !std::ptr::eq(q, measured) {
+            self.check_inputs(measured, forces, t)?;
+        }
         // Inputs checked above: forward kinematics cannot fail.
-        let _ = forward_kinematics(&self.model, &mut self.data, q);
+        let _ = forward_kinematics(&self.model, &mut self.data, measured);
         if self.stance.is_none() {
             self.capture_stance();
         }

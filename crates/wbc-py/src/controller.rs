@@ -201,12 +201,18 @@ impl PyController {
     ///
     /// Raises `wbc.StepError` (a ValueError) for a wrong shape or a non-finite
     /// entry, with `.command` the last safe command; `TypeError` for non-numbers.
+    ///
+    /// `measured`: the plant's joint positions, shape `(nq,)`; when given, the
+    /// task errors come from them while the command integrates from `q`, so
+    /// the servos' deflection under load is corrected.
+    #[pyo3(signature = (q, forces, t, measured=None))]
     fn step<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         forces: &Bound<'py, PyAny>,
         t: Real,
+        measured: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = t.0;
         let nq = self.joint_names.len();
@@ -229,10 +235,24 @@ impl PyController {
                 shape_string(&f_shape)
             )));
         }
+        let measured = match measured {
+            Some(m) => {
+                let (m, m_shape) = real_array(m, "measured")?;
+                if m_shape != [nq] {
+                    return Err(refuse(format!(
+                        "measured must have shape ({nq},) (one entry per joint), got {}",
+                        shape_string(&m_shape)
+                    )));
+                }
+                Some(m)
+            }
+            None => None,
+        };
         let result = py.detach(|| {
             let mut inner = self.lock();
             let inner = &mut *inner;
-            guarded(|| match inner.ctrl.step(&q, &f, t) {
+            let m = measured.as_deref().unwrap_or(&q);
+            guarded(|| match inner.ctrl.step_with_measured(&q, m, &f, t) {
                 Ok(cmd) => {
                     let cmd = cmd.to_vec();
                     inner.last_q.clear();

@@ -113,10 +113,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--joint-state",
-        choices=("command", "measured"),
+        choices=("command", "measured", "feedback"),
         default="command",
-        help="joint positions given to the controller: its previous command (default) or "
-        "the plant's measured ones",
+        help="joint positions given to the controller: its previous command (default), "
+        "the plant's measured ones, or feedback (the command integrates from itself, "
+        "the task errors come from the measured ones)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(

@@ -34,7 +34,7 @@ DEFAULT_CONFIG = models.HOAP3_CONFIG
 """HOAP-3's controller configuration, shipped in :mod:`wbc.models`."""
 SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
-JOINT_STATES = ("command", "measured")
+JOINT_STATES = ("command", "measured", "feedback")
 """Sources of the joint positions handed to the controller, see :func:`run_experiment`."""
 LOG_POLICIES = ("always", "failure", "never")
 """When a run keeps its MCAP log, see :func:`run_experiment`."""
@@ -385,7 +385,10 @@ def run_experiment(
                     fsr = plant.fsr_forces()
                     if fsr_filter is not None:
                         fsr = fsr_filter(fsr, t)
-                    cmd = ctrl.step(q_in, fsr, t)
+                    if joint_state == "feedback":
+                        cmd = ctrl.step(q_cmd, fsr, t, measured=plant.q())
+                    else:
+                        cmd = ctrl.step(q_in, fsr, t)
                 except w.StepError as e:
                     error = f"controller refused the step: {e}"
                     break
