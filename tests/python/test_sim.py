@@ -124,9 +124,9 @@ def test_short_run_writes_summary_plots_and_log(tmp_path: Path) -> None:
     assert s["experiment"] == "stability" and s["stabilizer"] is False
     assert s["steps"] == 2000 and not s["fell"] and not s["interrupted"]
     assert s["real_time_factor"] > 0
-    for name in ("footprints.png", "margins.png", "com.png"):
-        data = (d / name).read_bytes()
-        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    for name in ("footprints", "margins", "com", "zmp"):
+        assert (d / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert (d / f"{name}.pdf").read_bytes()[:5] == b"%PDF-"
     counts = _mcap_counts(d / "log.mcap")
     assert len(counts) >= 3
     assert set(counts.values()) == {2000}, counts
@@ -194,16 +194,17 @@ def test_comparison_table(tmp_path: Path) -> None:
     header = "| experiment | figure | off | paper (printed law) | project |"
     assert header in text
     assert "| stability | outcome | fell at 10.00 s | fell at 11.00 s | fell at 12.50 s |" in text
-    assert "|  | commanded amplitude at fall [cm] | 10.00 | 10.50 | 11.50 |" in text
-    assert "|  | realized CoM amplitude at fall [cm] | - | - | 4.00 |" in text
+    assert "|  | commanded amplitude at fall [mm] | 100.0 | 105.0 | 115.0 |" in text
+    assert "|  | realized CoM amplitude at fall [mm] | - | - | 40.0 |" in text
     assert "| walk | outcome | up (20 s) | - | up (20 s) |" in text
     assert "|  | foot-edge events (plate / edge) | 3 (1 / 2) | - | 3 (1 / 2) |" in text
-    assert "|  | Mx_min [cm] | - | - | 1.25 |" in text
+    assert "|  | Mx_min [mm] | - | - | 12.5 |" in text
     # No amplitude rows for an experiment without one.
     walk_block = text.split("| walk |")[1]
     assert "amplitude" not in walk_block
     lines = csv_path.read_text().strip().splitlines()
     assert len(lines) == 6 and lines[0].startswith("experiment,stabilizer,fell")
+    assert "mx_min_mm" in lines[0] and ",12.5," in lines[1] + lines[2] + lines[3]
 
 
 def test_a_plate_on_the_ground_is_an_event_and_a_toppled_robot_a_fall() -> None:

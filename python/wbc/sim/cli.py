@@ -25,6 +25,7 @@ from typing import Any, Callable
 
 from . import inputs, requirements
 from .exit_codes import EXIT_CODES_HELP, Exit
+from .units import mm
 
 EXPERIMENT_NAMES = ("stability", "stability-paper", "slope", "walk-slope", "walk-payload", "walk")
 
@@ -152,16 +153,16 @@ def _print_run(result: Any) -> None:
     )
     extra = ""
     if s.get("com_amplitude_at_fall") is not None:
-        extra += f", commanded amplitude at fall {100 * s['com_amplitude_at_fall']:.1f} cm"
+        extra += f", commanded amplitude at fall {mm(s['com_amplitude_at_fall'])} mm"
     if s.get("realized_com_amplitude_at_fall") is not None:
-        extra += f" (realized {100 * s['realized_com_amplitude_at_fall']:.1f} cm)"
+        extra += f" (realized {mm(s['realized_com_amplitude_at_fall'])} mm)"
     events = s.get("foot_edge_events")
     if events:
         extra += f", foot-edge events {events['total']}"
     if s.get("max_com_excursion") is not None:
-        extra += f", max CoM x excursion {100 * s['max_com_excursion']:.1f} cm"
+        extra += f", max CoM x excursion {mm(s['max_com_excursion'])} mm"
     if s.get("mx_min") is not None and s.get("my_min") is not None:
-        extra += f", Mx_min {100 * s['mx_min']:.2f} cm, My_min {100 * s['my_min']:.2f} cm"
+        extra += f", Mx_min {mm(s['mx_min'])} mm, My_min {mm(s['my_min'])} mm"
     rtf = s.get("real_time_factor")
     print(f"{result.directory.name}: {state}{extra}, RTF {rtf:.2f}" if rtf else state)
     for kind, path in result.files.items():

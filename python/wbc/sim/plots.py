@@ -1,12 +1,14 @@
 """Plots of one run, after the paper's figures (matplotlib, Agg backend).
 
-* ``footprints.png``: CoM (desired and actual) and measured ZMP over the
-  footprints, in the right-foot frame (figures 15, 19, 23);
+Each plot is written as PNG and PDF, lengths in millimetres (:mod:`.units`),
+with its legend under the axes so that it hides no curve.
 
-"Actual" is the plant's CoM; the controller's own kinematic CoM (from the
-joint positions it was given) is drawn dotted.
-* ``margins.png``: stability margins Mx, My over time (figures 16, 20);
-* ``com.png``: CoM x, y, z, desired and actual, over time (figures 14, 18, 22).
+* ``footprints``: CoM (desired and actual) and measured ZMP over the
+  footprints, in the right-foot frame (figures 15, 19, 23). "Actual" is the
+  plant's CoM; the controller's own kinematic CoM (from the joint positions it
+  was given) is drawn dotted;
+* ``margins``: stability margins Mx, My over time (figures 16, 20);
+* ``com``: CoM x, y, z, desired and actual, over time (figures 14, 18, 22).
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .units import MM
 
 SOLE_LENGTH = 0.108
 """HOAP-3 sole length (x) [m]."""
@@ -57,8 +61,13 @@ def left_footprints(
     return np.array(kept).reshape(-1, 2)
 
 
+STABILIZER_NAMES = {"off": "off", "paper": "printed law", "on": "project's"}
+"""How a title names each stabilizer variant."""
+
+
 def _title(summary: Mapping[str, Any]) -> str:
-    on = "on" if summary.get("stabilizer") else "off"
+    variant = summary.get("stabilizer_variant") or ("on" if summary.get("stabilizer") else "off")
+    on = STABILIZER_NAMES.get(str(variant), str(variant))
     status = f"fell at {summary['fall_time']:.2f} s" if summary.get("fell") else "stayed up"
     if summary.get("interrupted"):
         status = "interrupted"
@@ -69,22 +78,51 @@ def _mark_fall(ax: Any, summary: Mapping[str, Any]) -> None:
     if summary.get("fell") and summary.get("fall_time") is not None:
         ax.axvline(summary["fall_time"], color="k", ls=":", lw=1.0, label="fall")
     if summary.get("reference_start") is not None:
-        ax.axvline(summary["reference_start"], color="0.6", ls="--", lw=0.8)
+        ax.axvline(
+            summary["reference_start"], color="0.6", ls="--", lw=0.8, label="reference starts"
+        )
 
 
-def plot_footprints(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]) -> Path:
+def legend_above(fig: Any, ax: Any, summary: Mapping[str, Any]) -> None:
+    """The legend of ``ax`` in rows under the figure, outside the axes: it hides no curve."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.set_layout_engine("constrained")
+    fig.suptitle(_title(summary), fontsize=10)
+    fig.legend(
+        handles,
+        labels,
+        loc="outside lower center",
+        ncol=min(len(labels), 4) or 1,
+        fontsize=8,
+        frameon=False,
+    )
+
+
+def save(fig: Any, path: Path) -> dict[str, Path]:
+    """Write ``fig`` as ``path`` (PNG) and beside it as PDF; close it; returns both by kind."""
+    plt = _pyplot()
+    pdf = path.with_suffix(".pdf")
+    fig.savefig(path, dpi=120)
+    fig.savefig(pdf)
+    plt.close(fig)
+    return {path.stem: path, f"{path.stem}_pdf": pdf}
+
+
+def plot_footprints(
+    a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
+) -> dict[str, Path]:
     """CoM and ZMP trajectories over the sole rectangles (right foot at the origin)."""
     from matplotlib.patches import Rectangle
 
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 6.0))
+    fig, ax = plt.subplots(figsize=(6.4, 6.4))
     centres = [np.zeros(2), *left_footprints(a["left_foot_plant"], a["in_contact"])]
     for i, c in enumerate(centres):
         ax.add_patch(
             Rectangle(
-                (c[0] - 0.5 * SOLE_LENGTH, c[1] - 0.5 * SOLE_WIDTH),
-                SOLE_LENGTH,
-                SOLE_WIDTH,
+                (MM * (c[0] - 0.5 * SOLE_LENGTH), MM * (c[1] - 0.5 * SOLE_WIDTH)),
+                MM * SOLE_LENGTH,
+                MM * SOLE_WIDTH,
                 fill=True,
                 fc="0.88",
                 ec="0.35",
@@ -93,96 +131,88 @@ def plot_footprints(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[st
             )
         )
     loaded = a["normal_force"].sum(axis=1) > MIN_FORCE
-    zmp = np.where(loaded[:, None], a["zmp"], np.nan)
+    zmp = np.where(loaded[:, None], a["zmp"], np.nan) * MM
     ax.plot(zmp[:, 0], zmp[:, 1], color="tab:blue", lw=0.6, alpha=0.8, label="ZMP (measured)")
     ax.plot(
-        a["com_desired"][:, 0],
-        a["com_desired"][:, 1],
+        MM * a["com_desired"][:, 0],
+        MM * a["com_desired"][:, 1],
         "--",
         color="tab:red",
         lw=1.0,
         label="CoM desired",
     )
     ax.plot(
-        a["com_plant"][:, 0], a["com_plant"][:, 1], color="tab:green", lw=1.2, label="CoM (plant)"
+        MM * a["com_plant"][:, 0],
+        MM * a["com_plant"][:, 1],
+        color="tab:green",
+        lw=1.2,
+        label="CoM (plant)",
     )
     ax.plot(
-        a["com"][:, 0],
-        a["com"][:, 1],
+        MM * a["com"][:, 0],
+        MM * a["com"][:, 1],
         ":",
         color="tab:purple",
         lw=1.0,
         label="CoM (controller's kinematics)",
     )
-    ax.set_xlabel("x [m] (right-foot frame)")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel("x [mm] (right-foot frame)")
+    ax.set_ylabel("y [mm]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, lw=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(_title(summary), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    legend_above(fig, ax, summary)
+    return save(fig, path)
 
 
-def plot_margins(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]) -> Path:
+def plot_margins(
+    a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
+) -> dict[str, Path]:
     """Stability margins Mx and My over time."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.0, 3.6))
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
     t = a["t"]
-    ax.plot(t, 100.0 * a["mx"], label="Mx", color="tab:blue", lw=1.0)
-    ax.plot(t, 100.0 * a["my"], label="My", color="tab:orange", lw=1.0)
+    ax.plot(t, MM * a["mx"], label="Mx", color="tab:blue", lw=1.0)
+    ax.plot(t, MM * a["my"], label="My", color="tab:orange", lw=1.0)
     ax.axhline(0.0, color="k", lw=0.6)
     _mark_fall(ax, summary)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("margin [cm]")
+    ax.set_ylabel("margin [mm]")
     mx, my = summary.get("mx_min"), summary.get("my_min")
     if mx is not None and my is not None:
-        ax.text(
-            0.01,
-            0.02,
-            f"Mx_min = {100 * mx:.2f} cm, My_min = {100 * my:.2f} cm",
-            transform=ax.transAxes,
-            fontsize=8,
-        )
+        ax.set_xlabel(f"t [s]    (Mx_min = {MM * mx:.1f} mm, My_min = {MM * my:.1f} mm)")
     ax.grid(True, lw=0.3)
-    ax.legend(loc="upper right", fontsize=8)
-    ax.set_title(_title(summary), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    legend_above(fig, ax, summary)
+    return save(fig, path)
 
 
-def plot_com(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]) -> Path:
+def plot_com(
+    a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
+) -> dict[str, Path]:
     """CoM components x, y, z, desired and actual, over time."""
     plt = _pyplot()
-    fig, axes = plt.subplots(3, 1, figsize=(7.0, 6.4), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 6.8), sharex=True)
     t = a["t"]
     for k, (ax, name) in enumerate(zip(axes, "xyz")):
-        ax.plot(t, a["com_desired"][:, k], "--", color="tab:red", lw=1.0, label="desired")
-        ax.plot(t, a["com_plant"][:, k], color="tab:green", lw=1.0, label="actual (plant)")
-        ax.plot(t, a["com"][:, k], ":", color="tab:purple", lw=1.0, label="controller's kinematics")
+        ax.plot(t, MM * a["com_desired"][:, k], "--", color="tab:red", lw=1.0, label="desired")
+        ax.plot(t, MM * a["com_plant"][:, k], color="tab:green", lw=1.0, label="actual (plant)")
+        ax.plot(
+            t, MM * a["com"][:, k], ":", color="tab:purple", lw=1.0, label="controller's kinematics"
+        )
         _mark_fall(ax, summary)
-        ax.set_ylabel(f"CoM {name} [m]")
+        ax.set_ylabel(f"CoM {name} [mm]")
         ax.grid(True, lw=0.3)
-    axes[0].legend(loc="upper right", fontsize=8)
-    axes[0].set_title(_title(summary), fontsize=9)
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    legend_above(fig, axes[0], summary)
+    return save(fig, path)
 
 
 def plot_run(
     a: Mapping[str, np.ndarray], directory: Path, summary: Mapping[str, Any]
 ) -> dict[str, Path]:
-    """Write the three plots of a run into ``directory``; returns them by kind."""
+    """Write the three plots of a run into ``directory`` (PNG and PDF); returns them by kind."""
     directory = Path(directory)
     return {
-        "footprints": plot_footprints(a, directory / "footprints.png", summary),
-        "margins": plot_margins(a, directory / "margins.png", summary),
-        "com": plot_com(a, directory / "com.png", summary),
+        **plot_footprints(a, directory / "footprints.png", summary),
+        **plot_margins(a, directory / "margins.png", summary),
+        **plot_com(a, directory / "com.png", summary),
     }

@@ -8,6 +8,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .units import to_mm
+
 COLUMNS = (
     "experiment",
     "stabilizer",
@@ -17,10 +19,10 @@ COLUMNS = (
     "foot_edge_events",
     "plate_contacts",
     "edge_rotations",
-    "mx_min_m",
-    "my_min_m",
-    "commanded_amplitude_at_fall_m",
-    "realized_amplitude_at_fall_m",
+    "mx_min_mm",
+    "my_min_mm",
+    "commanded_amplitude_at_fall_mm",
+    "realized_amplitude_at_fall_mm",
     "duration_s",
     "rtf",
 )
@@ -45,10 +47,10 @@ def row(summary: Mapping[str, Any]) -> dict[str, Any]:
         "foot_edge_events": events.get("total"),
         "plate_contacts": sum(events.get("plate_contacts", [])) if events else None,
         "edge_rotations": sum(events.get("edge_rotations", [])) if events else None,
-        "mx_min_m": summary.get("mx_min"),
-        "my_min_m": summary.get("my_min"),
-        "commanded_amplitude_at_fall_m": summary.get("com_amplitude_at_fall"),
-        "realized_amplitude_at_fall_m": summary.get("realized_com_amplitude_at_fall"),
+        "mx_min_mm": to_mm(summary.get("mx_min")),
+        "my_min_mm": to_mm(summary.get("my_min")),
+        "commanded_amplitude_at_fall_mm": to_mm(summary.get("com_amplitude_at_fall")),
+        "realized_amplitude_at_fall_mm": to_mm(summary.get("realized_com_amplitude_at_fall")),
         "duration_s": summary.get("duration"),
         "rtf": summary.get("real_time_factor"),
     }
@@ -62,8 +64,8 @@ def _time_since_start(summary: Mapping[str, Any], key: str) -> float | None:
     return float(t) - float(start)
 
 
-def _cm(x: Any) -> str:
-    return "-" if x is None else f"{100.0 * float(x):.2f}"
+def _mm(x: Any) -> str:
+    return "-" if x is None else f"{float(x):.1f}"
 
 
 def _cells(summary: Mapping[str, Any] | None) -> dict[str, str]:
@@ -85,10 +87,10 @@ def _cells(summary: Mapping[str, Any] | None) -> dict[str, str]:
             if r["foot_edge_events"] is None
             else f"{r['foot_edge_events']} ({r['plate_contacts']} / {r['edge_rotations']})"
         ),
-        "Mx_min [cm]": _cm(r["mx_min_m"]),
-        "My_min [cm]": _cm(r["my_min_m"]),
-        "commanded amplitude at fall [cm]": _cm(r["commanded_amplitude_at_fall_m"]),
-        "realized CoM amplitude at fall [cm]": _cm(r["realized_amplitude_at_fall_m"]),
+        "Mx_min [mm]": _mm(r["mx_min_mm"]),
+        "My_min [mm]": _mm(r["my_min_mm"]),
+        "commanded amplitude at fall [mm]": _mm(r["commanded_amplitude_at_fall_mm"]),
+        "realized CoM amplitude at fall [mm]": _mm(r["realized_amplitude_at_fall_mm"]),
     }
 
 
@@ -105,7 +107,7 @@ def markdown(summaries: Sequence[Mapping[str, Any]]) -> str:
     for name, runs in by.items():
         cells = {v: _cells(runs.get(v)) for v in present}
         figures = [f for f in _cells(next(iter(runs.values())))]
-        if not any(r.get("commanded_amplitude_at_fall_m") for r in map(row, runs.values())):
+        if not any(r.get("commanded_amplitude_at_fall_mm") for r in map(row, runs.values())):
             figures = [f for f in figures if "amplitude" not in f]
         for i, fig in enumerate(figures):
             label = name if i == 0 else ""
@@ -133,7 +135,7 @@ def write_comparison(summaries: Sequence[Mapping[str, Any]], out: str | Path) ->
         "touching the ground); foot-edge events are onsets of a sole plate touching the",
         "ground or of a loaded foot's centre of pressure on its pad rectangle's edge.",
         "Margins are against the sole rectangle (paper, section 2.2.3); the pads keep",
-        "the measured ZMP 1.25 cm (x) and 1.30 cm (y) inside it, so those values mean",
+        "the measured ZMP 12.5 mm (x) and 13.0 mm (y) inside it, so those values mean",
         "the ZMP is at the support's edge.",
         "",
         markdown(summaries),

@@ -3,7 +3,7 @@
 The paper's stability criterion made visible: the measured ZMP along x and y,
 in millimetres in the right-foot frame, between the edges of the support
 polygon of each instant (the stance sole in single support, both soles in
-double support). The legend sits above the axes, so that it hides no curve.
+double support). The legend sits under the axes, so that it hides no curve.
 """
 
 from __future__ import annotations
@@ -14,10 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from .plots import MIN_FORCE, SOLE_LENGTH, SOLE_WIDTH, _mark_fall, _pyplot, _title
-
-MM = 1000.0
-"""Metres to millimetres."""
+from .plots import MIN_FORCE, SOLE_LENGTH, SOLE_WIDTH, _mark_fall, _pyplot, legend_above, save
+from .units import MM
 
 
 def support_bounds(
@@ -71,20 +69,5 @@ def plot_zmp(
         ax.set_ylabel(f"ZMP {axis} [mm]")
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(
-        handles,
-        labels,
-        loc="upper center",
-        ncol=len(labels),
-        fontsize=8,
-        frameon=False,
-        bbox_to_anchor=(0.5, 0.95),
-    )
-    fig.suptitle(_title(summary), fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.92))
-    png, pdf = directory / "zmp.png", directory / "zmp.pdf"
-    fig.savefig(png, dpi=120)
-    fig.savefig(pdf)
-    plt.close(fig)
-    return {"zmp": png, "zmp_pdf": pdf}
+    legend_above(fig, axes[0], summary)
+    return save(fig, Path(directory) / "zmp.png")
