@@ -3,8 +3,8 @@
 use nalgebra::{Dim, Matrix, RawStorage};
 use numpy::ndarray::Array2;
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray,
-    PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
+    PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -32,7 +32,7 @@ pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64
         .map_err(|_| PyTypeError::new_err("q must be a 1-D array-like of real numbers"))?;
     let dtype = untyped.dtype();
     let kind = dtype.kind();
-    let name = dtype.str().map(|s| s.to_string()).unwrap_or_default();
+    let name = || dtype.str().map(|s| s.to_string()).unwrap_or_default();
     let values = match kind {
         b'f' | b'i' | b'u' => {
             let floats = arr.call_method1("astype", (numpy::dtype::<f64>(py),))?;
@@ -66,7 +66,8 @@ pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64
         }
         b'c' => {
             return Err(PyTypeError::new_err(format!(
-                "q must hold real numbers, got complex dtype '{name}'"
+                "q must hold real numbers, got complex dtype '{}'",
+                name()
             )))
         }
         b'b' => {
@@ -76,12 +77,14 @@ pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64
         }
         b'U' | b'S' => {
             return Err(PyTypeError::new_err(format!(
-                "q must hold real numbers, got strings (dtype '{name}')"
+                "q must hold real numbers, got strings (dtype '{}')",
+                name()
             )))
         }
         _ => {
             return Err(PyTypeError::new_err(format!(
-                "q must hold real numbers, got dtype '{name}'"
+                "q must hold real numbers, got dtype '{}'",
+                name()
             )))
         }
     };
@@ -147,11 +150,13 @@ pub(crate) fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64
 /// numbers, strings and objects that do not convert to float); no check of the
 /// shape or of finiteness, the caller does them.
 pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
-    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+    // Float64 arrays of any shape are read directly: the per-step inputs are.
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         let view = a
             .try_readonly()
             .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
-        return Ok((view.as_array().to_vec(), vec![a.len()]));
+        let view = view.as_array();
+        return Ok((view.iter().copied().collect(), view.shape().to_vec()));
     }
     let py = obj.py();
     refuse_bools(obj, what, 0)?;
@@ -173,7 +178,7 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
     })?;
     let shape = untyped.shape().to_vec();
     let dtype = untyped.dtype();
-    let name = dtype.str().map(|s| s.to_string()).unwrap_or_default();
+    let name = || dtype.str().map(|s| s.to_string()).unwrap_or_default();
     let values = match dtype.kind() {
         b'f' | b'i' | b'u' => {
             let flat = arr
@@ -213,7 +218,8 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         }
         b'c' => {
             return Err(PyTypeError::new_err(format!(
-                "{what} must hold real numbers, got complex dtype '{name}'"
+                "{what} must hold real numbers, got complex dtype '{}'",
+                name()
             )))
         }
         b'b' => {
@@ -223,12 +229,14 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         }
         b'U' | b'S' => {
             return Err(PyTypeError::new_err(format!(
-                "{what} must hold real numbers, got strings (dtype '{name}')"
+                "{what} must hold real numbers, got strings (dtype '{}')",
+                name()
             )))
         }
         _ => {
             return Err(PyTypeError::new_err(format!(
-                "{what} must hold real numbers, got dtype '{name}'"
+                "{what} must hold real numbers, got dtype '{}'",
+                name()
             )))
         }
     };
