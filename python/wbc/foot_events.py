@@ -1,7 +1,7 @@
 """Foot-edge events: a foot standing on an edge instead of its whole support.
 
-The HOAP-3 foot stands on its four sensor pads; the sole plate sits
-:data:`wbc.plant.SOLE_CLEARANCE` above the pads' plane. Two things can happen
+A foot stands on its four sensor pads; its sole plate, if the robot
+description names one, sits ``plate_clearance`` above the pads' plane. Two things can happen
 to a loaded foot short of a fall, and both are counted here, not as falls:
 
 * **plate contact**: the sole plate touches the ground (the foot has rolled
@@ -18,7 +18,7 @@ chatter is one event); its duration is accumulated as well.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -67,7 +67,7 @@ class FootEdgeMonitor:
 
     Args:
         model: the compiled model.
-        plate_geoms: the sole plate geom of each foot (left, right).
+        plate_geoms: the sole plate geom of each foot (left, right), or none.
         fsr_positions: pad positions per foot, shape (2, 4, 2), in each sole frame.
         is_robot_geom: whether a geom belongs to the robot.
         dt: time per call [s].
@@ -76,7 +76,7 @@ class FootEdgeMonitor:
     def __init__(
         self,
         model: mujoco.MjModel,
-        plate_geoms: tuple[str, str],
+        plate_geoms: Sequence[str],
         fsr_positions: np.ndarray,
         is_robot_geom: Callable[[int], bool],
         dt: float,
@@ -119,13 +119,17 @@ class FootEdgeMonitor:
 
     def on_edge(self, forces: np.ndarray) -> list[bool]:
         """Whether each loaded foot has its centre of pressure on the pad rectangle's edge."""
+        from wbc import centre_of_pressure
+
         out = [False, False]
         for row in range(2):
             f = np.clip(np.asarray(forces[row], dtype=float), 0.0, None)
             total = float(f.sum())
             if total < MIN_LOAD:
                 continue
-            cop = (f[:, None] * self._pos[row]).sum(axis=0) / total
+            cop = centre_of_pressure(f, self._pos[row])
+            if cop is None:
+                continue
             d = distance_to_rectangle_edge(cop, self._lo[row], self._hi[row])
             out[row] = d <= EDGE_TOLERANCE
         return out

@@ -8,6 +8,7 @@ mod convert;
 mod errors;
 mod logger;
 mod model;
+mod zmp;
 
 use pyo3::prelude::*;
 
@@ -31,6 +32,7 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::PyControllerConfig>()?;
     m.add_class::<controller::PyController>()?;
     m.add_class::<logger::PyMcapLogger>()?;
+    m.add_function(wrap_pyfunction!(zmp::centre_of_pressure, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -14,13 +14,13 @@ use std::time::Duration;
 use clap::Args;
 
 use nalgebra::{Isometry3, Point3};
+use wbc_core::stabilizer::centre_of_pressure;
 use wbc_core::Controller;
 
 use crate::control;
 use crate::exit::CliError;
 use crate::inputs;
 use crate::reference::{Reference, ReferenceKind};
-use crate::run::plant;
 use crate::run::reduced::{Measurement, PlantDisturbances, ReducedPlant};
 use crate::signals;
 use stats::BenchReport;
@@ -231,9 +231,9 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                             sample.zmp_desired = [m.out.zmp[0], m.out.zmp[1]];
                             sample.zmp_measured = [z[0], z[1]];
                             sample.zmp_left =
-                                plant::cop_of(&m.forces[..4], &m.sensors[..4]).unwrap_or(nan2);
+                                centre_of_pressure(&m.forces[..4], &m.sensors[..4]).unwrap_or(nan2);
                             sample.zmp_right =
-                                plant::cop_of(&m.forces[4..], &m.sensors[4..]).unwrap_or(nan2);
+                                centre_of_pressure(&m.forces[4..], &m.sensors[4..]).unwrap_or(nan2);
                             sample.zmp_error = tel.zmp_error;
                             sample.stabilizer_u = tel.stabilizer_u;
                             sample.com_correction = tel.com_correction;

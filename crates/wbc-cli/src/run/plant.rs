@@ -305,47 +305,28 @@ pub fn distribute_on(zmp: &[f64; 2], feet: &Feet, weight: f64, contact: [bool; 2
     }
 }
 
-/// The centre of pressure of 4 sensor forces at `sensors`; `None` when they
-/// carry no load.
-pub fn cop_of(forces: &[f64], sensors: &[[f64; 2]]) -> Option<[f64; 2]> {
-    let total: f64 = forces.iter().sum();
-    if total <= 0.0 || !total.is_finite() {
-        return None;
-    }
-    let mut c = [0.0; 2];
-    for (f, p) in forces.iter().zip(sensors) {
-        c[0] += f * p[0];
-        c[1] += f * p[1];
-    }
-    Some([c[0] / total, c[1] / total])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wbc_core::stabilizer::centre_of_pressure as cop_of;
 
-    /// HOAP-3's sensors (docs/design.md, "HOAP-3 data") with the feet side by side, in
-    /// the right-foot sole frame.
+    /// HOAP-3's sensors (`[feet]` of models/hoap3.toml) with the feet side by
+    /// side, in the right-foot sole frame.
     fn hoap3_feet() -> Feet {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hoap3.toml");
+        let feet = match wbc_core::ControllerConfig::from_toml_file(path) {
+            Ok(cfg) => cfg.feet,
+            Err(e) => panic!("{e}"),
+        };
         let right = FootPlacement {
             origin: [-0.014, 0.005],
             yaw: 0.0,
-            fsr: [
-                [0.0555, -0.0285],
-                [0.0555, 0.0185],
-                [-0.0275, -0.0285],
-                [-0.0275, 0.0185],
-            ],
+            fsr: feet.right_fsr,
         };
         let left = FootPlacement {
             origin: [-0.014, 0.083],
             yaw: 0.0,
-            fsr: [
-                [0.0555, -0.0185],
-                [0.0555, 0.0285],
-                [-0.0275, -0.0185],
-                [-0.0275, 0.0285],
-            ],
+            fsr: feet.left_fsr,
         };
         match Feet::new(left, right) {
             Ok(f) => f,

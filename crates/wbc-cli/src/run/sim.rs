@@ -9,6 +9,7 @@ use indicatif::ProgressBar;
 use nalgebra::{Isometry3, Point3};
 use serde::Serialize;
 use wbc_core::log::TelemetryLog;
+use wbc_core::stabilizer::centre_of_pressure;
 use wbc_core::{ControllerConfig, Model};
 
 use super::plant;
@@ -209,9 +210,9 @@ pub fn simulate(
             *a = (h[2][i] - 2.0 * h[1][i] + h[0][i]) / (dt * dt);
         }
         let zmp_desired = plant::cart_table_zmp(&com_desired, &acc);
-        let measured = plant::cop_of(&m.forces, &m.sensors).unwrap_or(nan2);
-        let left = plant::cop_of(&m.forces[..4], &m.sensors[..4]).unwrap_or(nan2);
-        let right = plant::cop_of(&m.forces[4..], &m.sensors[4..]).unwrap_or(nan2);
+        let measured = centre_of_pressure(&m.forces, &m.sensors).unwrap_or(nan2);
+        let left = centre_of_pressure(&m.forces[..4], &m.sensors[..4]).unwrap_or(nan2);
+        let right = centre_of_pressure(&m.forces[4..], &m.sensors[4..]).unwrap_or(nan2);
         let zmp_error = ((measured[0] - zmp_desired[0]).powi(2)
             + (measured[1] - zmp_desired[1]).powi(2))
         .sqrt();

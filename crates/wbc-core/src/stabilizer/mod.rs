@@ -17,7 +17,7 @@ pub use npid::{nonlinear_gain, FastSign, Npid, Npid2, NpidParams};
 pub use sphere::{spherical_projection, tilt_compensation, MAX_SPHERE_ANGLE};
 pub use stabilizer::{Stabilizer, StabilizerOutput, StabilizerParams};
 pub use support_polygon::SupportPolygon;
-pub use zmp::{foot_zmp, zmp_error, FootZmp};
+pub use zmp::{centre_of_pressure, foot_zmp, zmp_error, FootZmp};
 
 /// A stabilizer parameter outside its valid range, named by its path in the
 /// configuration (e.g. `npid_x.delta1`).

@@ -35,24 +35,51 @@ fn clean_force(f: f64) -> f64 {
     }
 }
 
+/// Sum of the usable readings and their moment about the origin: negative or
+/// non-finite readings count as zero, sensors at non-finite positions are left out.
+fn load(readings: impl Iterator<Item = (f64, [f64; 2])>) -> (f64, [f64; 2]) {
+    let mut total = 0.0;
+    let mut moment = [0.0; 2];
+    for (f, p) in readings {
+        let f = clean_force(f);
+        if p[0].is_finite() && p[1].is_finite() {
+            total += f;
+            moment[0] += p[0] * f;
+            moment[1] += p[1] * f;
+        }
+    }
+    (total, moment)
+}
+
+/// Centre of pressure of normal forces measured at `positions`: their
+/// force-weighted mean, in the frame the positions are given in; `None` when
+/// no force acts. Any number of sensors (one foot's four, both feet's eight);
+/// negative or non-finite readings count as zero and sensors at non-finite
+/// positions are left out, as in [`foot_zmp`].
+pub fn centre_of_pressure(forces: &[f64], positions: &[[f64; 2]]) -> Option<[f64; 2]> {
+    let (total, m) = load(forces.iter().copied().zip(positions.iter().copied()));
+    if total > 0.0 && total.is_finite() {
+        Some([m[0] / total, m[1] / total])
+    } else {
+        None
+    }
+}
+
 /// ZMP of one foot: the force-weighted mean of its sensor positions.
 ///
 /// Negative or non-finite readings count as zero. A foot whose total force is
 /// below `min_force` (or zero) is not in contact and its ZMP is the origin,
 /// so a lifted foot never yields a ZMP from sensor noise.
 pub fn foot_zmp(forces: &[f64; 4], positions: &[Vector2<f64>; 4], min_force: f64) -> FootZmp {
-    let mut total = 0.0;
-    let mut moment = Vector2::zeros();
-    for (f, p) in forces.iter().zip(positions.iter()) {
-        let f = clean_force(*f);
-        if p.x.is_finite() && p.y.is_finite() {
-            total += f;
-            moment += p * f;
-        }
-    }
+    let (total, m) = load(
+        forces
+            .iter()
+            .copied()
+            .zip(positions.iter().map(|p| [p.x, p.y])),
+    );
     let in_contact = total > 0.0 && total >= min_force;
     let zmp = if in_contact {
-        moment / total
+        Vector2::new(m[0] / total, m[1] / total)
     } else {
         Vector2::zeros()
     };
@@ -106,10 +133,10 @@ mod tests {
 
     fn corners() -> [Vector2<f64>; 4] {
         [
-            Vector2::new(0.0415, -0.0235),
-            Vector2::new(0.0415, 0.0235),
-            Vector2::new(-0.0415, -0.0235),
-            Vector2::new(-0.0415, 0.0235),
+            Vector2::new(0.04, -0.02),
+            Vector2::new(0.04, 0.02),
+            Vector2::new(-0.04, -0.02),
+            Vector2::new(-0.04, 0.02),
         ]
     }
 
@@ -123,17 +150,17 @@ mod tests {
 
     #[test]
     fn known_forces_give_the_weighted_mean() {
-        // 30 N front-right, 10 N front-left, 0 back: x = 0.0415,
-        // y = (30 * -0.0235 + 10 * 0.0235) / 40 = -0.01175.
+        // 30 N front-right, 10 N front-left, 0 back: x = 0.04,
+        // y = (30 * -0.02 + 10 * 0.02) / 40 = -0.01.
         let z = foot_zmp(&[30.0, 10.0, 0.0, 0.0], &corners(), 5.0);
         assert!(z.in_contact);
-        assert!((z.zmp.x - 0.0415).abs() < 1e-15);
-        assert!((z.zmp.y + 0.01175).abs() < 1e-15);
-        // 1, 2, 3, 4 N: x = 0.0415 * (1 + 2 - 3 - 4) / 10 = -0.0166,
-        // y = 0.0235 * (-1 + 2 - 3 + 4) / 10 = 0.0047.
+        assert!((z.zmp.x - 0.04).abs() < 1e-15);
+        assert!((z.zmp.y + 0.01).abs() < 1e-15);
+        // 1, 2, 3, 4 N: x = 0.04 * (1 + 2 - 3 - 4) / 10 = -0.016,
+        // y = 0.02 * (-1 + 2 - 3 + 4) / 10 = 0.004.
         let z = foot_zmp(&[1.0, 2.0, 3.0, 4.0], &corners(), 5.0);
-        assert!((z.zmp.x + 0.0166).abs() < 1e-15);
-        assert!((z.zmp.y - 0.0047).abs() < 1e-15);
+        assert!((z.zmp.x + 0.016).abs() < 1e-15);
+        assert!((z.zmp.y - 0.004).abs() < 1e-15);
     }
 
     #[test]
@@ -154,6 +181,25 @@ mod tests {
         assert!(z.in_contact);
         assert!((z.normal_force - 20.0).abs() < 1e-15);
         assert!((z.zmp - corners()[0]).norm() < 1e-15);
+    }
+
+    #[test]
+    fn centre_of_pressure_of_any_number_of_sensors() {
+        let p: Vec<[f64; 2]> = corners().iter().map(|c| [c.x, c.y]).collect();
+        // One foot: the foot ZMP's mean, without a contact threshold.
+        let forces = [1.0, 2.0, 3.0, 4.0];
+        let z = foot_zmp(&forces, &corners(), 5.0);
+        assert_eq!(centre_of_pressure(&forces, &p), Some([z.zmp.x, z.zmp.y]));
+        // Eight sensors: two feet 0.1 m apart in y, 3:1 load: y = 0.075.
+        let mut eight = p.clone();
+        eight.extend(p.iter().map(|c| [c[0], c[1] + 0.1]));
+        let c = centre_of_pressure(&[1.0, 1.0, 1.0, 1.0, 3.0, 3.0, 3.0, 3.0], &eight);
+        let c = c.unwrap_or([f64::NAN; 2]);
+        assert!(c[0].abs() < 1e-15 && (c[1] - 0.075).abs() < 1e-15, "{c:?}");
+        // No load, or only unusable readings: none.
+        assert_eq!(centre_of_pressure(&[0.0; 4], &p), None);
+        assert_eq!(centre_of_pressure(&[-1.0, f64::NAN, 0.0, 0.0], &p), None);
+        assert_eq!(centre_of_pressure(&[], &[]), None);
     }
 
     #[test]
