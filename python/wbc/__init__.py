@@ -34,6 +34,7 @@ from ._wbc import (
     ModelError,
     StepError,
     __version__,
+    centre_of_pressure,
 )
 
 __all__ = [
@@ -47,6 +48,7 @@ __all__ = [
     "ModelError",
     "StepError",
     "__version__",
+    "centre_of_pressure",
 ]
 
 

@@ -19,6 +19,7 @@ __all__ = [
     "ModelError",
     "StepError",
     "__version__",
+    "centre_of_pressure",
 ]
 
 __version__: str
@@ -67,6 +68,12 @@ class Model:
     @staticmethod
     def from_urdf_string(text: str) -> Model:
         """Loads a URDF document held in a string. Raises ``ModelError``."""
+
+    def with_frames(self, config: ControllerConfig) -> Model:
+        """This model with the frames ``[[frames.extra]]`` of ``config`` declares (sole,
+        sensor or body frames the URDF lacks), each fixed to its parent at ``xyz``/``rpy``.
+        Frames it already has, identically, are kept. Raises ``ConfigError`` naming the
+        entry (unknown parent, a name taken by another frame)."""
 
     @property
     def name(self) -> str:
@@ -467,3 +474,11 @@ class McapLogger:
 
     def __enter__(self) -> Self: ...
     def __exit__(self, *args: object) -> bool: ...
+
+def centre_of_pressure(
+    forces: npt.ArrayLike, positions: npt.ArrayLike
+) -> _F64Array | None:
+    """Centre of pressure (2,) of normal forces (n,) [N] measured at ``positions`` (n, 2)
+    [m]: their force-weighted mean in the positions' frame, ``None`` when no force acts.
+    Negative or non-finite readings count as zero, as in the controller's estimate of
+    each foot's ZMP. Raises ``ValueError`` for other shapes."""

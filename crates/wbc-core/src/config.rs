@@ -43,6 +43,27 @@ pub struct FramesConfig {
     pub left_sensors: String,
     /// The body kept upright (eq. 7).
     pub body: String,
+    /// Frames the URDF lacks, declared here and added to the model (see
+    /// [`crate::Model::with_extra_frames`]), in order: one may hang from another.
+    #[serde(default)]
+    pub extra: Vec<ExtraFrame>,
+}
+
+/// A frame fixed to a link (or to another frame) of the model, by its offset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExtraFrame {
+    /// Name of the new frame; no link or frame of the model may have it.
+    pub name: String,
+    /// The link or frame it is fixed to.
+    pub parent: String,
+    /// Its origin in the parent frame, m.
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Its orientation in the parent frame: roll, pitch, yaw about the fixed
+    /// x, y, z axes, rad (URDF's `rpy`).
+    #[serde(default)]
+    pub rpy: [f64; 3],
 }
 
 /// Soles and force sensors (docs/design.md, "HOAP-3 data", for HOAP-3).
@@ -149,6 +170,26 @@ pub struct ControllerConfig {
     pub stabilizer_variants: BTreeMap<String, StabilizerParams>,
 }
 
+/// Deserializes a TOML document; a refusal names `origin` and the line.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+        let origin = match line {
+            Some(l) => format!("{origin}, line {l}"),
+            None => origin.to_string(),
+        };
+        ConfigError::Parse {
+            origin,
+            message: e.message().trim().to_string(),
+        }
+    })
+}
+
 fn default_dt() -> f64 {
     0.001
 }
@@ -156,19 +197,7 @@ fn default_dt() -> f64 {
 impl ControllerConfig {
     /// Parses the TOML form; `origin` names the source in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let cfg: ControllerConfig = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-            let origin = match line {
-                Some(l) => format!("{origin}, line {l}"),
-                None => origin.to_string(),
-            };
-            ConfigError::Parse {
-                origin,
-                message: e.message().trim().to_string(),
-            }
-        })?;
+        let cfg: ControllerConfig = parse_toml(text, origin)?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -230,6 +259,19 @@ impl ControllerConfig {
         }
         if !positive(self.feet.sole_width) {
             return bad("feet.sole_width", "must be positive");
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for (i, f) in self.frames.extra.iter().enumerate() {
+            let field = format!("frames.extra[{i}]");
+            if f.name.is_empty() || f.parent.is_empty() {
+                return bad(&field, "needs a name and a parent");
+            }
+            if !names.insert(f.name.as_str()) {
+                return bad(&format!("{field}.name"), "is declared twice");
+            }
+            if f.xyz.iter().chain(&f.rpy).any(|x| !x.is_finite()) {
+                return bad(&field, "xyz and rpy must be finite");
+            }
         }
         for (name, fsr) in [
             ("feet.right_fsr", &self.feet.right_fsr),

@@ -132,6 +132,7 @@ impl Controller {
     /// Builds the paper's four-level stack for `model`; every name in `config` is checked.
     pub fn new(model: Model, config: ControllerConfig) -> Result<Controller, ConfigError> {
         config.validate()?;
+        let model = model.with_extra_frames(&config.frames.extra)?;
         let frame = |field: &str, name: &str| {
             model.frame(name).map_err(|e| ConfigError::UnknownFrame {
                 field: field.to_string(),

@@ -12,8 +12,9 @@ use wbc_core::jacobian::frame_jacobian;
 use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::{Data, FrameId, KinematicsError, Model};
 
+use crate::config::PyControllerConfig;
 use crate::convert::{configuration, matrix, vector};
-use crate::errors::{detached, kinematics_error, model_error, unknown_frame};
+use crate::errors::{config_error, detached, kinematics_error, model_error, unknown_frame};
 
 /// A robot model loaded from URDF, with the workspace its kinematic queries write into.
 ///
@@ -85,6 +86,18 @@ impl PyModel {
     fn from_urdf_string(py: Python<'_>, text: &str) -> PyResult<PyModel> {
         let text = text.to_owned();
         let model = detached(py, || Model::from_urdf_str(&text), model_error)?;
+        Ok(PyModel::new(model))
+    }
+
+    /// This model with the frames `[[frames.extra]]` of `config` declares
+    /// (sole, sensor or body frames the URDF lacks); raises `wbc.ConfigError`
+    /// naming the entry. Frames it already has, identically, are kept.
+    fn with_frames(&self, config: &PyControllerConfig) -> PyResult<PyModel> {
+        let model = self
+            .model
+            .clone()
+            .with_extra_frames(&config.inner.frames.extra)
+            .map_err(config_error)?;
         Ok(PyModel::new(model))
     }
 

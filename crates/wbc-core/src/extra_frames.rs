@@ -1,0 +1,171 @@
+//! Frames declared in the configuration (`[[frames.extra]]`) added to a model
+//! loaded from a URDF that lacks them: a sole frame on the sole plane, a body
+//! frame, a sensor frame. Each is a massless link fixed to its parent.
+
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+
+use crate::config::{ConfigError, ExtraFrame};
+use crate::model::{FrameId, JointKind, Link, Model};
+
+impl Model {
+    /// Adds a frame fixed to `parent` (a link or a frame) at `placement` in it.
+    ///
+    /// The model's mass, joints and existing frames are unchanged; the new
+    /// frame comes after every other, so parents still precede children.
+    pub fn add_frame(
+        &mut self,
+        name: &str,
+        parent: FrameId,
+        placement: Isometry3<f64>,
+    ) -> Result<FrameId, String> {
+        if self.by_name.contains_key(name) {
+            return Err(format!("the model already has a frame '{name}'"));
+        }
+        let index = self.links.len();
+        self.links.push(Link {
+            name: name.to_string(),
+            parent: Some(parent.0),
+            joint_name: String::new(),
+            kind: JointKind::Fixed,
+            placement,
+            axis: Vector3::z_axis(),
+            q_index: None,
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        });
+        self.by_name.insert(name.to_string(), index);
+        Ok(FrameId(index))
+    }
+
+    /// This model with the frames of `[[frames.extra]]` added, in order.
+    ///
+    /// A frame already in the model, fixed to the same parent at the same
+    /// placement, is kept as it is (so that a model can be given its frames
+    /// once and still be handed to the controller with the same configuration);
+    /// any other name clash, or an unknown parent, is refused naming the entry.
+    pub fn with_extra_frames(mut self, frames: &[ExtraFrame]) -> Result<Model, ConfigError> {
+        for (i, f) in frames.iter().enumerate() {
+            let parent = self
+                .frame(&f.parent)
+                .map_err(|e| ConfigError::UnknownFrame {
+                    field: format!("frames.extra[{i}].parent"),
+                    frame: f.parent.clone(),
+                    hint: e.hint,
+                })?;
+            let placement = placement_of(f);
+            if let Ok(existing) = self.frame(&f.name) {
+                let link = &self.links[existing.0];
+                let same = link.kind == JointKind::Fixed
+                    && link.parent == Some(parent.0)
+                    && link.placement == placement;
+                if same {
+                    continue;
+                }
+            }
+            self.add_frame(&f.name, parent, placement)
+                .map_err(|reason| ConfigError::Invalid {
+                    field: format!("frames.extra[{i}].name"),
+                    reason,
+                })?;
+        }
+        Ok(self)
+    }
+}
+
+/// The placement of a declared frame in its parent, as URDF reads `xyz` and `rpy`.
+fn placement_of(f: &ExtraFrame) -> Isometry3<f64> {
+    let [x, y, z] = f.xyz;
+    let [roll, pitch, yaw] = f.rpy;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Data;
+
+    const URDF: &str = r#"<robot name="leg">
+      <link name="hip"><inertial><mass value="2"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="foot"><inertial><origin xyz="0 0 -0.1"/><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <joint name="knee" type="revolute"><parent link="hip"/><child link="foot"/>
+        <origin xyz="0 0 -0.3"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    </robot>"#;
+
+    fn frame(name: &str, parent: &str, xyz: [f64; 3], rpy: [f64; 3]) -> ExtraFrame {
+        ExtraFrame {
+            name: name.into(),
+            parent: parent.into(),
+            xyz,
+            rpy,
+        }
+    }
+
+    #[test]
+    fn declared_frames_follow_their_parent() -> Result<(), Box<dyn std::error::Error>> {
+        let model = Model::from_urdf_str(URDF)?;
+        let mass = model.total_mass();
+        let frames = [
+            frame("sole", "foot", [0.05, 0.0, -0.04], [0.0, 0.0, 0.0]),
+            // On the first one, turned a quarter about z.
+            frame(
+                "toe",
+                "sole",
+                [0.1, 0.0, 0.0],
+                [0.0, 0.0, std::f64::consts::FRAC_PI_2],
+            ),
+        ];
+        let model = model.with_extra_frames(&frames)?;
+        assert_eq!(model.nq(), 1);
+        assert_eq!(model.total_mass(), mass);
+        let mut data = Data::new(&model);
+        // Knee at 0.5 rad about y: the foot's frame turns by it about y.
+        let q = [0.5];
+        crate::kinematics::forward_kinematics(&model, &mut data, &q)?;
+        let at = |name: &str| -> Result<Isometry3<f64>, crate::UnknownFrame> {
+            Ok(crate::kinematics::frame_placement(
+                &data,
+                model.frame(name)?,
+                None,
+            ))
+        };
+        let (foot, sole, toe) = (at("foot")?, at("sole")?, at("toe")?);
+        assert!((foot.rotation.angle() - 0.5).abs() < 1e-12);
+        let p = foot.transform_point(&nalgebra::Point3::new(0.05, 0.0, -0.04));
+        assert!((sole.translation.vector - p.coords).norm() < 1e-15);
+        let t = sole.transform_point(&nalgebra::Point3::new(0.1, 0.0, 0.0));
+        assert!((toe.translation.vector - t.coords).norm() < 1e-15);
+        // The toe's x axis is the sole's y axis.
+        let x = toe.rotation * Vector3::x();
+        assert!((x - sole.rotation * Vector3::y()).norm() < 1e-15);
+        // Declaring the same frames again changes nothing.
+        let again = model.clone().with_extra_frames(&frames)?;
+        assert_eq!(again.nframes(), model.nframes());
+        Ok(())
+    }
+
+    #[test]
+    fn bad_declarations_name_the_entry() -> Result<(), Box<dyn std::error::Error>> {
+        let model = Model::from_urdf_str(URDF)?;
+        let e = model
+            .clone()
+            .with_extra_frames(&[frame("sole", "fot", [0.0; 3], [0.0; 3])])
+            .err();
+        assert!(
+            matches!(&e, Some(ConfigError::UnknownFrame { field, hint, .. })
+                if field == "frames.extra[0].parent" && hint.contains("foot")),
+            "{e:?}"
+        );
+        let e = model
+            .with_extra_frames(&[frame("hip", "foot", [0.0, 0.0, -0.1], [0.0; 3])])
+            .err();
+        assert!(
+            matches!(&e, Some(ConfigError::Invalid { field, .. }) if field == "frames.extra[0].name"),
+            "{e:?}"
+        );
+        Ok(())
+    }
+}
