@@ -6,7 +6,7 @@ A fall is declared when the first of these holds:
 * the waist origin is lower than ``min_waist_height`` above the scene's ground;
 * the trunk (the WAIST body's z axis) is tilted more than ``max_trunk_tilt``
   from the vertical;
-* a robot geom other than the allowed ones (the 8 sole contact spheres)
+* a robot geom other than the allowed ones (the 8 sole contact spheres, the plates)
   touches a world geom.
 """
 
@@ -52,12 +52,12 @@ class FallDetector:
         self,
         model: mujoco.MjModel,
         *,
-        waist_body: str = "WAIST",
-        robot_root: str = "WAIST",
+        waist_body: str,
+        robot_root: str,
+        min_waist_height: float,
+        max_trunk_tilt: float,
         allowed_geoms: Iterable[str] = (),
         ground_height: float = 0.0,
-        min_waist_height: float = 0.18,
-        max_trunk_tilt: float = math.radians(45.0),
     ) -> None:
         self.model = model
         self.ground_height = ground_height

@@ -1,35 +1,41 @@
-"""MuJoCo plant of the HOAP-3: the simulated robot a controller drives.
+"""MuJoCo plant of a robot description: the simulated robot a controller drives.
 
-The model is compiled from ``models/hoap3.urdf`` with ``mujoco.MjSpec`` (no
-second copy of the kinematics), then edited:
+The model is compiled from the robot's URDF with ``mujoco.MjSpec`` (no second
+copy of the kinematics), then edited from its description
+(:mod:`wbc.robot`, ``models/<robot>.robot.toml``) and controller
+configuration:
 
-* a free joint on WAIST and 1 kHz physics (``implicitfast`` integrator);
-* token masses (:data:`TOKEN_MASS`) on the three moving links that carry no
-  mass in the URDF (H_TILT, R_WR, L_WR). Each is taken from the neighbouring
-  link (H_ROLL, R_EB, L_EB) and placed on the joint axis, with the donor's
-  centre of mass and inertia corrected, so total mass, whole-body CoM and
-  whole-body inertia at q = 0 stay those of the URDF;
-* a position servo on each of the 26 joints, torque-limited to the joint's
-  URDF effort (the motor's peak torque), with joint damping and a reflected
-  rotor inertia (armature), see :data:`SERVO_GAINS`;
-* under each sole, four small spheres at the FSR positions of the HOAP-3 foot,
-  each with a ``touch`` sensor: the 8 FSR readings are their normal forces.
-  The spheres' lowest points lie on the sole plane, so at q = 0 the waist
-  stands 0.305 m above the ground. The sole plate is raised by
-  :data:`SOLE_CLEARANCE` so that only the spheres touch a flat floor;
+* a free joint on the root body (``[sim] root``) and 1 kHz physics
+  (``implicitfast`` integrator);
+* the frames the configuration declares (``[[frames.extra]]``) as massless
+  bodies;
+* token masses on the moving links that carry no mass in the URDF
+  (``[sim] token_masses``): each is taken from the neighbouring link and
+  placed on the joint axis, with the donor's centre of mass and inertia
+  corrected, so total mass, whole-body CoM and whole-body inertia at q = 0
+  stay those of the URDF;
+* a position servo on each hinge, torque-limited to the joint's URDF effort
+  (the motor's peak torque), with joint damping and a reflected rotor inertia
+  (armature), by the servo groups of ``[[sim.servos]]``;
+* under each sole, one small sphere per force sensor at the positions of the
+  configuration's ``[feet]``, in its sensor frame, each with a ``touch``
+  sensor: the 8 readings are their normal forces. The spheres' lowest points
+  lie on the sole plane. Sole plates (``[sim] sole_plates``) are raised by
+  ``plate_clearance`` so that only the spheres touch a flat floor; the URDF
+  collision geoms of ``[sim] drop_collisions_of`` are removed;
 * the robot collides with the world and never with itself.
 
 Readings (contacts, touch sensors, body poses) come from the same MuJoCo
-forward pass, made at the start of the last :meth:`Hoap3Plant.step`; joint
+forward pass, made at the start of the last :meth:`Plant.step`; joint
 positions and velocities are those after the step. Call
-:meth:`Hoap3Plant.forward` to bring everything to the current state.
+:meth:`Plant.forward` to bring everything to the current state.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
@@ -38,103 +44,37 @@ import numpy as np
 
 from .fall import FallDetector, FallEvent, tilt_of
 from .foot_events import FootEdgeMonitor
-from .hoap3 import REST_POSTURE
+from .robot import Robot, ServoGains, load
 from .scenes import ROBOT_CONAFFINITY, ROBOT_CONTYPE, FlatScene, Scene
 
 if TYPE_CHECKING:
     from typing_extensions import Self
 
+__all__ = [
+    "DT",
+    "Hoap3Plant",
+    "Plant",
+    "Recorder",
+    "ServoGains",
+    "build_spec",
+    "fsr_zmp",
+    "geoms_touching_world",
+    "render_video",
+]
+
 Foot = Literal["left", "right"]
 
 DT = 0.001
-"""Physics time step [s] (1 kHz, the HOAP-3 control period)."""
+"""Physics time step [s] (1 kHz, the control period)."""
 
-FSR_POSITIONS = np.array(
-    [
-        # left sole, ch0..ch3: right front, left front, right back, left back
-        [[0.0555, -0.0185], [0.0555, 0.0285], [-0.0275, -0.0185], [-0.0275, 0.0285]],
-        # right sole, ch0..ch3
-        [[0.0555, -0.0285], [0.0555, 0.0185], [-0.0275, -0.0285], [-0.0275, 0.0185]],
-    ]
-)
-"""FSR positions (x forward, y left) [m] in L_SOLE_ANKLE / R_SOLE_ANKLE, shape (2, 4, 2).
-
-Row 0 is the left sole, row 1 the right sole; channels 0..3 are Fujitsu's
-right front, left front, right back, left back.
-"""
-
-PLATE_GEOMS = ("L_SOLE_geom", "R_SOLE_geom")
-"""Sole plate geoms (left, right): allowed to touch the ground, counted as foot-edge events."""
-SOLE_BODIES = ("L_SOLE_ANKLE", "R_SOLE_ANKLE")
-"""Sole frames (ankle axis projected on the sole), same row order as the FSRs."""
-
-FSR_RADIUS = 0.005
-"""Radius of each FSR contact sphere [m]."""
-FSR_SOLREF = (0.005, 1.0)
-"""Contact time constant and damping ratio of the FSR spheres."""
-FSR_FRICTION = (1.0, 0.005, 0.0001)
-"""Sliding, torsional, rolling friction of the FSR spheres."""
-SOLE_CLEARANCE = 0.002
-"""Height of the sole plate's bottom above the sole plane in the simulation [m]."""
-TOKEN_MASS = 0.005
-"""Mass moved onto each massless moving link [kg]."""
-TOKEN_INERTIA = 2.0e-6
-"""Principal inertia of each token mass [kg m^2]."""
-
-
-@dataclass(frozen=True)
-class ServoGains:
-    """Joint servo and drive parameters.
-
-    Attributes:
-        kp: position gain [N m / rad].
-        kv: velocity gain of the servo [N m s / rad].
-        damping: passive joint damping (gear friction) [N m s / rad].
-        armature: reflected rotor inertia [kg m^2].
-    """
-
-    kp: float
-    kv: float
-    damping: float
-    armature: float
-
-
-SERVO_GAINS: dict[str, ServoGains] = {
-    # DC motors of the legs and the waist (TYPE-2 and TYPE-3, 3 and 4.5 N m peak);
-    # stiff like HOAP-3's geared servos, so a landing foot tracks its command (150 fell at 3.9 s).
-    "leg": ServoGains(kp=500.0, kv=10.0, damping=0.05, armature=0.003),
-    # DC motors of the four arm joints (TYPE-2, 3 N m peak).
-    "arm": ServoGains(kp=40.0, kv=0.4, damping=0.02, armature=0.002),
-    # RC servos of the neck (1.12 N m peak).
-    "neck": ServoGains(kp=5.0, kv=0.05, damping=0.005, armature=0.0005),
-    # RC servos of the hand torsion (0.36 N m peak).
-    "wrist": ServoGains(kp=1.0, kv=0.01, damping=0.002, armature=0.0002),
-}
-"""Servo parameters by joint group (see :func:`joint_group`).
-
-The HOAP-3 position loop runs on each joint board at 1 kHz; its gains are in
-board units and no gear ratio or rotor inertia is published, so these values
-are chosen for the simulation: stiff enough that, standing open-loop in the
-rest posture, gravity sags no joint by more than 0.6 degree (legs under 0.5),
-damped for the links they move, and torque-limited to the URDF effort (the
-motor's peak torque).
-"""
-
-
-def joint_group(name: str) -> str:
-    """Servo group of a HOAP-3 joint: ``leg``, ``arm``, ``neck`` or ``wrist``."""
-    if name.startswith(("CHEST_H_PAN", "H_PAN_", "H_TILT_")):
-        return "neck"
-    if "_WR_" in name:
-        return "wrist"
-    arm = ("CHEST_R_", "CHEST_L_", "R_SFE", "L_SFE", "R_SAA", "L_SAA", "R_SHR", "L_SHR")
-    if name.startswith(arm):
-        return "arm"
-    return "leg"
+SIDES = ("L", "R")
+"""Prefixes of the force-sensor names, row order of the readings: left, right."""
 
 
 def fsr_zmp(forces: np.ndarray, positions: np.ndarray) -> np.ndarray | None:
-    """Centre of pressure of one sole from its FSR readings.
+    """Centre of pressure of one sole from its force-sensor readings.
+
+    The controller's own function (``wbc.centre_of_pressure``).
 
     Args:
         forces: (4,) normal forces [N].
@@ -143,10 +83,9 @@ def fsr_zmp(forces: np.ndarray, positions: np.ndarray) -> np.ndarray | None:
     Returns:
         (2,) force-weighted mean of the positions, or ``None`` with no load.
     """
-    total = float(np.sum(forces))
-    if total <= 1e-9:
-        return None
-    return (forces @ positions) / total
+    from wbc import centre_of_pressure
+
+    return centre_of_pressure(forces, positions)
 
 
 def _skew_inertia(d: np.ndarray) -> np.ndarray:
@@ -159,26 +98,30 @@ def _full_inertia(v: np.ndarray) -> np.ndarray:
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
 
 
-def _move_token_mass(spec: mujoco.MjSpec, donor: str, receiver: str) -> None:
-    """Move :data:`TOKEN_MASS` from ``donor`` to the origin of ``receiver``.
+def _move_token_mass(
+    spec: mujoco.MjSpec, donor: str, receiver: str, mass: float, inertia: float
+) -> None:
+    """Move ``mass`` from ``donor`` to the origin of ``receiver``.
 
-    The two bodies are parent and child, with parallel frames (true of every
-    link of the HOAP-3 URDF). The donor's CoM and inertia are corrected so the
-    pair has the same mass, CoM and inertia about that CoM as before.
+    The two bodies are parent and child, with parallel frames. The donor's CoM
+    and inertia are corrected so the pair has the same mass, CoM and inertia
+    about that CoM as before.
     """
     d, r = spec.body(donor), spec.body(receiver)
+    if d is None or r is None:
+        raise ValueError(f"token mass: no body named {donor if d is None else receiver!r}")
     if r.parent.name == donor:
         p = np.array(r.pos, dtype=float)
     elif d.parent.name == receiver:
         p = -np.array(d.pos, dtype=float)
     else:
         raise ValueError(f"{donor} and {receiver} are not parent and child")
-    mass, c = float(d.mass), np.array(d.ipos, dtype=float)
-    inertia = _full_inertia(np.array(d.fullinertia, dtype=float))
-    m, it = TOKEN_MASS, TOKEN_INERTIA * np.eye(3)
-    m2 = mass - m
-    c2 = (mass * c - m * p) / m2
-    i2 = inertia - m2 * _skew_inertia(c2 - c) - m * _skew_inertia(p - c) - it
+    total, c = float(d.mass), np.array(d.ipos, dtype=float)
+    full = _full_inertia(np.array(d.fullinertia, dtype=float))
+    m, it = mass, inertia * np.eye(3)
+    m2 = total - m
+    c2 = (total * c - m * p) / m2
+    i2 = full - m2 * _skew_inertia(c2 - c) - m * _skew_inertia(p - c) - it
     if np.min(np.linalg.eigvalsh(i2)) <= 0.0:
         raise ValueError(f"token mass leaves {donor} without a valid inertia")
     d.mass, d.ipos = m2, c2
@@ -186,23 +129,60 @@ def _move_token_mass(spec: mujoco.MjSpec, donor: str, receiver: str) -> None:
     r.explicitinertial = True
     r.mass, r.ipos = m, (0.0, 0.0, 0.0)
     r.fullinertia = [math.nan, 0.0, 0.0, 0.0, 0.0, 0.0]
-    r.inertia = (TOKEN_INERTIA,) * 3
+    r.inertia = (inertia,) * 3
+
+
+_PACKAGE_URI = re.compile(r"package://([^/\"']+)/")
+
+
+def _urdf_spec(urdf_path: Path) -> mujoco.MjSpec:
+    """The URDF as an ``MjSpec``; ``package://NAME/`` mesh paths are resolved to the
+    folder ``NAME`` above the URDF (the ROS layout of a package)."""
+    text = urdf_path.read_text()
+    if _PACKAGE_URI.search(text) is None:
+        return mujoco.MjSpec.from_file(str(urdf_path))
+
+    def folder(m: re.Match[str]) -> str:
+        for parent in urdf_path.resolve().parents:
+            if parent.name == m.group(1):
+                return f"{parent}/"
+        raise ValueError(f"{urdf_path}: no folder {m.group(1)!r} above it for {m.group(0)}")
+
+    text = _PACKAGE_URI.sub(folder, text)
+    # Absolute mesh paths, kept as they are.
+    text = re.sub(
+        r"(<robot\b[^>]*>)", r'\1<mujoco><compiler strippath="false"/></mujoco>', text, count=1
+    )
+    return mujoco.MjSpec.from_string(text)
+
+
+def _quat_of_rpy(rpy: Sequence[float]) -> tuple[float, float, float, float]:
+    """(w, x, y, z) of URDF's roll-pitch-yaw (about fixed x, then y, then z)."""
+    r, p, y = (0.5 * float(a) for a in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
 
 
 def build_spec(
-    urdf_path: str | Path,
+    robot: Robot,
     scene: Scene,
     servo_gains: Mapping[str, ServoGains] | None = None,
 ) -> mujoco.MjSpec:
-    """Load the URDF into an ``MjSpec`` and turn it into the simulated robot.
+    """Load the robot's URDF into an ``MjSpec`` and turn it into the simulated robot.
 
     Args:
-        urdf_path: path of ``hoap3.urdf``.
+        robot: the robot description (URDF, configuration, ``[sim]``).
         scene: scene whose :meth:`Scene.build` adds the surroundings.
-        servo_gains: per-joint overrides of :data:`SERVO_GAINS`, by joint name.
+        servo_gains: per-joint overrides of the description's servo gains, by joint name.
     """
-    spec = mujoco.MjSpec.from_file(str(urdf_path))
-    spec.modelname = "hoap3"
+    sim = robot.sim
+    spec = _urdf_spec(robot.urdf)
+    spec.modelname = robot.name
     spec.compiler.fusestatic = False
     # The URDF parser already kept only the collision geoms; discarding again at
     # compile time would also drop the scenes' materials and textures.
@@ -214,52 +194,71 @@ def build_spec(
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
 
-    for donor, receiver in (("H_ROLL", "H_TILT"), ("R_EB", "R_WR"), ("L_EB", "L_WR")):
-        _move_token_mass(spec, donor, receiver)
+    for i, frame in enumerate(robot.frames.extra):
+        parent = spec.body(str(frame["parent"]))
+        if parent is None:
+            raise ValueError(f"frames.extra[{i}]: no body named {frame['parent']!r}")
+        parent.add_body(
+            name=str(frame["name"]),
+            pos=tuple(float(x) for x in frame.get("xyz", (0.0, 0.0, 0.0))),
+            quat=_quat_of_rpy(frame.get("rpy", (0.0, 0.0, 0.0))),
+        )
 
-    waist = spec.body("WAIST")
-    waist.add_freejoint(name="root")
+    for donor, receiver in sim.token_masses:
+        _move_token_mass(spec, donor, receiver, sim.token_mass, sim.token_inertia)
 
+    root = spec.body(sim.root)
+    if root is None:
+        raise ValueError(f"sim.root: no body named {sim.root!r}")
+    root.add_freejoint(name="root")
+
+    for name in sim.drop_collisions_of:
+        body = spec.body(name)
+        if body is None:
+            raise ValueError(f"sim.drop_collisions_of: no body named {name!r}")
+        for geom in list(body.geoms):
+            spec.delete(geom)
     for geom in spec.geoms:
         geom.contype = ROBOT_CONTYPE
         geom.conaffinity = ROBOT_CONAFFINITY
         geom.rgba = (0.72, 0.74, 0.78, 1.0)
         geom.group = 1
-    for side in ("R", "L"):
-        sole = spec.geom(f"{side}_SOLE_geom")
+    for name in sim.sole_plates:
+        sole = spec.geom(name)
         if sole is None:
-            raise ValueError(f"URDF has no collision geom named {side}_SOLE_geom")
+            raise ValueError(f"URDF has no collision geom named {name}")
         top = float(sole.pos[2] + sole.size[2])
-        bottom = float(sole.pos[2] - sole.size[2]) + SOLE_CLEARANCE
+        bottom = float(sole.pos[2] - sole.size[2]) + sim.plate_clearance
         sole.size = (sole.size[0], sole.size[1], 0.5 * (top - bottom))
         sole.pos = (sole.pos[0], sole.pos[1], 0.5 * (top + bottom))
         sole.rgba = (0.25, 0.27, 0.3, 1.0)
 
-    for row, body_name in enumerate(SOLE_BODIES):
+    c = sim.contact
+    sensors = (robot.frames.left_sensors, robot.frames.right_sensors)
+    for prefix, body_name, positions in zip(SIDES, sensors, robot.feet.fsr):
         body = spec.body(body_name)
         if body is None:
             raise ValueError(f"URDF has no frame {body_name}")
-        prefix = "L" if row == 0 else "R"
-        for ch, (x, y) in enumerate(FSR_POSITIONS[row]):
+        for ch, (x, y) in enumerate(positions):
             name = f"{prefix}_fsr{ch}"
-            pos = (float(x), float(y), FSR_RADIUS)
+            pos = (float(x), float(y), c.radius)
             body.add_geom(
                 name=name,
                 type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                size=(FSR_RADIUS, 0.0, 0.0),
+                size=(c.radius, 0.0, 0.0),
                 pos=pos,
                 contype=ROBOT_CONTYPE,
                 conaffinity=ROBOT_CONAFFINITY,
                 condim=3,
-                friction=FSR_FRICTION,
-                solref=FSR_SOLREF,
+                friction=c.friction,
+                solref=c.solref,
                 rgba=(0.9, 0.3, 0.2, 1.0),
                 group=1,
             )
             body.add_site(
                 name=f"{name}_site",
                 type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                size=(1.6 * FSR_RADIUS, 0.0, 0.0),
+                size=(1.6 * c.radius, 0.0, 0.0),
                 pos=pos,
                 rgba=(0.9, 0.3, 0.2, 0.0),
             )
@@ -274,7 +273,7 @@ def build_spec(
     for joint in spec.joints:
         if joint.type != mujoco.mjtJoint.mjJNT_HINGE:
             continue
-        gains = overrides.get(joint.name, SERVO_GAINS[joint_group(joint.name)])
+        gains = overrides.get(joint.name) or robot.servo_gains(joint.name)
         if np.ndim(joint.damping) == 0:  # mujoco < 4: a scalar
             joint.damping = gains.damping
         else:
@@ -293,28 +292,26 @@ def build_spec(
     return spec
 
 
-class Hoap3Plant:
-    """The simulated HOAP-3 with position-servoed joints, FSRs and fall detection.
+class Plant:
+    """A simulated robot with position-servoed joints, force sensors and fall detection.
 
     Args:
-        urdf_path: path of ``models/hoap3.urdf``.
+        robot: the robot description, or the name or path of one (default ``hoap3``).
         scene: the surroundings (default: :class:`FlatScene`).
         q0: initial joint positions in the caller's order (default: the
-            rest posture, :data:`REST_POSTURE`; q = 0 is outside the URDF's
-            knee limit, which starts at 5 degrees). The robot is placed so that its
-            lowest sole sphere touches the scene's ground; the servos start
-            commanded to ``q0``.
+            robot's rest posture). The robot is placed so that its lowest sole
+            sphere touches the scene's ground; the servos start commanded to ``q0``.
         joint_names: the caller's joint order (URDF joint names, all or a
             subset). Default: the model's own order, see
             :attr:`model_joint_names`.
-        servo_gains: per-joint overrides of :data:`SERVO_GAINS`.
+        servo_gains: per-joint overrides of the description's servo gains.
         fall_detector: keyword arguments of :class:`FallDetector`
-            (``min_waist_height``, ``max_trunk_tilt``).
+            (``min_waist_height``, ``max_trunk_tilt``) over the description's.
     """
 
     def __init__(
         self,
-        urdf_path: str | Path,
+        robot: Robot | str | Path = "hoap3",
         scene: Scene | None = None,
         q0: np.ndarray | None = None,
         joint_names: list[str] | None = None,
@@ -322,13 +319,15 @@ class Hoap3Plant:
         servo_gains: Mapping[str, ServoGains] | None = None,
         fall_detector: Mapping[str, float] | None = None,
     ) -> None:
+        self.robot: Robot = robot if isinstance(robot, Robot) else load(robot)
         self.scene: Scene = scene if scene is not None else FlatScene()
-        self.spec = build_spec(urdf_path, self.scene, servo_gains)
+        self.spec = build_spec(self.robot, self.scene, servo_gains)
         self.model: mujoco.MjModel = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         self.scene.bind(self.model)
 
         m = self.model
+        sim = self.robot.sim
         hinges = [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
         self._model_joints = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in hinges]
         self._qadr_all = np.array([m.jnt_qposadr[j] for j in hinges])
@@ -338,28 +337,42 @@ class Hoap3Plant:
         self._root_qadr = int(
             m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")]
         )
-        self._waist = self._body_id("WAIST")
-        self._soles = [self._body_id(n) for n in SOLE_BODIES]
-        self._fsr_geoms = [[self._geom_id(f"{p}_fsr{ch}") for ch in range(4)] for p in ("L", "R")]
+        self.root_body = sim.root
+        """Name of the floating base body (the waist of the fall detector)."""
+        self._waist = self._body_id(sim.root)
+        sensors = (self.robot.frames.left_sensors, self.robot.frames.right_sensors)
+        self._soles = [self._body_id(n) for n in sensors]
+        self._fsr_geoms = [[self._geom_id(f"{p}_fsr{ch}") for ch in range(4)] for p in SIDES]
         self._fsr_adr = np.array(
             [
                 [
                     m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, f"{p}_fsr{ch}")]
                     for ch in range(4)
                 ]
-                for p in ("L", "R")
+                for p in SIDES
             ]
         )
-        self._foot_geoms = [self._subtree_geoms(self._body_id(n)) for n in ("L_AAA", "R_AAA")]
+        # Each foot: the moving link that carries its sensor frame, and everything under it.
+        self._foot_geoms = [self._subtree_geoms(self._moving_ancestor(b)) for b in self._soles]
         # A foot on its plate or on an edge is an event (wbc.foot_events), not a fall.
+        thresholds = {
+            "min_waist_height": sim.min_waist_height,
+            "max_trunk_tilt": sim.max_trunk_tilt,
+            **dict(fall_detector or {}),
+        }
         self.fall_detector = FallDetector(
             m,
-            allowed_geoms=[*(f"{p}_fsr{ch}" for p in ("L", "R") for ch in range(4)), *PLATE_GEOMS],
+            waist_body=sim.root,
+            robot_root=sim.root,
+            allowed_geoms=[
+                *(f"{p}_fsr{ch}" for p in SIDES for ch in range(4)),
+                *sim.sole_plates,
+            ],
             ground_height=self.scene.ground_height,
-            **dict(fall_detector or {}),
+            **thresholds,
         )
         self.foot_events = FootEdgeMonitor(
-            m, PLATE_GEOMS, FSR_POSITIONS, self.fall_detector.is_robot_geom, DT
+            m, sim.sole_plates, self.robot.feet.fsr, self.fall_detector.is_robot_geom, DT
         )
         self._fall: FallEvent | None = None
         self._force6 = np.zeros(6)
@@ -400,8 +413,12 @@ class Hoap3Plant:
         self._act = self._act_all[sel]
 
     def rest_posture(self) -> np.ndarray:
-        """The HOAP-3 rest posture in the caller's joint order [rad]."""
-        return np.array([REST_POSTURE[n] for n in self._names])
+        """The robot's rest posture in the caller's joint order [rad]."""
+        return self.robot.posture(self._names, "rest")
+
+    def start_posture(self) -> np.ndarray:
+        """The robot's start posture (that of the runs) in the caller's joint order [rad]."""
+        return self.robot.posture(self._names, "start")
 
     # ----------------------------------------------------------------- state
 
@@ -440,7 +457,7 @@ class Hoap3Plant:
         """
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
-        d.qpos[self._qadr_all] = [REST_POSTURE[n] for n in self._model_joints]
+        d.qpos[self._qadr_all] = self.robot.posture(self._model_joints, "rest")
         if q0 is not None:
             q0 = np.asarray(q0, dtype=float)
             if q0.shape != (len(self._names),):
@@ -450,7 +467,8 @@ class Hoap3Plant:
         d.qpos[r : r + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
         mujoco.mj_kinematics(m, d)
         spheres = [g for row in self._fsr_geoms for g in row]
-        lowest = min(float(d.geom_xpos[g, 2]) - FSR_RADIUS for g in spheres)
+        radius = self.robot.sim.contact.radius
+        lowest = min(float(d.geom_xpos[g, 2]) - radius for g in spheres)
         d.qpos[r + 2] = self.scene.ground_height - lowest
         d.ctrl[self._act_all] = d.qpos[self._qadr_all]
         self.scene.reset(m, d)
@@ -496,7 +514,7 @@ class Hoap3Plant:
     def fsr_zmp(self, foot: Foot) -> np.ndarray | None:
         """Centre of pressure of one sole from its FSRs, in its sole frame (x, y) [m]."""
         row = _foot_row(foot)
-        return fsr_zmp(self.fsr_forces()[row], FSR_POSITIONS[row])
+        return fsr_zmp(self.fsr_forces()[row], self.robot.feet.fsr[row])
 
     def cop_from_contacts(self, foot: Foot) -> np.ndarray | None:
         """Centre of pressure of one foot from MuJoCo's contact forces.
@@ -574,6 +592,13 @@ class Hoap3Plant:
             raise ValueError(f"no geom named {name!r}")
         return i
 
+    def _moving_ancestor(self, body: int) -> int:
+        """The body itself if a joint moves it, else its nearest ancestor that is."""
+        m = self.model
+        while body > 0 and m.body_jntnum[body] == 0:
+            body = int(m.body_parentid[body])
+        return body
+
     def _subtree_geoms(self, body: int) -> frozenset[int]:
         m = self.model
         out = set()
@@ -584,6 +609,38 @@ class Hoap3Plant:
             if b == body:
                 out.add(g)
         return frozenset(out)
+
+
+class Hoap3Plant(Plant):
+    """The simulated HOAP-3 (``models/hoap3.robot.toml``), optionally from another URDF.
+
+    Args:
+        urdf_path: the URDF (default: the description's ``models/hoap3.urdf``).
+        scene: the surroundings (default: :class:`FlatScene`).
+        q0: initial joint positions in the caller's order (default: the rest posture).
+        joint_names: the caller's joint order.
+        servo_gains: per-joint overrides of the description's servo gains.
+        fall_detector: keyword arguments of :class:`FallDetector`.
+    """
+
+    def __init__(
+        self,
+        urdf_path: str | Path | None = None,
+        scene: Scene | None = None,
+        q0: np.ndarray | None = None,
+        joint_names: list[str] | None = None,
+        *,
+        servo_gains: Mapping[str, ServoGains] | None = None,
+        fall_detector: Mapping[str, float] | None = None,
+    ) -> None:
+        super().__init__(
+            load("hoap3").with_files(urdf=urdf_path),
+            scene,
+            q0,
+            joint_names,
+            servo_gains=servo_gains,
+            fall_detector=fall_detector,
+        )
 
 
 def _foot_row(foot: Foot) -> int:
@@ -597,7 +654,7 @@ def _foot_row(foot: Foot) -> int:
 class Recorder:
     """Offscreen video of a plant: renders every ``1 / fps`` s of simulated time.
 
-    Call :meth:`capture` after each :meth:`Hoap3Plant.step`; it renders only
+    Call :meth:`capture` after each :meth:`Plant.step`; it renders only
     when a frame is due. :meth:`close` writes the file: MP4 through
     imageio-ffmpeg, or a GIF next to it when no MP4 writer is available.
     Rendering needs an OpenGL backend without a display: set
@@ -609,7 +666,8 @@ class Recorder:
         fps: frames per second of simulated time.
         width: image width [px].
         height: image height [px].
-        track: body the camera follows (``None``: fixed free camera).
+        track: body the camera follows (default: the robot's root body; ``""``: a
+            fixed free camera).
         distance: camera distance [m].
         azimuth: camera azimuth [deg].
         elevation: camera elevation [deg].
@@ -617,12 +675,12 @@ class Recorder:
 
     def __init__(
         self,
-        plant: Hoap3Plant,
+        plant: Plant,
         path: str | Path,
         fps: float = 30.0,
         width: int = 640,
         height: int = 480,
-        track: str | None = "WAIST",
+        track: str | None = None,
         distance: float = 1.1,
         azimuth: float = 150.0,
         elevation: float = -15.0,
@@ -637,10 +695,11 @@ class Recorder:
         self._camera.distance = distance
         self._camera.azimuth = azimuth
         self._camera.elevation = elevation
-        if track is not None:
+        track = plant.root_body if track is None else track
+        if track:
             self._camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
             self._camera.trackbodyid = plant._body_id(track)
-        self._camera.lookat[:] = plant.frame_pose("WAIST")[0]
+        self._camera.lookat[:] = plant.frame_pose(plant.root_body)[0]
         self._next = plant.time
 
     def capture(self) -> None:
@@ -673,7 +732,7 @@ class Recorder:
 
 
 def render_video(
-    plant: Hoap3Plant,
+    plant: Plant,
     path: str | Path,
     duration: float,
     controller: object | None = None,
@@ -688,7 +747,7 @@ def render_video(
         path: output ``.mp4`` path.
         duration: simulated time [s].
         controller: optional callable ``controller(plant)`` called before each
-            step (it reads the plant and calls :meth:`Hoap3Plant.set_command`).
+            step (it reads the plant and calls :meth:`Plant.set_command`).
         fps: frames per second.
         stop_on_fall: stop at the first fall.
         recorder_args: further :class:`Recorder` arguments.
@@ -710,7 +769,7 @@ def render_video(
     return rec.close(), fall
 
 
-def geoms_touching_world(plant: Hoap3Plant) -> Iterable[str]:
+def geoms_touching_world(plant: Plant) -> Iterable[str]:
     """Names of the robot geoms in contact with the world (for inspection)."""
     m, d = plant.model, plant.data
     out = []

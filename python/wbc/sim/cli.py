@@ -26,7 +26,15 @@ from typing import Any, Callable
 from . import inputs, requirements
 from .exit_codes import EXIT_CODES_HELP, Exit
 
-EXPERIMENT_NAMES = ("stability", "stability-paper", "slope", "walk-slope", "walk-payload", "walk")
+EXPERIMENT_NAMES = (
+    "stability",
+    "stability-paper",
+    "slope",
+    "walk-slope",
+    "walk-payload",
+    "walk",
+    "stand",
+)
 
 
 def _number(minimum: float, strict: bool) -> Callable[[str], float]:
@@ -73,7 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
         choices=(*EXPERIMENT_NAMES, "all"),
         help="stability (exp. 1), stability-paper (exp. 1 with the paper's slow CoM task), "
         "slope (exp. 2), walk-slope (exp. 3), walk-payload (exp. 4), walk (flat, 60 s), "
-        "or all of them with every stabilizer (plus comparison.md/csv)",
+        "stand (flat, 10 s), or all of them but stand with every stabilizer "
+        "(plus comparison.md/csv)",
     )
     p.add_argument(
         "--stabilizer",
@@ -100,16 +109,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="stance time before the experiment [s], >= 0 (default 1)",
     )
     p.add_argument(
+        "--robot",
+        default="hoap3",
+        metavar="NAME",
+        help="the robot: a name of the shipped descriptions (models/NAME.robot.toml: "
+        "hoap3, g1) or a description file (default hoap3)",
+    )
+    p.add_argument(
         "--urdf",
         type=Path,
         default=None,
-        help="robot URDF (default: HOAP-3's, shipped in wbc.models)",
+        help="another URDF than the robot's",
     )
     p.add_argument(
         "--config",
         type=Path,
         default=None,
-        help="controller TOML (default: HOAP-3's, shipped in wbc.models)",
+        help="another controller TOML than the robot's",
     )
     p.add_argument(
         "--joint-state",
@@ -220,12 +236,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             Exit.RUNTIME,
         )
 
-    from .. import models
+    from .. import robot as robots
 
-    urdf = args.urdf or models.HOAP3_URDF
-    config = args.config or models.HOAP3_CONFIG
     try:
-        inputs.load(Path(urdf), Path(config))
+        robot = robots.load(args.robot)
+        if args.urdf is not None and not args.urdf.is_file():
+            raise inputs.BadInput(f"model {args.urdf}: no such file")
+        if args.config is not None and not args.config.is_file():
+            raise inputs.BadInput(f"config {args.config}: no such file")
+        robot = robot.with_files(urdf=args.urdf, config=args.config)
+        inputs.load(robot.urdf, robot.config)
+    except robots.RobotError as e:
+        return _error(str(e), Exit.BAD_INPUT)
     except inputs.BadInput as e:
         return _error(str(e), Exit.BAD_INPUT)
 
@@ -233,7 +255,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .table import write_comparison
     from .viewer import Viewer
 
-    names = list(EXPERIMENT_NAMES) if args.experiment == "all" else [args.experiment]
+    from .experiments import experiments_for
+
+    known = experiments_for(robot)
+    everything = [n for n in EXPERIMENT_NAMES if n != "stand" and n in known]
+    names = everything if args.experiment == "all" else [args.experiment]
+    if names[0] not in known:
+        return _error(
+            f"robot {robot.name} has no {names[0]} experiment (its description lacks "
+            f"[sim.walk] or [sim.payload]); it runs {', '.join(known)}",
+            Exit.USAGE,
+        )
     switch = args.stabilizer or ("all" if args.experiment == "all" else "on")
     settings = {
         "on": ["on"],
@@ -266,8 +298,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         seed=args.seed,
                         settle=args.settle,
                         progress=not args.quiet,
-                        urdf=urdf,
-                        config=config,
+                        robot=robot,
                         joint_state=args.joint_state,
                         hook=viewer,
                         live=live,

@@ -3,6 +3,9 @@
 Each :class:`Experiment` names a scene, how long it runs after the settling
 stance, and the reference it hands the controller once settled. With and
 without the stabilizer the scenario is the same: only the switch differs.
+The walking pattern and the payload are the robot's (``[sim.walk]`` and
+``[sim.payload]`` of its description): :func:`experiments_for` builds the
+experiments of one robot, :data:`EXPERIMENTS` are HOAP-3's.
 """
 
 from __future__ import annotations
@@ -11,29 +14,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from ..robot import Robot, load
 from ..scenes import FlatScene, PayloadScene, Scene, SlopeScene, TiltingBoardScene
 
 SINE_GROWTH = 0.01
 """Growth of the CoM sine amplitude in experiment 1 [m/s]."""
 SINE_PERIOD = 1.5
 """Period of the CoM sine in experiment 1 [s] (the paper's value)."""
-
-WALK: dict[str, float] = {
-    "step_length": 0.03,
-    "step_height": 0.02,
-    # A slow cycle with half of each step in double support: the shortest that walks flat ground, stabilizer on and off.
-    "period": 3.0,
-    "double_support": 0.5,
-    "start_ramp": 2.0,
-    "com_sway": 1.0,
-    # Walk 1 cm below the standing height, so the knees stay bent through the sway.
-    "com_drop": 0.01,
-}
-"""Walking pattern of experiments 3 and 4 (step width and CoM height come from the stance).
-
-A 3 s cycle with 0.5 double support walks flat ground, stabilizer on and off;
-a 2-2.5 s cycle or a 0.3 share falls within the first steps in the simulation.
-"""
 
 TILT_RATE_DEG_S = 1.0
 """Tilt rate of the board in experiment 2 [deg/s]."""
@@ -89,10 +76,6 @@ def _start_stance(ctrl: Any) -> None:
     ctrl.set_reference_stance()
 
 
-def _start_walk(ctrl: Any) -> None:
-    ctrl.set_reference_walk(**WALK)
-
-
 def _flat(settle: float) -> Scene:
     return FlatScene()
 
@@ -107,17 +90,26 @@ def _slope(settle: float) -> Scene:
     return SlopeScene()
 
 
-def _payload(settle: float) -> Scene:
-    return PayloadScene()
-
-
 def _sine_amplitude(t: float) -> float:
     return SINE_GROWTH * max(t, 0.0)
 
 
-EXPERIMENTS: dict[str, Experiment] = {
-    e.name: e
-    for e in (
+def experiments_for(robot: Robot) -> dict[str, Experiment]:
+    """The experiments with ``robot``'s walking pattern and payload, by name.
+
+    The walking experiments need ``[sim.walk]``; the payload experiment needs
+    ``[sim.payload]`` (``body``, ``mass``); without them they are left out.
+    """
+    walk = dict(robot.sim.walk)
+    payload = dict(robot.sim.payload)
+
+    def start_walk(ctrl: Any) -> None:
+        ctrl.set_reference_walk(**walk)
+
+    def payload_scene(settle: float) -> Scene:
+        return PayloadScene(mass=float(payload["mass"]), body=str(payload["body"]))
+
+    experiments = (
         Experiment(
             name="stability",
             title="Exp. 1: CoM sine of growing amplitude, feet fixed, until the fall",
@@ -161,16 +153,20 @@ EXPERIMENTS: dict[str, Experiment] = {
             # The feet reach the slope 18 s after the walk starts: 22 s on it.
             duration=40.0,
             make_scene=_slope,
-            start=_start_walk,
-            params={"slope_deg": 5.0, "slope_start_x_m": 0.30, **WALK},
+            start=start_walk,
+            params={"slope_deg": 5.0, "slope_start_x_m": 0.30, **walk},
         ),
         Experiment(
             name="walk-payload",
-            title="Exp. 4: walking with 0.5 kg on the right hand",
+            title=f"Exp. 4: walking with {payload.get('mass', 0.0):g} kg on the right hand",
             duration=20.0,
-            make_scene=_payload,
-            start=_start_walk,
-            params={"payload_kg": 0.5, "payload_body": "R_HAND", **WALK},
+            make_scene=payload_scene,
+            start=start_walk,
+            params={
+                "payload_kg": payload.get("mass"),
+                "payload_body": payload.get("body"),
+                **walk,
+            },
         ),
         Experiment(
             name="stand",
@@ -184,10 +180,15 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="Walking on flat ground for 60 s",
             duration=60.0,
             make_scene=_flat,
-            start=_start_walk,
-            params=dict(WALK),
+            start=start_walk,
+            params=dict(walk),
         ),
     )
-}
-"""The four experiments by name, in the paper's order, with the paper-protocol
-variant of the first, standing and flat walking (the bases of parameter sweeps)."""
+    needs = {"walk-slope": walk, "walk-payload": payload, "walk": walk}
+    return {e.name: e for e in experiments if needs.get(e.name, True)}
+
+
+EXPERIMENTS: dict[str, Experiment] = experiments_for(load("hoap3"))
+"""HOAP-3's experiments by name: the four, in the paper's order, with the
+paper-protocol variant of the first, standing and flat walking (the bases of
+parameter sweeps)."""

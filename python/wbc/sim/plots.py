@@ -17,10 +17,6 @@ from typing import Any
 
 import numpy as np
 
-SOLE_LENGTH = 0.108
-"""HOAP-3 sole length (x) [m]."""
-SOLE_WIDTH = 0.073
-"""HOAP-3 sole width (y) [m]."""
 MIN_FORCE = 5.0
 """Total normal force under which the measured ZMP is not drawn [N]."""
 
@@ -72,8 +68,14 @@ def _mark_fall(ax: Any, summary: Mapping[str, Any]) -> None:
         ax.axvline(summary["reference_start"], color="0.6", ls="--", lw=0.8)
 
 
-def plot_footprints(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]) -> Path:
-    """CoM and ZMP trajectories over the sole rectangles (right foot at the origin)."""
+def plot_footprints(
+    a: Mapping[str, np.ndarray],
+    path: Path,
+    summary: Mapping[str, Any],
+    sole: tuple[float, float],
+) -> Path:
+    """CoM and ZMP trajectories over the sole rectangles ``sole`` (length, width) [m],
+    the right foot at the origin."""
     from matplotlib.patches import Rectangle
 
     plt = _pyplot()
@@ -82,9 +84,9 @@ def plot_footprints(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[st
     for i, c in enumerate(centres):
         ax.add_patch(
             Rectangle(
-                (c[0] - 0.5 * SOLE_LENGTH, c[1] - 0.5 * SOLE_WIDTH),
-                SOLE_LENGTH,
-                SOLE_WIDTH,
+                (c[0] - 0.5 * sole[0], c[1] - 0.5 * sole[1]),
+                sole[0],
+                sole[1],
                 fill=True,
                 fc="0.88",
                 ec="0.35",
@@ -177,12 +179,18 @@ def plot_com(a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
 
 
 def plot_run(
-    a: Mapping[str, np.ndarray], directory: Path, summary: Mapping[str, Any]
+    a: Mapping[str, np.ndarray],
+    directory: Path,
+    summary: Mapping[str, Any],
+    sole: tuple[float, float],
 ) -> dict[str, Path]:
-    """Write the three plots of a run into ``directory``; returns them by kind."""
+    """Write the three plots of a run into ``directory``; returns them by kind.
+
+    ``sole`` is the sole rectangle (length, width) [m] of the configuration's ``[feet]``.
+    """
     directory = Path(directory)
     return {
-        "footprints": plot_footprints(a, directory / "footprints.png", summary),
+        "footprints": plot_footprints(a, directory / "footprints.png", summary, sole),
         "margins": plot_margins(a, directory / "margins.png", summary),
         "com": plot_com(a, directory / "com.png", summary),
     }

@@ -23,15 +23,12 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .. import models
-from ..hoap3 import STANDING_POSTURE
-from .experiments import EXPERIMENTS, Experiment
+from .. import robot as robots
+from .experiments import EXPERIMENTS, Experiment, experiments_for
 from .foxglove_log import open_log
 
-DEFAULT_URDF = models.HOAP3_URDF
-"""The robot of every run unless told otherwise: HOAP-3, shipped in :mod:`wbc.models`."""
-DEFAULT_CONFIG = models.HOAP3_CONFIG
-"""HOAP-3's controller configuration, shipped in :mod:`wbc.models`."""
+DEFAULT_ROBOT = "hoap3"
+"""The robot of every run unless told otherwise (``models/hoap3.robot.toml``)."""
 SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
 JOINT_STATES = ("command", "measured", "feedback")
@@ -74,7 +71,7 @@ class StepInfo:
     Attributes:
         step: steps done so far (1 after the first).
         t: simulated time [s].
-        plant: the :class:`wbc.plant.Hoap3Plant`.
+        plant: the :class:`wbc.plant.Plant`.
         controller: the controller.
         telemetry: the controller's telemetry of this step.
     """
@@ -129,10 +126,11 @@ class Trace:
         ``left_foot_plant``): the controller's ``com`` and ``left_foot`` come from
         the joint positions it was given.
         """
-        p, r = plant.frame_pose("R_FOOT")
+        frames = plant.robot.frames
+        p, r = plant.frame_pose(frames.right_foot)
         plant_values = {
             "com_plant": r.T @ (plant.com() - p),
-            "left_foot_plant": r.T @ (plant.frame_pose("L_FOOT")[0] - p),
+            "left_foot_plant": r.T @ (plant.frame_pose(frames.left_foot)[0] - p),
         }
         for k in self.KEYS:
             v = plant_values[k] if k in plant_values else telemetry[k]
@@ -266,8 +264,9 @@ def run_experiment(
     settle: float = SETTLE,
     progress: bool = True,
     hook: StepHook | None = None,
-    urdf: str | Path = DEFAULT_URDF,
-    config: str | Path = DEFAULT_CONFIG,
+    robot: str | Path | robots.Robot = DEFAULT_ROBOT,
+    urdf: str | Path | None = None,
+    config: str | Path | None = None,
     joint_state: str = "command",
     plots: bool = True,
     log: str = "always",
@@ -290,8 +289,11 @@ def run_experiment(
         progress: show a progress bar.
         hook: called after every step; raising ``KeyboardInterrupt`` from it
             interrupts the run as Ctrl-C would.
-        urdf: robot description (plant and controller).
-        config: controller configuration (TOML).
+        robot: the robot: a name of :func:`wbc.robot.names`, a description file,
+            or a loaded :class:`wbc.robot.Robot` (URDF, configuration, postures,
+            plant data, walking pattern).
+        urdf: another URDF than the robot's (plant and controller).
+        config: another controller configuration (TOML) than the robot's.
         joint_state: the joint positions the controller is given each step:
             ``"command"``, its own previous command (starting from the plant's
             measured rest posture; the loop then closes through the FSRs), or
@@ -299,7 +301,7 @@ def run_experiment(
         plots: write the PNG plots.
         log: the MCAP log: ``"always"`` kept, ``"failure"`` kept only if the
             run fell or was refused, ``"never"`` not written.
-        plant_setup: called once with the built :class:`wbc.plant.Hoap3Plant`
+        plant_setup: called once with the built :class:`wbc.plant.Plant`
             before it is reset (edits of its compiled model: gains, friction).
         fsr_filter: maps the plant's FSR readings (2, 4) [N] at time t [s] to
             what the controller is given (noise, bias, a dead channel, delay);
@@ -313,9 +315,20 @@ def run_experiment(
     Raises:
         KeyboardInterrupt: after the summary and the log are written, if interrupted.
     """
-    from ..plant import DT, Hoap3Plant
+    from ..plant import DT, Plant
 
-    exp = EXPERIMENTS[experiment] if isinstance(experiment, str) else experiment
+    bot = robot if isinstance(robot, robots.Robot) else robots.load(robot)
+    bot = bot.with_files(urdf=urdf, config=config)
+    if isinstance(experiment, str):
+        known = experiments_for(bot)
+        if experiment not in known:
+            raise ValueError(
+                f"robot {bot.name} has no experiment {experiment!r} "
+                f"(it runs {', '.join(known)})"
+            )
+        exp = known[experiment]
+    else:
+        exp = experiment
     choice = stabilizer_choice(stabilizer)
     w = core()
     run_time = exp.duration if duration is None else float(duration)
@@ -329,8 +342,8 @@ def run_experiment(
         raise ValueError(f"joint_state must be one of {JOINT_STATES}, not {joint_state!r}")
     if log not in LOG_POLICIES:
         raise ValueError(f"log must be one of {LOG_POLICIES}, not {log!r}")
-    model = w.Model.from_urdf(str(urdf))
-    cfg = w.ControllerConfig.from_toml(str(config))
+    cfg = w.ControllerConfig.from_toml(str(bot.config))
+    model = w.Model.from_urdf(str(bot.urdf)).with_frames(cfg)
     variant = STABILIZERS[choice]
     if variant is not None:
         cfg.use_stabilizer_variant(variant)
@@ -344,19 +357,23 @@ def run_experiment(
     ctrl.set_reference_stance()
     joint_names = list(model.joint_names)
 
-    posture = STANDING_POSTURE
-    plant = Hoap3Plant(urdf, exp.make_scene(settle))
+    plant = Plant(bot, exp.make_scene(settle))
     if plant_setup is not None:
         plant_setup(plant)
     plant.set_joint_order(joint_names)
-    plant.reset(np.array([posture[n] for n in joint_names]))
+    plant.reset(plant.start_posture())
     q_cmd = plant.q()
 
     mcap_path = directory / "log.mcap"
     logger = None
     if log != "never":
         logger = open_log(
-            w.McapLogger(str(mcap_path), joint_names), model, plant, urdf, config, live=live
+            w.McapLogger(str(mcap_path), joint_names),
+            model,
+            plant,
+            bot.urdf,
+            bot.config,
+            live=live,
         )
         files["mcap"] = mcap_path
     recorder = _open_video(plant, directory / "video.mp4") if video else None
@@ -456,8 +473,9 @@ def run_experiment(
         from .plots import plot_run
         from .zmp_plot import plot_zmp
 
-        files.update(plot_run(arrays, directory, summary))
-        files.update(plot_zmp(arrays, directory, summary))
+        sole = (bot.feet.sole_length, bot.feet.sole_width)
+        files.update(plot_run(arrays, directory, summary, sole))
+        files.update(plot_zmp(arrays, directory, summary, sole))
     if recorder is not None:
         try:
             files["video"] = recorder.close()

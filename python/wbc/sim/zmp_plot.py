@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .plots import MIN_FORCE, SOLE_LENGTH, SOLE_WIDTH, _mark_fall, _pyplot, _title
+from .plots import MIN_FORCE, _mark_fall, _pyplot, _title
 
 MM = 1000.0
 """Metres to millimetres."""
@@ -47,7 +47,7 @@ def plot_zmp(
     a: Mapping[str, np.ndarray],
     directory: Path,
     summary: Mapping[str, Any],
-    sole: tuple[float, float] = (SOLE_LENGTH, SOLE_WIDTH),
+    sole: tuple[float, float],
 ) -> dict[str, Path]:
     """Write ``zmp.png`` and ``zmp.pdf``; returns them as ``{"zmp": png, "zmp_pdf": pdf}``."""
     plt = _pyplot()

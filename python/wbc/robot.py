@@ -1,0 +1,547 @@
+"""Robot descriptions: one ``models/<robot>.robot.toml`` per robot (no heavy imports).
+
+A description names the robot's URDF (a file beside it, or a file inside an
+installed Python package) and its controller configuration, and holds what
+the code would otherwise write per robot: the rest and start postures, the
+servo groups and gains of the simulated plant, the force-sensor spheres, the
+fall thresholds, the walking pattern and the payload of the experiments. The
+force-sensor layout, the sole size and the frames are read from the
+controller configuration (``[frames]``, ``[feet]``), the one place they are
+written.
+
+>>> import wbc.robot
+>>> hoap3 = wbc.robot.load("hoap3")
+>>> hoap3.urdf.name, len(hoap3.rest), hoap3.sim.root
+('hoap3.urdf', 26, 'WAIST')
+>>> hoap3.frames.right_foot, hoap3.feet.left_fsr.shape
+('R_FOOT', (4, 2))
+
+The rest posture is the configuration's comfort posture (``[joints.comfort]``)
+completed by ``[postures.rest]``; the start posture is the rest posture
+changed by ``[postures.start]``.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python < 3.11
+    import tomli as tomllib
+
+__all__ = [
+    "ContactSpheres",
+    "Feet",
+    "Frames",
+    "Robot",
+    "RobotError",
+    "ServoGains",
+    "ServoGroup",
+    "SimDescription",
+    "load",
+    "names",
+    "path_of",
+]
+
+SUFFIX = ".robot.toml"
+"""File name ending of a robot description."""
+
+
+class RobotError(ValueError):
+    """A robot description that cannot be used; ``str()`` is one line naming the file
+    and the field."""
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """Joint servo and drive parameters.
+
+    Attributes:
+        kp: position gain [N m / rad].
+        kv: velocity gain of the servo [N m s / rad].
+        damping: passive joint damping (gear friction) [N m s / rad].
+        armature: reflected rotor inertia [kg m^2].
+    """
+
+    kp: float
+    kv: float
+    damping: float
+    armature: float
+
+
+@dataclass(frozen=True)
+class ServoGroup:
+    """Joints that share servo gains, by name patterns (``fnmatch``)."""
+
+    name: str
+    joints: tuple[str, ...]
+    gains: ServoGains
+
+
+@dataclass(frozen=True)
+class ContactSpheres:
+    """The force-sensor spheres under the soles.
+
+    Attributes:
+        radius: sphere radius [m]; the lowest point of each is on the sole plane.
+        solref: contact time constant [s] and damping ratio.
+        friction: sliding, torsional and rolling friction.
+    """
+
+    radius: float = 0.005
+    solref: tuple[float, float] = (0.005, 1.0)
+    friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
+
+
+@dataclass(frozen=True)
+class Frames:
+    """The controller configuration's ``[frames]``: names of model frames."""
+
+    right_foot: str
+    left_foot: str
+    right_sensors: str
+    left_sensors: str
+    body: str
+    extra: tuple[Mapping[str, Any], ...] = ()
+
+
+@dataclass(frozen=True)
+class Feet:
+    """The controller configuration's ``[feet]``: the soles and the force sensors.
+
+    Attributes:
+        sole_length: sole rectangle, x extent [m].
+        sole_width: sole rectangle, y extent [m].
+        left_fsr: (4, 2) sensor positions in the left sensor frame [m].
+        right_fsr: (4, 2) sensor positions in the right sensor frame [m].
+    """
+
+    sole_length: float
+    sole_width: float
+    left_fsr: np.ndarray
+    right_fsr: np.ndarray
+
+    @property
+    def fsr(self) -> np.ndarray:
+        """(2, 4, 2) sensor positions, row 0 the left sole, row 1 the right."""
+        return np.stack([self.left_fsr, self.right_fsr])
+
+
+@dataclass(frozen=True)
+class SimDescription:
+    """The ``[sim]`` table: what the MuJoCo plant needs beyond the URDF.
+
+    Attributes:
+        root: body of the floating base (free joint, fall detector, camera).
+        min_waist_height: fall when the root is lower than this above the ground [m].
+        max_trunk_tilt: fall when the root's z axis tilts more than this [rad].
+        servos: servo groups, first match wins.
+        contact: the force-sensor spheres.
+        sole_plates: collision geoms of the soles (left, right), raised by
+            ``plate_clearance``; their contact is a foot-edge event.
+        plate_clearance: height of the plates above the sole plane [m].
+        drop_collisions_of: bodies whose URDF collision geoms are removed (the
+            force-sensor spheres are then the foot's contact).
+        token_masses: (donor, receiver) links: the receiver, massless in the
+            URDF, takes ``token_mass`` from the donor.
+        token_mass: mass moved to each receiver [kg].
+        token_inertia: principal inertia of each token mass [kg m^2].
+        walk: keyword arguments of ``Controller.set_reference_walk``.
+        payload: ``body`` and ``mass`` of the payload experiment.
+    """
+
+    root: str
+    min_waist_height: float
+    max_trunk_tilt: float
+    servos: tuple[ServoGroup, ...]
+    contact: ContactSpheres = field(default_factory=ContactSpheres)
+    sole_plates: tuple[str, ...] = ()
+    plate_clearance: float = 0.0
+    drop_collisions_of: tuple[str, ...] = ()
+    token_masses: tuple[tuple[str, str], ...] = ()
+    token_mass: float = 0.0
+    token_inertia: float = 0.0
+    walk: Mapping[str, float] = field(default_factory=dict)
+    payload: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A loaded robot description.
+
+    Attributes:
+        name: the robot's name.
+        path: the description file.
+        urdf: the URDF file (resolved).
+        config: the controller configuration file.
+        rest: rest posture by joint name [rad].
+        start: start posture of the runs by joint name [rad].
+        frames: the configuration's frames.
+        feet: the configuration's soles and sensors.
+        sim: the simulated plant's data.
+    """
+
+    name: str
+    path: Path
+    urdf: Path
+    config: Path
+    rest: Mapping[str, float]
+    start: Mapping[str, float]
+    frames: Frames
+    feet: Feet
+    sim: SimDescription
+    rest_over: Mapping[str, float] = field(default_factory=dict, repr=False)
+    start_over: Mapping[str, float] = field(default_factory=dict, repr=False)
+
+    def servo_gains(self, joint: str) -> ServoGains:
+        """The gains of the first servo group whose patterns match ``joint``.
+
+        Raises:
+            RobotError: no group matches.
+        """
+        for group in self.sim.servos:
+            if any(fnmatch.fnmatchcase(joint, p) for p in group.joints):
+                return group.gains
+        raise RobotError(f"robot {self.path}: field `sim.servos`: no group matches joint {joint!r}")
+
+    def posture(self, names: Sequence[str], which: str = "start") -> np.ndarray:
+        """The ``"rest"`` or ``"start"`` posture in the order ``names`` (0 for unnamed joints)."""
+        table = {"rest": self.rest, "start": self.start}[which]
+        return np.array([float(table.get(n, 0.0)) for n in names])
+
+    def with_files(self, urdf: str | Path | None = None, config: str | Path | None = None) -> Robot:
+        """This robot with another URDF or controller configuration (for tests and sweeps)."""
+        robot = self
+        if urdf is not None:
+            robot = replace(robot, urdf=Path(urdf))
+        if config is not None:
+            robot = _with_config(robot, Path(config))
+        return robot
+
+    def model(self) -> Any:
+        """The controller's model: the URDF with the configuration's extra frames."""
+        import wbc
+
+        return wbc.Model.from_urdf(str(self.urdf)).with_frames(self.controller_config())
+
+    def controller_config(self) -> Any:
+        """The controller configuration (``wbc.ControllerConfig``)."""
+        import wbc
+
+        return wbc.ControllerConfig.from_toml(str(self.config))
+
+
+def _models_dir() -> Path:
+    from . import models
+
+    return Path(str(models.path(f"hoap3{SUFFIX}").parent))
+
+
+def names() -> list[str]:
+    """Robots shipped with the package, by name (``hoap3``, ``g1``, ...)."""
+    return sorted(p.name[: -len(SUFFIX)] for p in _models_dir().glob(f"*{SUFFIX}"))
+
+
+def path_of(robot: str | Path) -> Path:
+    """The description file of a shipped robot name, or ``robot`` itself if it is a path.
+
+    Raises:
+        RobotError: no such robot or file.
+    """
+    text = str(robot)
+    if text.endswith(".toml") or "/" in text:
+        p = Path(text)
+        if not p.is_file():
+            raise RobotError(f"robot {p}: no such file")
+        return p
+    p = _models_dir() / f"{text}{SUFFIX}"
+    if not p.is_file():
+        raise RobotError(f"unknown robot {text!r}; known: {', '.join(names())}")
+    return p
+
+
+def load(robot: str | Path = "hoap3") -> Robot:
+    """Load a robot description by name (``"hoap3"``, ``"g1"``) or path.
+
+    Raises:
+        RobotError: the file, its URDF or its configuration is missing or bad; the
+            message is one line naming the file and the field.
+    """
+    path = path_of(robot)
+    try:
+        doc = tomllib.loads(path.read_text())
+    except (OSError, UnicodeDecodeError) as e:
+        raise RobotError(f"robot {path}: cannot read: {e}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise RobotError(f"robot {path}: {' '.join(str(e).split())}") from None
+    r = _Reader(path, doc)
+    name = r.string("name")
+    config = path.parent / r.string("config")
+    urdf = _urdf(r, path)
+    postures = r.table("postures", {})
+    for key in postures:
+        if key not in ("rest", "start"):
+            raise RobotError(f"robot {path}: field `postures.{key}`: unknown (rest, start)")
+    rest_over = r.posture("postures.rest")
+    start_over = r.posture("postures.start")
+    sim = _sim(r)
+    r.done(("name", "urdf", "config", "postures", "sim"))
+    robot_ = Robot(
+        name=name,
+        path=path,
+        urdf=urdf,
+        config=config,
+        rest={},
+        start={},
+        frames=Frames("", "", "", "", ""),
+        feet=Feet(0.0, 0.0, np.zeros((4, 2)), np.zeros((4, 2))),
+        sim=sim,
+        rest_over=rest_over,
+        start_over=start_over,
+    )
+    return _with_config(robot_, config)
+
+
+def _with_config(robot: Robot, config: Path) -> Robot:
+    """``robot`` with its frames, feet and postures read from ``config``."""
+    if not config.is_file():
+        raise RobotError(f"robot {robot.path}: field `config`: no such file {config}")
+    try:
+        doc = tomllib.loads(config.read_text())
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        raise RobotError(f"config {config}: {' '.join(str(e).split())}") from None
+    c = _Reader(config, doc, kind="config")
+    fr = c.table("frames")
+    frames = Frames(
+        **{k: c.string(f"frames.{k}") for k in ("right_foot", "left_foot", "right_sensors")},
+        left_sensors=c.string("frames.left_sensors"),
+        body=c.string("frames.body"),
+        extra=tuple(fr.get("extra", ())),
+    )
+    feet = Feet(
+        sole_length=c.number("feet.sole_length"),
+        sole_width=c.number("feet.sole_width"),
+        left_fsr=c.matrix("feet.left_fsr", (4, 2)),
+        right_fsr=c.matrix("feet.right_fsr", (4, 2)),
+    )
+    comfort = {str(k): float(v) for k, v in doc.get("joints", {}).get("comfort", {}).items()}
+    rest = {**comfort, **robot.rest_over}
+    start = {**rest, **robot.start_over}
+    return replace(robot, config=config, frames=frames, feet=feet, rest=rest, start=start)
+
+
+def _urdf(r: _Reader, path: Path) -> Path:
+    value = r.doc.get("urdf")
+    if isinstance(value, str):
+        urdf = path.parent / value
+    elif isinstance(value, dict):
+        package = r.string("urdf.package")
+        inner = r.string("urdf.path")
+        urdf = package_file(package, inner, f"robot {path}: field `urdf`")
+    else:
+        raise RobotError(
+            f"robot {path}: field `urdf`: a path, or {{ package = ..., path = ... }}, is required"
+        )
+    if not urdf.is_file():
+        raise RobotError(f"robot {path}: field `urdf`: no such file {urdf}")
+    return urdf
+
+
+def package_file(package: str, inner: str, where: str) -> Path:
+    """A data file of an installed Python distribution (``pip install <package>``): the
+    one of its files whose path ends with ``inner`` (wheels such as
+    ``example-robot-data`` ship their data under a prefix folder).
+
+    Raises:
+        RobotError: the distribution is not installed, or has no such file.
+    """
+    from importlib import metadata
+
+    try:
+        dist = metadata.distribution(package)
+    except metadata.PackageNotFoundError:
+        raise RobotError(
+            f"{where}: the Python package {package!r} is not installed (pip install {package})"
+        ) from None
+    tail = "/" + inner.strip("/")
+    for f in dist.files or ():
+        name = "/" + str(f).replace("\\", "/")
+        if name.endswith(tail):
+            return Path(str(dist.locate_file(f))).resolve()
+    raise RobotError(f"{where}: the package {package!r} has no file {inner!r}")
+
+
+def _sim(r: _Reader) -> SimDescription:
+    servos = []
+    raw = r.doc.get("sim", {}).get("servos", [])
+    if not isinstance(raw, list) or not raw:
+        raise RobotError(f"robot {r.path}: field `sim.servos`: at least one [[sim.servos]] group")
+    for i, _ in enumerate(raw):
+        key = f"sim.servos[{i}]"
+        g = r.at(key, raw[i])
+        servos.append(
+            ServoGroup(
+                name=g.string("name"),
+                joints=tuple(g.strings("joints")),
+                gains=ServoGains(
+                    kp=g.number("kp", minimum=0.0),
+                    kv=g.number("kv", minimum=0.0),
+                    damping=g.number("damping", minimum=0.0),
+                    armature=g.number("armature", minimum=0.0),
+                ),
+            )
+        )
+        g.done(("name", "joints", "kp", "kv", "damping", "armature"))
+    s = r.at("sim", r.table("sim"))
+    contact = s.at("contact", s.table("contact", {}))
+    defaults = ContactSpheres()
+    sphere = ContactSpheres(
+        radius=contact.number("radius", defaults.radius, minimum=0.0, strict=True),
+        solref=tuple(contact.numbers("solref", 2, defaults.solref)),  # type: ignore[arg-type]
+        friction=tuple(contact.numbers("friction", 3, defaults.friction)),  # type: ignore[arg-type]
+    )
+    contact.done(("radius", "solref", "friction"))
+    walk = s.table("walk", {})
+    for k, v in walk.items():
+        s.number(f"walk.{k}")
+    payload = s.at("payload", s.table("payload", {}))
+    payload_d: dict[str, Any] = {}
+    if payload.doc:
+        payload_d = {"body": payload.string("body"), "mass": payload.number("mass", minimum=0.0)}
+        payload.done(("body", "mass"))
+    tokens = s.doc.get("token_masses", [])
+    if not all(isinstance(t, list) and len(t) == 2 for t in tokens):
+        raise RobotError(f"robot {r.path}: field `sim.token_masses`: [donor, receiver] pairs")
+    desc = SimDescription(
+        root=s.string("root"),
+        min_waist_height=s.number("min_waist_height", minimum=0.0),
+        max_trunk_tilt=math.radians(s.number("max_trunk_tilt_deg", minimum=0.0, strict=True)),
+        servos=tuple(servos),
+        contact=sphere,
+        sole_plates=tuple(s.strings("sole_plates", [])),
+        plate_clearance=s.number("plate_clearance", 0.0, minimum=0.0),
+        drop_collisions_of=tuple(s.strings("drop_collisions_of", [])),
+        token_masses=tuple((str(a), str(b)) for a, b in tokens),
+        token_mass=s.number("token_mass", 0.0, minimum=0.0),
+        token_inertia=s.number("token_inertia", 0.0, minimum=0.0),
+        walk={k: float(v) for k, v in walk.items()},
+        payload=payload_d,
+    )
+    if len(desc.sole_plates) not in (0, 2):
+        raise RobotError(f"robot {r.path}: field `sim.sole_plates`: two geoms, left and right")
+    s.done(
+        (
+            "root",
+            "min_waist_height",
+            "max_trunk_tilt_deg",
+            "servos",
+            "contact",
+            "sole_plates",
+            "plate_clearance",
+            "drop_collisions_of",
+            "token_masses",
+            "token_mass",
+            "token_inertia",
+            "walk",
+            "payload",
+        )
+    )
+    return desc
+
+
+_MISSING = object()
+
+
+class _Reader:
+    """Typed access to a TOML table with one-line errors naming the file and the field."""
+
+    def __init__(self, path: Path, doc: Any, prefix: str = "", kind: str = "robot") -> None:
+        self.path = path
+        self.doc = doc if isinstance(doc, dict) else {}
+        self.prefix = prefix
+        self.kind = kind
+        if not isinstance(doc, dict):
+            self._fail("", "must be a table")
+
+    def _fail(self, key: str, message: str) -> None:
+        field_ = ".".join(p for p in (self.prefix, key) if p)
+        raise RobotError(f"{self.kind} {self.path}: field `{field_}`: {message}")
+
+    def at(self, key: str, doc: Any) -> _Reader:
+        full = ".".join(p for p in (self.prefix, key) if p)
+        return _Reader(self.path, doc, full, self.kind)
+
+    def _get(self, dotted: str, default: Any = _MISSING) -> Any:
+        node: Any = self.doc
+        for part in dotted.split("."):
+            if not isinstance(node, dict) or part not in node:
+                if default is _MISSING:
+                    self._fail(dotted, "is required")
+                return default
+            node = node[part]
+        return node
+
+    def string(self, key: str) -> str:
+        v = self._get(key)
+        if not isinstance(v, str) or not v:
+            self._fail(key, "must be a non-empty string")
+        return str(v)
+
+    def strings(self, key: str, default: Any = _MISSING) -> list[str]:
+        v = self._get(key, default)
+        if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+            self._fail(key, "must be a list of strings")
+        return [str(x) for x in v]
+
+    def number(
+        self, key: str, default: Any = _MISSING, *, minimum: float | None = None, strict: bool = False
+    ) -> float:
+        v = self._get(key, default)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            self._fail(key, "must be a finite number")
+        x = float(v)
+        if minimum is not None and (x < minimum or (strict and x == minimum)):
+            self._fail(key, f"must be {'>' if strict else '>='} {minimum:g}")
+        return x
+
+    def numbers(self, key: str, n: int, default: Any = _MISSING) -> list[float]:
+        v = self._get(key, default)
+        v = list(v) if isinstance(v, (list, tuple)) else v
+        if not isinstance(v, list) or len(v) != n:
+            self._fail(key, f"must be a list of {n} numbers")
+        return [self.at(key, {"v": x}).number("v") for x in v]
+
+    def matrix(self, key: str, shape: tuple[int, int]) -> np.ndarray:
+        v = self._get(key)
+        try:
+            a = np.array(v, dtype=float)
+        except (TypeError, ValueError):
+            a = np.zeros(0)
+        if a.shape != shape or not np.all(np.isfinite(a)):
+            self._fail(key, f"must be {shape[0]} x {shape[1]} finite numbers")
+        return a
+
+    def table(self, key: str, default: Any = _MISSING) -> dict[str, Any]:
+        v = self._get(key, default)
+        if not isinstance(v, dict):
+            self._fail(key, "must be a table")
+        return dict(v)
+
+    def posture(self, key: str) -> dict[str, float]:
+        table = self.table(key, {})
+        return {str(k): self.number(f"{key}.{k}") for k in table}
+
+    def done(self, known: Sequence[str]) -> None:
+        """Refuse the keys of this table outside ``known``."""
+        for k in self.doc:
+            if k not in known:
+                self._fail(k, f"unknown key (known: {', '.join(known)})")
