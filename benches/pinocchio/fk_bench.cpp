@@ -11,7 +11,9 @@
 // fixed-base model (as wbc's) and on the free-flyer model (a floating root
 // joint, Pinocchio's usual humanoid model), reported side by side.
 //
-// Usage: fk_bench URDF [ITERATIONS]; prints one JSON object.
+// Usage: fk_bench URDF ITERATIONS LEFT_FOOT RIGHT_FOOT BODY [JOINT=VALUE ...]: the
+// frames and the posture come from the robot description (run.sh reads them
+// from models/hoap3.robot.toml); prints one JSON object.
 
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/frames.hpp>
@@ -32,17 +34,10 @@ namespace pin = pinocchio;
 
 namespace {
 
-// HOAP-3's standing posture, as `wbc` starts from it.
-const std::vector<std::pair<std::string, double>> kPosture = {
-    {"CHEST_R_SFE_joint", 0.872665}, {"R_SFE_R_SAA_joint", -0.523599},
-    {"R_SAA_R_SHR_joint", -0.523599}, {"R_SHR_R_EB_joint", -1.047198},
-    {"R_EB_R_WR_joint", -0.523599},  {"CHEST_L_SFE_joint", 0.872665},
-    {"L_SFE_L_SAA_joint", 0.523599}, {"L_SAA_L_SHR_joint", 0.523599},
-    {"L_SHR_L_EB_joint", -1.047198}, {"L_EB_L_WR_joint", -0.523599},
-    {"R_LAA_R_LFE_joint", -0.174533}, {"R_LFE_R_KN_joint", 0.349066},
-    {"R_KN_R_AFE_joint", -0.174533}, {"L_LAA_L_LFE_joint", -0.174533},
-    {"L_LFE_L_KN_joint", 0.349066},  {"L_KN_L_AFE_joint", -0.174533},
-};
+// The start posture, as `wbc` starts from it, and the frames of the three
+// Jacobians: from the command line.
+std::vector<std::pair<std::string, double>> kPosture;
+std::string kLeftFoot, kRightFoot, kBody;
 
 double now_ns() {
   return std::chrono::duration<double, std::nano>(
@@ -86,8 +81,9 @@ Timings time_model(const pin::Model& model, int batches, int per_batch,
     }
     return model.getFrameId(name);
   };
-  const pin::FrameIndex lf = frame("L_FOOT"), rf = frame("R_FOOT"),
-                        waist = frame("WAIST");
+  const pin::FrameIndex lf = frame(kLeftFoot.c_str()),
+                        rf = frame(kRightFoot.c_str()),
+                        waist = frame(kBody.c_str());
   // The last joint's coordinate (never the root's), nudged in the loops.
   const int k = model.nq - 1;
 
@@ -137,11 +133,26 @@ Timings time_model(const pin::Model& model, int batches, int per_batch,
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s URDF [ITERATIONS]\n", argv[0]);
+  if (argc < 6) {
+    std::fprintf(stderr,
+                 "usage: %s URDF ITERATIONS LEFT_FOOT RIGHT_FOOT BODY "
+                 "[JOINT=VALUE ...]\n",
+                 argv[0]);
     return 2;
   }
-  const long iterations = argc > 2 ? std::atol(argv[2]) : 200000;
+  const long iterations = std::atol(argv[2]);
+  kLeftFoot = argv[3];
+  kRightFoot = argv[4];
+  kBody = argv[5];
+  for (int i = 6; i < argc; ++i) {
+    const std::string pair = argv[i];
+    const auto eq = pair.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "not JOINT=VALUE: %s\n", argv[i]);
+      return 2;
+    }
+    kPosture.emplace_back(pair.substr(0, eq), std::atof(pair.c_str() + eq + 1));
+  }
   const int per_batch = 100;
   const int batches = static_cast<int>(std::max(1L, iterations / per_batch));
 

@@ -53,7 +53,15 @@ fi
 (cd "$repo" && cargo build --release --quiet -p wbc-cli)
 wbc="$repo/target/release/wbc"
 
-pin_json="$("$exe" "$urdf" "$iterations")"
+# The frames and the start posture of models/hoap3.robot.toml.
+mapfile -t robot_args < <("$venv/bin/python" -c '
+import wbc.robot
+r = wbc.robot.load("hoap3")
+print(r.frames.left_foot); print(r.frames.right_foot); print(r.frames.body)
+for name, value in r.start.items():
+    print(f"{name}={value!r}")
+')
+pin_json="$("$exe" "$urdf" "$iterations" "${robot_args[@]}")"
 wbc_json="$("$wbc" bench-compare --model "$urdf" --config "$repo/models/hoap3.toml" --iterations "$iterations")"
 echo "pinocchio: $pin_json"
 echo "wbc:       $wbc_json"

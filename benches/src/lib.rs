@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use wbc_core::{ControllerConfig, Model};
+use wbc_core::{ControllerConfig, Model, RobotDescription};
 
 /// `models/` of the repository.
 pub fn models_dir() -> PathBuf {
@@ -18,24 +18,13 @@ pub fn hoap3_config() -> ControllerConfig {
         .expect("models/hoap3.toml loads")
 }
 
-/// Knees and hips bent as in the HOAP-3 rest posture, feet parallel.
+/// HOAP-3's start posture (models/hoap3.robot.toml): knees and hips bent as
+/// in the rest posture, feet parallel.
 pub fn standing(model: &Model) -> Vec<f64> {
-    let mut q = vec![0.0; model.nq()];
-    for (name, v) in [
-        ("R_LAA_R_LFE_joint", -0.174533),
-        ("L_LAA_L_LFE_joint", -0.174533),
-        ("R_LFE_R_KN_joint", 0.349066),
-        ("L_LFE_L_KN_joint", 0.349066),
-        ("R_KN_R_AFE_joint", -0.174533),
-        ("L_KN_L_AFE_joint", -0.174533),
-        ("CHEST_R_SFE_joint", 0.872665),
-        ("CHEST_L_SFE_joint", 0.872665),
-    ] {
-        if let Some(j) = model.joint_index(name) {
-            q[j] = v;
-        }
-    }
-    q
+    let robot = RobotDescription::from_toml_file(models_dir().join("hoap3.robot.toml"))
+        .expect("models/hoap3.robot.toml loads");
+    let posture = robot.start(&hoap3_config());
+    wbc_core::robot::configuration(model, &posture).expect("the posture's joints are HOAP-3's")
 }
 
 /// Uneven sole forces (N) that move with `k`, so the stabilizer always works.

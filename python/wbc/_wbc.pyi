@@ -475,9 +475,7 @@ class McapLogger:
     def __enter__(self) -> Self: ...
     def __exit__(self, *args: object) -> bool: ...
 
-def centre_of_pressure(
-    forces: npt.ArrayLike, positions: npt.ArrayLike
-) -> _F64Array | None:
+def centre_of_pressure(forces: npt.ArrayLike, positions: npt.ArrayLike) -> _F64Array | None:
     """Centre of pressure (2,) of normal forces (n,) [N] measured at ``positions`` (n, 2)
     [m]: their force-weighted mean in the positions' frame, ``None`` when no force acts.
     Negative or non-finite readings count as zero, as in the controller's estimate of

@@ -159,7 +159,14 @@ def _urdf_spec(urdf_path: Path) -> mujoco.MjSpec:
 def _quat_of_rpy(rpy: Sequence[float]) -> tuple[float, float, float, float]:
     """(w, x, y, z) of URDF's roll-pitch-yaw (about fixed x, then y, then z)."""
     r, p, y = (0.5 * float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     return (
         cr * cp * cy + sr * sp * sy,
         sr * cp * cy - cr * sp * sy,

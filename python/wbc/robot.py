@@ -411,7 +411,7 @@ def _sim(r: _Reader) -> SimDescription:
     )
     contact.done(("radius", "solref", "friction"))
     walk = s.table("walk", {})
-    for k, v in walk.items():
+    for k in walk:
         s.number(f"walk.{k}")
     payload = s.at("payload", s.table("payload", {}))
     payload_d: dict[str, Any] = {}
@@ -503,7 +503,12 @@ class _Reader:
         return [str(x) for x in v]
 
     def number(
-        self, key: str, default: Any = _MISSING, *, minimum: float | None = None, strict: bool = False
+        self,
+        key: str,
+        default: Any = _MISSING,
+        *,
+        minimum: float | None = None,
+        strict: bool = False,
     ) -> float:
         v = self._get(key, default)
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):

@@ -207,6 +207,84 @@ def test_hoap3_matches_pinocchio(
     compare(hoap3, hoap3_pin, q, "R_FOOT", max_errors, "HOAP-3")
 
 
+# --- Unitree G1 (example-robot-data), with the frames its configuration declares --------
+
+
+def _g1() -> object:
+    import wbc.robot
+
+    try:
+        return wbc.robot.load("g1")
+    except wbc.robot.RobotError as e:  # pragma: no cover - the test extra installs it
+        pytest.skip(str(e))
+
+
+@pytest.fixture(scope="module")
+def g1_pin() -> tuple[wbc.Model, PinocchioSide, object]:
+    if pin is None:
+        pytest.skip("Pinocchio (pip install pin) is missing")
+    robot = _g1()
+    model = robot.model()  # type: ignore[attr-defined]
+    ref = PinocchioSide(robot.urdf, model)  # type: ignore[attr-defined]
+    # The configuration's extra frames, declared on Pinocchio's side too.
+    for frame in robot.frames.extra:  # type: ignore[attr-defined]
+        parent = ref.model.frames[ref.frame_id(frame["parent"])]
+        joint = parent.parentJoint if hasattr(parent, "parentJoint") else parent.parent
+        offset = pin.SE3(
+            pin.rpy.rpyToMatrix(*frame.get("rpy", (0.0, 0.0, 0.0))), np.array(frame["xyz"])
+        )
+        ref.model.addFrame(
+            pin.Frame(
+                frame["name"],
+                joint,
+                ref.frame_id(frame["parent"]),
+                parent.placement * offset,
+                pin.BODY,
+            )
+        )
+    ref.data = ref.model.createData()
+    return model, ref, robot
+
+
+@needs_pinocchio
+def test_g1_joints_frames_and_limits_match_pinocchio(g1_pin) -> None:
+    model, ref, _ = g1_pin
+    assert model.nq == 29
+    assert model.total_mass == pytest.approx(33.34114202, abs=1e-8)
+    slots = [idx for idx, _ in ref.q_slots]
+    np.testing.assert_array_equal(model.lower_limits, ref.model.lowerPositionLimit[slots])
+    np.testing.assert_array_equal(model.upper_limits, ref.model.upperPositionLimit[slots])
+    body_frames = {f.name for f in ref.model.frames if f.type == pin.BODY}
+    assert set(model.frame_names) == body_frames
+    assert {"left_sole", "right_sole"} <= set(model.frame_names)
+
+
+@needs_pinocchio
+@pytest.mark.parametrize("which", ["zero", "start", "random-0", "random-1", "random-2"])
+def test_g1_matches_pinocchio(which: str, g1_pin, max_errors: MaxErrors) -> None:
+    model, ref, robot = g1_pin
+    if which == "zero":
+        q = np.zeros(model.nq)
+    elif which == "start":
+        q = robot.posture(model.joint_names, "start")
+    else:
+        rng = np.random.default_rng(int(which.split("-")[1]))
+        q = rng.uniform(model.lower_limits, model.upper_limits)
+    compare(model, ref, q, "right_sole", max_errors, "G1")
+
+
+@needs_pinocchio
+def test_g1_soles_lie_on_the_urdf_contact_points(g1_pin) -> None:
+    """The declared sole frames are 0.035 m under the ankle-roll links, on the plane of
+    the four contact spheres (radius 5 mm, centres 0.03 m under the link) of the URDF."""
+    model = g1_pin[0]
+    q = np.zeros(model.nq)
+    for side in ("left", "right"):
+        sole = model.frame_placement(q, f"{side}_sole", f"{side}_ankle_roll_link")
+        np.testing.assert_allclose(sole[:3, 3], [0.035, 0.0, -0.035], atol=1e-15)
+        np.testing.assert_allclose(sole[:3, :3], np.eye(3), atol=1e-15)
+
+
 # --- random trees ---------------------------------------------------------------------
 
 

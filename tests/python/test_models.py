@@ -12,7 +12,13 @@ REPO_MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
 def test_the_shipped_files_are_the_repository_models() -> None:
-    assert wbc.models.names() == ["hoap3.toml", "hoap3.urdf"]
+    assert wbc.models.names() == [
+        "g1.robot.toml",
+        "g1.toml",
+        "hoap3.robot.toml",
+        "hoap3.toml",
+        "hoap3.urdf",
+    ]
     for name in wbc.models.names():
         shipped = wbc.models.path(name)
         assert shipped.is_absolute() and shipped.parent.name == "models"
@@ -32,5 +38,8 @@ def test_they_load() -> None:
 
 @pytest.mark.parametrize("name", ["nao.urdf", "../models/hoap3.urdf", "__init__.py/x"])
 def test_unknown_file_lists_the_shipped_ones(name: str) -> None:
-    with pytest.raises(FileNotFoundError, match=r"ships hoap3.toml, hoap3.urdf$"):
+    with pytest.raises(
+        FileNotFoundError,
+        match=r"ships g1.robot.toml, g1.toml, hoap3.robot.toml, hoap3.toml, hoap3.urdf$",
+    ):
         wbc.models.path(name)

@@ -81,12 +81,16 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let config_path = control::resolve_default(&args.config, control::DEFAULT_CONFIG);
     let model = inputs::load_model(&model_path)?;
     let cfg = inputs::check_config(&config_path)?;
-    let q = control::initial_posture(&model);
+    let model = model
+        .with_extra_frames(&cfg.frames.extra)
+        .map_err(|e| control::config_error(&config_path, &e))?;
+    let q = control::initial_posture(&model, &cfg, &config_path)?;
     let nq = model.nq();
+    let f = &cfg.frames;
     let (lf, rf, waist) = (
-        frame(&model, "L_FOOT")?,
-        frame(&model, "R_FOOT")?,
-        frame(&model, "WAIST")?,
+        frame(&model, &f.left_foot)?,
+        frame(&model, &f.right_foot)?,
+        frame(&model, &f.body)?,
     );
     let mut data = Data::new(&model);
     let mut jl = DMatrix::zeros(6, nq);

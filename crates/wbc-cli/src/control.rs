@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use wbc_core::reference::WalkParams;
+use wbc_core::robot::{self, RobotDescription};
 use wbc_core::{ConfigError, Controller, ControllerConfig, Model, ReferenceRequest};
 
 use crate::exit::CliError;
@@ -56,48 +57,22 @@ pub fn config_error(path: &Path, e: &ConfigError) -> CliError {
     CliError::bad_input(message)
 }
 
-/// Joints of HOAP-3's rest posture (docs/design.md, "HOAP-3 data"), with the hip yaw and
-/// roll and the ankle roll at zero so that the feet are parallel, as the
-/// walking pattern keeps them. Joints the model lacks are skipped.
-#[allow(clippy::approx_constant)] // the posture as docs/design.md gives it
-const POSTURE: [(&str, f64); 16] = [
-    ("CHEST_R_SFE_joint", 0.872665),
-    ("R_SFE_R_SAA_joint", -0.523599),
-    ("R_SAA_R_SHR_joint", -0.523599),
-    ("R_SHR_R_EB_joint", -1.047198),
-    ("R_EB_R_WR_joint", -0.523599),
-    ("CHEST_L_SFE_joint", 0.872665),
-    ("L_SFE_L_SAA_joint", 0.523599),
-    ("L_SAA_L_SHR_joint", 0.523599),
-    ("L_SHR_L_EB_joint", -1.047198),
-    ("L_EB_L_WR_joint", -0.523599),
-    ("R_LAA_R_LFE_joint", -0.174533),
-    ("R_LFE_R_KN_joint", 0.349066),
-    ("R_KN_R_AFE_joint", -0.174533),
-    ("L_LAA_L_LFE_joint", -0.174533),
-    ("L_LFE_L_KN_joint", 0.349066),
-    ("L_KN_L_AFE_joint", -0.174533),
-];
-
-/// The initial joint positions: the posture above, clamped into the limits;
-/// zero for the joints it does not name.
-pub fn initial_posture(model: &Model) -> Vec<f64> {
-    let mut q = vec![0.0; model.nq()];
-    for (name, v) in POSTURE {
-        if let Some(j) = model.joint_index(name) {
-            q[j] = v;
-        }
-    }
-    for ((x, lo), hi) in q
-        .iter_mut()
-        .zip(model.lower_limits())
-        .zip(model.upper_limits())
-    {
-        if lo <= hi {
-            *x = x.clamp(*lo, *hi);
-        }
-    }
-    q
+/// The initial joint positions: the start posture of the robot description
+/// beside the configuration (`NAME.robot.toml` beside `NAME.toml`, see
+/// [`RobotDescription::beside`]), else the configuration's comfort posture;
+/// zero for the joints it does not name, everything clamped into the limits.
+pub fn initial_posture(
+    model: &Model,
+    config: &ControllerConfig,
+    config_path: &Path,
+) -> Result<Vec<f64>, CliError> {
+    let posture = match RobotDescription::beside(config_path) {
+        Some(path) => RobotDescription::from_toml_file(&path)
+            .map_err(|e| config_error(&path, &e))?
+            .start(config),
+        None => robot::rest_posture(config, &robot::Posture::new()),
+    };
+    robot::configuration(model, &posture).map_err(|e| config_error(config_path, &e))
 }
 
 /// The controller's reference request for a reference of the command line or
@@ -159,7 +134,7 @@ pub fn settled_posture(
     config_path: &Path,
     steps: u64,
 ) -> Result<Vec<f64>, CliError> {
-    let mut q = initial_posture(model);
+    let mut q = initial_posture(model, config, config_path)?;
     let mut ctrl = build(
         model.clone(),
         config.clone(),

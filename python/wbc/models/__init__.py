@@ -1,4 +1,5 @@
-"""The robot data shipped inside the package: HOAP-3's URDF and controller configuration.
+"""The robot data shipped inside the package: robot descriptions and controller
+configurations (HOAP-3 and the Unitree G1), and HOAP-3's URDF.
 
 The files are the repository's ``models/`` folder, installed with the wheel, so
 that every command finds them from any working directory:
@@ -7,7 +8,10 @@ that every command finds them from any working directory:
 >>> wbc.models.path("hoap3.urdf").name
 'hoap3.urdf'
 >>> sorted(wbc.models.names())
-['hoap3.toml', 'hoap3.urdf']
+['g1.robot.toml', 'g1.toml', 'hoap3.robot.toml', 'hoap3.toml', 'hoap3.urdf']
+
+The G1's URDF and meshes come from the Python package ``example-robot-data``
+(see :mod:`wbc.robot`).
 """
 
 from __future__ import annotations

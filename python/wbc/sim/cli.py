@@ -251,11 +251,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except inputs.BadInput as e:
         return _error(str(e), Exit.BAD_INPUT)
 
+    from .experiments import experiments_for
     from .runner import run_experiment
     from .table import write_comparison
     from .viewer import Viewer
-
-    from .experiments import experiments_for
 
     known = experiments_for(robot)
     everything = [n for n in EXPERIMENT_NAMES if n != "stand" and n in known]

@@ -24,7 +24,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import robot as robots
-from .experiments import EXPERIMENTS, Experiment, experiments_for
+from .experiments import Experiment, experiments_for
 from .foxglove_log import open_log
 
 DEFAULT_ROBOT = "hoap3"
@@ -277,7 +277,8 @@ def run_experiment(
     """Run one experiment with the stabilizer on or off.
 
     Args:
-        experiment: an :class:`Experiment` or its name in :data:`EXPERIMENTS`.
+        experiment: an :class:`Experiment` or its name among the robot's experiments
+            (:func:`wbc.sim.experiments.experiments_for`).
         stabilizer: ``"off"``, ``"paper"`` (the printed law) or ``"on"`` (the
             project's), or a bool for on/off: the only difference between runs.
         out: output root; the run writes into ``out/<experiment>-<on|off>/``.
@@ -323,8 +324,7 @@ def run_experiment(
         known = experiments_for(bot)
         if experiment not in known:
             raise ValueError(
-                f"robot {bot.name} has no experiment {experiment!r} "
-                f"(it runs {', '.join(known)})"
+                f"robot {bot.name} has no experiment {experiment!r} (it runs {', '.join(known)})"
             )
         exp = known[experiment]
     else:

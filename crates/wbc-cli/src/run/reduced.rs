@@ -352,11 +352,17 @@ mod tests {
         (model, cfg)
     }
 
+    /// HOAP-3's start posture (models/hoap3.robot.toml).
+    fn hoap3_start(model: &Model, cfg: &ControllerConfig) -> Vec<f64> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+        crate::control::initial_posture(model, cfg, &dir.join("hoap3.toml")).expect("posture")
+    }
+
     #[test]
     fn standing_still_puts_the_weight_on_both_feet() -> Result<(), ReducedError> {
         let (model, cfg) = hoap3();
         let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
-        let q = crate::control::initial_posture(&model);
+        let q = hoap3_start(&model, &cfg);
         let mut m = plant.measure(&q, [0.0; 2])?;
         for _ in 0..3 {
             m = plant.measure(&q, [0.0; 2])?;
@@ -372,7 +378,7 @@ mod tests {
     fn a_lifted_foot_carries_nothing() -> Result<(), ReducedError> {
         let (model, cfg) = hoap3();
         let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
-        let mut q = crate::control::initial_posture(&model);
+        let mut q = hoap3_start(&model, &cfg);
         plant.measure(&q, [0.0; 2])?;
         // Bend the left knee more: the left sole rises.
         let j = model.joint_index("L_LFE_L_KN_joint").expect("knee");
@@ -391,7 +397,7 @@ mod tests {
     fn lift_off_and_touchdown_keep_the_com_acceleration_smooth() -> Result<(), ReducedError> {
         let (model, cfg) = hoap3();
         let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
-        let q0 = crate::control::initial_posture(&model);
+        let q0 = hoap3_start(&model, &cfg);
         let j = model.joint_index("L_LFE_L_KN_joint").expect("knee");
         let n = 1000;
         let mut q = q0.clone();
@@ -440,8 +446,8 @@ mod tests {
             ..PlantDisturbances::default()
         };
         let mut plant = ReducedPlant::new(&model, &cfg, disturbances)?;
+        let mut q = hoap3_start(&model, &cfg);
         let mut ctrl = wbc_core::Controller::new(model.clone(), cfg).expect("controller");
-        let mut q = crate::control::initial_posture(&model);
         let mut first_u = 0.0;
         for k in 0..steps {
             let m = plant.measure(&q, [0.0; 2])?;

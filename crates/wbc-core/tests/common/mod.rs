@@ -70,36 +70,12 @@ pub fn hoap3() -> (wbc_core::Model, wbc_core::ControllerConfig) {
     (model, cfg)
 }
 
-#[allow(clippy::approx_constant)] // the rest posture as docs/design.md gives it
-/// The rest posture of docs/design.md ("HOAP-3 data"), in the model's joint order.
+/// HOAP-3's rest posture (models/hoap3.robot.toml over the comfort posture of
+/// models/hoap3.toml), in the model's joint order.
 pub fn rest(model: &wbc_core::Model) -> Vec<f64> {
-    let table = [
-        ("CHEST_R_SFE_joint", 0.872665),
-        ("R_SFE_R_SAA_joint", -0.523599),
-        ("R_SAA_R_SHR_joint", -0.523599),
-        ("R_SHR_R_EB_joint", -1.047198),
-        ("R_EB_R_WR_joint", -0.523599),
-        ("CHEST_L_SFE_joint", 0.872665),
-        ("L_SFE_L_SAA_joint", 0.523599),
-        ("L_SAA_L_SHR_joint", 0.523599),
-        ("L_SHR_L_EB_joint", -1.047198),
-        ("L_EB_L_WR_joint", -0.523599),
-        ("WAIST_R_LR_joint", -0.174533),
-        ("R_LR_R_LAA_joint", -0.087266),
-        ("R_LAA_R_LFE_joint", -0.174533),
-        ("R_LFE_R_KN_joint", 0.349066),
-        ("R_KN_R_AFE_joint", -0.174533),
-        ("R_AFE_R_AAA_joint", 0.104720),
-        ("WAIST_L_LR_joint", 0.174533),
-        ("L_LR_L_LAA_joint", 0.087266),
-        ("L_LAA_L_LFE_joint", -0.174533),
-        ("L_LFE_L_KN_joint", 0.349066),
-        ("L_KN_L_AFE_joint", -0.174533),
-        ("L_AFE_L_AAA_joint", -0.104720),
-    ];
-    let mut q = vec![0.0; model.nq()];
-    for (n, v) in table {
-        q[model.joint_index(n).expect("joint")] = v;
-    }
-    q
+    let (_, cfg) = hoap3();
+    let robot =
+        wbc_core::RobotDescription::from_toml_file(hoap3_path().with_extension("robot.toml"))
+            .expect("models/hoap3.robot.toml");
+    wbc_core::robot::configuration(model, &robot.rest(&cfg)).expect("rest posture")
 }

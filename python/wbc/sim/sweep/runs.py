@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from ... import robot as robots
 from ..experiments import EXPERIMENTS
-from ..runner import DEFAULT_CONFIG, DEFAULT_URDF
+from ..runner import DEFAULT_ROBOT
 from .parameters import PARAMETERS, Value
 from .spec import SweepSpec
 
@@ -73,7 +74,8 @@ def _digest(obj: Any) -> str:
 
 def model_files(spec: SweepSpec) -> tuple[Path, Path]:
     """The robot description and controller configuration of a sweep."""
-    return (spec.urdf or DEFAULT_URDF, spec.config or DEFAULT_CONFIG)
+    default = robots.load(DEFAULT_ROBOT)
+    return (spec.urdf or default.urdf, spec.config or default.config)
 
 
 def points(spec: SweepSpec) -> list[dict[str, Value]]:

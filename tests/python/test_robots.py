@@ -1,0 +1,174 @@
+"""Robot descriptions (wbc.robot): the shipped ones, bad ones, and the G1 in MuJoCo."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import wbc
+import wbc.robot as robots
+from conftest import REPO
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+MODELS = REPO / "models"
+
+
+def test_shipped_robots() -> None:
+    assert robots.names() == ["g1", "hoap3"]
+    for name in robots.names():
+        assert (MODELS / f"{name}.robot.toml").is_file()
+
+
+def test_hoap3_postures_are_one_table() -> None:
+    """Rest = the configuration's comfort posture plus the five held joints; start = rest
+    with hip yaw, hip roll and ankle roll at zero."""
+    hoap3 = robots.load("hoap3")
+    model = wbc.Model.from_urdf(hoap3.urdf)
+    assert sorted(hoap3.rest) == sorted(model.joint_names)
+    config = wbc.ControllerConfig.from_toml(hoap3.config)
+    assert config is not None
+    assert hoap3.rest["R_LFE_R_KN_joint"] == pytest.approx(0.349066)
+    assert hoap3.rest["R_EB_R_WR_joint"] == pytest.approx(-0.523599)
+    changed = {k for k in hoap3.rest if hoap3.rest[k] != hoap3.start[k]}
+    assert changed == {
+        "WAIST_R_LR_joint",
+        "R_LR_R_LAA_joint",
+        "R_AFE_R_AAA_joint",
+        "WAIST_L_LR_joint",
+        "L_LR_L_LAA_joint",
+        "L_AFE_L_AAA_joint",
+    }
+    assert all(hoap3.start[k] == 0.0 for k in changed)
+    # Servo groups: first match wins.
+    assert hoap3.servo_gains("H_PAN_H_TILT_joint").kp == 5.0
+    assert hoap3.servo_gains("R_EB_R_WR_joint").kp == 1.0
+    assert hoap3.servo_gains("R_SHR_R_EB_joint").kp == 40.0
+    assert hoap3.servo_gains("R_LFE_R_KN_joint").kp == 500.0
+
+
+def test_g1_description() -> None:
+    g1 = robots.load("g1")
+    assert g1.urdf.name == "g1_29dof_rev_1_0.urdf" and g1.urdf.is_file()
+    assert "example-robot-data" in str(g1.urdf)
+    model = g1.model()
+    assert model.nq == 29
+    assert sorted(g1.rest) == sorted(model.joint_names)
+    for joint in model.joint_names:
+        assert g1.servo_gains(joint).kp > 0.0
+    assert g1.servo_gains("left_knee_joint").kp == 2000.0
+    assert g1.servo_gains("left_wrist_yaw_joint").kp == 20.0
+    # The soles are declared frames, the sensors a rectangle in them.
+    assert g1.frames.right_foot == "right_sole"
+    q = g1.posture(model.joint_names, "start")
+    left = model.frame_placement(q, "left_sole", "right_sole")
+    assert left[1, 3] == pytest.approx(0.17, abs=0.005)
+    assert abs(left[2, 3]) < 0.002
+    np.testing.assert_allclose(np.abs(g1.feet.fsr), [[[0.08, 0.028]] * 4] * 2)
+
+
+def _write(tmp_path: Path, text: str, name: str = "r.robot.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            lambda t: t.replace('urdf = "hoap3.urdf"', 'urdf = "missing.urdf"'),
+            r"field `urdf`: no such file",
+        ),
+        (
+            lambda t: t.replace(
+                'urdf = "hoap3.urdf"',
+                'urdf = { package = "no-such-robot-package", path = "robot.urdf" }',
+            ),
+            r"field `urdf`: the Python package 'no-such-robot-package' is not installed",
+        ),
+        (
+            lambda t: t.replace(
+                'urdf = "hoap3.urdf"',
+                'urdf = { package = "example-robot-data", path = "robots/none.urdf" }',
+            ),
+            r"field `urdf`: the package 'example-robot-data' has no file 'robots/none.urdf'",
+        ),
+        (lambda t: t.replace("kp = 5.0", "kp = -5.0"), r"field `sim.servos\[0\].kp`: must be >= 0"),
+        (
+            lambda t: t.replace('root = "WAIST"', "root = 3"),
+            r"field `sim.root`: must be a non-empty",
+        ),
+        (lambda t: t.replace("[sim.walk]", "[sim.wlak]"), r"field `sim.wlak`: unknown key"),
+        (lambda t: t + "\n[postures.sit]\nx = 1.0\n", r"field `postures.sit`: unknown"),
+        (
+            lambda t: t.replace("H_PAN_H_TILT_joint = 0.0", 'H_PAN_H_TILT_joint = "up"'),
+            r"field `postures.rest.H_PAN_H_TILT_joint`: must be a finite number",
+        ),
+    ],
+)
+def test_bad_descriptions_are_one_line_naming_the_field(
+    tmp_path: Path, edit: object, message: str
+) -> None:
+    text = (
+        (MODELS / "hoap3.robot.toml")
+        .read_text()
+        .replace('config = "hoap3.toml"', f'config = "{MODELS / "hoap3.toml"}"')
+    )
+    (tmp_path / "hoap3.urdf").symlink_to(MODELS / "hoap3.urdf")
+    path = _write(tmp_path, edit(text))  # type: ignore[operator]
+    with pytest.raises(robots.RobotError, match=message) as e:
+        robots.load(path)
+    assert "\n" not in str(e.value) and str(path) in str(e.value)
+
+
+def test_unknown_robot_and_bad_file_exit_3_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from wbc.sim.cli import main
+
+    assert main(["stand", "--robot", "nao", "--no-video", "--quiet"]) == 3
+    err = capsys.readouterr().err.strip()
+    assert err == "wbc-sim: unknown robot 'nao'; known: g1, hoap3"
+    bad = _write(tmp_path, "name = 'x'\nconfig = 'c.toml'\n")
+    assert main(["stand", "--robot", str(bad), "--no-video", "--quiet"]) == 3
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and f"robot {bad}: field `urdf`" in err
+
+
+def test_g1_stands_and_walks_in_mujoco(tmp_path: Path) -> None:
+    """A few seconds of the G1 in MuJoCo: settling, the sway's start and its first step,
+    stabilizer on. No fall, finite margins, a foot lifted."""
+    pytest.importorskip("mujoco")
+    from wbc.sim.runner import StepInfo, run_experiment
+
+    single = [0]
+
+    def count(info: StepInfo) -> None:
+        if sum(bool(c) for c in info.telemetry["in_contact"]) == 1:
+            single[0] += 1
+
+    result = run_experiment(
+        "walk",
+        "on",
+        tmp_path,
+        robot="g1",
+        duration=4.0,
+        settle=0.5,
+        video=False,
+        progress=False,
+        plots=False,
+        log="never",
+        hook=count,
+    )
+    s = result.summary
+    assert not s["fell"], s["fall_cause"]
+    assert s["duration"] == pytest.approx(4.5, abs=1e-9)
+    for key in ("mx_min", "my_min"):
+        assert s[key] is not None and math.isfinite(s[key]) and s[key] > 0.0
+    assert s["params"]["step_length"] == 0.04
+    # The first swing started: the controller saw one foot alone on the ground.
+    assert single[0] > 100
