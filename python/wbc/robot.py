@@ -233,6 +233,30 @@ class Robot:
 
         return wbc.Model.from_urdf(str(self.urdf)).with_frames(self.controller_config())
 
+    def check(self, model: Any) -> None:
+        """Check the description's names against ``model`` (a ``wbc.Model`` with the
+        configuration's frames): bodies of ``[sim]``, posture joints, servo groups.
+
+        Raises:
+            RobotError: naming the file and the field.
+        """
+        frames, joints = set(model.frame_names), set(model.joint_names)
+        where = f"robot {self.path}: field"
+        named = [("sim.root", self.sim.root)]
+        named += [("sim.drop_collisions_of", b) for b in self.sim.drop_collisions_of]
+        named += [("sim.token_masses", b) for pair in self.sim.token_masses for b in pair]
+        if self.sim.payload:
+            named.append(("sim.payload.body", str(self.sim.payload["body"])))
+        for key, body in named:
+            if body not in frames:
+                raise RobotError(f"{where} `{key}`: the model has no link {body!r}")
+        for key, table in (("postures.rest", self.rest_over), ("postures.start", self.start_over)):
+            for joint in table:
+                if joint not in joints:
+                    raise RobotError(f"{where} `{key}.{joint}`: the model has no such joint")
+        for joint in model.joint_names:
+            self.servo_gains(joint)
+
     def controller_config(self) -> Any:
         """The controller configuration (``wbc.ControllerConfig``)."""
         import wbc

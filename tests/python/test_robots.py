@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -137,6 +138,41 @@ def test_unknown_robot_and_bad_file_exit_3_in_one_line(
     assert main(["stand", "--robot", str(bad), "--no-video", "--quiet"]) == 3
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and f"robot {bad}: field `urdf`" in err
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('root = "WAIST"', 'root = "PELVIS"', r"field `sim.root`: the model has no link 'PELVIS'"),
+        (
+            'joints = ["*"]',
+            'joints = ["*_KN_*"]',
+            r"field `sim.servos`: no group matches joint 'WAIST_CHEST_joint'",
+        ),
+        (
+            "WAIST_R_LR_joint = 0.0",
+            "WAIST_R_LR_jiont = 0.0",
+            r"field `postures.start.WAIST_R_LR_jiont`: the model has no such joint",
+        ),
+    ],
+)
+def test_names_the_model_lacks_exit_3_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], old: str, new: str, message: str
+) -> None:
+    from wbc.sim.cli import main
+
+    text = (
+        (MODELS / "hoap3.robot.toml")
+        .read_text()
+        .replace('config = "hoap3.toml"', f'config = "{MODELS / "hoap3.toml"}"')
+    )
+    (tmp_path / "hoap3.urdf").symlink_to(MODELS / "hoap3.urdf")
+    assert old in text
+    path = _write(tmp_path, text.replace(old, new))
+    assert main(["stand", "--robot", str(path), "--no-video", "--quiet"]) == 3
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err
+    assert re.search(message, err), err
 
 
 def test_g1_stands_and_walks_in_mujoco(tmp_path: Path) -> None:

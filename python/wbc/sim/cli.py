@@ -245,7 +245,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.config is not None and not args.config.is_file():
             raise inputs.BadInput(f"config {args.config}: no such file")
         robot = robot.with_files(urdf=args.urdf, config=args.config)
-        inputs.load(robot.urdf, robot.config)
+        model, cfg = inputs.load(robot.urdf, robot.config)
+        robot.check(model.with_frames(cfg))
     except robots.RobotError as e:
         return _error(str(e), Exit.BAD_INPUT)
     except inputs.BadInput as e:
