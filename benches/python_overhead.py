@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import wbc
-from wbc.hoap3 import REST_POSTURE
+import wbc.robot
 
 ROOT = Path(__file__).resolve().parents[1]
 PER_BATCH = 100
@@ -55,7 +55,7 @@ def python_step_ns(iterations: int) -> float:
     ctrl = wbc.Controller(model, config)
     ctrl.set_reference_walk()
     ctrl.stabilizer_enabled = True
-    q = np.array([REST_POSTURE.get(n, 0.0) for n in ctrl.joint_names], dtype=float)
+    q = wbc.robot.load("hoap3").posture(ctrl.joint_names, "rest")
     q = np.clip(q, model.lower_limits, model.upper_limits)
     weight = model.total_mass * 9.81 / 8.0
     phases = np.array([1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0, 0.0])

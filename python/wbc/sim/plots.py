@@ -21,10 +21,6 @@ import numpy as np
 
 from .units import MM
 
-SOLE_LENGTH = 0.108
-"""HOAP-3 sole length (x) [m]."""
-SOLE_WIDTH = 0.073
-"""HOAP-3 sole width (y) [m]."""
 MIN_FORCE = 5.0
 """Total normal force under which the measured ZMP is not drawn [N]."""
 
@@ -109,9 +105,13 @@ def save(fig: Any, path: Path) -> dict[str, Path]:
 
 
 def plot_footprints(
-    a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
+    a: Mapping[str, np.ndarray],
+    path: Path,
+    summary: Mapping[str, Any],
+    sole: tuple[float, float],
 ) -> dict[str, Path]:
-    """CoM and ZMP trajectories over the sole rectangles (right foot at the origin)."""
+    """CoM and ZMP trajectories over the sole rectangles ``sole`` (length, width) [m],
+    the right foot at the origin."""
     from matplotlib.patches import Rectangle
 
     plt = _pyplot()
@@ -120,9 +120,9 @@ def plot_footprints(
     for i, c in enumerate(centres):
         ax.add_patch(
             Rectangle(
-                (MM * (c[0] - 0.5 * SOLE_LENGTH), MM * (c[1] - 0.5 * SOLE_WIDTH)),
-                MM * SOLE_LENGTH,
-                MM * SOLE_WIDTH,
+                (MM * (c[0] - 0.5 * sole[0]), MM * (c[1] - 0.5 * sole[1])),
+                MM * sole[0],
+                MM * sole[1],
                 fill=True,
                 fc="0.88",
                 ec="0.35",
@@ -207,12 +207,18 @@ def plot_com(
 
 
 def plot_run(
-    a: Mapping[str, np.ndarray], directory: Path, summary: Mapping[str, Any]
+    a: Mapping[str, np.ndarray],
+    directory: Path,
+    summary: Mapping[str, Any],
+    sole: tuple[float, float],
 ) -> dict[str, Path]:
-    """Write the three plots of a run into ``directory`` (PNG and PDF); returns them by kind."""
+    """Write the three plots of a run into ``directory`` (PNG and PDF); returns them by kind.
+
+    ``sole`` is the sole rectangle (length, width) [m] of the configuration's ``[feet]``.
+    """
     directory = Path(directory)
     return {
-        **plot_footprints(a, directory / "footprints.png", summary),
+        **plot_footprints(a, directory / "footprints.png", summary, sole),
         **plot_margins(a, directory / "margins.png", summary),
         **plot_com(a, directory / "com.png", summary),
     }
