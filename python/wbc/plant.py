@@ -37,7 +37,7 @@ import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import mujoco
 import numpy as np
@@ -47,19 +47,14 @@ from .foot_events import FootEdgeMonitor
 from .robot import Robot, ServoGains, load
 from .scenes import ROBOT_CONAFFINITY, ROBOT_CONTYPE, FlatScene, Scene
 
-if TYPE_CHECKING:
-    from typing_extensions import Self
-
 __all__ = [
     "DT",
     "Hoap3Plant",
     "Plant",
-    "Recorder",
     "ServoGains",
     "build_spec",
     "fsr_zmp",
     "geoms_touching_world",
-    "render_video",
 ]
 
 Foot = Literal["left", "right"]
@@ -656,124 +651,6 @@ def _foot_row(foot: Foot) -> int:
     if foot == "right":
         return 1
     raise ValueError(f"foot must be 'left' or 'right', not {foot!r}")
-
-
-class Recorder:
-    """Offscreen video of a plant: renders every ``1 / fps`` s of simulated time.
-
-    Call :meth:`capture` after each :meth:`Plant.step`; it renders only
-    when a frame is due. :meth:`close` writes the file: MP4 through
-    imageio-ffmpeg, or a GIF next to it when no MP4 writer is available.
-    Rendering needs an OpenGL backend without a display: set
-    ``MUJOCO_GL=egl`` (or ``osmesa``) before importing mujoco.
-
-    Args:
-        plant: the plant to film.
-        path: output file (``.mp4``).
-        fps: frames per second of simulated time.
-        width: image width [px].
-        height: image height [px].
-        track: body the camera follows (default: the robot's root body; ``""``: a
-            fixed free camera).
-        distance: camera distance [m].
-        azimuth: camera azimuth [deg].
-        elevation: camera elevation [deg].
-    """
-
-    def __init__(
-        self,
-        plant: Plant,
-        path: str | Path,
-        fps: float = 30.0,
-        width: int = 640,
-        height: int = 480,
-        track: str | None = None,
-        distance: float = 1.1,
-        azimuth: float = 150.0,
-        elevation: float = -15.0,
-    ) -> None:
-        self.plant = plant
-        self.path = Path(path)
-        self.fps = fps
-        self.frames: list[np.ndarray] = []
-        self._renderer = mujoco.Renderer(plant.model, height=height, width=width)
-        self._camera = mujoco.MjvCamera()
-        mujoco.mjv_defaultFreeCamera(plant.model, self._camera)
-        self._camera.distance = distance
-        self._camera.azimuth = azimuth
-        self._camera.elevation = elevation
-        track = plant.root_body if track is None else track
-        if track:
-            self._camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-            self._camera.trackbodyid = plant._body_id(track)
-        self._camera.lookat[:] = plant.frame_pose(plant.root_body)[0]
-        self._next = plant.time
-
-    def capture(self) -> None:
-        """Render a frame if one is due at the plant's current time."""
-        if self.plant.time + 0.5 * DT < self._next:
-            return
-        self._renderer.update_scene(self.plant.data, camera=self._camera)
-        self.frames.append(self._renderer.render().copy())
-        self._next += 1.0 / self.fps
-
-    def close(self) -> Path:
-        """Write the video and free the renderer; returns the file written."""
-        import imageio.v2 as imageio
-
-        self._renderer.close()
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        try:
-            imageio.mimwrite(self.path, self.frames, fps=self.fps, macro_block_size=1)
-            return self.path
-        except (ImportError, ValueError, RuntimeError, OSError):
-            gif = self.path.with_suffix(".gif")
-            imageio.mimwrite(gif, self.frames, duration=1.0 / self.fps, loop=0)
-            return gif
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-def render_video(
-    plant: Plant,
-    path: str | Path,
-    duration: float,
-    controller: object | None = None,
-    fps: float = 30.0,
-    stop_on_fall: bool = True,
-    **recorder_args: object,
-) -> tuple[Path, FallEvent | None]:
-    """Run the plant for ``duration`` seconds and film it.
-
-    Args:
-        plant: the plant, already reset.
-        path: output ``.mp4`` path.
-        duration: simulated time [s].
-        controller: optional callable ``controller(plant)`` called before each
-            step (it reads the plant and calls :meth:`Plant.set_command`).
-        fps: frames per second.
-        stop_on_fall: stop at the first fall.
-        recorder_args: further :class:`Recorder` arguments.
-
-    Returns:
-        The file written and the fall, if any.
-    """
-    rec = Recorder(plant, path, fps=fps, **recorder_args)  # type: ignore[arg-type]
-    fall = None
-    n = round(duration / DT)
-    for _ in range(n):
-        if callable(controller):
-            controller(plant)
-        plant.step()
-        rec.capture()
-        fall = plant.check_fall()
-        if fall is not None and stop_on_fall:
-            break
-    return rec.close(), fall
 
 
 def geoms_touching_world(plant: Plant) -> Iterable[str]:

@@ -43,7 +43,7 @@ FSR_POSITIONS = HOAP3.feet.fsr
 REST_POSTURE = dict(HOAP3.rest)
 Hoap3Plant = _plant.Hoap3Plant
 fsr_zmp = _plant.fsr_zmp
-render_video = _plant.render_video
+render_video = importlib.import_module(f"{_SIM}.video").render_video
 PayloadScene = _scenes.PayloadScene
 Scene = _scenes.Scene
 SlopeScene = _scenes.SlopeScene
@@ -321,7 +321,14 @@ def _can_render() -> bool:
 
 @pytest.mark.skipif(not _can_render(), reason="no offscreen OpenGL (set MUJOCO_GL=egl)")
 def test_recorder_writes_video(tmp_path: Path) -> None:
+    import imageio.v2 as imageio
+
     p = Hoap3Plant(URDF)
     path, fall = render_video(p, tmp_path / "stand.mp4", 0.2, fps=20, width=64, height=48)
     assert fall is None
-    assert path.exists() and path.stat().st_size > 0
+    # 0.2 s at 20 frames per simulated second: frames at 0 (after the first step), 0.05,
+    # 0.1, 0.15 and 0.2 s.
+    reader = imageio.get_reader(path, format="FFMPEG")
+    assert reader.count_frames() == 5
+    assert reader.get_meta_data()["size"] == (64, 48)
+    reader.close()

@@ -35,9 +35,9 @@ JOINT_STATES = ("command", "measured", "feedback")
 """Sources of the joint positions handed to the controller, see :func:`run_experiment`."""
 LOG_POLICIES = ("always", "failure", "never")
 """When a run keeps its MCAP log, see :func:`run_experiment`."""
-VIDEO_FPS = 10.0
-"""Video frames per simulated second (offscreen rendering may be software and slow)."""
-VIDEO_SIZE = (320, 240)
+VIDEO_FPS = 30.0
+"""Video frames per simulated second (real time when played)."""
+VIDEO_SIZE = (640, 480)
 """Video size [px]."""
 
 
@@ -230,8 +230,8 @@ def run_dir_name(experiment: str, stabilizer: bool | str) -> str:
 
 
 def _open_video(plant: Any, path: Path) -> Any:
-    """A :class:`wbc.plant.Recorder`, or ``None`` with a notice if rendering is unavailable."""
-    from ..plant import Recorder
+    """A :class:`wbc.video.Recorder`, or ``None`` with a notice if rendering is unavailable."""
+    from ..video import Recorder
 
     try:
         return Recorder(plant, path, fps=VIDEO_FPS, width=VIDEO_SIZE[0], height=VIDEO_SIZE[1])
