@@ -27,6 +27,11 @@ fn scenario(head: bool, body: &str) -> Result<(tempfile::TempDir, PathBuf), std:
         model().with_extension("toml"),
         dir.path().join("controller.toml"),
     )?;
+    // HOAP-3's postures beside its configuration, as in models/.
+    std::fs::copy(
+        model().with_extension("robot.toml"),
+        dir.path().join("controller.robot.toml"),
+    )?;
     let mut text = String::new();
     if head {
         text.push_str(&format!(
@@ -537,6 +542,10 @@ fn an_unknown_payload_link_is_bad_input() -> TestResult {
 fn sigterm_stops_capped_workers_and_finishes_the_table() -> TestResult {
     let dir = tempfile::tempdir()?;
     std::fs::copy(model().with_extension("toml"), dir.path().join("c.toml"))?;
+    std::fs::copy(
+        model().with_extension("robot.toml"),
+        dir.path().join("c.robot.toml"),
+    )?;
     let mut files = Vec::new();
     for k in 0..3 {
         let file = dir.path().join(format!("long{k}.toml"));
