@@ -68,9 +68,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="wbc-sim",
         description=(
-            "Run the four experiments of Galdeano et al. (IJHR 2021) on the simulated "
-            "HOAP-3: plant and controller at 1 kHz, from the rest posture with parallel "
-            "flat feet, after a settling stance. Each run writes summary.json, plots, an MCAP log and a "
+            "Run the four experiments of Galdeano et al. (IJHR 2021) on a simulated "
+            "robot (HOAP-3 by default, or --robot g1): plant and controller at 1 kHz, from "
+            "the robot's start posture, after a settling stance. Each run writes summary.json, plots, an MCAP log and a "
             "video into OUT/<experiment>-<on|off>/."
         ),
         epilog=EXIT_CODES_HELP,
