@@ -166,7 +166,10 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<LinkInertia, ModelError> {
         )?;
     }
     let eig = m.symmetric_eigenvalues();
-    let scale = eig.amax().max(1e-300);
+    // Relative to the tensor's size, but never finer than 1e-18 kg m^2: a
+    // tensor of rounding residue (iCub's head: ixz = 2.4e-35, zeros elsewhere;
+    // its ankle: eigenvalues +-1.4e-20) is zero, not indefinite.
+    let scale = eig.amax().max(1e-9);
     if eig.iter().any(|&l| l < -1e-9 * scale) {
         return Err(ModelError::InertiaNotPsd {
             link: link.name.clone(),

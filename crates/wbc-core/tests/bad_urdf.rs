@@ -117,6 +117,27 @@ fn negative_mass() {
 }
 
 #[test]
+fn an_inertia_of_rounding_residue_is_zero_not_indefinite() {
+    // iCub's head (example-robot-data): ixz = 2.4e-35, zeros elsewhere, so
+    // eigenvalues +-2.4e-35 (its ankle's reach +-1.4e-20).
+    let residue = link("head")
+        .replace("ixx=\"1\"", "ixx=\"0\"")
+        .replace("iyy=\"1\"", "iyy=\"0\"")
+        .replace("izz=\"1\"", "izz=\"0\"")
+        .replace("ixz=\"0\"", "ixz=\"2.40741e-35\"");
+    let model = Model::from_urdf_str(&robot(&residue)).expect("loads");
+    assert_eq!(model.links()[0].inertia[(0, 2)], 2.40741e-35);
+    assert_eq!(model.links()[0].inertia[(0, 0)], 0.0);
+    // A small tensor that is truly indefinite is still refused.
+    let small = link("bad")
+        .replace("ixx=\"1\"", "ixx=\"1e-6\"")
+        .replace("iyy=\"1\"", "iyy=\"1e-6\"")
+        .replace("izz=\"1\"", "izz=\"1e-6\"")
+        .replace("ixy=\"0\"", "ixy=\"5e-6\"");
+    assert!(matches!(err(&small).0, ModelError::InertiaNotPsd { .. }));
+}
+
+#[test]
 fn inertia_not_positive_semi_definite() {
     let (e, m) = err(&link("bad").replace("ixy=\"0\"", "ixy=\"5\""));
     assert!(matches!(e, ModelError::InertiaNotPsd { .. }), "{e:?}");
