@@ -21,6 +21,7 @@ pub mod names;
 pub mod reference;
 pub mod so3;
 pub mod stabilizer;
+pub mod synthetic;
 pub mod task;
 pub mod telemetry;
 pub mod urdf;
