@@ -155,3 +155,90 @@ fn each_hierarchy_level_allocates_nothing() {
     }
     assert_eq!(count(|| h.push_joint_space(&e)), 0);
 }
+
+#[test]
+fn the_kinematics_of_100_joint_chains_trees_and_humanoids_allocate_nothing() {
+    use wbc_core::synthetic::{build, Family};
+    for family in [Family::Chain, Family::Tree, Family::Humanoid] {
+        let m = build(family, 100).unwrap();
+        let model = Model::from_urdf_str(&m.urdf).unwrap();
+        assert_eq!(model.nq(), 100);
+        let mut data = Data::new(&model);
+        let mut j6 = DMatrix::zeros(6, model.nq());
+        let mut j3 = DMatrix::zeros(3, model.nq());
+        let lf = model.frame(&m.left_foot).unwrap();
+        let rf = model.frame(&m.right_foot).unwrap();
+        let body = model.frame(&m.body).unwrap();
+        let mut r = common::rng(2);
+        let qs: Vec<Vec<f64>> = (0..16)
+            .map(|_| common::random_q(&mut r, model.nq()))
+            .collect();
+        let mut acc = 0.0;
+        let n = count(|| {
+            for k in 0..2_000 {
+                forward_kinematics(&model, &mut data, &qs[k % 16]).unwrap();
+                frame_jacobian(&model, &data, lf, None, &mut j6).unwrap();
+                frame_jacobian(&model, &data, rf, None, &mut j6).unwrap();
+                frame_jacobian(&model, &data, body, Some(rf), &mut j6).unwrap();
+                com_jacobian(&model, &data, Some(rf), &mut j3).unwrap();
+                acc += frame_placement(&data, lf, Some(rf)).translation.x + j6[(0, 0)] + j3[(0, 0)];
+            }
+        });
+        assert!(acc.is_finite(), "{}", m.name);
+        assert_eq!(n, 0, "{}: {n} allocations", m.name);
+    }
+}
+
+#[test]
+fn a_100_joint_humanoid_walks_without_allocating() {
+    use wbc_core::synthetic::{build, humanoid_config, humanoid_posture, Family};
+    let m = build(Family::Humanoid, 100).unwrap();
+    let model = Model::from_urdf_str(&m.urdf).unwrap();
+    let mut ctrl = Controller::new(model.clone(), humanoid_config().unwrap()).unwrap();
+    let mut q = humanoid_posture(&model);
+    let q0 = q.clone();
+    let weight = model.total_mass() * 9.81 / 8.0;
+    let forces = |k: usize| {
+        let s = (k as f64 * 0.003).sin();
+        let w = weight;
+        [
+            w * (1.0 + 0.3 * s),
+            w,
+            w * (1.0 - 0.2 * s),
+            w,
+            w * (1.0 - 0.3 * s),
+            w,
+            w * (1.0 + 0.2 * s),
+            w,
+        ]
+    };
+    ctrl.step(&q, &forces(0), 0.0).unwrap();
+    ctrl.set_reference(ReferenceRequest::Walk {
+        params: WalkParams::default(),
+        from_stance: true,
+    })
+    .unwrap();
+    let mut cmd = vec![0.0; model.nq()];
+    let mut lifted = 0.0f64;
+    // The 2 s start ramp, then the first steps of the walk.
+    let n = count(|| {
+        for k in 1..=6_000 {
+            let c = ctrl.step(&q, &forces(k), k as f64 * 1e-3).unwrap();
+            cmd.copy_from_slice(c);
+            q.copy_from_slice(&cmd);
+            lifted = lifted.max(ctrl.telemetry().left_foot[2].abs());
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations");
+    assert!(ctrl.telemetry().stabilizer_fade > 0.99);
+    assert!(ctrl.telemetry().stabilizer_u.iter().any(|u| *u != 0.0));
+    assert!(ctrl.telemetry().resolutions >= 1);
+    // It walked: one foot rose above the other, and the legs moved.
+    assert!(lifted > 0.005, "the feet parted by {lifted} m at most");
+    let moved = q
+        .iter()
+        .zip(&q0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(moved > 0.01, "{moved}");
+}
