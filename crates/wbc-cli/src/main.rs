@@ -49,6 +49,11 @@ enum Command {
     /// step, for the side-by-side run against Pinocchio (benches/pinocchio).
     #[command(name = "bench-compare", after_help = EXIT_CODES_HELP)]
     BenchCompare(compare::CompareArgs),
+    /// Time the kinematics and the whole step against the robot's size: the
+    /// synthetic chains, trees and humanoids and the robots of a manifest
+    /// (benches/scale/models.toml).
+    #[command(name = "bench-scale", after_help = EXIT_CODES_HELP)]
+    BenchScale(bench::scale::ScaleArgs),
     /// Work on MCAP logs: `wbc log recover IN OUT` rewrites a log cut short
     /// (a killed run) into a complete, indexed one.
     #[command(after_help = EXIT_CODES_HELP)]
@@ -63,6 +68,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Model(args) => model_info::run(args).map(|()| Exit::Ok),
         Command::BenchCompare(args) => compare::run(args).map(|()| Exit::Ok),
+        Command::BenchScale(args) => bench::scale::run(args).map(|()| Exit::Ok),
         Command::Log(args) => log_recover::run(args).map(|()| Exit::Ok),
     };
     match result {

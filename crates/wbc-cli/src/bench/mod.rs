@@ -3,6 +3,7 @@
 
 mod floor;
 mod rt;
+pub mod scale;
 mod stats;
 mod telemetry;
 pub mod timed_loop;

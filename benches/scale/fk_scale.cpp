@@ -1,0 +1,191 @@
+// Pinocchio's side of `wbc bench-scale`: the kinematics one controller step
+// needs, on any URDF file, with the foot and body frames named on the command
+// line: forward kinematics, frame placements, the Jacobians of the two feet
+// and of the body (LOCAL_WORLD_ALIGNED) and the Jacobian of the centre of mass.
+//
+// As benches/pinocchio/fk_bench.cpp, two ways are timed and the faster is the
+// figure: each call on its own (forwardKinematics + updateFramePlacements +
+// computeFrameJacobian x3 + jacobianCenterOfMass(q)), or one pass
+// (computeJointJacobians + updateFramePlacements + getFrameJacobian x3 +
+// jacobianCenterOfMass(data)). The median is over batches of 100 calls (the
+// mean of each); the p99 over single calls of the faster way, each timed with
+// one clock read. Both on the fixed-base model and the free-flyer model.
+// The posture is the neutral one; URDF mimic tags are ignored (Pinocchio's
+// default), so mimicking joints are independent, as in wbc's run.
+//
+// Usage: fk_scale URDF LEFT_FOOT RIGHT_FOOT BODY [ITERATIONS]; prints one
+// JSON object.
+
+#include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/parsers/urdf.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+#include <vector>
+
+namespace pin = pinocchio;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since_ns(Clock::time_point start) {
+  return std::chrono::duration<double, std::nano>(Clock::now() - start)
+      .count();
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Nearest-rank 99th percentile.
+double p99(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t rank = static_cast<size_t>(std::ceil(0.99 * v.size()));
+  return v[std::max<size_t>(rank, 1) - 1];
+}
+
+constexpr int kPerBatch = 100;
+
+template <typename F>
+double batch_median_ns(F&& f, long calls) {
+  const long batches = std::max(1L, calls / kPerBatch);
+  std::vector<double> t(batches);
+  for (long b = 0; b < batches; ++b) {
+    const auto start = Clock::now();
+    for (int i = 0; i < kPerBatch; ++i) f(static_cast<int>(b * kPerBatch + i));
+    t[b] = since_ns(start) / kPerBatch;
+  }
+  return median(t);
+}
+
+template <typename F>
+std::vector<double> single_calls_ns(F&& f, long calls) {
+  std::vector<double> t(calls);
+  for (long i = 0; i < calls; ++i) {
+    const auto start = Clock::now();
+    f(static_cast<int>(i));
+    t[i] = since_ns(start);
+  }
+  return t;
+}
+
+struct Timings {
+  int nq = 0, nv = 0;
+  double separate = 0.0, shared = 0.0, p99 = 0.0;
+  double best() const { return std::min(separate, shared); }
+};
+
+Timings time_model(const pin::Model& model, const char* const names[3],
+                   long calls, double& sink) {
+  pin::FrameIndex ids[3];
+  for (int k = 0; k < 3; ++k) {
+    if (!model.existFrame(names[k])) {
+      std::fprintf(stderr, "fk_scale: no frame '%s' in the model\n", names[k]);
+      std::exit(3);
+    }
+    ids[k] = model.getFrameId(names[k]);
+  }
+  const pin::FrameIndex lf = ids[0], rf = ids[1], body = ids[2];
+  pin::Data data(model);
+  const Eigen::VectorXd q = pin::neutral(model);
+  Eigen::VectorXd qi = q;
+  // The last coordinate (a joint's, never the free flyer's), nudged in the
+  // loops so that nothing can be hoisted out of them.
+  const int k = model.nq - 1;
+  pin::Data::Matrix6x jl = pin::Data::Matrix6x::Zero(6, model.nv);
+  pin::Data::Matrix6x jr = jl, jb = jl;
+
+  const auto separate = [&](int i) {
+    if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
+    pin::forwardKinematics(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    pin::computeFrameJacobian(model, data, qi, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::computeFrameJacobian(model, data, qi, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::computeFrameJacobian(model, data, qi, body, pin::LOCAL_WORLD_ALIGNED, jb);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, qi, false);
+    sink += jl(0, 0) + jr(1, 0) + jb(2, 0) + jc(0, 0);
+  };
+  const auto shared = [&](int i) {
+    if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
+    pin::computeJointJacobians(model, data, qi);
+    pin::updateFramePlacements(model, data);
+    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::getFrameJacobian(model, data, body, pin::LOCAL_WORLD_ALIGNED, jb);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
+    sink += jl(0, 0) + jr(1, 0) + jb(2, 0) + jc(0, 0);
+  };
+
+  const long warm = std::min(calls, 10000L);
+  batch_median_ns(separate, warm);
+  batch_median_ns(shared, warm);
+  Timings t;
+  t.nq = model.nq;
+  t.nv = model.nv;
+  t.separate = batch_median_ns(separate, calls);
+  t.shared = batch_median_ns(shared, calls);
+  t.p99 = t.separate <= t.shared ? p99(single_calls_ns(separate, calls))
+                                 : p99(single_calls_ns(shared, calls));
+  return t;
+}
+
+void print_timings(const char* key, const Timings& t) {
+  std::printf(
+      "\"%s\":{\"nq\":%d,\"nv\":%d,\"kinematics_separate_ns\":%.1f,"
+      "\"kinematics_shared_ns\":%.1f,\"kinematics_ns\":%.1f,"
+      "\"kinematics_p99_ns\":%.1f}",
+      key, t.nq, t.nv, t.separate, t.shared, t.best(), t.p99);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 5) {
+    std::fprintf(stderr,
+                 "usage: %s URDF LEFT_FOOT RIGHT_FOOT BODY [ITERATIONS]\n",
+                 argv[0]);
+    return 2;
+  }
+  long calls = 20000;
+  if (argc > 5) {
+    char* end = nullptr;
+    calls = std::strtol(argv[5], &end, 10);
+    if (*end != '\0' || calls < kPerBatch) {
+      std::fprintf(stderr, "fk_scale: ITERATIONS must be an integer >= %d\n",
+                   kPerBatch);
+      return 2;
+    }
+  }
+  const char* const frames[3] = {argv[2], argv[3], argv[4]};
+  pin::Model fixed, flyer;
+  try {
+    pin::urdf::buildModel(argv[1], fixed);
+    pin::urdf::buildModel(argv[1], pin::JointModelFreeFlyer(), flyer);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fk_scale: cannot load %s: %s\n", argv[1], e.what());
+    return 3;
+  }
+  double sink = 0.0;
+  const Timings f = time_model(fixed, frames, calls, sink);
+  const Timings ff = time_model(flyer, frames, calls, sink);
+  std::printf("{\"library\":\"pinocchio %s\",\"iterations\":%ld,",
+              PINOCCHIO_VERSION, std::max(1L, calls / kPerBatch) * kPerBatch);
+  print_timings("fixed", f);
+  std::printf(",");
+  print_timings("free_flyer", ff);
+  std::printf(",\"mass\":%.6f,\"sink\":%g}\n", pin::computeTotalMass(fixed),
+              sink * 0.0);
+  return 0;
+}
