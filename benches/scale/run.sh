@@ -14,7 +14,7 @@
 # medians over the rounds with the fitted exponents (OUT/summary.md).
 # ITERATIONS (default 20000) kinematics calls and STEPS (default 5000) steps
 # are timed per model; VENV (default .venv of the repository) gets the
-# Python packages.
+# Python packages; WBC names a wbc binary to use instead of building one.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -61,8 +61,12 @@ if [ ! -x "$exe" ] || [ "$here/fk_scale.cpp" -nt "$exe" ]; then
         -lboost_filesystem -lboost_serialization -lconsole_bridge
 fi
 
-(cd "$repo" && cargo build --release --quiet --locked -p wbc-cli)
-wbc="$repo/target/release/wbc"
+if [ -n "${WBC:-}" ]; then
+    wbc="$WBC"
+else
+    (cd "$repo" && cargo build --release --quiet --locked -p wbc-cli)
+    wbc="$repo/target/release/wbc"
+fi
 manifest="$here/models.toml"
 
 # The models, their URDF files (the synthetic ones written to OUT/urdf) and frames.
