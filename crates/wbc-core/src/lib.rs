@@ -23,6 +23,7 @@ pub mod reference;
 pub mod robot;
 pub mod so3;
 pub mod stabilizer;
+pub mod synthetic;
 pub mod task;
 pub mod telemetry;
 pub mod urdf;
