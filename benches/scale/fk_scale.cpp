@@ -7,9 +7,11 @@
 // figure: each call on its own (forwardKinematics + updateFramePlacements +
 // computeFrameJacobian x3 + jacobianCenterOfMass(q)), or one pass
 // (computeJointJacobians + updateFramePlacements + getFrameJacobian x3 +
-// jacobianCenterOfMass(data)). The median is over batches of 100 calls (the
-// mean of each); the p99 over single calls of the faster way, each timed with
-// one clock read. Both on the fixed-base model and the free-flyer model.
+// jacobianCenterOfMass(data)). The median is over batches of calls (the mean
+// of each; up to 100 calls, fewer for the larger models, so that a batch lasts
+// about 20 us and is seldom cut by the scheduler on a loaded machine, as in
+// `wbc bench-scale`); the p99 over single calls of the faster way, each timed
+// with one clock read. Both on the fixed-base model and the free-flyer model.
 // The posture is the neutral one; URDF mimic tags are ignored (Pinocchio's
 // default), so mimicking joints are independent, as in wbc's run.
 //
@@ -56,16 +58,17 @@ double p99(std::vector<double> v) {
   return v[std::max<size_t>(rank, 1) - 1];
 }
 
-constexpr int kPerBatch = 100;
+constexpr int kPerBatch = 100;    // the most calls in a batch
+constexpr double kBatchNs = 20e3;  // the time a batch aims at
 
 template <typename F>
-double batch_median_ns(F&& f, long calls) {
-  const long batches = std::max(1L, calls / kPerBatch);
+double batch_median_ns(F&& f, long calls, int per_batch) {
+  const long batches = std::max(1L, calls / per_batch);
   std::vector<double> t(batches);
   for (long b = 0; b < batches; ++b) {
     const auto start = Clock::now();
-    for (int i = 0; i < kPerBatch; ++i) f(static_cast<int>(b * kPerBatch + i));
-    t[b] = since_ns(start) / kPerBatch;
+    for (int i = 0; i < per_batch; ++i) f(static_cast<int>(b * per_batch + i));
+    t[b] = since_ns(start) / per_batch;
   }
   return median(t);
 }
@@ -81,8 +84,14 @@ std::vector<double> single_calls_ns(F&& f, long calls) {
   return t;
 }
 
+// Calls per batch so that a batch lasts about kBatchNs, for calls of call_ns.
+int per_batch(double call_ns) {
+  const double n = std::floor(kBatchNs / std::max(call_ns, 1.0));
+  return static_cast<int>(std::clamp(n, 1.0, static_cast<double>(kPerBatch)));
+}
+
 struct Timings {
-  int nq = 0, nv = 0;
+  int nq = 0, nv = 0, batch = 0;
   double separate = 0.0, shared = 0.0, p99 = 0.0;
   double best() const { return std::min(separate, shared); }
 };
@@ -129,13 +138,14 @@ Timings time_model(const pin::Model& model, const char* const names[3],
   };
 
   const long warm = std::min(calls, 10000L);
-  batch_median_ns(separate, warm);
-  batch_median_ns(shared, warm);
+  const int batch = per_batch(std::min(median(single_calls_ns(separate, warm)),
+                                       median(single_calls_ns(shared, warm))));
   Timings t;
   t.nq = model.nq;
   t.nv = model.nv;
-  t.separate = batch_median_ns(separate, calls);
-  t.shared = batch_median_ns(shared, calls);
+  t.batch = batch;
+  t.separate = batch_median_ns(separate, calls, batch);
+  t.shared = batch_median_ns(shared, calls, batch);
   t.p99 = t.separate <= t.shared ? p99(single_calls_ns(separate, calls))
                                  : p99(single_calls_ns(shared, calls));
   return t;
@@ -145,8 +155,8 @@ void print_timings(const char* key, const Timings& t) {
   std::printf(
       "\"%s\":{\"nq\":%d,\"nv\":%d,\"kinematics_separate_ns\":%.1f,"
       "\"kinematics_shared_ns\":%.1f,\"kinematics_ns\":%.1f,"
-      "\"kinematics_p99_ns\":%.1f}",
-      key, t.nq, t.nv, t.separate, t.shared, t.best(), t.p99);
+      "\"kinematics_p99_ns\":%.1f,\"kinematics_batch\":%d}",
+      key, t.nq, t.nv, t.separate, t.shared, t.best(), t.p99, t.batch);
 }
 
 }  // namespace
@@ -181,7 +191,7 @@ int main(int argc, char** argv) {
   const Timings f = time_model(fixed, frames, calls, sink);
   const Timings ff = time_model(flyer, frames, calls, sink);
   std::printf("{\"library\":\"pinocchio %s\",\"iterations\":%ld,",
-              PINOCCHIO_VERSION, std::max(1L, calls / kPerBatch) * kPerBatch);
+              PINOCCHIO_VERSION, calls);
   print_timings("fixed", f);
   std::printf(",");
   print_timings("free_flyer", ff);

@@ -6,8 +6,10 @@
 //! The kinematics are the work `benches/pinocchio/fk_bench.cpp` times:
 //! forward kinematics, the world-aligned Jacobians of the two foot frames and
 //! of the body frame, and the CoM Jacobian relative to the right foot. Their
-//! median is over batches of 100 calls (the mean of each), their p99 over
-//! calls timed one by one (each with one clock read, `clock_ns`). The step
+//! median is over batches of calls (the mean of each; up to 100 calls, fewer
+//! for the larger models, so that a batch lasts about 20 us and is seldom cut
+//! by the scheduler on a loaded machine), their p99 over calls timed one by
+//! one (each with one clock read, `clock_ns`). The step
 //! (walking reference, stabilizer on, ideal servos) is timed call by call,
 //! after 2 s of walking. Not hard-timed: see `wbc bench` for that.
 
@@ -171,6 +173,8 @@ struct ModelReport {
     kinematics_ns: f64,
     /// The same, p99 of single timed calls, ns.
     kinematics_p99_ns: f64,
+    /// Calls per batch of the median.
+    kinematics_batch: u64,
     /// The whole step; absent for the chains, the trees and robots without
     /// a configuration.
     step: Option<StepReport>,
@@ -186,7 +190,10 @@ struct ScaleReport {
     models: Vec<ModelReport>,
 }
 
+/// The most calls in one batch of the kinematics' median.
 const PER_BATCH: u64 = 100;
+/// The time one batch aims at, ns.
+const BATCH_NS: f64 = 20_000.0;
 /// Walking before the timed steps: the walk's start ramp.
 const WARM_STEPS: u64 = 2000;
 
@@ -202,18 +209,24 @@ fn p99(v: &mut [f64]) -> f64 {
     v[rank.clamp(1, v.len()) - 1]
 }
 
-/// Median over batches of the mean time of `PER_BATCH` calls, ns.
-fn batch_median_ns(iterations: u64, mut f: impl FnMut(u64)) -> f64 {
-    let batches = (iterations / PER_BATCH).max(1);
+/// Median over batches of the mean time of `per_batch` calls, ns; about
+/// `iterations` calls in all.
+fn batch_median_ns(iterations: u64, per_batch: u64, mut f: impl FnMut(u64)) -> f64 {
+    let batches = (iterations / per_batch).max(1);
     let mut t = Vec::with_capacity(batches as usize);
     for b in 0..batches {
         let start = Instant::now();
-        for i in 0..PER_BATCH {
-            f(b * PER_BATCH + i);
+        for i in 0..per_batch {
+            f(b * per_batch + i);
         }
-        t.push(start.elapsed().as_nanos() as f64 / PER_BATCH as f64);
+        t.push(start.elapsed().as_nanos() as f64 / per_batch as f64);
     }
     median(&mut t)
+}
+
+/// Calls per batch so that a batch lasts about `BATCH_NS`, for calls of `call_ns`.
+fn per_batch(call_ns: f64) -> u64 {
+    ((BATCH_NS / call_ns.max(1.0)).floor() as u64).clamp(1, PER_BATCH)
 }
 
 /// Each call timed on its own, ns.
@@ -523,8 +536,9 @@ fn frame(model: &Model, name: &str) -> Result<FrameId, CliError> {
         .map_err(|e| CliError::bad_input(format!("model: {e}")))
 }
 
-/// FK + the 3 frame Jacobians + the CoM Jacobian: (batch median, single-call p99), ns.
-fn time_kinematics(p: &Prepared, iterations: u64) -> Result<(f64, f64), CliError> {
+/// FK + the 3 frame Jacobians + the CoM Jacobian: (batch median, single-call
+/// p99, calls per batch), ns.
+fn time_kinematics(p: &Prepared, iterations: u64) -> Result<(f64, f64, u64), CliError> {
     let model = &p.model;
     let nq = model.nq();
     let (lf, rf, body) = (
@@ -555,13 +569,16 @@ fn time_kinematics(p: &Prepared, iterations: u64) -> Result<(f64, f64), CliError
         }
         black_box((&jl, &jr, &jb, &jc));
     };
-    batch_median_ns(iterations.min(10_000), &mut kinematics);
-    let median_ns = batch_median_ns(iterations, &mut kinematics);
+    let batch = per_batch(median(&mut single_calls_ns(
+        iterations.min(10_000),
+        &mut kinematics,
+    )));
+    let median_ns = batch_median_ns(iterations, batch, &mut kinematics);
     let p99_ns = p99(&mut single_calls_ns(iterations, &mut kinematics));
     if let Some(e) = failed {
         return Err(CliError::runtime(format!("{}: kinematics: {e}", p.name)));
     }
-    Ok((median_ns, p99_ns))
+    Ok((median_ns, p99_ns, batch))
 }
 
 /// The whole step, walking with the stabilizer on, each call timed.
@@ -685,9 +702,12 @@ fn print_table(r: &ScaleReport) {
         );
     }
     println!(
-        "kinematics: FK + 3 frame Jacobians + CoM Jacobian, median of {}-call batch means; \
-         p99 of single calls (one clock read: {:.0} ns); step: walking, stabilizer on, {} single calls",
-        PER_BATCH, r.clock_ns, r.steps
+        "kinematics: FK + 3 frame Jacobians + CoM Jacobian, median of batch means (batches of \
+         about {:.0} us, at most {PER_BATCH} calls); p99 of single calls (one clock read: {:.0} ns); \
+         step: walking, stabilizer on, {} single calls",
+        BATCH_NS * 1e-3,
+        r.clock_ns,
+        r.steps
     );
 }
 
@@ -700,13 +720,14 @@ pub fn run(args: &ScaleArgs) -> Result<(), CliError> {
     }
     let mut report = ScaleReport {
         library: "wbc-core",
-        iterations: (args.iterations / PER_BATCH).max(1) * PER_BATCH,
+        iterations: args.iterations,
         steps: args.steps,
         clock_ns: clock_ns(),
         models: Vec::with_capacity(models.len()),
     };
     for p in &models {
-        let (kinematics_ns, kinematics_p99_ns) = time_kinematics(p, args.iterations)?;
+        let (kinematics_ns, kinematics_p99_ns, kinematics_batch) =
+            time_kinematics(p, args.iterations)?;
         let step = match &p.step {
             Some((cfg, kind, path)) => Some(time_step(p, cfg, *kind, path, args.steps)?),
             None => None,
@@ -719,6 +740,7 @@ pub fn run(args: &ScaleArgs) -> Result<(), CliError> {
             frames: p.frames.clone(),
             kinematics_ns,
             kinematics_p99_ns,
+            kinematics_batch,
             step,
         });
     }
@@ -735,6 +757,14 @@ pub fn run(args: &ScaleArgs) -> Result<(), CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn batches_last_about_20_us() {
+        assert_eq!(per_batch(150.0), 100);
+        assert_eq!(per_batch(1_000.0), 20);
+        assert_eq!(per_batch(15_000.0), 1);
+        assert_eq!(per_batch(0.0), 100);
+    }
 
     #[test]
     fn percentiles_by_nearest_rank() {
