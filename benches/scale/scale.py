@@ -5,7 +5,9 @@ WBC_JSON PINOCCHIO_JSON`` one row from the JSON of ``wbc bench-scale --only NAME
 and of ``fk_scale``; ``python scale.py plot CSV --figure PATH --summary MD`` draws time
 against joints (log-log) from the medians over the rounds, fits each series' exponent
 by least squares on the logarithms, and writes the figure (PATH.png, PATH.pdf) and the
-table of medians (Markdown).
+table of medians (Markdown). A median above the p99 of single calls of the same work
+(possible only when the scheduler cut the batches of a loaded machine) is shown hollow,
+marked in the table, and left out of the fit.
 """
 
 from __future__ import annotations
@@ -46,6 +48,20 @@ SERIES = [
 ]
 
 MARKERS = {"chain": "o", "tree": "^", "humanoid": "s", "robot": "*"}
+
+# The p99 column of each series' median, for the check above.
+P99 = {
+    "wbc_kinematics_ns": "wbc_kinematics_p99_ns",
+    "wbc_step_ns": "wbc_step_p99_ns",
+    "pin_fixed_ns": "pin_fixed_p99_ns",
+    "pin_free_flyer_ns": "pin_free_flyer_p99_ns",
+}
+
+
+def cut(m: dict[str, object], column: str) -> bool:
+    """Whether the median of `column` exceeds its single-call p99."""
+    p = m.get(P99[column])
+    return m[column] is not None and p is not None and float(m[column]) > float(p)
 
 
 def header() -> None:
@@ -118,8 +134,8 @@ def fit(points: list[tuple[float, float]]) -> tuple[float, float]:
     return b, math.exp(my - b * mx)
 
 
-def us(ns: object) -> str:
-    return "-" if ns is None else f"{float(ns) / 1000:.2f}"
+def us(ns: object, flagged: bool = False) -> str:
+    return "-" if ns is None else f"{float(ns) / 1000:.2f}{' *' if flagged else ''}"
 
 
 def plot(path: Path, figure: Path, summary: Path) -> None:
@@ -132,25 +148,31 @@ def plot(path: Path, figure: Path, summary: Path) -> None:
     exponents: dict[str, float] = {}
     fig, ax = plt.subplots(figsize=(9.5, 5.5))
     for column, label, colour in SERIES:
-        points = [(float(m["joints"]), float(m[column])) for m in models if m[column]]
+        points = [
+            (float(m["joints"]), float(m[column]))
+            for m in models
+            if m[column] and not cut(m, column)
+        ]
         if len(points) < 2:
             continue
         b, a = fit(points)
         exponents[column] = b
         for family, marker in MARKERS.items():
-            sub = [
-                (float(m["joints"]), float(m[column]) / 1000)
-                for m in models
-                if m[column] and m["family"] == family
-            ]
-            if sub:
-                ax.scatter(
-                    *zip(*sub),
-                    marker=marker,
-                    color=colour,
-                    s=70 if marker == "*" else 28,
-                    zorder=3,
-                )
+            for hollow in (False, True):
+                sub = [
+                    (float(m["joints"]), float(m[column]) / 1000)
+                    for m in models
+                    if m[column] and m["family"] == family and cut(m, column) == hollow
+                ]
+                if sub:
+                    ax.scatter(
+                        *zip(*sub),
+                        marker=marker,
+                        facecolors="none" if hollow else colour,
+                        edgecolors=colour,
+                        s=70 if marker == "*" else 28,
+                        zorder=3,
+                    )
         lo, hi = min(n for n, _ in points), max(n for n, _ in points)
         ns = [lo * (hi / lo) ** (k / 50) for k in range(51)]
         ax.plot(
@@ -162,6 +184,7 @@ def plot(path: Path, figure: Path, summary: Path) -> None:
     for family, marker in MARKERS.items():
         name = "real robots" if family == "robot" else f"synthetic {family}s"
         ax.scatter([], [], marker=marker, color="grey", label=name)
+    ax.scatter([], [], marker="o", facecolors="none", edgecolors="grey", label="cut (median > p99)")
     for m in models:
         if m["family"] == "robot":
             ax.annotate(
@@ -194,13 +217,18 @@ def plot(path: Path, figure: Path, summary: Path) -> None:
     for m in models:
         solves = m["wbc_resolutions_mean"]
         lines.append(
-            f"| {m['name']} | {m['joints']} | {us(m['wbc_kinematics_ns'])} "
-            f"| {us(m['wbc_step_ns'])} | {m['config'] or '-'} "
+            f"| {m['name']} | {m['joints']} "
+            f"| {us(m['wbc_kinematics_ns'], cut(m, 'wbc_kinematics_ns'))} "
+            f"| {us(m['wbc_step_ns'], cut(m, 'wbc_step_ns'))} | {m['config'] or '-'} "
             f"| {'-' if solves is None else f'{float(solves):.2f}'} "
-            f"| {us(m['pin_fixed_ns'])} | {us(m['pin_free_flyer_ns'])} |"
+            f"| {us(m['pin_fixed_ns'], cut(m, 'pin_fixed_ns'))} "
+            f"| {us(m['pin_free_flyer_ns'], cut(m, 'pin_free_flyer_ns'))} |"
         )
     lines.append("")
-    lines.append("Times in us, medians over the rounds. Fitted exponents (t ~ joints^b):")
+    lines.append(
+        "Times in us, medians over the rounds; * a median above the single-call p99 "
+        "(batches cut by the scheduler), left out of the fit. Fitted exponents (t ~ joints^b):"
+    )
     lines.append("")
     for column, label, _ in SERIES:
         if column in exponents:
