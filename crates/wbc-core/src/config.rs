@@ -7,6 +7,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::stabilizer::StabilizerParams;
 
+pub mod stack;
+
+pub use stack::{LevelConfig, TaskConfig};
+
 /// Why a configuration was refused; the message names the file, line or field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfigError {
@@ -61,7 +65,8 @@ pub struct FeetConfig {
     pub left_fsr: [[f64; 2]; 4],
 }
 
-/// Gain of each task: the share of its error closed per control period.
+/// Gain of each of the paper's task kinds: the share of its error closed per
+/// control period; the default of a `[[stack]]` task of that kind.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Gains {
@@ -137,6 +142,10 @@ pub struct ControllerConfig {
     pub feet: FeetConfig,
     #[serde(default)]
     pub gains: Gains,
+    /// The levels of the stack, highest priority first (`[[stack]]`); the
+    /// paper's four when empty ([`stack::paper_stack`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stack: Vec<LevelConfig>,
     #[serde(default)]
     pub solver: SolverConfig,
     #[serde(default)]
@@ -208,6 +217,15 @@ impl ControllerConfig {
         Ok(cfg)
     }
 
+    /// The stack this configuration declares, or the paper's when it declares none.
+    pub fn effective_stack(&self) -> Vec<LevelConfig> {
+        if self.stack.is_empty() {
+            stack::paper_stack(self)
+        } else {
+            self.stack.clone()
+        }
+    }
+
     pub fn to_toml_string(&self) -> String {
         toml::to_string_pretty(self).unwrap_or_default()
     }
@@ -252,6 +270,7 @@ impl ControllerConfig {
                 );
             }
         }
+        stack::validate(&self.stack, &self.gains)?;
         if !(self.solver.damping.is_finite() && self.solver.damping >= 0.0) {
             return bad("solver.damping", "must be >= 0");
         }

@@ -4,6 +4,7 @@
 //! Pinocchio's split: an immutable [`Model`] (from URDF), a preallocated
 //! [`Data`] workspace, and algorithms that write into it without allocating.
 
+pub mod active_set;
 pub mod com;
 pub mod config;
 pub mod controller;
@@ -12,8 +13,8 @@ pub mod error;
 pub mod exact_array;
 pub mod hierarchy;
 pub mod jacobian;
-mod joint_bounds;
 pub mod kinematics;
+pub mod limit;
 pub mod log;
 pub mod margins;
 pub mod model;
@@ -21,6 +22,7 @@ pub mod names;
 pub mod reference;
 pub mod so3;
 pub mod stabilizer;
+pub mod stack;
 pub mod task;
 pub mod telemetry;
 pub mod urdf;
@@ -32,4 +34,5 @@ pub use data::Data;
 pub use error::{ModelError, UnknownFrame};
 pub use kinematics::KinematicsError;
 pub use model::{FrameId, JointKind, Link, Model};
+pub use stack::{Stack, TaskHandle, TaskId};
 pub use telemetry::Telemetry;

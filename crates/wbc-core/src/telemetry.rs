@@ -1,7 +1,9 @@
 //! A fixed-size snapshot of one controller step, for logs and plots.
 
-/// The largest stack the telemetry reports task by task.
-pub const MAX_STACK: usize = 8;
+use crate::task::MAX_TASK_DIM;
+
+/// The largest stack, in levels and in tasks: the telemetry reports each task.
+pub const MAX_STACK: usize = 12;
 
 /// Everything one step computed, copied out without allocation.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -36,13 +38,23 @@ pub struct Telemetry {
     pub com_correction: [f64; 3],
     pub tilt: [f64; 3],
     pub stabilizer_fade: f64,
-    /// Errors of the four paper tasks (before gains).
+    /// Errors (before gains) of the configured stack's first task of each of
+    /// the paper's operational kinds: relative_frame_pose, com, orientation.
     pub relative_feet_pose_error: [f64; 6],
     pub com_error: [f64; 3],
     pub body_orientation_error: [f64; 3],
-    /// Norm of each level's error, in stack order; `stack_len` of them are used.
+    /// Per task, in stack order (`stack_len` of them, named by
+    /// `Stack::task_names`): its error before the gain, the first
+    /// `task_rows[k]` entries of `task_errors[k]` (0 rows for a joint-space
+    /// task, whose nq-long error shows only as its norm), its norm, its level.
+    pub task_errors: [[f64; MAX_TASK_DIM]; MAX_STACK],
+    pub task_rows: [usize; MAX_STACK],
     pub task_error_norms: [f64; MAX_STACK],
+    pub task_levels: [usize; MAX_STACK],
+    /// Tasks in the stack.
     pub stack_len: usize,
+    /// Levels in the stack.
+    pub level_count: usize,
     /// Stability margins (section 2.2.3): current stance interval and run minimum, m.
     pub mx: f64,
     pub my: f64,

@@ -111,7 +111,9 @@ fn the_defaults_are_those_the_parser_fills_in() -> TestResult {
                 "{} is documented as required",
                 row.key
             ),
-            "all joints" | "none" => assert!(!defaults.contains_key(&row.key), "{}", row.key),
+            "all joints" | "none" | "the paper's stack" => {
+                assert!(!defaults.contains_key(&row.key), "{}", row.key)
+            }
             "mid-range" => assert_eq!(
                 defaults.get(&row.key),
                 Some(&Value::Table(toml::Table::new())),

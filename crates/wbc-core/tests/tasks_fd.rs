@@ -6,8 +6,8 @@ mod common;
 use nalgebra::DMatrix;
 use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::task::{
-    BodyOrientationTask, ComTask, FrameTask, FrameTaskKind, JointLimitsTask, RelativeFeetPoseTask,
-    Targets, Task, TaskContext,
+    ComTask, FrameTask, FrameTaskKind, JointLimitsTask, OrientationTask, PostureTask,
+    RelativeFramePoseTask, Targets, Task, TaskContext,
 };
 use wbc_core::{Data, Model};
 
@@ -57,14 +57,14 @@ fn evaluate(
 }
 
 /// Checks -de/dq == J at 100 random configurations, the targets set at each one.
-fn check(make: &dyn Fn(&Model) -> Box<dyn Task>, seed: u64) {
+fn check(name: &str, make: &dyn Fn(&Model) -> Box<dyn Task>, seed: u64) {
     let model = model();
     let mut r = common::rng(seed);
     for _ in 0..100 {
         let q = common::random_q(&mut r, model.nq());
         let targets = targets_at(&model, &q);
         let mut task = make(&model);
-        if let Some(f) = task.as_any_mut().downcast_mut::<FrameTask>() {
+        if let Some(f) = task.as_mut().as_any_mut().downcast_mut::<FrameTask>() {
             let mut data = Data::new(&model);
             forward_kinematics(&model, &mut data, &q).unwrap();
             f.target = frame_placement(&data, f.frame, Some(model.frame("R_FOOT").unwrap()));
@@ -80,8 +80,7 @@ fn check(make: &dyn Fn(&Model) -> Box<dyn Task>, seed: u64) {
                 let fd = -(ep[row] - em[row]) / (2.0 * H);
                 assert!(
                     (fd - j[(row, c)]).abs() < 1e-6,
-                    "{} row {row} col {c}: {fd} vs {}",
-                    task.name(),
+                    "{name} row {row} col {c}: {fd} vs {}",
                     j[(row, c)]
                 );
             }
@@ -92,24 +91,22 @@ fn check(make: &dyn Fn(&Model) -> Box<dyn Task>, seed: u64) {
 #[test]
 fn relative_feet_pose() {
     check(
-        &|m| {
-            Box::new(RelativeFeetPoseTask {
-                left_foot: m.frame("L_FOOT").unwrap(),
-            })
-        },
+        "relative_frame_pose",
+        &|m| Box::new(RelativeFramePoseTask::new(m.frame("L_FOOT").unwrap())),
         1,
     );
 }
 
 #[test]
 fn com() {
-    check(&|_| Box::new(ComTask), 2);
+    check("com", &|_| Box::new(ComTask::default()), 2);
 }
 
 #[test]
 fn body_orientation() {
     check(
-        &|m| Box::new(BodyOrientationTask::new(m.frame("WAIST").unwrap(), m.nq())),
+        "orientation",
+        &|m| Box::new(OrientationTask::new(m.frame("WAIST").unwrap(), m.nq())),
         3,
     );
 }
@@ -126,10 +123,10 @@ fn frame_tasks_of_every_kind() {
     {
         // `check` sets the target to the current hand pose, so the error is zero at q.
         check(
+            "frame",
             &move |m: &Model| {
                 let hand = m.frame("R_HAND").unwrap();
                 Box::new(FrameTask::new(
-                    "hand",
                     hand,
                     kind,
                     nalgebra::Isometry3::identity(),
@@ -139,6 +136,19 @@ fn frame_tasks_of_every_kind() {
             10 + k as u64,
         );
     }
+}
+
+#[test]
+fn posture() {
+    // Any target: the Jacobian of e = target - q[joints] does not depend on it.
+    check(
+        "posture",
+        &|m| {
+            let joints = vec![0, 3, m.nq() - 1];
+            Box::new(PostureTask::new(joints, vec![0.1, -0.2, 0.3]).unwrap())
+        },
+        4,
+    );
 }
 
 #[test]
@@ -171,15 +181,20 @@ fn joint_limits_pull_towards_comfort() {
 fn feedforward_is_the_error_change_of_a_moving_target() {
     let model = model();
     let mut r = common::rng(17);
-    let mut tasks: Vec<Box<dyn Task>> = vec![
-        Box::new(RelativeFeetPoseTask {
-            left_foot: model.frame("L_FOOT").unwrap(),
-        }),
-        Box::new(ComTask),
-        Box::new(BodyOrientationTask::new(
-            model.frame("WAIST").unwrap(),
-            model.nq(),
-        )),
+    // Each with the rows of its error that are angular.
+    let mut tasks: Vec<(Box<dyn Task>, std::ops::Range<usize>)> = vec![
+        (
+            Box::new(RelativeFramePoseTask::new(model.frame("L_FOOT").unwrap())),
+            3..6,
+        ),
+        (Box::new(ComTask::default()), 0..0),
+        (
+            Box::new(OrientationTask::new(
+                model.frame("WAIST").unwrap(),
+                model.nq(),
+            )),
+            0..3,
+        ),
     ];
     for _ in 0..100 {
         let q = common::random_q(&mut r, model.nq());
@@ -201,16 +216,11 @@ fn feedforward_is_the_error_change_of_a_moving_target() {
         // Away from the target, so the error is not zero.
         let mut q_off = q.clone();
         q_off.iter_mut().for_each(|x| *x += 0.01);
-        for task in tasks.iter_mut() {
+        for (k, (task, angular_rows)) in tasks.iter_mut().enumerate() {
             let (e_now, _) = evaluate(task.as_mut(), &model, &q_off, &now);
             let (e_next, _) = evaluate(task.as_mut(), &model, &q_off, &next);
             let mut ff = vec![0.0; task.dim()];
             task.feedforward(&now, &next, &mut ff);
-            let angular_rows = match task.name() {
-                "body_orientation" => 0..3,
-                "relative_feet_pose" => 3..6,
-                _ => 0..0,
-            };
             let e_ang = angular_rows
                 .clone()
                 .map(|r| e_now[r] * e_now[r])
@@ -225,12 +235,11 @@ fn feedforward_is_the_error_change_of_a_moving_target() {
                 };
                 assert!(
                     (ff[row] - change).abs() <= tol,
-                    "{} row {row}: feedforward {} vs change {change}",
-                    task.name(),
+                    "task {k} row {row}: feedforward {} vs change {change}",
                     ff[row]
                 );
             }
-            assert!(ff.iter().any(|x| x.abs() > 1e-5), "{}", task.name());
+            assert!(ff.iter().any(|x| x.abs() > 1e-5), "task {k}");
         }
     }
     // A joint-space task's target is not in the Targets: no feedforward.

@@ -155,3 +155,34 @@ fn each_hierarchy_level_allocates_nothing() {
     }
     assert_eq!(count(|| h.push_joint_space(&e)), 0);
 }
+
+#[test]
+fn a_controller_with_inserted_tasks_allocates_nothing() {
+    use wbc_core::task::{FrameTask, FrameTaskKind, PostureTask};
+    let (model, cfg) = common::hoap3();
+    let q0 = common::rest(&model);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    let hand = model.frame("R_HAND").unwrap();
+    let frame = FrameTask::new(
+        hand,
+        FrameTaskKind::Position,
+        nalgebra::Isometry3::identity(),
+        model.nq(),
+    );
+    let h = ctrl.insert_task(3, "hand", frame, 0.05).unwrap();
+    let arm = PostureTask::new(vec![0, 1], vec![q0[0], q0[1]]).unwrap();
+    ctrl.stack_mut().insert(1, "arm", arm, 0.02, 2.0).unwrap();
+    let mut q = q0.clone();
+    ctrl.step(&q, &[10.0; 8], 0.0).unwrap();
+    let n = count(|| {
+        for k in 1..=10_000 {
+            if let Some(t) = ctrl.task_mut(h) {
+                t.target.translation.x = 0.01 * (k as f64 * 1e-3).sin();
+            }
+            let c = ctrl.step(&q, &[10.0; 8], k as f64 * 1e-3).unwrap();
+            q.copy_from_slice(c);
+        }
+    });
+    assert_eq!(ctrl.telemetry().stack_len, 6);
+    assert_eq!(n, 0, "{n} allocations");
+}

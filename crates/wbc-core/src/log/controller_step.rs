@@ -6,9 +6,9 @@ use crate::telemetry::{Telemetry, MAX_STACK};
 
 impl TelemetryLog {
     /// Writes step `tel` at time `t`, with the joint positions it was given and
-    /// its command. Task errors are whole vectors for the paper's three
-    /// operational tasks and the error norm for every other level, in the order
-    /// of the task names this log was opened with (the controller's stack).
+    /// its command. Task errors are whole vectors for operational tasks and
+    /// the error norm for joint-space ones, task by task in stack order: the
+    /// log must be opened with the stack's task names (`Stack::task_names`).
     pub fn controller_step(
         &mut self,
         t: f64,
@@ -40,21 +40,23 @@ impl TelemetryLog {
             &tel.tilt,
             tel.stabilizer_enabled,
         )?;
+        self.stack_errors(t, tel)?;
+        self.margins(t, tel.mx, tel.my, tel.mx_min, tel.my_min)
+    }
+
+    /// `/task_errors` from the telemetry: task k of the log is task k of the
+    /// stack, its error vector, or its norm alone for a joint-space task
+    /// (its nq rows summarised).
+    pub fn stack_errors(&mut self, t: f64, tel: &Telemetry) -> Result<(), LogError> {
         let n = self.names().tasks.len().min(MAX_STACK);
-        let mut norms = [[0.0f64; 1]; MAX_STACK];
-        for (k, norm) in norms.iter_mut().enumerate().take(n.min(tel.stack_len)) {
-            norm[0] = tel.task_error_norms[k];
-        }
+        let norms: [[f64; 1]; MAX_STACK] = std::array::from_fn(|k| [tel.task_error_norms[k]]);
         let mut errors: [&[f64]; MAX_STACK] = [&[]; MAX_STACK];
         for (k, slot) in errors.iter_mut().enumerate().take(n) {
-            *slot = match self.names().tasks[k].as_str() {
-                "relative_feet_pose" => &tel.relative_feet_pose_error,
-                "com" => &tel.com_error,
-                "body_orientation" => &tel.body_orientation_error,
-                _ => &norms[k],
+            *slot = match tel.task_rows[k] {
+                0 => &norms[k],
+                rows => &tel.task_errors[k][..rows],
             };
         }
-        self.task_errors(t, &errors[..n])?;
-        self.margins(t, tel.mx, tel.my, tel.mx_min, tel.my_min)
+        self.task_errors(t, &errors[..n])
     }
 }

@@ -2,6 +2,7 @@
 //! sensors, weighted ZMP error (eq. 11-14), nonlinear PID (eq. 15-17),
 //! spherical projection onto the CoM task (eq. 18-19) and body tilt (eq. 20).
 
+pub mod contact;
 pub mod desired_zmp;
 pub mod foot_damping;
 pub mod npid;
@@ -11,6 +12,7 @@ pub mod stabilizer;
 pub mod support_polygon;
 pub mod zmp;
 
+pub use contact::{ContactEstimate, ContactEstimator, FootFrames, Pads};
 pub use desired_zmp::{cart_table_zmp, DesiredZmp, GRAVITY};
 pub use foot_damping::{FootDamping, FootDampingParams, FootLoad};
 pub use npid::{nonlinear_gain, FastSign, Npid, Npid2, NpidParams};

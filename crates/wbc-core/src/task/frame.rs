@@ -20,7 +20,6 @@ pub enum FrameTaskKind {
 /// Tracks `target`, the pose of `frame` in the reference (right-foot) frame.
 #[derive(Debug, Clone)]
 pub struct FrameTask {
-    pub name: String,
     pub frame: FrameId,
     pub kind: FrameTaskKind,
     pub target: Isometry3<f64>,
@@ -28,15 +27,8 @@ pub struct FrameTask {
 }
 
 impl FrameTask {
-    pub fn new(
-        name: &str,
-        frame: FrameId,
-        kind: FrameTaskKind,
-        target: Isometry3<f64>,
-        nq: usize,
-    ) -> Self {
+    pub fn new(frame: FrameId, kind: FrameTaskKind, target: Isometry3<f64>, nq: usize) -> Self {
         FrameTask {
-            name: name.to_string(),
             frame,
             kind,
             target,
@@ -46,10 +38,6 @@ impl FrameTask {
 }
 
 impl Task for FrameTask {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
     fn dim(&self) -> usize {
         match self.kind {
             FrameTaskKind::Pose => 6,
@@ -91,9 +79,5 @@ impl Task for FrameTask {
                 jacobian.copy_from(&self.scratch.rows(3, 3));
             }
         }
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
     }
 }

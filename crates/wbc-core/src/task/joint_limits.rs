@@ -44,10 +44,6 @@ impl JointLimitsTask {
 }
 
 impl Task for JointLimitsTask {
-    fn name(&self) -> &str {
-        "joint_limits"
-    }
-
     fn dim(&self) -> usize {
         self.comfort.len()
     }
@@ -67,9 +63,5 @@ impl Task for JointLimitsTask {
         for (i, e) in error.iter_mut().enumerate() {
             *e = self.scale[i] * (self.comfort[i] - ctx.q[i]);
         }
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
     }
 }

@@ -1,17 +1,26 @@
 //! Tasks: each knows its error and its Jacobian, written into workspace buffers
 //! (as in mink and pink). All are expressed in the reference (right-foot) frame.
+//!
+//! A task has no name, gain or place in the stack: the configuration's
+//! `[[stack]]` gives those (crate::stack), so one kind serves at any level.
 
-mod body_orientation;
 mod com;
 mod frame;
 mod joint_limits;
-mod relative_feet_pose;
+mod orientation;
+mod posture;
+mod registry;
+mod relative_frame_pose;
 
-pub use body_orientation::BodyOrientationTask;
 pub use com::ComTask;
 pub use frame::{FrameTask, FrameTaskKind};
 pub use joint_limits::JointLimitsTask;
-pub use relative_feet_pose::RelativeFeetPoseTask;
+pub use orientation::OrientationTask;
+pub use posture::PostureTask;
+pub use registry::{BuildContext, TaskBuilder, TaskRegistry};
+pub use relative_frame_pose::RelativeFramePoseTask;
+
+use std::any::Any;
 
 use nalgebra::{DMatrixViewMut, Isometry3, UnitQuaternion, Vector3};
 
@@ -21,7 +30,7 @@ use crate::model::{FrameId, Model};
 /// Largest row count of an operational task; joint-space tasks have nq rows.
 pub const MAX_TASK_DIM: usize = 6;
 
-/// What the tasks track this step, in the reference frame.
+/// What the reference and the stabilizer ask this step, in the reference frame.
 #[derive(Debug, Clone, Copy)]
 pub struct Targets {
     /// Desired pose of the left sole frame in the right sole frame (eq. 1-3).
@@ -58,10 +67,25 @@ pub struct TaskContext<'a> {
     pub targets: &'a Targets,
 }
 
-/// One objective of the stack.
-pub trait Task: Send + std::fmt::Debug {
-    /// Name shown in telemetry and logs.
-    fn name(&self) -> &str;
+/// Lets the stack hand a task back as its own type through a typed handle
+/// (crate::stack::TaskHandle); every `'static` type has it, so a task kind
+/// implements nothing for it.
+pub trait AsAny: Any {
+    fn as_any(&self) -> &dyn Any;
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+impl<T: Any> AsAny for T {
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+/// One objective of the stack: an error to drive to zero and its Jacobian.
+pub trait Task: AsAny + Send + std::fmt::Debug {
     /// Rows of the error (at most [`MAX_TASK_DIM`], or nq for a joint-space task).
     fn dim(&self) -> usize;
     /// A joint-space task has the identity as Jacobian and closes the stack (eq. 26).
@@ -69,7 +93,8 @@ pub trait Task: Send + std::fmt::Debug {
         false
     }
     /// Writes the error (desired minus current, so that J dq = e closes it) and,
-    /// for an operational task, the `dim x nq` Jacobian.
+    /// for an operational task, the `dim x nq` Jacobian: the error and the
+    /// Jacobian share the frame placements, so one call computes both.
     fn compute(&mut self, ctx: &TaskContext, error: &mut [f64], jacobian: &mut DMatrixViewMut<f64>);
     /// The target's own displacement from `now` to `next` (one period later), in
     /// the error's coordinates: the feedforward of closed-loop IK, added to the
@@ -79,6 +104,4 @@ pub trait Task: Send + std::fmt::Debug {
         let _ = (now, next);
         out.fill(0.0);
     }
-    /// Lets a caller reach the concrete task (to change its target).
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
 }

@@ -1,49 +1,49 @@
-//! Where each joint's command may go this step: inside the limits, with a
-//! velocity damper so a joint slows down before a limit instead of stopping on it.
+//! The velocity damper of the joint limits (eq. 9 keeps joints away from
+//! their limits softly; this bound makes it hard): a joint slows down before
+//! a limit, plus a margin, instead of stopping on it.
 
-use crate::config::ControllerConfig;
+use super::Limit;
+use crate::config::{ConfigError, ControllerConfig};
 use crate::model::Model;
 
-/// Bounds of the joint commands for one step.
-pub(crate) struct Bounds<'a> {
-    lower: &'a [f64],
-    upper: &'a [f64],
+/// Keeps each command `margin` inside the limits, approached geometrically.
+#[derive(Debug, Clone)]
+pub struct VelocityDamper {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
     margin: f64,
-    max_step: f64,
     /// Share of the distance to a limit a joint may cover in one step (dt / limit_time).
     damper: f64,
 }
 
-impl<'a> Bounds<'a> {
-    pub(crate) fn new(model: &'a Model, config: &ControllerConfig) -> Self {
+impl VelocityDamper {
+    pub fn new(model: &Model, config: &ControllerConfig) -> Self {
         let s = &config.solver;
-        Bounds {
-            lower: model.lower_limits(),
-            upper: model.upper_limits(),
+        VelocityDamper {
+            lower: model.lower_limits().to_vec(),
+            upper: model.upper_limits().to_vec(),
             margin: s.limit_margin,
-            max_step: s.max_joint_velocity * config.dt,
             damper: (config.dt / s.limit_time).min(1.0),
         }
     }
+}
 
-    /// The interval of joint `i`'s command at `qi`, never empty and inside the
-    /// limits. Towards a limit (plus margin) it covers at most `damper` of the
-    /// distance left, so the joint's speed falls to zero smoothly; a joint within
-    /// the margin leaves it at the speed bound; one measured beyond its limits
-    /// is taken from the limit.
-    pub(crate) fn range(&self, i: usize, qi: f64) -> (f64, f64) {
-        let (lower, upper) = (self.lower[i], self.upper[i]);
-        let (l, h) = (lower + self.margin, upper - self.margin);
-        let q = qi.max(lower).min(upper);
+impl Limit for VelocityDamper {
+    /// Towards a limit (plus margin) the command covers at most `damper` of
+    /// the distance left, so the joint's speed falls to zero smoothly; a joint
+    /// within the margin leaves it as fast as `interval` (the speed bound)
+    /// allows. The result is never empty.
+    fn narrow(&self, i: usize, q: f64, (lo0, hi0): (f64, f64)) -> (f64, f64) {
+        let (l, h) = (self.lower[i] + self.margin, self.upper[i] - self.margin);
         let mut lo = if q <= l {
-            l.min(q + self.max_step)
+            l.min(hi0)
         } else {
-            q - ((q - l) * self.damper).min(self.max_step)
+            (q - (q - l) * self.damper).max(lo0)
         };
         let mut hi = if q >= h {
-            h.max(q - self.max_step)
+            h.max(lo0)
         } else {
-            q + ((h - q) * self.damper).min(self.max_step)
+            (q + (h - q) * self.damper).min(hi0)
         };
         // Leaving the margin at the speed bound may outrun a slow damper.
         if q < l {
@@ -59,21 +59,38 @@ impl<'a> Bounds<'a> {
         }
         (lo, hi)
     }
+}
 
-    /// Lowest command for joint `i` at `qi` (see [`Bounds::range`]).
-    pub(crate) fn lo(&self, i: usize, qi: f64) -> f64 {
-        self.range(i, qi).0
+/// Every movable joint's range must hold the margin on both sides, or the
+/// command's interval would be empty.
+pub(crate) fn check_ranges(model: &Model, config: &ControllerConfig) -> Result<(), ConfigError> {
+    let margin = config.solver.limit_margin;
+    let names = model.joint_names();
+    for (i, (lo, hi)) in model
+        .lower_limits()
+        .iter()
+        .zip(model.upper_limits())
+        .enumerate()
+    {
+        // The model has no NaN limit (urdf.rs refuses them).
+        if hi - lo <= 2.0 * margin {
+            return Err(ConfigError::Invalid {
+                field: "solver.limit_margin".into(),
+                reason: format!(
+                    "{margin} leaves no room in joint '{}', whose range [{lo}, {hi}] must be wider than twice the margin",
+                    names[i]
+                ),
+            });
+        }
     }
-
-    /// Highest command for joint `i` at `qi` (see [`Bounds::range`]).
-    pub(crate) fn hi(&self, i: usize, qi: f64) -> f64 {
-        self.range(i, qi).1
-    }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::super::Limits;
+    use crate::config::ControllerConfig;
+    use crate::model::Model;
 
     const URDF: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
         <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
@@ -92,14 +109,14 @@ mod tests {
     fn a_joint_slows_down_before_its_limit() {
         let model = Model::from_urdf_str(URDF).expect("model");
         let cfg = config();
-        let b = Bounds::new(&model, &cfg);
+        let b = Limits::new(&model, &cfg);
         let limit = -1.0 + cfg.solver.limit_margin;
         let max_step = cfg.solver.max_joint_velocity * cfg.dt;
         let ratio = 1.0 - cfg.dt / cfg.solver.limit_time;
         let mut q = 0.5;
         let mut last_step = max_step;
         for _ in 0..2000 {
-            let next = b.lo(0, q);
+            let next = b.range(0, q).0;
             let step = q - next;
             assert!(next >= limit && step <= max_step + 1e-15);
             // Far away: the speed bound; close: a geometric approach, never a sudden stop.
@@ -115,11 +132,12 @@ mod tests {
         }
         assert!(q - limit < 1e-6);
         // Beyond the limits: from the limit, at the speed bound; upper side mirrored.
-        assert_eq!(b.lo(0, -1.1), -1.0 + max_step);
-        assert_eq!(b.hi(0, 100.0), 1.0 - max_step);
-        assert_eq!(b.hi(0, 0.5), 0.5 + max_step);
+        assert_eq!(b.range(0, -1.1).0, -1.0 + max_step);
+        assert_eq!(b.range(0, 100.0).1, 1.0 - max_step);
+        assert_eq!(b.range(0, 0.5).1, 0.5 + max_step);
         assert!(
-            (b.hi(0, 0.99) - (0.99 + (1.0 - cfg.solver.limit_margin - 0.99) * (1.0 - ratio))).abs()
+            (b.range(0, 0.99).1 - (0.99 + (1.0 - cfg.solver.limit_margin - 0.99) * (1.0 - ratio)))
+                .abs()
                 < 1e-15
         );
     }
@@ -130,7 +148,7 @@ mod tests {
         let mut cfg = config();
         for limit_time in [1e-4, 0.05, 10.0, 1e6] {
             cfg.solver.limit_time = limit_time;
-            let b = Bounds::new(&model, &cfg);
+            let b = Limits::new(&model, &cfg);
             for k in -3000..=3000 {
                 let q = f64::from(k) * 1e-3;
                 let (lo, hi) = b.range(0, q);

@@ -1,6 +1,7 @@
-//! Body orientation (eq. 7-8), tilted by the stabilizer (eq. 20).
+//! Frame orientation (eq. 7-8), for the paper's body task tilted by the
+//! stabilizer (eq. 20).
 
-use nalgebra::{DMatrix, DMatrixViewMut};
+use nalgebra::{DMatrix, DMatrixViewMut, UnitQuaternion};
 
 use super::{Targets, Task, TaskContext};
 use crate::jacobian::frame_jacobian;
@@ -8,27 +9,27 @@ use crate::kinematics::frame_placement;
 use crate::model::FrameId;
 use crate::so3;
 
-/// Keeps the body frame at `Targets::body` in the right-foot frame.
+/// Keeps `frame` at `Targets::body` plus the tilt (or at `target` when set)
+/// in the right-foot frame.
 #[derive(Debug, Clone)]
-pub struct BodyOrientationTask {
-    pub body: FrameId,
+pub struct OrientationTask {
+    pub frame: FrameId,
+    /// A fixed orientation instead of the reference's, without the tilt.
+    pub target: Option<UnitQuaternion<f64>>,
     scratch: DMatrix<f64>,
 }
 
-impl BodyOrientationTask {
-    pub fn new(body: FrameId, nq: usize) -> Self {
-        BodyOrientationTask {
-            body,
+impl OrientationTask {
+    pub fn new(frame: FrameId, nq: usize) -> Self {
+        OrientationTask {
+            frame,
+            target: None,
             scratch: DMatrix::zeros(6, nq),
         }
     }
 }
 
-impl Task for BodyOrientationTask {
-    fn name(&self) -> &str {
-        "body_orientation"
-    }
-
+impl Task for OrientationTask {
     fn dim(&self) -> usize {
         3
     }
@@ -41,16 +42,20 @@ impl Task for BodyOrientationTask {
         error: &mut [f64],
         jacobian: &mut DMatrixViewMut<f64>,
     ) {
-        let current = frame_placement(ctx.data, self.body, Some(ctx.reference));
-        let e = so3::orientation_error(
-            &ctx.targets.body.to_rotation_matrix(),
-            &current.rotation.to_rotation_matrix(),
-        ) + ctx.targets.tilt;
+        let current = frame_placement(ctx.data, self.frame, Some(ctx.reference));
+        let current = current.rotation.to_rotation_matrix();
+        let e = match &self.target {
+            Some(t) => so3::orientation_error(&t.to_rotation_matrix(), &current),
+            None => {
+                so3::orientation_error(&ctx.targets.body.to_rotation_matrix(), &current)
+                    + ctx.targets.tilt
+            }
+        };
         error[..3].copy_from_slice(e.as_slice());
         if frame_jacobian(
             ctx.model,
             ctx.data,
-            self.body,
+            self.frame,
             Some(ctx.reference),
             &mut self.scratch,
         )
@@ -62,14 +67,14 @@ impl Task for BodyOrientationTask {
 
     /// The tilt of eq. (20) is feedback: only the reference moves ahead.
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
+        if self.target.is_some() {
+            out.fill(0.0);
+            return;
+        }
         let e = so3::orientation_error(
             &next.body.to_rotation_matrix(),
             &now.body.to_rotation_matrix(),
         );
         out[..3].copy_from_slice(e.as_slice());
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
     }
 }

@@ -1,6 +1,7 @@
-//! Relative feet pose (eq. 1-4): the left sole's pose seen from the right sole.
+//! Relative frame pose (eq. 1-4): a frame's pose seen from the right sole,
+//! for the paper's feet task the left sole.
 
-use nalgebra::DMatrixViewMut;
+use nalgebra::{DMatrixViewMut, Isometry3};
 
 use super::{Targets, Task, TaskContext};
 use crate::jacobian::frame_jacobian;
@@ -8,18 +9,27 @@ use crate::kinematics::frame_placement;
 use crate::model::FrameId;
 use crate::so3;
 
-/// Tracks `Targets::left_in_right`; the highest priority, since a foot
-/// misplaced by a little forbids double support.
+/// Tracks `Targets::left_in_right` (or `target` when set); at the highest
+/// priority in the paper's stack, since a foot misplaced by a little forbids
+/// double support.
 #[derive(Debug, Clone)]
-pub struct RelativeFeetPoseTask {
-    pub left_foot: FrameId,
+pub struct RelativeFramePoseTask {
+    pub frame: FrameId,
+    /// A fixed pose instead of the reference's (no feedforward then).
+    pub target: Option<Isometry3<f64>>,
 }
 
-impl Task for RelativeFeetPoseTask {
-    fn name(&self) -> &str {
-        "relative_feet_pose"
+impl RelativeFramePoseTask {
+    /// Tracks the reference's left-in-right pose.
+    pub fn new(frame: FrameId) -> Self {
+        RelativeFramePoseTask {
+            frame,
+            target: None,
+        }
     }
+}
 
+impl Task for RelativeFramePoseTask {
     fn dim(&self) -> usize {
         6
     }
@@ -32,15 +42,16 @@ impl Task for RelativeFeetPoseTask {
         error: &mut [f64],
         jacobian: &mut DMatrixViewMut<f64>,
     ) {
-        let current = frame_placement(ctx.data, self.left_foot, Some(ctx.reference));
-        let (dp, dr) = so3::pose_error(&ctx.targets.left_in_right, &current);
+        let current = frame_placement(ctx.data, self.frame, Some(ctx.reference));
+        let target = self.target.as_ref().unwrap_or(&ctx.targets.left_in_right);
+        let (dp, dr) = so3::pose_error(target, &current);
         error[..3].copy_from_slice(dp.as_slice());
         error[3..6].copy_from_slice(dr.as_slice());
         // Shape fixed at construction: cannot fail.
         let _ = frame_jacobian(
             ctx.model,
             ctx.data,
-            self.left_foot,
+            self.frame,
             Some(ctx.reference),
             jacobian,
         );
@@ -48,12 +59,12 @@ impl Task for RelativeFeetPoseTask {
 
     /// Same coordinates as the error: translation, then log(R_next R_now^T).
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
+        if self.target.is_some() {
+            out.fill(0.0);
+            return;
+        }
         let (dp, dr) = so3::pose_error(&next.left_in_right, &now.left_in_right);
         out[..3].copy_from_slice(dp.as_slice());
         out[3..6].copy_from_slice(dr.as_slice());
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
     }
 }

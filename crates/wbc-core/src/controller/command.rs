@@ -1,0 +1,76 @@
+//! Command shaping: q + dq scaled to the speed bound and kept inside the
+//! limits; the last safe command is replaced only by a finite one.
+
+use crate::limit::Limits;
+use crate::model::Model;
+use crate::telemetry::Telemetry;
+
+use super::StepError;
+
+/// The command and the buffer it is built in.
+#[derive(Debug, Clone)]
+pub(crate) struct CommandShaper {
+    /// The command being built; copied to `command` once known finite.
+    candidate: Vec<f64>,
+    command: Vec<f64>,
+    has_command: bool,
+}
+
+impl CommandShaper {
+    pub(crate) fn new(nq: usize) -> Self {
+        CommandShaper {
+            candidate: vec![0.0; nq],
+            command: vec![0.0; nq],
+            has_command: false,
+        }
+    }
+
+    /// The last safe command (empty before the first one).
+    pub(crate) fn command(&self) -> &[f64] {
+        if self.has_command {
+            &self.command
+        } else {
+            &[]
+        }
+    }
+
+    /// q + dq, the whole dq scaled to the speed bound, each joint clamped to
+    /// its interval; `locked` joints count as clamped.
+    pub(crate) fn shape(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        dq: &[f64],
+        locked: &[bool],
+        limits: &Limits,
+        tel: &mut Telemetry,
+    ) -> Result<&[f64], StepError> {
+        if let Some(index) = dq.iter().position(|x| !x.is_finite()) {
+            return Err(StepError::NonFiniteSolution {
+                index,
+                joint: model.joint_names()[index].clone(),
+            });
+        }
+        let scale = limits.speed.scale(dq);
+        let mut clamped = scale < 1.0 || locked.iter().any(|&l| l);
+        let mut max_joint_step: f64 = 0.0;
+        let mut outside = 0;
+        let (lower, upper) = (model.lower_limits(), model.upper_limits());
+        for (i, &qi) in q.iter().enumerate() {
+            let want = qi + dq[i] * scale;
+            // lo <= hi, both inside the limits: Controller::new checked the ranges.
+            let (lo, hi) = limits.range(i, qi);
+            let c = want.max(lo).min(hi);
+            clamped |= c != want;
+            outside += usize::from(!(lower[i]..=upper[i]).contains(&qi));
+            max_joint_step = max_joint_step.max((c - qi).abs());
+            self.candidate[i] = c;
+        }
+        self.command.copy_from_slice(&self.candidate);
+        self.has_command = true;
+        tel.clamped = clamped;
+        tel.q_outside_limits = outside;
+        tel.max_joint_step = max_joint_step;
+        Ok(&self.command)
+    }
+}

@@ -1,0 +1,102 @@
+//! What a step refuses, and the checks of its inputs.
+
+use crate::model::Model;
+
+/// Why a step was refused; the previous command is held.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    #[error("q has {got} entries, the model has {expected} joints")]
+    ConfigurationLength { expected: usize, got: usize },
+    #[error("q[{index}] ('{joint}') is not finite")]
+    NonFiniteJoint { index: usize, joint: String },
+    #[error("forces has {got} entries, expected 8 (left sole channels 0-3, then right 0-3)")]
+    ForcesLength { got: usize },
+    #[error("force channel {index} ({foot} sole, channel {channel}) is not finite")]
+    NonFiniteForce {
+        index: usize,
+        foot: &'static str,
+        channel: usize,
+    },
+    #[error("time t = {t} is not finite")]
+    NonFiniteTime { t: f64 },
+    #[error("q[{index}] ('{joint}') = {value:e} is beyond ±{MAX_ABS_Q:e}: not a joint position")]
+    JointOutOfRange {
+        index: usize,
+        joint: String,
+        value: f64,
+    },
+    #[error("force channel {index} ({foot} sole, channel {channel}) = {value:e} N is beyond ±{MAX_ABS_FORCE:e} N")]
+    ForceOutOfRange {
+        index: usize,
+        foot: &'static str,
+        channel: usize,
+        value: f64,
+    },
+    #[error("time t = {t:e} s is beyond ±{MAX_ABS_TIME:e} s")]
+    TimeOutOfRange { t: f64 },
+    #[error("the solution for q[{index}] ('{joint}') is not finite")]
+    NonFiniteSolution { index: usize, joint: String },
+}
+
+/// Largest |q| a step accepts (rad or m): beyond it, sums of squares overflow.
+pub const MAX_ABS_Q: f64 = 1e6;
+/// Largest |force| a step accepts, N.
+pub const MAX_ABS_FORCE: f64 = 1e6;
+/// Largest |t| a step accepts, s.
+pub const MAX_ABS_TIME: f64 = 1e9;
+
+/// Refuses a step whose inputs would make no sense, before anything changes.
+pub(crate) fn check_inputs(
+    model: &Model,
+    q: &[f64],
+    forces: &[f64],
+    t: f64,
+) -> Result<(), StepError> {
+    let nq = model.nq();
+    if q.len() != nq {
+        return Err(StepError::ConfigurationLength {
+            expected: nq,
+            got: q.len(),
+        });
+    }
+    if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+        return Err(StepError::NonFiniteJoint {
+            index,
+            joint: model.joint_names()[index].clone(),
+        });
+    }
+    if let Some(index) = q.iter().position(|x| x.abs() > MAX_ABS_Q) {
+        return Err(StepError::JointOutOfRange {
+            index,
+            joint: model.joint_names()[index].clone(),
+            value: q[index],
+        });
+    }
+    if forces.len() != 8 {
+        return Err(StepError::ForcesLength { got: forces.len() });
+    }
+    if let Some(index) = forces.iter().position(|x| !x.is_finite()) {
+        let foot = if index < 4 { "left" } else { "right" };
+        return Err(StepError::NonFiniteForce {
+            index,
+            foot,
+            channel: index % 4,
+        });
+    }
+    if let Some(index) = forces.iter().position(|x| x.abs() > MAX_ABS_FORCE) {
+        let foot = if index < 4 { "left" } else { "right" };
+        return Err(StepError::ForceOutOfRange {
+            index,
+            foot,
+            channel: index % 4,
+            value: forces[index],
+        });
+    }
+    if !t.is_finite() {
+        return Err(StepError::NonFiniteTime { t });
+    }
+    if t.abs() > MAX_ABS_TIME {
+        return Err(StepError::TimeOutOfRange { t });
+    }
+    Ok(())
+}

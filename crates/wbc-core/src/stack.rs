@@ -1,0 +1,489 @@
+//! The stack: ordered levels of tasks, each task with its name, gain and
+//! weight, built from `[[stack]]` (crate::config::stack) through a
+//! [`TaskRegistry`], and reached afterwards through typed handles.
+//!
+//! Levels are strictly prioritised (eq. 21-27); the tasks of one level are
+//! stacked into one error of at most [`MAX_TASK_DIM`] rows, each task's rows
+//! scaled by its weight. Joint-space tasks (eq. 9-10) make up the last
+//! level, which closes the stack (eq. 26); their weighted errors add up.
+
+use std::marker::PhantomData;
+
+use nalgebra::DMatrix;
+
+use crate::config::stack::task_name;
+use crate::config::{ConfigError, ControllerConfig, LevelConfig};
+use crate::model::Model;
+use crate::task::{BuildContext, Targets, Task, TaskContext, TaskRegistry, MAX_TASK_DIM};
+use crate::telemetry::{Telemetry, MAX_STACK};
+
+/// A task of the stack, whatever its type; stable across insertions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct TaskId(u32);
+
+/// A task of the stack known to be a `T`: the task itself through
+/// [`Stack::task`] and [`Stack::task_mut`], its gain through its id.
+#[derive(Debug)]
+pub struct TaskHandle<T> {
+    id: TaskId,
+    kind: PhantomData<fn() -> T>,
+}
+
+impl<T> Clone for TaskHandle<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<T> Copy for TaskHandle<T> {}
+
+impl<T> TaskHandle<T> {
+    pub fn id(&self) -> TaskId {
+        self.id
+    }
+}
+
+/// Which of the paper's telemetry vectors a task fills (its first task of
+/// each of the three operational kinds in the configured stack).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    FeetPose,
+    Com,
+    BodyOrientation,
+}
+
+/// One task in the stack.
+#[derive(Debug)]
+pub struct StackTask {
+    id: TaskId,
+    name: String,
+    level: usize,
+    task: Box<dyn Task>,
+    gain: f64,
+    weight: f64,
+    role: Option<Role>,
+}
+
+impl StackTask {
+    pub fn id(&self) -> TaskId {
+        self.id
+    }
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Index of its level, 0 the highest priority.
+    pub fn level(&self) -> usize {
+        self.level
+    }
+    pub fn gain(&self) -> f64 {
+        self.gain
+    }
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+    pub fn task(&self) -> &dyn Task {
+        self.task.as_ref()
+    }
+}
+
+/// Per level: its stacked error (gain-scaled, plus feedforward, weighted) and
+/// Jacobian, filled by [`Stack::evaluate`] for the solver; preallocated.
+#[derive(Debug, Clone)]
+pub struct LevelBuffers {
+    pub(crate) errors: Vec<Vec<f64>>,
+    pub(crate) jacobians: Vec<DMatrix<f64>>,
+    pub(crate) rows: [usize; MAX_STACK],
+    pub(crate) joint_space: [bool; MAX_STACK],
+    pub(crate) count: usize,
+}
+
+impl LevelBuffers {
+    pub(crate) fn new(nq: usize) -> Self {
+        LevelBuffers {
+            errors: (0..MAX_STACK)
+                .map(|_| vec![0.0; nq.max(MAX_TASK_DIM)])
+                .collect(),
+            jacobians: (0..MAX_STACK)
+                .map(|_| DMatrix::zeros(MAX_TASK_DIM, nq))
+                .collect(),
+            rows: [0; MAX_STACK],
+            joint_space: [false; MAX_STACK],
+            count: 0,
+        }
+    }
+}
+
+/// The ordered levels and their tasks.
+#[derive(Debug)]
+pub struct Stack {
+    levels: Vec<String>,
+    /// Ordered by level; a level's tasks are contiguous.
+    tasks: Vec<StackTask>,
+    next_id: u32,
+    /// A joint-space task's error before it is added to its level's.
+    scratch: Vec<f64>,
+    feedforward: [f64; MAX_TASK_DIM],
+}
+
+fn gain_ok(gain: f64) -> bool {
+    gain.is_finite() && (0.0..=1.0).contains(&gain)
+}
+
+impl Stack {
+    /// The stack `config` declares (the paper's when it declares none), each
+    /// task built by `registry`; errors name the field, e.g. `stack[1].tasks[0].frame`.
+    pub fn build(
+        model: &Model,
+        config: &ControllerConfig,
+        registry: &TaskRegistry,
+    ) -> Result<Stack, ConfigError> {
+        let levels: Vec<LevelConfig> = config.effective_stack();
+        crate::config::stack::validate(&levels, &config.gains)?;
+        let mut stack = Stack {
+            levels: Vec::new(),
+            tasks: Vec::new(),
+            next_id: 0,
+            scratch: vec![0.0; model.nq()],
+            feedforward: [0.0; MAX_TASK_DIM],
+        };
+        let mut roles: Vec<Role> = Vec::new();
+        for (l, level) in levels.iter().enumerate() {
+            for (t, spec) in level.tasks.iter().enumerate() {
+                let path = format!("stack[{l}].tasks[{t}]");
+                let ctx = BuildContext {
+                    model,
+                    config,
+                    task: spec,
+                    path: &path,
+                };
+                let task = registry.build(&ctx)?;
+                let role = match spec.kind.as_str() {
+                    "relative_frame_pose" => Some(Role::FeetPose),
+                    "com" => Some(Role::Com),
+                    "orientation" => Some(Role::BodyOrientation),
+                    _ => None,
+                }
+                .filter(|r| !roles.contains(r));
+                roles.extend(role);
+                let gain = spec
+                    .gain
+                    .or(spec.default_gain(&config.gains))
+                    .unwrap_or(0.0);
+                let id = stack.fresh_id();
+                stack.tasks.push(StackTask {
+                    id,
+                    name: task_name(level, t),
+                    level: l,
+                    task,
+                    gain,
+                    weight: spec.weight,
+                    role,
+                });
+            }
+            stack.levels.push(level.name.clone());
+        }
+        stack
+            .check(model.nq())
+            .map_err(|(l, reason)| ConfigError::Invalid {
+                field: format!("stack[{l}]"),
+                reason,
+            })?;
+        Ok(stack)
+    }
+
+    fn fresh_id(&mut self) -> TaskId {
+        self.next_id += 1;
+        TaskId(self.next_id)
+    }
+
+    /// The shape rules: at most [`MAX_STACK`] levels and tasks, at most
+    /// [`MAX_TASK_DIM`] rows per operational level, joint-space tasks only
+    /// in the last level and alone there with their kind; the failing level.
+    fn check(&self, nq: usize) -> Result<(), (usize, String)> {
+        if self.levels.len() > MAX_STACK || self.tasks.len() > MAX_STACK {
+            return Err((
+                self.levels.len().min(MAX_STACK),
+                format!("the stack holds at most {MAX_STACK} levels and {MAX_STACK} tasks"),
+            ));
+        }
+        let last = self.levels.len().saturating_sub(1);
+        for l in 0..self.levels.len() {
+            let tasks = || self.tasks.iter().filter(move |t| t.level == l);
+            let joint = tasks().filter(|t| t.task.is_joint_space()).count();
+            let rows: usize = tasks().map(|t| t.task.dim()).sum();
+            if joint > 0 && (l != last || joint != tasks().count()) {
+                return Err((
+                    l,
+                    "joint-space tasks (joint_limits, posture over every joint) close the stack: \
+                     they make up the last level alone"
+                        .into(),
+                ));
+            }
+            if joint > 0 && tasks().any(|t| t.task.dim() != nq) {
+                return Err((l, format!("a joint-space task has {nq} rows")));
+            }
+            if joint == 0 && !(1..=MAX_TASK_DIM).contains(&rows) {
+                return Err((
+                    l,
+                    format!("an operational level has 1 to {MAX_TASK_DIM} rows, this one {rows}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Level names, highest priority first.
+    pub fn levels(&self) -> &[String] {
+        &self.levels
+    }
+
+    /// Every task, in stack order (level by level).
+    pub fn tasks(&self) -> &[StackTask] {
+        &self.tasks
+    }
+
+    /// Task names in stack order: the index of a task in telemetry and logs.
+    pub fn task_names(&self) -> impl Iterator<Item = &str> {
+        self.tasks.iter().map(|t| t.name.as_str())
+    }
+
+    pub fn id(&self, name: &str) -> Option<TaskId> {
+        self.tasks.iter().find(|t| t.name == name).map(|t| t.id)
+    }
+
+    /// The handle of task `name` if it is a `T`.
+    pub fn handle<T: Task>(&self, name: &str) -> Option<TaskHandle<T>> {
+        let t = self.tasks.iter().find(|t| t.name == name)?;
+        t.task.as_ref().as_any().is::<T>().then_some(TaskHandle {
+            id: t.id,
+            kind: PhantomData,
+        })
+    }
+
+    fn entry(&self, id: TaskId) -> Option<&StackTask> {
+        self.tasks.iter().find(|t| t.id == id)
+    }
+
+    fn entry_mut(&mut self, id: TaskId) -> Option<&mut StackTask> {
+        self.tasks.iter_mut().find(|t| t.id == id)
+    }
+
+    /// The task of `handle`; `None` once it is no longer in the stack.
+    pub fn task<T: Task>(&self, handle: TaskHandle<T>) -> Option<&T> {
+        self.entry(handle.id)?.task.as_ref().as_any().downcast_ref()
+    }
+
+    /// The task of `handle`, to change its target.
+    pub fn task_mut<T: Task>(&mut self, handle: TaskHandle<T>) -> Option<&mut T> {
+        self.entry_mut(handle.id)?
+            .task
+            .as_mut()
+            .as_any_mut()
+            .downcast_mut()
+    }
+
+    pub fn gain(&self, id: TaskId) -> Option<f64> {
+        self.entry(id).map(|t| t.gain)
+    }
+
+    /// Sets a task's gain, in [0, 1].
+    pub fn set_gain(&mut self, id: TaskId, gain: f64) -> Result<(), ConfigError> {
+        let t = self.entry_mut(id).ok_or_else(|| ConfigError::Invalid {
+            field: "task".into(),
+            reason: "no such task in the stack".into(),
+        })?;
+        if !gain_ok(gain) {
+            return Err(ConfigError::Invalid {
+                field: format!("task '{}'", t.name),
+                reason: "gain must be in [0, 1]".into(),
+            });
+        }
+        t.gain = gain;
+        Ok(())
+    }
+
+    /// Inserts `task` as a new level at `level` (0 = highest priority; at most
+    /// before the closing joint-space level). A joint-space task joins the
+    /// closing level instead. `weight` > 0 scales it inside its level.
+    pub fn insert<T: Task>(
+        &mut self,
+        level: usize,
+        name: &str,
+        task: T,
+        gain: f64,
+        weight: f64,
+    ) -> Result<TaskHandle<T>, ConfigError> {
+        let id = self.insert_boxed(level, name, Box::new(task), gain, weight)?;
+        Ok(TaskHandle {
+            id,
+            kind: PhantomData,
+        })
+    }
+
+    /// [`Stack::insert`] for a task whose type is known only at run time.
+    pub fn insert_boxed(
+        &mut self,
+        level: usize,
+        name: &str,
+        task: Box<dyn Task>,
+        gain: f64,
+        weight: f64,
+    ) -> Result<TaskId, ConfigError> {
+        let bad = |reason: String| {
+            Err(ConfigError::Invalid {
+                field: format!("task '{name}'"),
+                reason,
+            })
+        };
+        if name.is_empty() || self.tasks.iter().any(|t| t.name == name) {
+            return bad("a task needs a name not already in the stack".into());
+        }
+        if !gain_ok(gain) {
+            return bad("gain must be in [0, 1]".into());
+        }
+        if !(weight.is_finite() && weight > 0.0) {
+            return bad("weight must be positive".into());
+        }
+        let closing = self
+            .tasks
+            .last()
+            .filter(|t| t.task.is_joint_space())
+            .map(|t| t.level);
+        let nq = self.scratch.len();
+        let joint_space = task.is_joint_space();
+        if joint_space && task.dim() != nq {
+            return bad(format!("a joint-space task has {nq} rows"));
+        }
+        if !joint_space && !(1..=MAX_TASK_DIM).contains(&task.dim()) {
+            return bad(format!("an operational task has 1 to {MAX_TASK_DIM} rows"));
+        }
+        let new_level = !joint_space || closing.is_none();
+        if self.tasks.len() >= MAX_STACK || (new_level && self.levels.len() >= MAX_STACK) {
+            return bad("the stack is full".into());
+        }
+        let id = self.fresh_id();
+        let (at, new_level) = match (joint_space, closing) {
+            (true, Some(l)) => (l, false),
+            (true, None) => (self.levels.len(), true),
+            (false, Some(l)) => (level.min(l), true),
+            (false, None) => (level.min(self.levels.len()), true),
+        };
+        if new_level {
+            for t in self.tasks.iter_mut().filter(|t| t.level >= at) {
+                t.level += 1;
+            }
+            self.levels.insert(at, name.to_string());
+        }
+        let pos = self
+            .tasks
+            .iter()
+            .position(|t| t.level > at)
+            .unwrap_or(self.tasks.len());
+        self.tasks.insert(
+            pos,
+            StackTask {
+                id,
+                name: name.to_string(),
+                level: at,
+                task,
+                gain,
+                weight,
+                role: None,
+            },
+        );
+        Ok(id)
+    }
+
+    /// Takes task `id` out of the stack (and its level, if it was alone
+    /// there); false when it is not in the stack.
+    pub fn remove(&mut self, id: TaskId) -> bool {
+        let Some(pos) = self.tasks.iter().position(|t| t.id == id) else {
+            return false;
+        };
+        let level = self.tasks.remove(pos).level;
+        if !self.tasks.iter().any(|t| t.level == level) {
+            self.levels.remove(level);
+            for t in self.tasks.iter_mut().filter(|t| t.level > level) {
+                t.level -= 1;
+            }
+        }
+        true
+    }
+
+    /// Every task's error and Jacobian at this step into `out`, level by
+    /// level: the error scaled by its gain plus, with `feedforward`, the
+    /// target's displacement to `next` (operational tasks), then by its
+    /// weight. The errors before any scaling go to `tel`, task by task.
+    pub(crate) fn evaluate(
+        &mut self,
+        ctx: &TaskContext,
+        next: &Targets,
+        feedforward: bool,
+        out: &mut LevelBuffers,
+        tel: &mut Telemetry,
+    ) {
+        let nq = ctx.model.nq();
+        out.count = self.levels.len();
+        let mut level = usize::MAX;
+        let mut row = 0;
+        for (k, entry) in self.tasks.iter_mut().enumerate() {
+            if entry.level != level {
+                level = entry.level;
+                row = 0;
+                out.joint_space[level] = entry.task.is_joint_space();
+            }
+            let m = entry.task.dim();
+            tel.task_levels[k] = level;
+            if entry.task.is_joint_space() {
+                let e = &mut self.scratch[..m];
+                let mut j = out.jacobians[level].view_mut((0, 0), (0, nq));
+                entry.task.compute(ctx, e, &mut j);
+                tel.task_error_norms[k] = norm(e);
+                tel.task_rows[k] = 0;
+                let dst = &mut out.errors[level][..m];
+                for (d, x) in dst.iter_mut().zip(e.iter()) {
+                    let mut v = x * entry.gain;
+                    if entry.weight != 1.0 {
+                        v *= entry.weight;
+                    }
+                    // The level's first task is copied, so that one task alone is exact.
+                    *d = if row == 0 { v } else { *d + v };
+                }
+                row = m;
+            } else {
+                let e = &mut out.errors[level][row..row + m];
+                let mut j = out.jacobians[level].view_mut((row, 0), (m, nq));
+                entry.task.compute(ctx, e, &mut j);
+                match entry.role {
+                    Some(Role::FeetPose) => tel.relative_feet_pose_error.copy_from_slice(&e[..6]),
+                    Some(Role::Com) => tel.com_error.copy_from_slice(&e[..3]),
+                    Some(Role::BodyOrientation) => {
+                        tel.body_orientation_error.copy_from_slice(&e[..3])
+                    }
+                    None => {}
+                }
+                tel.task_errors[k][..m].copy_from_slice(e);
+                tel.task_rows[k] = m;
+                tel.task_error_norms[k] = norm(e);
+                e.iter_mut().for_each(|x| *x *= entry.gain);
+                if feedforward {
+                    let ff = &mut self.feedforward[..m];
+                    entry.task.feedforward(ctx.targets, next, ff);
+                    e.iter_mut().zip(ff.iter()).for_each(|(x, f)| *x += f);
+                }
+                if entry.weight != 1.0 {
+                    e.iter_mut().for_each(|x| *x *= entry.weight);
+                    j.iter_mut().for_each(|x| *x *= entry.weight);
+                }
+                row += m;
+            }
+            out.rows[level] = row;
+        }
+        tel.stack_len = self.tasks.len();
+        tel.level_count = self.levels.len();
+    }
+}
+
+fn norm(e: &[f64]) -> f64 {
+    e.iter().map(|x| x * x).sum::<f64>().sqrt()
+}

@@ -1,0 +1,71 @@
+//! Posture: chosen joints held at target values, e.g. an arm kept still at
+//! some level of the stack (the joint-space attraction of eq. 9 without the
+//! range scaling of eq. 10).
+
+use nalgebra::DMatrixViewMut;
+
+use super::{Task, TaskContext, MAX_TASK_DIM};
+
+/// Drives joints `joints` to `target` (rad or m, in that order).
+///
+/// With at most [`MAX_TASK_DIM`] joints it is an operational task (its
+/// Jacobian selects those joints) and may sit at any level; over every joint
+/// it is joint-space and closes the stack (eq. 26).
+#[derive(Debug, Clone)]
+pub struct PostureTask {
+    /// Model indices of the joints held.
+    pub joints: Vec<usize>,
+    /// Their targets, one per entry of `joints`.
+    pub target: Vec<f64>,
+    joint_space: bool,
+}
+
+impl PostureTask {
+    /// An operational posture of at most [`MAX_TASK_DIM`] joints; `None` when
+    /// the lists differ in length, are empty or too long.
+    pub fn new(joints: Vec<usize>, target: Vec<f64>) -> Option<Self> {
+        let ok = joints.len() == target.len() && (1..=MAX_TASK_DIM).contains(&joints.len());
+        ok.then_some(PostureTask {
+            joints,
+            target,
+            joint_space: false,
+        })
+    }
+
+    /// A joint-space posture over all `target.len()` joints, in model order.
+    pub fn all_joints(target: Vec<f64>) -> Self {
+        PostureTask {
+            joints: (0..target.len()).collect(),
+            target,
+            joint_space: true,
+        }
+    }
+}
+
+impl Task for PostureTask {
+    fn dim(&self) -> usize {
+        self.joints.len()
+    }
+
+    fn is_joint_space(&self) -> bool {
+        self.joint_space
+    }
+
+    /// e_r = target_r - q[joints_r]; the Jacobian row r is the unit row of that joint.
+    fn compute(
+        &mut self,
+        ctx: &TaskContext,
+        error: &mut [f64],
+        jacobian: &mut DMatrixViewMut<f64>,
+    ) {
+        for (r, (&j, &t)) in self.joints.iter().zip(&self.target).enumerate() {
+            error[r] = t - ctx.q[j];
+        }
+        if !self.joint_space {
+            jacobian.fill(0.0);
+            for (r, &j) in self.joints.iter().enumerate() {
+                jacobian[(r, j)] = 1.0;
+            }
+        }
+    }
+}
