@@ -33,6 +33,7 @@ from ._wbc import (
     Model,
     ModelError,
     StepError,
+    TaskHandle,
     __version__,
 )
 
@@ -46,6 +47,7 @@ __all__ = [
     "Model",
     "ModelError",
     "StepError",
+    "TaskHandle",
     "__version__",
 ]
 

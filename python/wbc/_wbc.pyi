@@ -18,6 +18,7 @@ __all__ = [
     "Model",
     "ModelError",
     "StepError",
+    "TaskHandle",
     "__version__",
 ]
 
@@ -171,8 +172,11 @@ class ControllerConfig:
 
     @property
     def gains(self) -> dict[str, float]:
-        """Task gains: ``relative_feet_pose``, ``com``, ``body_orientation``,
-        ``joint_limits``, each in [0, 1] (share of the error closed per period).
+        """The ``[gains]`` of the paper's four task kinds: ``relative_feet_pose``,
+        ``com``, ``body_orientation``, ``joint_limits``, each in [0, 1] (share of
+        the error closed per period): the gain of a ``[[stack]]`` task of that kind
+        (``relative_frame_pose``, ``com``, ``orientation``, ``joint_limits``) that
+        sets none.
 
         Setting takes a mapping of some or all of them; an unknown name or a value
         outside [0, 1] raises ``ConfigError``.
@@ -288,13 +292,26 @@ class Controller:
         ``stabilizer_enabled``, ``zmp_error``, ``stabilizer_u`` (2,),
         ``com_correction``, ``tilt`` (3,), ``stabilizer_fade``;
         ``relative_feet_pose_error`` (6,), ``com_error``, ``body_orientation_error``
-        (3,); ``task_error_norms`` (``stack_len``,), ``stack_len``, ``task_names``;
+        (3,) (the configured stack's first task of each of those kinds); per task,
+        in stack order: ``task_errors`` (list of ``stack_len`` arrays, the error
+        before its gain; empty for a joint-space task), ``task_error_norms``
+        (``stack_len``,), ``task_levels`` (list of ints); ``stack_len``,
+        ``level_count``, ``task_names``;
         ``mx``, ``my``, ``mx_min``, ``my_min`` (NaN when unknown); ``clamped``,
         ``max_joint_step``; ``q_outside_limits`` (joints measured beyond their limits).
         """
 
     def levels(self) -> list[dict[str, Any]]:
-        """The stack, highest priority first: ``{"name", "dim", "gain"}`` per level."""
+        """The stack's levels, highest priority first: ``{"name", "dim", "tasks"}``
+        per level (``dim`` its rows, ``tasks`` the names of its tasks)."""
+
+    def tasks(self) -> list[dict[str, Any]]:
+        """The stack's tasks in stack order (that of the telemetry and the logs):
+        ``{"name", "level", "dim", "gain", "weight"}`` per task."""
+
+    @property
+    def model(self) -> Model:
+        """The robot model, shared with the controller (its own workspace beside)."""
 
     @property
     def task_names(self) -> list[str]:
@@ -366,6 +383,40 @@ class Controller:
         (4, 4), the CoM (3,), the body orientation (3, 3). Raises ``ConfigError``
         for a wrong shape, a non-finite value or a matrix that is not a rotation."""
 
+    def insert_task(
+        self,
+        index: int,
+        kind: Literal[
+            "relative_frame_pose",
+            "com",
+            "orientation",
+            "frame_pose",
+            "frame_position",
+            "frame_orientation",
+            "posture",
+            "joint_limits",
+        ],
+        name: str,
+        frame: str | None = None,
+        joints: list[str] | None = None,
+        target: npt.ArrayLike | None = None,
+        gain: float = 0.05,
+        weight: float = 1.0,
+    ) -> TaskHandle:
+        """Inserts a task of ``kind`` (the ``[[stack]]`` kinds) as a new level at
+        ``index`` (0 = highest priority; at most before the closing joint-space
+        level, which a joint-space task joins instead) and returns its handle.
+        ``frame`` and ``joints`` as in ``[[stack]]``; ``target`` as
+        ``TaskHandle.target`` (required by the frame kinds and a posture);
+        ``gain`` in [0, 1]; ``weight`` > 0.
+
+        Raises ``ConfigError`` for an unknown kind, frame or joint, a name already
+        in the stack, a full stack or a refused value.
+        """
+
+    def task(self, name: str) -> TaskHandle:
+        """The handle of the task ``name``; ``KeyError`` when there is none."""
+
     def insert_frame_task(
         self,
         index: int,
@@ -374,22 +425,47 @@ class Controller:
         kind: Literal["pose", "position", "orientation"] = "pose",
         target: npt.ArrayLike | None = None,
         gain: float = 0.05,
-    ) -> None:
-        """Inserts a frame task at ``index`` (0 = highest priority; the joint-limits
-        level stays last). ``target``: the (4, 4) placement of ``frame`` in the
-        right-foot frame (required); ``gain`` in [0, 1].
-
-        Raises ``ConfigError`` for an unknown frame or kind, a name already in the
-        stack, a full stack or a refused value.
-        """
+    ) -> TaskHandle:
+        """``insert_task`` of kind ``frame_<kind>``: ``target`` the (4, 4)
+        placement of ``frame`` in the right-foot frame (required)."""
 
     def set_frame_task_target(self, name: str, target: npt.ArrayLike) -> None:
         """Changes the (4, 4) target of the frame task ``name``; ``KeyError`` when
         there is none of that name."""
 
     def set_task_gain(self, name: str, gain: float) -> None:
-        """Changes the gain (in [0, 1]) of the level ``name``; ``KeyError`` for an
+        """Changes the gain (in [0, 1]) of the task ``name``; ``KeyError`` for an
         unknown name, ``ConfigError`` for a refused gain."""
+
+@final
+class TaskHandle:
+    """A task of a controller's stack (``Controller.insert_task``,
+    ``Controller.task``): its gain and target, changed between steps."""
+
+    @property
+    def name(self) -> str:
+        """The task's name in the stack, the telemetry and the logs."""
+
+    @property
+    def level(self) -> int:
+        """Its level, 0 the highest priority."""
+
+    @property
+    def gain(self) -> float:
+        """Share of its error closed per period, in [0, 1]; ``ConfigError`` outside."""
+
+    @gain.setter
+    def gain(self, gain: float) -> None: ...
+    @property
+    def target(self) -> _F64Array | None:
+        """What the task tracks, right-foot frame: a (4, 4) placement (frame kinds,
+        relative_frame_pose), a (3,) CoM, a (3, 3) rotation (orientation), one
+        value per joint (posture), the comfort posture (joint_limits). ``None``
+        for a reference-driven kind tracking the reference; setting ``None``
+        gives it back to the reference."""
+
+    @target.setter
+    def target(self, target: npt.ArrayLike | None) -> None: ...
 
 @final
 class McapLogger:

@@ -21,7 +21,8 @@ TELEMETRY_KEYS = {
     "zmp_desired", "zmp_measured", "zmp", "normal_force", "in_contact",
     "stabilizer_enabled", "zmp_error", "stabilizer_u", "com_correction", "tilt",
     "stabilizer_fade", "relative_feet_pose_error", "com_error",
-    "body_orientation_error", "task_error_norms", "stack_len", "task_names",
+    "body_orientation_error", "task_errors", "task_error_norms", "task_levels",
+    "stack_len", "level_count", "task_names",
     "mx", "my", "mx_min", "my_min", "clamped", "max_joint_step", "q_outside_limits",
 }  # fmt: skip
 
@@ -273,7 +274,7 @@ def test_frame_task(hoap3: wbc.Model, ctrl: wbc.Controller) -> None:
     assert abs(reached[2, 3] - target[2, 3]) < abs(hand[2, 3] - target[2, 3])
     ctrl.set_frame_task_target("hand", hand)
     ctrl.set_task_gain("hand", 0.1)
-    assert ctrl.levels()[3]["gain"] == 0.1
+    assert ctrl.tasks()[3]["gain"] == 0.1 and ctrl.task("hand").gain == 0.1
     with pytest.raises(KeyError):
         ctrl.set_frame_task_target("com", hand)
     with pytest.raises(KeyError):
@@ -288,6 +289,87 @@ def test_frame_task(hoap3: wbc.Model, ctrl: wbc.Controller) -> None:
         ctrl.insert_frame_task(0, "other", frame, target=hand, gain=2.0)
     with pytest.raises(TypeError):
         ctrl.insert_frame_task(0, "other", frame)
+
+
+def test_tasks_of_every_kind_are_inserted_with_a_handle(
+    hoap3: wbc.Model, ctrl: wbc.Controller
+) -> None:
+    q = run(ctrl, rest(ctrl), 5)
+    hand = hoap3.frame_placement(q, "R_HAND", "R_FOOT")
+    left = hoap3.frame_placement(q, "L_FOOT", "R_FOOT")
+    arm = ["CHEST_R_SFE_joint", "R_SFE_R_SAA_joint"]
+    handles = [
+        ctrl.insert_task(0, "frame_position", "hand", frame="R_HAND", target=hand, gain=0.02),
+        ctrl.insert_task(2, "relative_frame_pose", "feet2", frame="L_FOOT", target=left),
+        ctrl.insert_task(4, "com", "com2", gain=0.01),
+        ctrl.insert_task(5, "orientation", "head", frame="WAIST"),
+        ctrl.insert_task(6, "posture", "arm", joints=arm, target=[0.9, -0.5], weight=2.0),
+        ctrl.insert_task(0, "joint_limits", "limits2", gain=0.005),
+    ]
+    names = [t["name"] for t in ctrl.tasks()]
+    assert names == [
+        "hand", "relative_feet_pose", "feet2", "com", "com2", "head", "arm",
+        "body_orientation", "joint_limits", "limits2",
+    ]  # fmt: skip
+    # A joint-space task joins the closing level.
+    assert ctrl.levels()[-1]["tasks"] == ["joint_limits", "limits2"]
+    assert handles[-1].level == len(ctrl.levels()) - 1
+    assert ctrl.tasks()[6]["weight"] == 2.0
+    for k in range(200):
+        q = ctrl.step(q, FORCES, (5 + k) * DT)
+        assert_within_limits(hoap3, q)
+    tel = ctrl.telemetry()
+    assert tel["stack_len"] == 10 and tel["task_names"] == names
+    assert [len(e) for e in tel["task_errors"]] == [3, 6, 6, 3, 3, 3, 2, 3, 0, 0]
+    assert tel["task_levels"][-2:] == [tel["level_count"] - 1] * 2
+    # Targets: read back, changed, and given back to the reference.
+    np.testing.assert_allclose(handles[0].target, hand)
+    np.testing.assert_allclose(handles[4].target, [0.9, -0.5])
+    assert handles[2].target is None
+    handles[2].target = [0.0, 0.0, 0.2]
+    np.testing.assert_allclose(handles[2].target, [0.0, 0.0, 0.2])
+    handles[2].target = None
+    assert handles[2].target is None
+    handles[3].target = np.eye(3)
+    assert handles[3].target.shape == (3, 3)
+    assert handles[5].target.shape == (ctrl.nq,)
+    handles[0].gain = 0.1
+    assert ctrl.task("hand").gain == 0.1
+    with pytest.raises(wbc.ConfigError, match="gain"):
+        handles[0].gain = 1.5
+    with pytest.raises(wbc.ConfigError, match="rotation"):
+        handles[3].target = np.ones((3, 3))
+    with pytest.raises(wbc.ConfigError, match="target"):
+        handles[4].target = [1.0, 2.0, 3.0]
+    with pytest.raises(wbc.ConfigError, match="unknown task kind 'twist'"):
+        ctrl.insert_task(0, "twist", "x")  # type: ignore[arg-type]
+    with pytest.raises(wbc.ConfigError, match="task.joints.*unknown joint"):
+        ctrl.insert_task(0, "posture", "x", joints=["NOPE"], target=[0.0])
+    with pytest.raises(wbc.ConfigError, match="target"):
+        ctrl.insert_task(0, "frame_pose", "x", frame="R_HAND")
+    assert "x" not in ctrl.task_names
+    with pytest.raises(KeyError):
+        ctrl.task("nope")
+    # The model is the controller's, shared.
+    assert ctrl.model.nq == ctrl.nq
+
+
+def test_a_stack_declared_in_toml(hoap3: wbc.Model) -> None:
+    text = HOAP3_TOML.read_text().replace(
+        'tasks = [{ kind = "orientation", frame = "WAIST" }]',
+        'tasks = [{ kind = "orientation", frame = "WAIST" }, '
+        '{ kind = "frame_position", name = "hand", frame = "R_HAND", '
+        "target = [0.05, -0.1, 0.25], gain = 0.01, weight = 0.5 }]",
+    )
+    ctrl = wbc.Controller(hoap3, wbc.ControllerConfig.from_toml_string(text))
+    assert ctrl.task_names == [
+        "relative_feet_pose", "com", "body_orientation", "hand", "joint_limits",
+    ]  # fmt: skip
+    assert ctrl.levels()[2] == {"name": "body_orientation", "dim": 6,
+                                "tasks": ["body_orientation", "hand"]}  # fmt: skip
+    bad = text.replace('frame = "R_HAND"', 'frame = "R_HANDD"')
+    with pytest.raises(wbc.ConfigError, match=r"stack\[2\]\.tasks\[1\]\.frame.*did you mean 'R_HAND'"):
+        wbc.Controller(hoap3, wbc.ControllerConfig.from_toml_string(bad))
 
 
 # --- configuration ----------------------------------------------------------

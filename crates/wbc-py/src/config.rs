@@ -101,9 +101,10 @@ impl PyControllerConfig {
         self.inner.dt
     }
 
-    /// Task gains by name: relative_feet_pose, com, body_orientation, joint_limits
-    /// (each in [0, 1], the share of the error closed per period). Setting takes a
-    /// mapping of some or all of them.
+    /// The `[gains]` of the paper's four task kinds: relative_feet_pose, com,
+    /// body_orientation, joint_limits (each in [0, 1], the share of the error
+    /// closed per period), the gain of a `[[stack]]` task of that kind that sets
+    /// none. Setting takes a mapping of some or all of them.
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);

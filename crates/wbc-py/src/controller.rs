@@ -8,14 +8,16 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use wbc_core::config::TaskConfig;
 use wbc_core::reference::{AnyReference, ReferenceSample, StanceReference, WalkParams};
-use wbc_core::task::{FrameTask, FrameTaskKind};
+use wbc_core::task::{BuildContext, TaskRegistry};
 use wbc_core::{Controller, ReferenceRequest, Telemetry};
 
 use crate::config::PyControllerConfig;
 use crate::convert::{fixed, matrix, real_array, shape_string, vector, Real};
 use crate::errors::{config_error, detached, guarded, internal_error, invalid, step_error};
 use crate::model::PyModel;
+use crate::task::{set_target, PyTaskHandle, Typed};
 
 /// The controller and what the bindings keep beside it.
 pub(crate) struct Inner {
@@ -24,9 +26,10 @@ pub(crate) struct Inner {
     pub(crate) last_q: Vec<f64>,
 }
 
-/// The whole-body controller (Galdeano et al. 2021): the four-level stack
-/// (relative feet pose, CoM, body orientation, joint limits) with the ZMP
-/// stabilizer, all in the right-foot frame.
+/// The whole-body controller (Galdeano et al. 2021): the stack of the
+/// configuration (by default the paper's four levels: relative feet pose,
+/// CoM, body orientation, joint limits) with the ZMP stabilizer, all in the
+/// right-foot frame.
 ///
 /// Calls on one controller are serialised; the GIL is released during `step`.
 #[pyclass(name = "Controller", module = "wbc", frozen)]
@@ -63,7 +66,7 @@ fn array2<'py, const R: usize, const C: usize>(
 
 /// A rotation from 9 row-major values; `ConfigError` for `field` unless orthonormal
 /// with determinant 1 (to 1e-6).
-fn rotation(field: &str, v: &[f64]) -> PyResult<UnitQuaternion<f64>> {
+pub(crate) fn rotation(field: &str, v: &[f64]) -> PyResult<UnitQuaternion<f64>> {
     let m = Matrix3::from_row_slice(v);
     let off = (m.transpose() * m - Matrix3::identity()).abs().max();
     if off > 1e-6 || (m.determinant() - 1.0).abs() > 1e-6 {
@@ -78,7 +81,7 @@ fn rotation(field: &str, v: &[f64]) -> PyResult<UnitQuaternion<f64>> {
 }
 
 /// A rigid placement from a 4x4 homogeneous matrix; `ConfigError` for `field`.
-fn placement(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Isometry3<f64>> {
+pub(crate) fn placement(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Isometry3<f64>> {
     let v = fixed(obj, field, &[4, 4]).map_err(|e| to_config(obj.py(), e))?;
     if v[12..16] != [0.0, 0.0, 0.0, 1.0] {
         return Err(invalid(field, "last row must be [0, 0, 0, 1]"));
@@ -93,7 +96,7 @@ fn placement(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Isometry3<f64>> {
 
 /// A shape or finiteness `ValueError` of a parameter becomes a `ConfigError`;
 /// a `TypeError` stays one.
-fn to_config(py: Python<'_>, e: PyErr) -> PyErr {
+pub(crate) fn to_config(py: Python<'_>, e: PyErr) -> PyErr {
     if e.is_instance_of::<PyValueError>(py) {
         crate::errors::config_message(e.value(py).to_string())
     } else {
@@ -135,6 +138,12 @@ fn telemetry_dict<'py>(
     )?;
     let n = t.stack_len.min(t.task_error_norms.len());
     d.set_item("task_error_norms", vector(py, &t.task_error_norms[..n]))?;
+    let errors: Vec<_> = (0..n)
+        .map(|k| vector(py, &t.task_errors[k][..t.task_rows[k]]))
+        .collect();
+    d.set_item("task_errors", errors)?;
+    d.set_item("task_levels", t.task_levels[..n].to_vec())?;
+    d.set_item("level_count", t.level_count)?;
     d.set_item("stack_len", t.stack_len)?;
     d.set_item("task_names", task_names)?;
     d.set_item("mx", t.mx)?;
@@ -158,18 +167,6 @@ fn sample_dict<'py>(py: Python<'py>, s: &ReferenceSample) -> PyResult<Bound<'py,
     Ok(d)
 }
 
-fn frame_kind(kind: &str) -> PyResult<FrameTaskKind> {
-    match kind {
-        "pose" => Ok(FrameTaskKind::Pose),
-        "position" => Ok(FrameTaskKind::Position),
-        "orientation" => Ok(FrameTaskKind::Orientation),
-        other => Err(invalid(
-            "kind",
-            format!("'{other}' is not one of 'pose', 'position', 'orientation'"),
-        )),
-    }
-}
-
 #[pymethods]
 impl PyController {
     /// Builds the controller for `model` with `config`; raises `wbc.ConfigError`
@@ -181,7 +178,7 @@ impl PyController {
         model: PyRef<'_, PyModel>,
         config: PyRef<'_, PyControllerConfig>,
     ) -> PyResult<PyController> {
-        let model = model.core().clone();
+        let model = model.shared();
         let config = config.inner.clone();
         let ctrl = detached(py, || Controller::new(model, config), config_error)?;
         let joint_names = ctrl.model().joint_names().to_vec();
@@ -287,18 +284,47 @@ impl PyController {
         telemetry_dict(py, &t, names)
     }
 
-    /// The stack, highest priority first: a dict per level with `name`, `dim`, `gain`.
+    /// The stack's levels, highest priority first: a dict per level with
+    /// `name`, `dim` (its rows; nq for the closing joint-space level) and
+    /// `tasks` (their names).
     fn levels<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let inner = self.lock();
+        let stack = inner.ctrl.stack();
+        stack
+            .levels()
+            .iter()
+            .enumerate()
+            .map(|(l, name)| {
+                let tasks: Vec<_> = stack.tasks().iter().filter(|t| t.level() == l).collect();
+                let d = PyDict::new(py);
+                d.set_item("name", name)?;
+                let dim = match tasks.first() {
+                    Some(t) if t.task().is_joint_space() => t.task().dim(),
+                    _ => tasks.iter().map(|t| t.task().dim()).sum(),
+                };
+                d.set_item("dim", dim)?;
+                d.set_item("tasks", tasks.iter().map(|t| t.name()).collect::<Vec<_>>())?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// The stack's tasks in stack order (the order of telemetry and logs): a
+    /// dict per task with `name`, `level`, `dim`, `gain`, `weight`.
+    fn tasks<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let inner = self.lock();
         inner
             .ctrl
-            .levels()
+            .stack()
+            .tasks()
             .iter()
-            .map(|l| {
+            .map(|t| {
                 let d = PyDict::new(py);
-                d.set_item("name", l.task.name())?;
-                d.set_item("dim", l.task.dim())?;
-                d.set_item("gain", l.gain)?;
+                d.set_item("name", t.name())?;
+                d.set_item("level", t.level())?;
+                d.set_item("dim", t.task().dim())?;
+                d.set_item("gain", t.gain())?;
+                d.set_item("weight", t.weight())?;
                 Ok(d)
             })
             .collect()
@@ -464,78 +490,157 @@ impl PyController {
         )))
     }
 
-    /// Inserts a frame task at `index` (0 = highest priority; the joint-limits
-    /// level stays last). `kind`: "pose" (6 rows), "position" or "orientation"
-    /// (3 rows); `target`: the 4x4 placement of `frame` in the right-foot frame;
-    /// `gain` in [0, 1]. Raises `wbc.ConfigError` for an unknown frame, a name
-    /// already in the stack, or a refused value.
+    /// Inserts a task of `kind` as a new level at `index` (0 = highest
+    /// priority; at most before the closing joint-space level, which a
+    /// joint-space task joins instead) and returns its handle. `kind`: one of
+    /// the `[[stack]]` kinds (relative_frame_pose, com, orientation,
+    /// frame_pose, frame_position, frame_orientation, posture, joint_limits);
+    /// `frame` and `joints` as in `[[stack]]`; `target` as `TaskHandle.target`
+    /// (required by the frame kinds and by a posture); `gain` in [0, 1];
+    /// `weight` > 0. Raises `wbc.ConfigError` naming the refused argument.
+    #[pyo3(
+        signature = (index, kind, name, frame=None, joints=None, target=None, gain=Real(0.05), weight=Real(1.0)),
+        text_signature = "($self, index, kind, name, frame=None, joints=None, target=None, gain=0.05, weight=1.0)"
+    )]
+    #[allow(clippy::too_many_arguments)]
+    fn insert_task(
+        slf: &Bound<'_, Self>,
+        index: usize,
+        kind: &str,
+        name: &str,
+        frame: Option<String>,
+        joints: Option<Vec<String>>,
+        target: Option<&Bound<'_, PyAny>>,
+        gain: Real,
+        weight: Real,
+    ) -> PyResult<PyTaskHandle> {
+        let py = slf.py();
+        let this = slf.get();
+        let mut inner = this.lock();
+        let ctrl = &mut inner.ctrl;
+        let spec = TaskConfig {
+            frame,
+            joints,
+            ..TaskConfig::new(kind)
+        };
+        let model = std::sync::Arc::clone(ctrl.shared_model());
+        let ctx = BuildContext {
+            model: &model,
+            config: ctrl.config(),
+            task: &spec,
+            path: "task",
+        };
+        let task = TaskRegistry::builtin().build(&ctx).map_err(config_error)?;
+        let id = ctrl
+            .stack_mut()
+            .insert_boxed(index, name, task, gain.0, weight.0)
+            .map_err(config_error)?;
+        let Some((_, typed)) = Typed::of(ctrl, name) else {
+            return Err(invalid("kind", format!("'{kind}' has no handle")));
+        };
+        let needs_target = matches!(typed, Typed::Frame(_) | Typed::Posture(_));
+        if target.is_some() || needs_target {
+            if let Err(e) = set_target(ctrl, typed, name, py, target) {
+                // Not half inserted: the stack is as it was.
+                ctrl.stack_mut().remove(id);
+                return Err(e);
+            }
+        }
+        Ok(PyTaskHandle {
+            ctrl: slf.clone().unbind(),
+            id,
+            typed,
+            name: name.to_string(),
+        })
+    }
+
+    /// The handle of task `name` of the stack; `KeyError` when there is none.
+    fn task(slf: &Bound<'_, Self>, name: &str) -> PyResult<PyTaskHandle> {
+        let inner = slf.get().lock();
+        let (id, typed) = Typed::of(&inner.ctrl, name)
+            .ok_or_else(|| PyKeyError::new_err(format!("no task named '{name}'")))?;
+        Ok(PyTaskHandle {
+            ctrl: slf.clone().unbind(),
+            id,
+            typed,
+            name: name.to_string(),
+        })
+    }
+
+    /// `insert_task` for a frame task: `kind` "pose" (6 rows), "position" or
+    /// "orientation" (3 rows); `target` the 4x4 placement of `frame` in the
+    /// right-foot frame.
     #[pyo3(
         signature = (index, name, frame, kind="pose", target=None, gain=Real(0.05)),
         text_signature = "($self, index, name, frame, kind='pose', target=None, gain=0.05)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn insert_frame_task(
-        &self,
+        slf: &Bound<'_, Self>,
         index: usize,
         name: &str,
         frame: &str,
         kind: &str,
         target: Option<&Bound<'_, PyAny>>,
         gain: Real,
-    ) -> PyResult<()> {
-        let gain = gain.0;
-        let kind = frame_kind(kind)?;
-        let target = target
-            .ok_or_else(|| PyTypeError::new_err("insert_frame_task() needs a target (4x4)"))?;
-        let target = placement("target", target)?;
-        let mut inner = self.lock();
-        let ctrl = &mut inner.ctrl;
-        let id = ctrl.model().frame(frame).map_err(|e| {
-            config_error(wbc_core::ConfigError::UnknownFrame {
-                field: "frame".into(),
-                frame: frame.into(),
-                hint: e.hint,
-            })
-        })?;
-        if ctrl.levels().iter().any(|l| l.task.name() == name) {
+    ) -> PyResult<PyTaskHandle> {
+        if !["pose", "position", "orientation"].contains(&kind) {
             return Err(invalid(
-                &format!("task '{name}'"),
-                "a task of this name is already in the stack",
+                "kind",
+                format!("'{kind}' is not one of 'pose', 'position', 'orientation'"),
             ));
         }
-        let nq = ctrl.model().nq();
-        let task = FrameTask::new(name, id, kind, target, nq);
-        ctrl.insert_task(index, Box::new(task), gain)
-            .map_err(config_error)
+        let target = target
+            .ok_or_else(|| PyTypeError::new_err("insert_frame_task() needs a target (4x4)"))?;
+        Self::insert_task(
+            slf,
+            index,
+            &format!("frame_{kind}"),
+            name,
+            Some(frame.to_string()),
+            None,
+            Some(target),
+            gain,
+            Real(1.0),
+        )
     }
 
     /// Changes the target (4x4, right-foot frame) of the frame task `name`;
     /// `KeyError` when there is no frame task of that name.
-    fn set_frame_task_target(&self, name: &str, target: &Bound<'_, PyAny>) -> PyResult<()> {
-        let target = placement("target", target)?;
+    fn set_frame_task_target(
+        &self,
+        py: Python<'_>,
+        name: &str,
+        target: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         let mut inner = self.lock();
-        let task = inner
-            .ctrl
-            .level_mut(name)
-            .and_then(|l| l.task.as_any_mut().downcast_mut::<FrameTask>())
-            .ok_or_else(|| PyKeyError::new_err(format!("no frame task named '{name}'")))?;
-        task.target = target;
-        Ok(())
+        match Typed::of(&inner.ctrl, name) {
+            Some((_, typed @ Typed::Frame(_))) => {
+                set_target(&mut inner.ctrl, typed, name, py, Some(target))
+            }
+            _ => Err(PyKeyError::new_err(format!("no frame task named '{name}'"))),
+        }
     }
 
-    /// Changes the gain (in [0, 1]) of the level `name`; `KeyError` for an unknown name.
+    /// Changes the gain (in [0, 1]) of the task `name`; `KeyError` for an unknown name.
     fn set_task_gain(&self, name: &str, gain: Real) -> PyResult<()> {
-        let gain = gain.0;
-        if !(gain.is_finite() && (0.0..=1.0).contains(&gain)) {
-            return Err(invalid(&format!("task '{name}'"), "gain must be in [0, 1]"));
-        }
         let mut inner = self.lock();
-        let level = inner
+        let id = inner
             .ctrl
-            .level_mut(name)
+            .stack()
+            .id(name)
             .ok_or_else(|| PyKeyError::new_err(format!("no task named '{name}'")))?;
-        level.gain = gain;
-        Ok(())
+        inner
+            .ctrl
+            .stack_mut()
+            .set_gain(id, gain.0)
+            .map_err(config_error)
+    }
+
+    /// The robot model, shared with this controller (with a workspace of its own).
+    #[getter]
+    fn model(&self) -> PyModel {
+        PyModel::new(std::sync::Arc::clone(self.lock().ctrl.shared_model()))
     }
 
     fn __repr__(&self) -> String {
@@ -551,8 +656,5 @@ impl PyController {
 }
 
 pub(crate) fn task_names(ctrl: &Controller) -> Vec<String> {
-    ctrl.levels()
-        .iter()
-        .map(|l| l.task.name().to_owned())
-        .collect()
+    ctrl.stack().task_names().map(str::to_owned).collect()
 }

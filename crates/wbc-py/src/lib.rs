@@ -8,6 +8,7 @@ mod convert;
 mod errors;
 mod logger;
 mod model;
+mod task;
 
 use pyo3::prelude::*;
 
@@ -30,6 +31,7 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyModel>()?;
     m.add_class::<config::PyControllerConfig>()?;
     m.add_class::<controller::PyController>()?;
+    m.add_class::<task::PyTaskHandle>()?;
     m.add_class::<logger::PyMcapLogger>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,7 +1,7 @@
 //! `wbc.Model`: a robot model with its own kinematics workspace.
 
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{DMatrix, Matrix4, Vector3};
 use numpy::{PyArray1, PyArray2};
@@ -23,19 +23,21 @@ use crate::errors::{detached, kinematics_error, model_error, unknown_frame};
 /// several threads at once.
 #[pyclass(name = "Model", module = "wbc", frozen)]
 pub struct PyModel {
-    model: Model,
+    /// Shared, never copied, with the controllers built from it (its own workspace beside).
+    model: Arc<Model>,
     data: Mutex<Data>,
 }
 
 impl PyModel {
-    fn new(model: Model) -> PyModel {
+    pub(crate) fn new(model: impl Into<Arc<Model>>) -> PyModel {
+        let model = model.into();
         let data = Mutex::new(Data::new(&model));
         PyModel { model, data }
     }
 
-    /// The core model.
-    pub(crate) fn core(&self) -> &Model {
-        &self.model
+    /// The core model, shared.
+    pub(crate) fn shared(&self) -> Arc<Model> {
+        Arc::clone(&self.model)
     }
 
     fn frame_id(&self, name: &str) -> PyResult<FrameId> {
