@@ -87,7 +87,7 @@ impl StackTask {
 }
 
 /// Per level: its stacked error (gain-scaled, plus feedforward, weighted) and
-/// Jacobian, filled by [`Stack::evaluate`] for the solver; preallocated.
+/// Jacobian, filled by the stack each step for the solver; preallocated.
 #[derive(Debug, Clone)]
 pub struct LevelBuffers {
     pub(crate) errors: Vec<Vec<f64>>,
@@ -486,4 +486,73 @@ impl Stack {
 
 fn norm(e: &[f64]) -> f64 {
     e.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::TaskConfig;
+
+    fn hoap3() -> (Model, ControllerConfig) {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+        let model = Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model");
+        let cfg = ControllerConfig::from_toml_file(dir.join("hoap3.toml")).expect("config");
+        (model, cfg)
+    }
+
+    fn refused(edit: impl FnOnce(&mut ControllerConfig)) -> String {
+        let (model, mut cfg) = hoap3();
+        edit(&mut cfg);
+        match Stack::build(&model, &cfg, &TaskRegistry::builtin()) {
+            Ok(_) => panic!("accepted"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        let e = refused(|c| c.stack[1].tasks[0] = TaskConfig::new("comm"));
+        assert!(
+            e.contains("'stack[1].tasks[0].kind'") && e.contains("did you mean 'com'"),
+            "{e}"
+        );
+        let e = refused(|c| c.stack[0].tasks[0].frame = Some("L_FOT".into()));
+        assert!(
+            e.contains("'stack[0].tasks[0].frame': unknown frame 'L_FOT'; did you mean 'L_FOOT'"),
+            "{e}"
+        );
+        let e = refused(|c| c.stack[1].tasks[0].frame = Some("L_FOOT".into()));
+        assert!(
+            e.contains("'stack[1].tasks[0].frame'") && e.contains("no frame"),
+            "{e}"
+        );
+        let e = refused(|c| c.stack[2].tasks[0].gain = Some(1.5));
+        assert!(e.contains("'stack[2].tasks[0].gain'"), "{e}");
+        let e = refused(|c| c.stack[0].tasks.push(TaskConfig::new("com")));
+        assert!(e.contains("'stack[0]'") && e.contains("1 to 6 rows"), "{e}");
+        let e = refused(|c| c.stack.swap(2, 3));
+        assert!(e.contains("'stack[2]'") && e.contains("last level"), "{e}");
+        let e = refused(|c| {
+            c.stack[1].tasks.push(TaskConfig {
+                name: Some("com".into()),
+                ..TaskConfig::new("com")
+            })
+        });
+        assert!(e.contains("used twice"), "{e}");
+    }
+
+    #[test]
+    fn insertion_keeps_the_closing_level_last_and_handles_typed() {
+        let (model, cfg) = hoap3();
+        let mut stack = Stack::build(&model, &cfg, &TaskRegistry::builtin()).expect("stack");
+        let com = crate::task::ComTask::default();
+        let h = stack.insert(99, "com2", com, 0.1, 1.0).expect("insert");
+        let names: Vec<&str> = stack.task_names().collect();
+        assert_eq!(names[3..], ["com2", "joint_limits"]);
+        assert!(stack.task_mut(h).is_some());
+        assert!(stack.handle::<crate::task::PostureTask>("com2").is_none());
+        assert!(stack.remove(h.id()));
+        assert!(stack.task(h).is_none());
+        assert_eq!(stack.levels().len(), 4);
+    }
 }
