@@ -136,7 +136,7 @@ pub fn request(reference: &Reference) -> ReferenceRequest {
 
 /// Builds the controller with `reference` and the stabilizer switch.
 pub fn build(
-    model: Model,
+    model: impl Into<std::sync::Arc<Model>>,
     config: ControllerConfig,
     config_path: &Path,
     reference: &Reference,
@@ -154,14 +154,14 @@ pub fn build(
 /// stance, with the CoM at rest above the centre of the feet, so that a run
 /// starts without the transient of the first convergence.
 pub fn settled_posture(
-    model: &Model,
+    model: &std::sync::Arc<Model>,
     config: &ControllerConfig,
     config_path: &Path,
     steps: u64,
 ) -> Result<Vec<f64>, CliError> {
     let mut q = initial_posture(model);
     let mut ctrl = build(
-        model.clone(),
+        std::sync::Arc::clone(model),
         config.clone(),
         config_path,
         &Reference::Stance,

@@ -3,14 +3,16 @@
 //! error (exit code 3).
 
 use std::path::Path;
+use std::sync::Arc;
 
 use wbc_core::Model;
 
 use crate::exit::CliError;
 
-/// Loads a URDF model.
-pub fn load_model(path: &Path) -> Result<Model, CliError> {
+/// Loads a URDF model, to share between the controllers and the plants.
+pub fn load_model(path: &Path) -> Result<Arc<Model>, CliError> {
     Model::from_urdf_file(path)
+        .map(Arc::new)
         .map_err(|e| CliError::bad_input(format!("model {}: {e}", path.display())))
 }
 

@@ -145,10 +145,12 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::runtime(format!("plant: {e}")))?;
     let controller = control::build(model, cfg, &config_path, &reference, !args.no_stabilizer)?;
     let joint_names = controller.model().joint_names().to_vec();
+    let task_names: Vec<String> = controller.stack().task_names().map(String::from).collect();
+    let task_names: Vec<&str> = task_names.iter().map(String::as_str).collect();
 
     let mut telemetry = match &args.mcap {
         Some(path) => Some(
-            telemetry::start(path, &joint_names)
+            telemetry::start(path, &joint_names, &task_names)
                 .map_err(|e| CliError::runtime(format!("cannot start the MCAP log: {e}")))?,
         ),
         None => None,
@@ -239,9 +241,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                             sample.com_correction = tel.com_correction;
                             sample.tilt = tel.tilt;
                             sample.stabilizer_enabled = tel.stabilizer_enabled;
-                            sample.relative_feet_pose_error = tel.relative_feet_pose_error;
-                            sample.com_error = tel.com_error;
-                            sample.body_orientation_error = tel.body_orientation_error;
+                            sample.tasks = *tel;
                             sample.margins = [tel.mx, tel.my, tel.mx_min, tel.my_min];
                         });
                     }

@@ -8,9 +8,7 @@ use std::sync::mpsc::{self, Receiver, SyncSender, TrySendError};
 use std::thread::JoinHandle;
 
 use wbc_core::log::{LogError, TelemetryLog};
-
-/// The tasks whose errors are logged, as the controller's telemetry holds them.
-pub const TASKS: [&str; 3] = ["relative_feet_pose", "com", "body_orientation"];
+use wbc_core::Telemetry;
 
 /// One step's telemetry; positions in the plant's ground frame.
 pub struct Sample {
@@ -28,9 +26,8 @@ pub struct Sample {
     pub com_correction: [f64; 3],
     pub tilt: [f64; 3],
     pub stabilizer_enabled: bool,
-    pub relative_feet_pose_error: [f64; 6],
-    pub com_error: [f64; 3],
-    pub body_orientation_error: [f64; 3],
+    /// The controller's telemetry, for the task errors (by task index).
+    pub tasks: Telemetry,
     /// Current and smallest margins (the controller's, section 2.2.3).
     pub margins: [f64; 4],
 }
@@ -52,9 +49,7 @@ impl Sample {
             com_correction: [0.0; 3],
             tilt: [0.0; 3],
             stabilizer_enabled: false,
-            relative_feet_pose_error: [0.0; 6],
-            com_error: [0.0; 3],
-            body_orientation_error: [0.0; 3],
+            tasks: Telemetry::default(),
             margins: [0.0; 4],
         }
     }
@@ -79,14 +74,7 @@ impl Sample {
             &self.tilt,
             self.stabilizer_enabled,
         )?;
-        log.task_errors(
-            t,
-            &[
-                &self.relative_feet_pose_error,
-                &self.com_error,
-                &self.body_orientation_error,
-            ],
-        )?;
+        log.stack_errors(t, &self.tasks)?;
         let [mx, my, mx_min, my_min] = self.margins;
         log.margins(t, mx, my, mx_min, my_min)
     }
@@ -145,9 +133,10 @@ impl TelemetryWriter {
 pub fn start(
     path: &Path,
     joint_names: &[String],
+    task_names: &[&str],
 ) -> Result<(TelemetrySender, TelemetryWriter), LogError> {
     let names: Vec<&str> = joint_names.iter().map(String::as_str).collect();
-    let mut log = TelemetryLog::create(path, &names, &TASKS)?;
+    let mut log = TelemetryLog::create(path, &names, task_names)?;
     // Log times are the wall clock at the start plus the loop's time.
     log.set_time_origin_ns(wbc_core::log::unix_now_ns());
     let nq = names.len();

@@ -11,6 +11,8 @@
 //! within [`CONTACT_HEIGHT`] of the ground. Only positions and yaw of the
 //! feet enter the ZMP model (the ground is flat; a tilt is seen as a bias).
 
+use std::sync::Arc;
+
 use nalgebra::{Isometry3, Point3, Vector3};
 use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::{ControllerConfig, Data, FrameId, KinematicsError, Model};
@@ -108,7 +110,7 @@ pub struct Measurement {
 
 /// The reduced plant's state.
 pub struct ReducedPlant {
-    model: Model,
+    model: Arc<Model>,
     data: Data,
     right: FrameId,
     left: FrameId,
@@ -139,7 +141,7 @@ fn yaw(iso: &Isometry3<f64>) -> f64 {
 impl ReducedPlant {
     /// The plant of `model` with the frames and sensors of `config`.
     pub fn new(
-        model: &Model,
+        model: &Arc<Model>,
         config: &ControllerConfig,
         disturbances: PlantDisturbances,
     ) -> Result<Self, ReducedError> {
@@ -174,7 +176,7 @@ impl ReducedPlant {
         Feet::new(probe(config.feet.left_fsr), probe(config.feet.right_fsr))?;
         Ok(Self {
             data: Data::new(model),
-            model: model.clone(),
+            model: Arc::clone(model),
             right: frame("frames.right_foot", &f.right_foot)?,
             left: frame("frames.left_foot", &f.left_foot)?,
             right_sensors: frame("frames.right_sensors", &f.right_sensors)?,
@@ -345,9 +347,9 @@ mod tests {
         );
     }
 
-    fn hoap3() -> (Model, ControllerConfig) {
+    fn hoap3() -> (Arc<Model>, ControllerConfig) {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        let model = Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model");
+        let model = Arc::new(Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model"));
         let cfg = ControllerConfig::from_toml_file(dir.join("hoap3.toml")).expect("config");
         (model, cfg)
     }

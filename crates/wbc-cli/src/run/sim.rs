@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use indicatif::ProgressBar;
@@ -17,9 +18,6 @@ use super::scenario::Scenario;
 use crate::control;
 use crate::exit::CliError;
 use crate::reference::Reference;
-
-/// The tasks whose errors are logged, as the telemetry holds them.
-pub const TASKS: [&str; 3] = ["relative_feet_pose", "com", "body_orientation"];
 
 /// What the runs are driven by, in the summary.
 pub const CONTROLLER: &str =
@@ -119,7 +117,7 @@ fn configure(scenario: &Scenario, config: &ControllerConfig) -> ControllerConfig
 /// Runs one scenario; writes `run.mcap` and `summary.json` into `dir`.
 pub fn simulate(
     scenario: &Scenario,
-    model: &Model,
+    model: &Arc<Model>,
     config: &ControllerConfig,
     dir: &Path,
     progress: &ProgressBar,
@@ -157,7 +155,8 @@ pub fn simulate(
 
     let mcap = dir.join("run.mcap");
     let joints: Vec<&str> = model.joint_names().iter().map(String::as_str).collect();
-    let mut log = TelemetryLog::create(&mcap, &joints, &TASKS)
+    let tasks: Vec<&str> = ctrl.stack().task_names().collect();
+    let mut log = TelemetryLog::create(&mcap, &joints, &tasks)
         .map_err(|e| io_error("cannot create the MCAP log", e))?;
     // Log times are the wall clock at the start plus the simulated time.
     log.set_time_origin_ns(wbc_core::log::unix_now_ns());
@@ -247,15 +246,7 @@ pub fn simulate(
             tel.stabilizer_enabled,
         )
         .map_err(log_err)?;
-        log.task_errors(
-            t,
-            &[
-                &tel.relative_feet_pose_error,
-                &tel.com_error,
-                &tel.body_orientation_error,
-            ],
-        )
-        .map_err(log_err)?;
+        log.stack_errors(t, tel).map_err(log_err)?;
         log.margins(t, mx, my, min_mx, min_my).map_err(log_err)?;
         done = k + 1;
         if k % 100 == 0 {
