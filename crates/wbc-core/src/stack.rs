@@ -168,7 +168,9 @@ impl Stack {
                 let gain = spec
                     .gain
                     .or(spec.default_gain(&config.gains))
-                    .unwrap_or(0.0);
+                    .ok_or_else(|| {
+                        ctx.invalid("gain", "required for this kind (share in [0, 1])")
+                    })?;
                 let id = stack.fresh_id();
                 stack.tasks.push(StackTask {
                     id,

@@ -144,8 +144,8 @@ pub(crate) fn validate(stack: &[LevelConfig], gains: &Gains) -> Result<(), Confi
         }
         for (t, task) in level.tasks.iter().enumerate() {
             let field = |k: &str| format!("stack[{l}].tasks[{t}].{k}");
+            // A gain the kind needs and lacks is refused once the kind is known.
             match task.gain.or(task.default_gain(gains)) {
-                None => return bad(field("gain"), "required for this kind (share in [0, 1])"),
                 Some(g) if !unit(g) => {
                     return bad(
                         field("gain"),
