@@ -33,6 +33,7 @@ from ._wbc import (
     Model,
     ModelError,
     StepError,
+    TaskHandle,
     __version__,
     centre_of_pressure,
 )
@@ -47,6 +48,7 @@ __all__ = [
     "Model",
     "ModelError",
     "StepError",
+    "TaskHandle",
     "__version__",
     "centre_of_pressure",
 ]

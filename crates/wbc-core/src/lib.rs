@@ -4,6 +4,7 @@
 //! Pinocchio's split: an immutable [`Model`] (from URDF), a preallocated
 //! [`Data`] workspace, and algorithms that write into it without allocating.
 
+pub mod active_set;
 pub mod com;
 pub mod config;
 pub mod controller;
@@ -13,8 +14,8 @@ pub mod exact_array;
 mod extra_frames;
 pub mod hierarchy;
 pub mod jacobian;
-mod joint_bounds;
 pub mod kinematics;
+pub mod limit;
 pub mod log;
 pub mod margins;
 pub mod model;
@@ -24,6 +25,7 @@ pub mod robot;
 pub mod so3;
 pub mod stabilizer;
 pub mod synthetic;
+pub mod stack;
 pub mod task;
 pub mod telemetry;
 pub mod urdf;
@@ -36,4 +38,5 @@ pub use error::{ModelError, UnknownFrame};
 pub use kinematics::KinematicsError;
 pub use model::{FrameId, JointKind, Link, Model};
 pub use robot::RobotDescription;
+pub use stack::{Stack, TaskHandle, TaskId};
 pub use telemetry::Telemetry;
