@@ -368,7 +368,9 @@ def test_a_stack_declared_in_toml(hoap3: wbc.Model) -> None:
     assert ctrl.levels()[2] == {"name": "body_orientation", "dim": 6,
                                 "tasks": ["body_orientation", "hand"]}  # fmt: skip
     bad = text.replace('frame = "R_HAND"', 'frame = "R_HANDD"')
-    with pytest.raises(wbc.ConfigError, match=r"stack\[2\]\.tasks\[1\]\.frame.*did you mean 'R_HAND'"):
+    with pytest.raises(
+        wbc.ConfigError, match=r"stack\[2\]\.tasks\[1\]\.frame.*did you mean 'R_HAND'"
+    ):
         wbc.Controller(hoap3, wbc.ControllerConfig.from_toml_string(bad))
 
 

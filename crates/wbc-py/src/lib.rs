@@ -8,8 +8,8 @@ mod convert;
 mod errors;
 mod logger;
 mod model;
-mod zmp;
 mod task;
+mod zmp;
 
 use pyo3::prelude::*;
 
