@@ -607,10 +607,11 @@ mod tests {
     fn the_humanoid_stands_on_flat_level_feet_with_its_com_between_them() {
         for n in [16, 25, 50, 100] {
             let (m, model) = load(Family::Humanoid, n);
-            // 3 + 0.5 + 6 + 2 x 6.9 (legs) + 2 x 2.5 (arms), + 0.8 with a neck.
+            // 3 + 0.5 + 6 + 2 x 6.9 (legs) + 2 x 2.5 (arms), + 0.8 with a neck;
+            // each mass is written with 6 decimals (an arm segment of 2.5 / 18 kg).
             let mass = 28.3 + if n % 2 == 1 { 0.8 } else { 0.0 };
             assert!(
-                (model.total_mass() - mass).abs() < 1e-9,
+                (model.total_mass() - mass).abs() < 1e-4,
                 "{n}: {}",
                 model.total_mass()
             );
