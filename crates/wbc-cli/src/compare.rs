@@ -81,7 +81,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let config_path = control::resolve_default(&args.config, control::DEFAULT_CONFIG);
     let model = inputs::load_model(&model_path)?;
     let cfg = inputs::check_config(&config_path)?;
-    let model = model
+    let model = std::sync::Arc::unwrap_or_clone(model)
         .with_extra_frames(&cfg.frames.extra)
         .map_err(|e| control::config_error(&config_path, &e))?;
     let q = control::initial_posture(&model, &cfg, &config_path)?;

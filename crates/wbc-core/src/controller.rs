@@ -63,7 +63,12 @@ impl Controller {
     ) -> Result<Self, ConfigError> {
         let model: Arc<Model> = model.into();
         config.validate()?;
-        let model = model.with_extra_frames(&config.frames.extra)?;
+        // Declared frames make a model of their own; without any, the caller's is shared.
+        let model = if config.frames.extra.is_empty() {
+            model
+        } else {
+            Arc::new(Arc::unwrap_or_clone(model).with_extra_frames(&config.frames.extra)?)
+        };
         let frame = |field: &str, name: &str| {
             model.frame(name).map_err(|e| ConfigError::UnknownFrame {
                 field: field.to_string(),

@@ -95,9 +95,7 @@ impl PyModel {
     /// (sole, sensor or body frames the URDF lacks); raises `wbc.ConfigError`
     /// naming the entry. Frames it already has, identically, are kept.
     fn with_frames(&self, config: &PyControllerConfig) -> PyResult<PyModel> {
-        let model = self
-            .model
-            .clone()
+        let model = Model::clone(&self.model)
             .with_extra_frames(&config.inner.frames.extra)
             .map_err(config_error)?;
         Ok(PyModel::new(model))

@@ -363,9 +363,15 @@ fn generic_config(
     ControllerConfig::from_toml_str(&text, "the generic configuration")
 }
 
-/// `control::initial_posture` with the manifest's joints set, clamped into the limits.
+/// Zero with the manifest's joints set, everything clamped into the limits.
 fn posture(model: &Model, set: &BTreeMap<String, f64>, what: &str) -> Result<Vec<f64>, CliError> {
-    let mut q = control::initial_posture(model);
+    let clamp = |v: f64, lo: f64, hi: f64| if lo <= hi { v.clamp(lo, hi) } else { v };
+    let mut q: Vec<f64> = model
+        .lower_limits()
+        .iter()
+        .zip(model.upper_limits())
+        .map(|(&lo, &hi)| clamp(0.0, lo, hi))
+        .collect();
     for (joint, &v) in set {
         let j = model.joint_index(joint).ok_or_else(|| {
             CliError::bad_input(format!(
@@ -470,7 +476,7 @@ fn prepare(args: &ScaleArgs, manifest_file: &Path) -> Result<Vec<Prepared>, CliE
         let model = if r.independent_mimic {
             load_without_mimic(&urdf)?
         } else {
-            inputs::load_model(&urdf)?
+            std::sync::Arc::unwrap_or_clone(inputs::load_model(&urdf)?)
         };
         let own = match &r.config {
             Some(c) => {
