@@ -51,7 +51,7 @@ impl Task for PostureTask {
         self.joint_space
     }
 
-    /// e_r = target_r - q[joints_r]; the Jacobian row r is the unit row of that joint.
+    /// `e_r = target_r - q[joints_r]`; the Jacobian row r is the unit row of that joint.
     fn compute(
         &mut self,
         ctx: &TaskContext,
