@@ -33,6 +33,7 @@ positions and velocities are those after the step. Call
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -582,17 +583,20 @@ class Plant:
 
     # ---------------------------------------------------------------- misc
 
-    def _body_id(self, name: str) -> int:
-        i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
+    def _id(self, kind: mujoco.mjtObj, count: int, what: str, name: str) -> int:
+        i = mujoco.mj_name2id(self.model, kind, name)
         if i < 0:
-            raise ValueError(f"no body named {name!r}")
+            names = [mujoco.mj_id2name(self.model, kind, k) or "" for k in range(count)]
+            close = difflib.get_close_matches(name, names, n=3)
+            hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
+            raise ValueError(f"no {what} named {name!r}{hint}")
         return i
 
+    def _body_id(self, name: str) -> int:
+        return self._id(mujoco.mjtObj.mjOBJ_BODY, self.model.nbody, "body", name)
+
     def _geom_id(self, name: str) -> int:
-        i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, name)
-        if i < 0:
-            raise ValueError(f"no geom named {name!r}")
-        return i
+        return self._id(mujoco.mjtObj.mjOBJ_GEOM, self.model.ngeom, "geom", name)
 
     def _moving_ancestor(self, body: int) -> int:
         """The body itself if a joint moves it, else its nearest ancestor that is."""

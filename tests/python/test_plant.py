@@ -90,6 +90,13 @@ def test_model_matches_urdf(plant: Hoap3Plant) -> None:
         )
 
 
+def test_an_unknown_body_is_answered_with_the_closest_names(plant: Hoap3Plant) -> None:
+    with pytest.raises(ValueError, match=r"no body named 'WAIS'; did you mean 'WAIST'"):
+        plant.frame_pose("WAIS")
+    with pytest.raises(ValueError, match=r"^no body named 'nothing like it'$"):
+        plant.frame_pose("nothing like it")
+
+
 def test_joint_order_mapping() -> None:
     names = sorted(REST_POSTURE)[::-1]
     p = Hoap3Plant(URDF, joint_names=names)
