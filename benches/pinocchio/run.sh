@@ -21,34 +21,11 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install --quiet pin cmeel-eigen cmeel-urdfdom-headers
 
-prefix="$("$venv/bin/python" -c 'import cmeel, pathlib; print(pathlib.Path(cmeel.__file__).parent.parent / "cmeel.prefix")' 2>/dev/null || true)"
-if [ ! -d "$prefix/include/pinocchio" ]; then
-    prefix="$(ls -d "$venv"/lib/python3*/site-packages/cmeel.prefix | head -n 1)"
-fi
-inc="$prefix/include"
-lib="$prefix/lib"
-export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-
-# Pinocchio's own compile definitions (from its CMake config), header-only
-# use of the algorithms so that -march=native applies to them; Eigen's
-# alignment pinned to 16 bytes to match the wheel's libraries.
-build="$here/build"
-mkdir -p "$build"
-exe="$build/fk_bench"
-if [ ! -x "$exe" ] || [ "$here/fk_bench.cpp" -nt "$exe" ]; then
-    echo "building $exe (about a minute)..." >&2
-    g++ -std=c++17 -O3 -march=native -DNDEBUG \
-        -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MALLOC_ALREADY_ALIGNED=1 \
-        -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
-        -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
-        -DPINOCCHIO_WITH_URDFDOM -DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3 \
-        -DPINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0 -DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0 \
-        -I"$inc" -I"$inc/eigen3" -I"$inc/urdfdom_headers" -I"$inc/urdfdom" \
-        "$here/fk_bench.cpp" -o "$exe" \
-        -L"$lib" -Wl,-rpath,"$lib" \
-        -lpinocchio_parsers -lpinocchio_default -lurdfdom_model \
-        -lboost_filesystem -lboost_serialization -lconsole_bridge
-fi
+# shellcheck source=benches/pinocchio/build.sh
+. "$here/build.sh"
+pinocchio_env "$venv"
+exe="$here/build/fk_bench"
+build_against_pinocchio "$here/fk_bench.cpp" "$exe"
 
 (cd "$repo" && cargo build --release --quiet -p wbc-cli)
 wbc="$repo/target/release/wbc"

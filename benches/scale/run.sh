@@ -30,36 +30,19 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install --quiet -r "$here/requirements.txt"
 
-prefix="$(ls -d "$venv"/lib/python3*/site-packages/cmeel.prefix | head -n 1)"
-inc="$prefix/include"
-lib="$prefix/lib"
-export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-EXAMPLE_ROBOT_DATA="$prefix/share/example-robot-data/robots"
+# shellcheck source=benches/pinocchio/build.sh
+. "$repo/benches/pinocchio/build.sh"
+pinocchio_env "$venv"
+EXAMPLE_ROBOT_DATA="$pinocchio_prefix/share/example-robot-data/robots"
 export EXAMPLE_ROBOT_DATA
 if [ ! -d "$EXAMPLE_ROBOT_DATA" ]; then
     echo "example-robot-data's robots not found at $EXAMPLE_ROBOT_DATA" >&2
     exit 3
 fi
 
-# Pinocchio's compile definitions (from its CMake config); the algorithms
-# header-only so that -march=native applies to them, Eigen's alignment pinned
-# to the wheel's.
-mkdir -p "$here/build" "$out"
+mkdir -p "$out"
 exe="$here/build/fk_scale"
-if [ ! -x "$exe" ] || [ "$here/fk_scale.cpp" -nt "$exe" ]; then
-    echo "building $exe (a minute or two)..." >&2
-    g++ -std=c++17 -O3 -march=native -DNDEBUG \
-        -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MALLOC_ALREADY_ALIGNED=1 \
-        -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
-        -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
-        -DPINOCCHIO_WITH_URDFDOM -DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3 \
-        -DPINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0 -DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0 \
-        -I"$inc" -I"$inc/eigen3" -I"$inc/urdfdom_headers" -I"$inc/urdfdom" \
-        "$here/fk_scale.cpp" -o "$exe" \
-        -L"$lib" -Wl,-rpath,"$lib" \
-        -lpinocchio_parsers -lpinocchio_default -lurdfdom_model \
-        -lboost_filesystem -lboost_serialization -lconsole_bridge
-fi
+build_against_pinocchio "$here/fk_scale.cpp" "$exe"
 
 if [ -n "${WBC:-}" ]; then
     wbc="$WBC"

@@ -155,17 +155,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let dt = ctrl.config().dt;
     let mut step_error = None;
     let mut step = |k: u64| {
-        let s = (k as f64 * 0.003).sin();
-        let forces = [
-            weight * (1.0 + 0.3 * s),
-            weight,
-            weight * (1.0 - 0.2 * s),
-            weight,
-            weight * (1.0 - 0.3 * s),
-            weight,
-            weight * (1.0 + 0.2 * s),
-            weight,
-        ];
+        let forces = control::bench_forces(weight, k);
         match ctrl.step(&qs, &forces, k as f64 * dt) {
             Ok(cmd) => qs.copy_from_slice(cmd),
             Err(e) => step_error = Some(e),

@@ -152,3 +152,19 @@ pub fn settled_posture(
     }
     Ok(q)
 }
+
+/// The benches' FSR readings at period `k`: `weight` (N) on each sensor,
+/// rocked toe to heel and side to side, so that the stabilizer always works.
+pub fn bench_forces(weight: f64, k: u64) -> [f64; 8] {
+    let s = (k as f64 * 0.003).sin();
+    [
+        weight * (1.0 + 0.3 * s),
+        weight,
+        weight * (1.0 - 0.2 * s),
+        weight,
+        weight * (1.0 - 0.3 * s),
+        weight,
+        weight * (1.0 + 0.2 * s),
+        weight,
+    ]
+}

@@ -180,6 +180,14 @@ pub struct ControllerConfig {
 }
 
 /// Deserializes a TOML document; a refusal names `origin` and the line.
+/// The text of a configuration file, or the error naming it.
+pub(crate) fn read_text(path: &Path) -> Result<String, ConfigError> {
+    std::fs::read_to_string(path).map_err(|e| ConfigError::Unreadable {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })
+}
+
 pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
     text: &str,
     origin: &str,
@@ -213,11 +221,7 @@ impl ControllerConfig {
 
     pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Self, ConfigError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Unreadable {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        Self::from_toml_str(&text, &path.display().to_string())
+        Self::from_toml_str(&read_text(path)?, &path.display().to_string())
     }
 
     /// This configuration with `[stabilizer_variants.<name>]` as its stabilizer;

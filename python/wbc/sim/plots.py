@@ -79,7 +79,13 @@ def _mark_fall(ax: Any, summary: Mapping[str, Any]) -> None:
         )
 
 
-def legend_above(fig: Any, ax: Any, summary: Mapping[str, Any]) -> None:
+def measured_zmp_mm(a: Mapping[str, np.ndarray]) -> np.ndarray:
+    """The measured ZMP [mm], NaN while the feet carry less than :data:`MIN_FORCE`."""
+    loaded = a["normal_force"].sum(axis=1) > MIN_FORCE
+    return np.where(loaded[:, None], a["zmp"], np.nan) * MM
+
+
+def legend_outside(fig: Any, ax: Any, summary: Mapping[str, Any]) -> None:
     """The legend of ``ax`` in rows under the figure, outside the axes: it hides no curve."""
     handles, labels = ax.get_legend_handles_labels()
     fig.set_layout_engine("constrained")
@@ -130,8 +136,7 @@ def plot_footprints(
                 label="footprints" if i == 0 else None,
             )
         )
-    loaded = a["normal_force"].sum(axis=1) > MIN_FORCE
-    zmp = np.where(loaded[:, None], a["zmp"], np.nan) * MM
+    zmp = measured_zmp_mm(a)
     ax.plot(zmp[:, 0], zmp[:, 1], color="tab:blue", lw=0.6, alpha=0.8, label="ZMP (measured)")
     ax.plot(
         MM * a["com_desired"][:, 0],
@@ -160,7 +165,7 @@ def plot_footprints(
     ax.set_ylabel("y [mm]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, lw=0.3)
-    legend_above(fig, ax, summary)
+    legend_outside(fig, ax, summary)
     return save(fig, path)
 
 
@@ -181,7 +186,7 @@ def plot_margins(
     if mx is not None and my is not None:
         ax.set_xlabel(f"t [s]    (Mx_min = {MM * mx:.1f} mm, My_min = {MM * my:.1f} mm)")
     ax.grid(True, lw=0.3)
-    legend_above(fig, ax, summary)
+    legend_outside(fig, ax, summary)
     return save(fig, path)
 
 
@@ -202,7 +207,7 @@ def plot_com(
         ax.set_ylabel(f"CoM {name} [mm]")
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
-    legend_above(fig, axes[0], summary)
+    legend_outside(fig, axes[0], summary)
     return save(fig, path)
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .plots import MIN_FORCE, _mark_fall, _pyplot, legend_above, save
+from .plots import _mark_fall, _pyplot, legend_outside, measured_zmp_mm, save
 from .units import MM
 
 
@@ -50,8 +50,7 @@ def plot_zmp(
     """Write ``zmp.png`` and ``zmp.pdf``; returns them as ``{"zmp": png, "zmp_pdf": pdf}``."""
     plt = _pyplot()
     t = a["t"]
-    loaded = a["normal_force"].sum(axis=1) > MIN_FORCE
-    zmp = np.where(loaded[:, None], a["zmp"], np.nan) * MM
+    zmp = measured_zmp_mm(a)
     low, high = support_bounds(a["left_foot_plant"], a["in_contact"], sole)
     fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.6), sharex=True)
     for i, (ax, axis) in enumerate(zip(axes, "xy")):
@@ -69,5 +68,5 @@ def plot_zmp(
         ax.set_ylabel(f"ZMP {axis} [mm]")
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
-    legend_above(fig, axes[0], summary)
+    legend_outside(fig, axes[0], summary)
     return save(fig, Path(directory) / "zmp.png")

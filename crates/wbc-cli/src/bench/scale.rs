@@ -612,17 +612,7 @@ fn time_step(
     let mut error = None;
     let mut resolutions = Vec::with_capacity(steps as usize);
     let mut step = |k: u64| {
-        let s = (k as f64 * 0.003).sin();
-        let forces = [
-            weight * (1.0 + 0.3 * s),
-            weight,
-            weight * (1.0 - 0.2 * s),
-            weight,
-            weight * (1.0 - 0.3 * s),
-            weight,
-            weight * (1.0 + 0.2 * s),
-            weight,
-        ];
+        let forces = control::bench_forces(weight, k);
         match ctrl.step(&q, &forces, k as f64 * dt) {
             Ok(cmd) => q.copy_from_slice(cmd),
             Err(e) => error = Some(e),
