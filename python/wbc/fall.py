@@ -75,6 +75,8 @@ class FallDetector:
         self._allowed = np.zeros(model.ngeom, dtype=bool)
         for name in allowed_geoms:
             self._allowed[_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)] = True
+        self._robot_list: list[bool] = self._robot.tolist()
+        self._allowed_list: list[bool] = self._allowed.tolist()
 
     def is_robot_geom(self, geom_id: int) -> bool:
         """Whether a geom belongs to the robot."""
@@ -85,14 +87,13 @@ class FallDetector:
         n = data.ncon
         if n == 0:
             return None
-        geom = data.contact.geom[:n]
-        # Most contacts involve an allowed geom: check those cheaply first.
-        suspects = np.flatnonzero(~self._allowed[geom].any(axis=1))
-        for i in suspects:
-            g1, g2 = int(geom[i, 0]), int(geom[i, 1])
-            r1, r2 = self._robot[g1], self._robot[g2]
-            if r1 != r2 and data.contact.dist[i] <= 0.0:
-                return (g1, g2) if r1 else (g2, g1)
+        robot, allowed = self._robot_list, self._allowed_list
+        # A handful of contacts: plain lists beat numpy's per-call cost here.
+        for (g1, g2), dist in zip(data.contact.geom[:n].tolist(), data.contact.dist[:n].tolist()):
+            if allowed[g1] or allowed[g2] or dist > 0.0:
+                continue
+            if robot[g1] != robot[g2]:
+                return (g1, g2) if robot[g1] else (g2, g1)
         return None
 
     def check(self, data: mujoco.MjData) -> FallEvent | None:

@@ -87,7 +87,7 @@ class FootEdgeMonitor:
         for name, gid in zip(plate_geoms, self._plates):
             if gid < 0:
                 raise ValueError(f"no geom named {name!r}")
-        self._is_robot = is_robot_geom
+        self._robot = [is_robot_geom(g) for g in range(model.ngeom)]
         self._pos = np.asarray(fsr_positions, dtype=float)
         self._lo = self._pos.min(axis=1)
         self._hi = self._pos.max(axis=1)
@@ -108,12 +108,14 @@ class FootEdgeMonitor:
         n = data.ncon
         if n == 0:
             return out
-        geoms = data.contact.geom[:n]
-        for i in range(n):
-            g1, g2 = int(geoms[i, 0]), int(geoms[i, 1])
+        # A handful of contacts: plain lists beat numpy's per-call cost here.
+        robot = self._robot
+        for (g1, g2), dist in zip(data.contact.geom[:n].tolist(), data.contact.dist[:n].tolist()):
+            if dist > 0.0:
+                continue
             for row, plate in enumerate(self._plates):
                 other = g2 if g1 == plate else g1 if g2 == plate else -1
-                if other >= 0 and not self._is_robot(other) and data.contact.dist[i] <= 0.0:
+                if other >= 0 and not robot[other]:
                     out[row] = True
         return out
 
@@ -122,13 +124,11 @@ class FootEdgeMonitor:
         from wbc import centre_of_pressure
 
         out = [False, False]
+        f = np.asarray(forces, dtype=float)
         for row in range(2):
-            f = np.clip(np.asarray(forces[row], dtype=float), 0.0, None)
-            total = float(f.sum())
-            if total < MIN_LOAD:
-                continue
-            cop = centre_of_pressure(f, self._pos[row])
-            if cop is None:
+            cop = centre_of_pressure(f[row], self._pos[row])
+            # centre_of_pressure counts negative readings as zero, as here.
+            if cop is None or float(np.maximum(f[row], 0.0).sum()) < MIN_LOAD:
                 continue
             d = distance_to_rectangle_edge(cop, self._lo[row], self._hi[row])
             out[row] = d <= EDGE_TOLERANCE

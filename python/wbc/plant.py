@@ -593,7 +593,11 @@ class Plant:
         return i
 
     def _body_id(self, name: str) -> int:
-        return self._id(mujoco.mjtObj.mjOBJ_BODY, self.model.nbody, "body", name)
+        cache = self.__dict__.setdefault("_body_ids", {})
+        b = cache.get(name)
+        if b is None:
+            b = cache[name] = self._id(mujoco.mjtObj.mjOBJ_BODY, self.model.nbody, "body", name)
+        return b
 
     def _geom_id(self, name: str) -> int:
         return self._id(mujoco.mjtObj.mjOBJ_GEOM, self.model.ngeom, "geom", name)
