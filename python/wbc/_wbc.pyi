@@ -304,7 +304,9 @@ class Controller:
         before its gain; empty for a joint-space task), ``task_error_norms``
         (``stack_len``,), ``task_levels`` (list of ints); ``stack_len``,
         ``level_count``, ``task_names``;
-        ``mx``, ``my``, ``mx_min``, ``my_min`` (NaN when unknown); ``clamped``,
+        ``mx``, ``my``, ``mx_min``, ``my_min`` (the paper's margins, per foot),
+        ``support_margin``, ``support_margin_min`` (the robot's ZMP inside its
+        support polygon) (NaN when unknown); ``clamped``,
         ``max_joint_step``; ``q_outside_limits`` (joints measured beyond their limits).
         """
 

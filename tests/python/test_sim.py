@@ -61,6 +61,9 @@ def test_standing_five_seconds_holds(tmp_path: Path, stabilizer: bool) -> None:
     assert abs(s["duration"] - 5.0) < 1e-6
     assert s["mx_min"] is not None and s["mx_min"] > 0.0
     assert s["my_min"] is not None and s["my_min"] > 0.0
+    # Standing on both feet, the ZMP sits between them, well inside the hull
+    # of the pads (a pad rectangle alone is 47 mm wide).
+    assert s["support_margin_min"] is not None and 0.02 < s["support_margin_min"] < 0.2
 
 
 def test_push_is_detected_as_fall(tmp_path: Path) -> None:
@@ -165,6 +168,7 @@ def _summary(experiment: str, variant: str, **kw: object) -> dict[str, object]:
         "realized_com_amplitude_at_fall": None,
         "mx_min": 0.0125,
         "my_min": 0.013,
+        "support_margin_min": 0.0049,
         "foot_edge_events": {"total": 3, "plate_contacts": [1, 0], "edge_rotations": [1, 1]},
         "real_time_factor": 3.0,
         "interrupted": False,
@@ -199,6 +203,7 @@ def test_comparison_table(tmp_path: Path) -> None:
     assert "| walk | outcome | up (20 s) | - | up (20 s) |" in text
     assert "|  | foot-edge events (plate / edge) | 3 (1 / 2) | - | 3 (1 / 2) |" in text
     assert "|  | Mx_min [mm] | - | - | 12.5 |" in text
+    assert "|  | support margin min [mm] | 4.9 | - | 4.9 |" in text
     # No amplitude rows for an experiment without one.
     walk_block = text.split("| walk |")[1]
     assert "amplitude" not in walk_block

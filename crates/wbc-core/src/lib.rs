@@ -25,6 +25,7 @@ pub mod robot;
 pub mod so3;
 pub mod stabilizer;
 pub mod stack;
+pub mod support_margin;
 pub mod synthetic;
 pub mod task;
 pub mod telemetry;

@@ -60,6 +60,10 @@ pub struct Telemetry {
     pub my: f64,
     pub mx_min: f64,
     pub my_min: f64,
+    /// The robot's ZMP's distance inside its support polygon (the pads of the
+    /// feet in contact), now and its run minimum, m (`crate::support_margin`).
+    pub support_margin: f64,
+    pub support_margin_min: f64,
     /// The command was cut to the speed bound or the joint limits.
     pub clamped: bool,
     /// Joints whose measured q was outside their limits (the command brings them back).

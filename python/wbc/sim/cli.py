@@ -179,6 +179,8 @@ def _print_run(result: Any) -> None:
         extra += f", max CoM x excursion {mm(s['max_com_excursion'])} mm"
     if s.get("mx_min") is not None and s.get("my_min") is not None:
         extra += f", Mx_min {mm(s['mx_min'])} mm, My_min {mm(s['my_min'])} mm"
+    if s.get("support_margin_min") is not None:
+        extra += f", support margin {mm(s['support_margin_min'])} mm"
     rtf = s.get("real_time_factor")
     print(f"{result.directory.name}: {state}{extra}, RTF {rtf:.2f}" if rtf else state)
     for kind, path in result.files.items():

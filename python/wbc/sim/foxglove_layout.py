@@ -95,7 +95,11 @@ def layout() -> Any:
             fl.SplitItem(
                 content=_plot(
                     "Stability margins [m]",
-                    [("/margins.mx", "Mx"), ("/margins.my", "My")],
+                    [
+                        ("/margins.mx", "Mx"),
+                        ("/margins.my", "My"),
+                        ("/margins.support_margin", "support"),
+                    ],
                     "m",
                 )
             ),

@@ -28,6 +28,8 @@ import numpy as np
 TF_TOPIC = "/tf"
 SCENE_TOPIC = "/scene"
 ROBOT_DESCRIPTION_TOPIC = "/robot_description"
+MARGIN_KEYS = ("mx", "my", "mx_min", "my_min", "support_margin", "support_margin_min")
+"""The fields of ``/margins``, as the controller's telemetry names them."""
 WORLD = "world"
 """The plant's world frame: z up, the ground at the scene's height."""
 RATE = 30.0
@@ -189,7 +191,7 @@ class FoxgloveLog:
             },
             ns,
         )
-        margins = {k: _finite(tel[k]) for k in ("mx", "my", "mx_min", "my_min")}
+        margins = {k: _finite(tel[k]) for k in MARGIN_KEYS}
         live.send_json("/margins", {"t": t, **margins}, ns)
 
     def close(self) -> None:

@@ -172,19 +172,24 @@ def plot_footprints(
 def plot_margins(
     a: Mapping[str, np.ndarray], path: Path, summary: Mapping[str, Any]
 ) -> dict[str, Path]:
-    """Stability margins Mx and My over time."""
+    """Stability margins Mx and My over time, and the support margin."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 4.0))
     t = a["t"]
     ax.plot(t, MM * a["mx"], label="Mx", color="tab:blue", lw=1.0)
     ax.plot(t, MM * a["my"], label="My", color="tab:orange", lw=1.0)
+    if "support_margin" in a:
+        ax.plot(t, MM * a["support_margin"], label="support", color="tab:green", lw=0.8)
     ax.axhline(0.0, color="k", lw=0.6)
     _mark_fall(ax, summary)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("margin [mm]")
     mx, my = summary.get("mx_min"), summary.get("my_min")
     if mx is not None and my is not None:
-        ax.set_xlabel(f"t [s]    (Mx_min = {MM * mx:.1f} mm, My_min = {MM * my:.1f} mm)")
+        label = f"t [s]    (Mx_min = {MM * mx:.1f} mm, My_min = {MM * my:.1f} mm"
+        s = summary.get("support_margin_min")
+        label += ")" if s is None else f", support_min = {MM * s:.1f} mm)"
+        ax.set_xlabel(label)
     ax.grid(True, lw=0.3)
     legend_outside(fig, ax, summary)
     return save(fig, path)

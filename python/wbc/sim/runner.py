@@ -110,6 +110,7 @@ class Trace:
         "in_contact",
         "mx",
         "my",
+        "support_margin",
         "com_correction",
         "com_plant",
         "left_foot_plant",
@@ -132,9 +133,9 @@ class Trace:
             "com_plant": r.T @ (plant.com() - p),
             "left_foot_plant": r.T @ (plant.frame_pose(frames.left_foot)[0] - p),
         }
+        # Kept as given; stacked once, in arrays().
         for k in self.KEYS:
-            v = plant_values[k] if k in plant_values else telemetry[k]
-            self._data[k].append(np.asarray(v, dtype=float))
+            self._data[k].append(plant_values[k] if k in plant_values else telemetry[k])
 
     def __len__(self) -> int:
         return len(self._data["t"])
@@ -572,6 +573,7 @@ def _summarize(
         "max_com_tracking_error": track,
         "mx_min": _finite_or_none(last.get("mx_min")),
         "my_min": _finite_or_none(last.get("my_min")),
+        "support_margin_min": _finite_or_none(last.get("support_margin_min")),
         "settle": settle,
         "reference_start": ref_start,
         "duration": sim_time,

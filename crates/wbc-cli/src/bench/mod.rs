@@ -244,6 +244,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                             sample.stabilizer_enabled = tel.stabilizer_enabled;
                             sample.tasks = *tel;
                             sample.margins = [tel.mx, tel.my, tel.mx_min, tel.my_min];
+                            sample.support_margins = [tel.support_margin, tel.support_margin_min];
                         });
                     }
                     // Ideal servos: the next step measures this command.

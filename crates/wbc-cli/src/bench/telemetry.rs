@@ -30,6 +30,8 @@ pub struct Sample {
     pub tasks: Telemetry,
     /// Current and smallest margins (the controller's, section 2.2.3).
     pub margins: [f64; 4],
+    /// Current and smallest support margins (`wbc_core::support_margin`).
+    pub support_margins: [f64; 2],
 }
 
 impl Sample {
@@ -51,6 +53,7 @@ impl Sample {
             stabilizer_enabled: false,
             tasks: Telemetry::default(),
             margins: [0.0; 4],
+            support_margins: [0.0; 2],
         }
     }
 
@@ -75,8 +78,7 @@ impl Sample {
             self.stabilizer_enabled,
         )?;
         log.stack_errors(t, &self.tasks)?;
-        let [mx, my, mx_min, my_min] = self.margins;
-        log.margins(t, mx, my, mx_min, my_min)
+        log.margins(t, self.margins, self.support_margins)
     }
 }
 

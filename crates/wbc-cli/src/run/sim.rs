@@ -248,7 +248,12 @@ pub fn simulate(
         )
         .map_err(log_err)?;
         log.stack_errors(t, tel).map_err(log_err)?;
-        log.margins(t, mx, my, min_mx, min_my).map_err(log_err)?;
+        log.margins(
+            t,
+            [mx, my, min_mx, min_my],
+            [tel.support_margin, tel.support_margin_min],
+        )
+        .map_err(log_err)?;
         done = k + 1;
         if k % 100 == 0 {
             progress.set_position(k);

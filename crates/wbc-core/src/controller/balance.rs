@@ -12,6 +12,7 @@ use crate::stabilizer::{
     cart_table_zmp, ContactEstimate, DesiredZmp, FootDamping, FootLoad, FootZmp, Stabilizer,
     StabilizerOutput,
 };
+use crate::support_margin::{robot_zmp, SupportMargin};
 use crate::task::Targets;
 use crate::telemetry::Telemetry;
 
@@ -21,6 +22,7 @@ pub(crate) struct Balance {
     pub(crate) stabilizer: Stabilizer,
     foot_damping: FootDamping,
     margins: MarginTracker,
+    support: SupportMargin,
     desired_zmp: DesiredZmp,
     zmp_margin: f64,
     dt: f64,
@@ -46,6 +48,7 @@ impl Balance {
                 config.feet.sole_width,
                 s.min_force,
             ),
+            support: SupportMargin::default(),
             desired_zmp: s.desired_zmp,
             zmp_margin: s.zmp_margin,
             dt: config.dt,
@@ -99,13 +102,9 @@ impl Balance {
         tel.zmp_measured = [[pl.x, pl.y], [pr.x, pr.y]];
         tel.normal_force = [zl.normal_force, zr.normal_force];
         tel.in_contact = [zl.in_contact, zr.in_contact];
-        let total = zl.normal_force + zr.normal_force;
-        tel.zmp = if total > 0.0 {
-            let z = (pl * zl.normal_force + pr * zr.normal_force) / total;
-            [z.x, z.y]
-        } else {
-            [f64::NAN, f64::NAN]
-        };
+        let zmp = robot_zmp(&contact.feet, &contact.in_right);
+        self.support.update(&contact.support_polygon(0.0), zmp);
+        tel.zmp = zmp.map_or([f64::NAN; 2], |z| [z.x, z.y]);
         out
     }
 
@@ -139,6 +138,8 @@ impl Balance {
         tel.my = self.margins.my().unwrap_or(nan);
         tel.mx_min = self.margins.mx_min().unwrap_or(nan);
         tel.my_min = self.margins.my_min().unwrap_or(nan);
+        tel.support_margin = self.support.current().unwrap_or(nan);
+        tel.support_margin_min = self.support.min().unwrap_or(nan);
     }
 }
 

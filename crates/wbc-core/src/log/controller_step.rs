@@ -41,7 +41,11 @@ impl TelemetryLog {
             tel.stabilizer_enabled,
         )?;
         self.stack_errors(t, tel)?;
-        self.margins(t, tel.mx, tel.my, tel.mx_min, tel.my_min)
+        self.margins(
+            t,
+            [tel.mx, tel.my, tel.mx_min, tel.my_min],
+            [tel.support_margin, tel.support_margin_min],
+        )
     }
 
     /// `/task_errors` from the telemetry: task k of the log is task k of the

@@ -112,6 +112,10 @@ pub(crate) struct Margins {
     mx_min: f64,
     /// smallest margin along y over the interval [m]
     my_min: f64,
+    /// the robot's ZMP inside the support polygon of the feet in contact [m]
+    support_margin: f64,
+    /// smallest support margin over the run [m]
+    support_margin_min: f64,
 }
 
 /// The JSON schema of `T` (draft 2020-12, every subschema inlined, so that

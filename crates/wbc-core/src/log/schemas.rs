@@ -14,7 +14,7 @@
 //! | `/zmp` | `t`, `desired{x,y}`, `measured{x,y}`, `left{x,y}`, `right{x,y}` |
 //! | `/stabilizer` | `t`, `zmp_error{x,y}`, `u{x,y}`, `com_correction{x,y,z}`, `tilt{x,y,z}`, `enabled` |
 //! | `/task_errors` | `t`, `errors{<task>: []}`, `norms{<task>: n}` (task names in the schema and the channel metadata `task_names`) |
-//! | `/margins` | `t`, `mx`, `my`, `mx_min`, `my_min` |
+//! | `/margins` | `t`, `mx`, `my`, `mx_min`, `my_min`, `support_margin`, `support_margin_min` |
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -490,22 +490,19 @@ impl TelemetryLog {
         self.end(self.channels.task_errors, time)
     }
 
-    /// `/margins`: current and smallest stability margins.
-    pub fn margins(
-        &mut self,
-        t: f64,
-        mx: f64,
-        my: f64,
-        mx_min: f64,
-        my_min: f64,
-    ) -> Result<(), LogError> {
+    /// `/margins`: the paper's margins `[mx, my, mx_min, my_min]` and the
+    /// support margin `[now, min]` (`crate::support_margin`).
+    pub fn margins(&mut self, t: f64, paper: [f64; 4], support: [f64; 2]) -> Result<(), LogError> {
         let time = self.log_time_ns(MARGINS, t)?;
         self.begin(t);
+        let [mx, my, mx_min, my_min] = paper;
         for (key, v) in [
             (",\"mx\":", mx),
             (",\"my\":", my),
             (",\"mx_min\":", mx_min),
             (",\"my_min\":", my_min),
+            (",\"support_margin\":", support[0]),
+            (",\"support_margin_min\":", support[1]),
         ] {
             self.buf.push_str(key);
             push_num(&mut self.buf, v);
@@ -536,7 +533,7 @@ mod tests {
             log.zmp(t, &[0.0; 2], &[1e-3, 0.0], &[0.0, 0.04], &[0.0, -0.04])?;
             log.stabilizer(t, &[1e-3, 0.0], &[2e-3, 0.0], &[0.0; 3], &[0.0; 3], true)?;
             log.task_errors(t, &[&feet, &com, &orientation, &limits])?;
-            log.margins(t, 0.05, 0.03, 0.04, 0.02)?;
+            log.margins(t, [0.05, 0.03, 0.04, 0.02], [0.01, 0.005])?;
         }
         Ok(())
     }
@@ -628,7 +625,7 @@ mod tests {
             Err(LogError::Length { .. })
         ));
         assert!(matches!(
-            log.margins(f64::NAN, 0.0, 0.0, 0.0, 0.0),
+            log.margins(f64::NAN, [0.0; 4], [0.0; 2]),
             Err(LogError::BadTime { .. })
         ));
         let dup = TelemetryLog::create(&path.0, &["a", "a"], &TASKS).err();
