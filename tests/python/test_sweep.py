@@ -79,6 +79,7 @@ def test_smoke_sweep_table(local: dict[str, Any]) -> None:
     for r in rows:
         assert (r["log"] is not None) == r["fell"]  # logs of the falls only
         assert r["mx_min"] is not None and r["rtf"] > 0.0
+        assert r["support_margin_min"] is not None and r["support_margin_min"] < 0.2
     # The two runs of a comparison share their seed, different points do not.
     seeds = {(r["point"], r["stabilizer"]): r["seed"] for r in rows}
     assert all(seeds[(p, "off")] == seeds[(p, "on")] for p in range(6))

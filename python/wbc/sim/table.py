@@ -67,7 +67,11 @@ def _time_since_start(summary: Mapping[str, Any], key: str) -> float | None:
 
 
 def _mm(x: Any) -> str:
-    return "-" if x is None else f"{float(x):.1f}"
+    if x is None:
+        return "-"
+    # A centre of pressure on an edge can come out a rounding error outside it.
+    text = f"{float(x):.1f}"
+    return "0.0" if text == "-0.0" else text
 
 
 def _cells(summary: Mapping[str, Any] | None) -> dict[str, str]:

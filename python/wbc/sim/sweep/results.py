@@ -4,7 +4,7 @@ The table has one row per run in the sweep's order: the run's identity
 (``run``, ``key``, ``experiment``, ``stabilizer``, ``point``, ``repetition``,
 ``seed``), the parameters the sweep sets, and the outcome (``fell``,
 ``fall_time``, ``cause``, ``foot_edge_events``, ``mx_min``, ``my_min``,
-``sim_time``, ``rtf``, ``wall_s``, ``log``). ``rtf`` and ``wall_s`` measure the
+``support_margin_min``, ``sim_time``, ``rtf``, ``wall_s``, ``log``). ``rtf`` and ``wall_s`` measure the
 machine: two identical runs differ there and nowhere else.
 """
 
@@ -27,6 +27,7 @@ OUTCOME = (
     "foot_edge_events",
     "mx_min",
     "my_min",
+    "support_margin_min",
     "sim_time",
     "rtf",
     "wall_s",
@@ -115,6 +116,9 @@ def summarize(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
                 "foot_edge_events_mean": sum(r["foot_edge_events"] for r in rs) / len(rs),
                 "mx_min_median": _median(_finite(r["mx_min"] for r in rs)),
                 "my_min_median": _median(_finite(r["my_min"] for r in rs)),
+                "support_margin_min_median": _median(
+                    _finite(r.get("support_margin_min") for r in rs)
+                ),
                 "largest_push_survived": best,
                 "push_survived_everywhere": every,
                 "rtf_mean": sum(rtf) / len(rtf) if rtf else None,

@@ -62,6 +62,7 @@ def _row(run: RunSpec, summary: dict[str, Any]) -> dict[str, Any]:
         "foot_edge_events": int(events.get("total", 0)),
         "mx_min": summary["mx_min"],
         "my_min": summary["my_min"],
+        "support_margin_min": summary.get("support_margin_min"),
         "sim_time": summary["duration"],
         "rtf": summary["real_time_factor"],
         "wall_s": summary["wall_time_s"],
