@@ -89,7 +89,8 @@ class FallDetector:
             return None
         robot, allowed = self._robot_list, self._allowed_list
         # A handful of contacts: plain lists beat numpy's per-call cost here.
-        for (g1, g2), dist in zip(data.contact.geom[:n].tolist(), data.contact.dist[:n].tolist()):
+        contact = data.contact
+        for (g1, g2), dist in zip(contact.geom[:n].tolist(), contact.dist[:n].tolist()):
             if allowed[g1] or allowed[g2] or dist > 0.0:
                 continue
             if robot[g1] != robot[g2]:
@@ -99,7 +100,7 @@ class FallDetector:
     def check(self, data: mujoco.MjData) -> FallEvent | None:
         """Return a :class:`FallEvent` if ``data`` shows a fall, else ``None``."""
         t = float(data.time)
-        if not math.isfinite(float(np.sum(data.qpos)) + float(np.sum(data.qvel))):
+        if not math.isfinite(float(data.qpos.sum()) + float(data.qvel.sum())):
             return FallEvent(t, "simulation diverged (non-finite state)")
         height = float(data.xpos[self._waist, 2]) - self.ground_height
         if height < self.min_waist_height:

@@ -57,7 +57,9 @@ class FootEdgeCounts:
         }
 
 
-def distance_to_rectangle_edge(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+def distance_to_rectangle_edge(
+    p: Sequence[float], lo: Sequence[float], hi: Sequence[float]
+) -> float:
     """Distance from a point inside the rectangle ``[lo, hi]`` to its boundary (0 outside) [m]."""
     return float(max(0.0, min(p[0] - lo[0], hi[0] - p[0], p[1] - lo[1], hi[1] - p[1])))
 
@@ -91,6 +93,8 @@ class FootEdgeMonitor:
         self._pos = np.asarray(fsr_positions, dtype=float)
         self._lo = self._pos.min(axis=1)
         self._hi = self._pos.max(axis=1)
+        # Plain floats for the per-step test: (lo, hi) per foot.
+        self._bounds = list(zip(self._lo.tolist(), self._hi.tolist()))
         self._dt = float(dt)
         self.reset()
 
@@ -110,7 +114,8 @@ class FootEdgeMonitor:
             return out
         # A handful of contacts: plain lists beat numpy's per-call cost here.
         robot = self._robot
-        for (g1, g2), dist in zip(data.contact.geom[:n].tolist(), data.contact.dist[:n].tolist()):
+        contact = data.contact
+        for (g1, g2), dist in zip(contact.geom[:n].tolist(), contact.dist[:n].tolist()):
             if dist > 0.0:
                 continue
             for row, plate in enumerate(self._plates):
@@ -125,13 +130,15 @@ class FootEdgeMonitor:
 
         out = [False, False]
         f = np.asarray(forces, dtype=float)
-        for row in range(2):
-            cop = centre_of_pressure(f[row], self._pos[row])
-            # centre_of_pressure counts negative readings as zero, as here.
-            if cop is None or float(np.maximum(f[row], 0.0).sum()) < MIN_LOAD:
+        for row, load in enumerate(f.tolist()):
+            # Negative readings count as zero, as in centre_of_pressure.
+            if not sum(x for x in load if x > 0.0) >= MIN_LOAD:
                 continue
-            d = distance_to_rectangle_edge(cop, self._lo[row], self._hi[row])
-            out[row] = d <= EDGE_TOLERANCE
+            cop = centre_of_pressure(f[row], self._pos[row])
+            if cop is None:
+                continue
+            lo, hi = self._bounds[row]
+            out[row] = distance_to_rectangle_edge(cop.tolist(), lo, hi) <= EDGE_TOLERANCE
         return out
 
     def update(self, data: mujoco.MjData, forces: np.ndarray) -> None:
