@@ -189,6 +189,12 @@ fn runs_write_summary_log_and_table() -> TestResult {
         serde_json::from_str(&std::fs::read_to_string(out.join("run1/summary.json"))?)?;
     assert_eq!(summary["status"], "ok");
     assert_eq!(summary["steps"], 500);
+    // The summary names the stack the configuration declares, not a fixed text.
+    assert_eq!(
+        summary["controller"],
+        "wbc_core::Controller with the ZMP stabilizer, stack: \
+         relative_feet_pose > com > body_orientation > joint_limits"
+    );
     let fell: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("falls/summary.json"))?)?;
     assert_eq!(fell["status"], "fell");

@@ -20,9 +20,14 @@ use crate::control;
 use crate::exit::CliError;
 use crate::reference::Reference;
 
-/// What the runs are driven by, in the summary.
-pub const CONTROLLER: &str =
-    "wbc_core::Controller: the paper's four-level stack with the ZMP stabilizer";
+/// What a run is driven by, in its summary: the controller and the levels of
+/// the stack its configuration declares, highest priority first.
+pub fn controller_summary(stack: &wbc_core::Stack) -> String {
+    format!(
+        "wbc_core::Controller with the ZMP stabilizer, stack: {}",
+        stack.levels().join(" > ")
+    )
+}
 
 /// Periods of the stance reference that settle the initial posture.
 const SETTLE_STEPS: u64 = 1000;
@@ -84,7 +89,7 @@ pub struct RunSummary {
     pub frame: &'static str,
     pub wall_s: f64,
     pub mcap: PathBuf,
-    pub controller: &'static str,
+    pub controller: String,
 }
 
 fn io_error(context: &str, e: impl std::fmt::Display) -> CliError {
@@ -321,7 +326,7 @@ pub fn simulate(
         frame: "ground: the right sole frame at t = 0",
         wall_s: wall.elapsed().as_secs_f64(),
         mcap,
-        controller: CONTROLLER,
+        controller: controller_summary(ctrl.stack()),
     };
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| io_error("cannot encode summary.json", e))?;
