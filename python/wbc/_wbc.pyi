@@ -192,6 +192,18 @@ class ControllerConfig:
     @gains.setter
     def gains(self, gains: Mapping[str, float]) -> None: ...
     @property
+    def stack(self) -> list[dict[str, Any]]:
+        """The stack, highest priority first, as ``[[stack]]`` declares it (the
+        paper's four levels when the file declares none): levels
+        ``{"name": str, "tasks": [{"kind": str, ...}]}``, each task with the keys
+        of a ``[[stack]]`` task (``name``, ``frame``, ``gain``, ``weight``,
+        ``joints``, ``target``). Setting takes the same form; frames and joints
+        are checked against the model when a :class:`Controller` is built.
+        """
+
+    @stack.setter
+    def stack(self, levels: Sequence[Mapping[str, Any]]) -> None: ...
+    @property
     def stabilizer_enabled(self) -> bool:
         """Whether the stabilizer acts at start-up."""
 
@@ -253,9 +265,9 @@ class ControllerConfig:
 
 @final
 class Controller:
-    """The whole-body controller: the four-level stack (relative feet pose, CoM,
-    body orientation, joint limits) with the ZMP stabilizer, every target in the
-    right-foot frame.
+    """The whole-body controller: the stack of its configuration (by default the
+    paper's four levels: relative feet pose, CoM, body orientation, joint
+    limits) with the ZMP stabilizer, every target in the right-foot frame.
 
     The stance at the first step is captured and is the base of every reference.
     Calls on one controller are serialised; the GIL is released during ``step``.

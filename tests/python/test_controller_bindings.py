@@ -508,3 +508,48 @@ def test_stubs_describe_the_controller_classes(name: str) -> None:
     public = {n for n in dir(getattr(wbc, name)) if not n.startswith("_")}
     assert stubbed == public
     assert name in wbc.__all__
+
+
+# --- the stack from Python ----------------------------------------------------
+
+
+def test_stack_is_read_and_declared_from_python(
+    hoap3: wbc.Model, config: wbc.ControllerConfig
+) -> None:
+    levels = config.stack
+    names = [level["name"] for level in levels]
+    assert names == ["relative_feet_pose", "com", "body_orientation", "joint_limits"]
+    assert levels[0]["tasks"][0]["kind"] == "relative_frame_pose"
+    # A posture task of the two elbows added to the orientation level.
+    joints = ["R_SHR_R_EB_joint", "L_SHR_L_EB_joint"]
+    posture = {"kind": "posture", "name": "arms", "gain": 0.01, "weight": 0.5, "joints": joints}
+    levels[2]["tasks"].append(posture)
+    config.stack = levels
+    assert config.stack[2]["tasks"][1] == posture
+    ctrl = wbc.Controller(hoap3, config)
+    assert ctrl.levels()[2]["tasks"] == ["body_orientation", "arms"]
+    arms = next(t for t in ctrl.tasks() if t["name"] == "arms")
+    assert (arms["level"], arms["dim"], arms["gain"], arms["weight"]) == (2, 2, 0.01, 0.5)
+    assert_within_limits(hoap3, run(ctrl, rest(ctrl), 50))
+    # The TOML form carries it.
+    assert wbc.ControllerConfig.from_toml_string(config.to_toml()).stack == config.stack
+
+
+@pytest.mark.parametrize(
+    ("levels", "message"),
+    [
+        ([], "needs at least one level"),
+        ([{"name": "x"}], "missing field `tasks`"),
+        ([{"name": "x", "tasks": [{"kind": "com", "colour": 1}]}], "unknown field `colour`"),
+        ("relative_feet_pose", "a list of levels was expected"),
+        ([{"name": "x", "tasks": [{"kind": "com", "gain": 2.0}]}], "stack[0].tasks[0].gain"),
+        ([{"name": "x", "tasks": [{"kind": "com", "gain": float("nan")}]}], "not JSON-like"),
+    ],
+)
+def test_a_bad_stack_is_refused_and_the_old_one_kept(
+    config: wbc.ControllerConfig, levels: object, message: str
+) -> None:
+    before = config.stack
+    with pytest.raises(wbc.ConfigError, match=re.escape(message)):
+        config.stack = levels  # type: ignore[assignment]
+    assert config.stack == before

@@ -136,6 +136,36 @@ impl PyControllerConfig {
         self.update(|c| c.gains = new)
     }
 
+    /// The stack, highest priority first, as `[[stack]]` declares it (the
+    /// paper's four levels when the file declares none): a list of levels
+    /// `{"name": str, "tasks": [{"kind": str, ...}]}`, each task with the keys
+    /// of a `[[stack]]` task (`name`, `frame`, `gain`, `weight`, `joints`,
+    /// `target`). Setting takes the same form; the frames and joints are
+    /// checked against the model when a `Controller` is built.
+    #[getter]
+    fn stack<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = serde_json::to_string(&self.inner.effective_stack())
+            .map_err(|e| invalid("stack", e.to_string()))?;
+        py.import("json")?.call_method1("loads", (text,))
+    }
+
+    #[setter]
+    fn set_stack(&mut self, py: Python<'_>, levels: &Bound<'_, PyAny>) -> PyResult<()> {
+        let strict = PyDict::new(py);
+        strict.set_item("allow_nan", false)?;
+        let text: String = py
+            .import("json")?
+            .call_method("dumps", (levels,), Some(&strict))
+            .map_err(|e| invalid("stack", format!("not JSON-like data: {e}")))?
+            .extract()?;
+        let levels: Vec<wbc_core::config::LevelConfig> = serde_json::from_str(&text)
+            .map_err(|e| invalid("stack", format!("a list of levels was expected: {e}")))?;
+        if levels.is_empty() {
+            return Err(invalid("stack", "needs at least one level"));
+        }
+        self.update(|c| c.stack = levels)
+    }
+
     /// Whether the stabilizer acts at start-up (`stabilizer.enabled`).
     #[getter]
     fn stabilizer_enabled(&self) -> bool {
