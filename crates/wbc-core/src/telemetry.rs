@@ -24,7 +24,8 @@ pub struct Telemetry {
     pub zmp_desired: [[f64; 2]; 2],
     /// Measured ZMP of each foot, right-foot frame: [left, right].
     pub zmp_measured: [[f64; 2]; 2],
-    /// Whole-robot measured ZMP (force-weighted), right-foot frame.
+    /// Whole-robot measured ZMP: the feet in contact, weighted by their
+    /// normal forces (`crate::support_margin::robot_zmp`), right-foot frame.
     pub zmp: [f64; 2],
     /// Normal force on each sole, N: [left, right].
     pub normal_force: [f64; 2],
