@@ -4,8 +4,9 @@ Every parameter is honest about what the plant does with it:
 
 * ``push_impulse`` [N s], ``push_direction`` [deg, 0 forward (+x), 90 left
   (+y)], ``push_time`` [s after the settling stance], ``push_duration`` [s]:
-  a horizontal force of ``impulse / duration`` on the WAIST body's centre of
-  mass for ``duration`` (a whole number of 1 ms steps);
+  a horizontal force of ``impulse / duration`` on the centre of mass of the
+  robot's root body (``sim.root`` of its description: HOAP-3's WAIST) for
+  ``duration`` (a whole number of 1 ms steps);
 * ``slope_deg`` [deg]: the angle of the slope of ``walk-slope`` or the final
   tilt of the board of ``slope`` (other scenes have no slope);
 * ``payload_kg`` [kg] and ``payload_hand`` (``right`` / ``left``): a cube
@@ -20,7 +21,7 @@ Every parameter is honest about what the plant does with it:
 
 Left out, because the plant has no honest model of them: joint encoder noise
 (the controller runs on its own command by default), motor heating, backlash,
-and a push on another body than WAIST.
+and a push on another body than the root.
 """
 
 from __future__ import annotations
@@ -42,8 +43,6 @@ FSR_CHANNELS = tuple(f"{side}{ch}" for side in "LR" for ch in range(4))
 """FSR channel names: left sole ch0..3, right sole ch0..3 (rows of ``fsr_forces``)."""
 SLOPED = ("walk-slope", "slope")
 """Experiments whose scene has a slope angle."""
-PUSH_BODY = "WAIST"
-"""The body a push acts on."""
 
 
 @dataclass(frozen=True)
@@ -169,7 +168,7 @@ def _push_hook(p: Mapping[str, Value], start: float) -> Callable[[Any], None] | 
 
     def hook(info: Any) -> None:
         if info.step == first:
-            info.plant.apply_external_force(PUSH_BODY, f)
+            info.plant.apply_external_force(info.plant.robot.sim.root, f)
         elif info.step == first + n:
             info.plant.clear_external_forces()
 
