@@ -65,30 +65,28 @@ class FallDetector:
         self.max_trunk_tilt = max_trunk_tilt
         self._waist = _id(model, mujoco.mjtObj.mjOBJ_BODY, waist_body)
         root = _id(model, mujoco.mjtObj.mjOBJ_BODY, robot_root)
-        in_subtree = np.zeros(model.ngeom, dtype=bool)
+        # Plain lists: the per-step test reads a handful of contacts, where
+        # numpy's per-call cost outweighs its speed.
+        self._robot: list[bool] = []
         for g in range(model.ngeom):
             b = int(model.geom_bodyid[g])
             while b > 0 and b != root:
                 b = int(model.body_parentid[b])
-            in_subtree[g] = b == root
-        self._robot = in_subtree
-        self._allowed = np.zeros(model.ngeom, dtype=bool)
+            self._robot.append(b == root)
+        self._allowed = [False] * model.ngeom
         for name in allowed_geoms:
             self._allowed[_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)] = True
-        self._robot_list: list[bool] = self._robot.tolist()
-        self._allowed_list: list[bool] = self._allowed.tolist()
 
     def is_robot_geom(self, geom_id: int) -> bool:
         """Whether a geom belongs to the robot."""
-        return bool(self._robot[geom_id])
+        return self._robot[geom_id]
 
     def forbidden_contact(self, data: mujoco.MjData) -> tuple[int, int] | None:
         """First active contact (robot geom, world geom) not allowed, or ``None``."""
         n = data.ncon
         if n == 0:
             return None
-        robot, allowed = self._robot_list, self._allowed_list
-        # A handful of contacts: plain lists beat numpy's per-call cost here.
+        robot, allowed = self._robot, self._allowed
         contact = data.contact
         for (g1, g2), dist in zip(contact.geom[:n].tolist(), contact.dist[:n].tolist()):
             if allowed[g1] or allowed[g2] or dist > 0.0:

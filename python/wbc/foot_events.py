@@ -91,10 +91,8 @@ class FootEdgeMonitor:
                 raise ValueError(f"no geom named {name!r}")
         self._robot = [is_robot_geom(g) for g in range(model.ngeom)]
         self._pos = np.asarray(fsr_positions, dtype=float)
-        self._lo = self._pos.min(axis=1)
-        self._hi = self._pos.max(axis=1)
-        # Plain floats for the per-step test: (lo, hi) per foot.
-        self._bounds = list(zip(self._lo.tolist(), self._hi.tolist()))
+        # Plain floats for the per-step test: the pads' (lo, hi) corners per foot.
+        self._bounds = list(zip(self._pos.min(axis=1).tolist(), self._pos.max(axis=1).tolist()))
         self._dt = float(dt)
         self.reset()
 
