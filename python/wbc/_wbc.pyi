@@ -310,6 +310,9 @@ class Controller:
         right]; ``zmp``, ``normal_force`` (2,); ``in_contact`` (list of 2 bools);
         ``stabilizer_enabled``, ``zmp_error``, ``stabilizer_u`` (2,),
         ``com_correction``, ``tilt`` (3,), ``stabilizer_fade``;
+        ``foot_compliance`` (2, 2) rows [left, right] of (roll, pitch) (the foot
+        damping), ``foot_height_offset`` (the left foot's height offset above the
+        right one, from the force difference control);
         ``relative_feet_pose_error`` (6,), ``com_error``, ``body_orientation_error``
         (3,) (the configured stack's first task of each of those kinds); per task,
         in stack order: ``task_errors`` (list of ``stack_len`` arrays, the error

@@ -20,7 +20,8 @@ TELEMETRY_KEYS = {
     "t", "steps", "com_desired", "com", "left_foot_desired", "left_foot",
     "zmp_desired", "zmp_measured", "zmp", "normal_force", "in_contact",
     "stabilizer_enabled", "zmp_error", "stabilizer_u", "com_correction", "tilt",
-    "stabilizer_fade", "relative_feet_pose_error", "com_error",
+    "stabilizer_fade", "foot_compliance", "foot_height_offset",
+    "relative_feet_pose_error", "com_error",
     "body_orientation_error", "task_errors", "task_error_norms", "task_levels",
     "stack_len", "level_count", "task_names",
     "mx", "my", "mx_min", "my_min", "support_margin", "support_margin_min", "clamped", "max_joint_step", "q_outside_limits",
@@ -93,6 +94,20 @@ def test_stand_from_rest(hoap3: wbc.Model, ctrl: wbc.Controller) -> None:
     assert stance["left_in_right"].shape == (4, 4) and stance["body"].shape == (3, 3)
     assert stance["com"].shape == (3,)
     assert all(isinstance(n, str) and n in ctrl.joint_names for n in ctrl.locked_joints())
+
+
+def test_an_overloaded_left_foot_is_raised(hoap3: wbc.Model, ctrl: wbc.Controller) -> None:
+    """The force difference control, seen from Python: 60 of 86.4 N on the
+    left foot where the stance plans about half raises it, and the feet's
+    compliance stays at rest on even pads."""
+    q = rest(ctrl)
+    forces = np.array([15.0] * 4 + [6.6] * 4)
+    for k in range(300):
+        q = ctrl.step(q, forces, k * DT)
+    tel = ctrl.telemetry()
+    assert tel["foot_compliance"].shape == (2, 2)
+    np.testing.assert_array_equal(tel["foot_compliance"], np.zeros((2, 2)))
+    assert 1e-3 < tel["foot_height_offset"] <= 2e-3
 
 
 def test_forces_as_two_by_four(ctrl: wbc.Controller, hoap3: wbc.Model) -> None:

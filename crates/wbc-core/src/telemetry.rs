@@ -39,6 +39,12 @@ pub struct Telemetry {
     pub com_correction: [f64; 3],
     pub tilt: [f64; 3],
     pub stabilizer_fade: f64,
+    /// Foot damping: each foot's compliance rotation (roll, pitch) in its
+    /// sole frame, rad: [left, right].
+    pub foot_compliance: [[f64; 2]; 2],
+    /// Foot force difference control: the left foot's height offset above
+    /// the right one, m.
+    pub foot_height_offset: f64,
     /// Errors (before gains) of the configured stack's first task of each of
     /// the paper's operational kinds: relative_frame_pose, com, orientation.
     pub relative_feet_pose_error: [f64; 6],

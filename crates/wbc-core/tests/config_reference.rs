@@ -167,6 +167,7 @@ fn the_bounds_are_those_the_validation_enforces() -> TestResult {
             ">= 0" => (vec![0.0, 1.0], vec![-1e-6, f64::NAN]),
             "[0, 1]" => (vec![0.0, 0.5, 1.0], vec![-1e-6, 1.0 + 1e-6, f64::NAN]),
             "[0, 0.5]" => (vec![0.0, 0.25, 0.5], vec![-1e-6, 0.5 + 1e-6, f64::NAN]),
+            "[0, 0.05]" => (vec![0.0, 0.025, 0.05], vec![-1e-6, 0.05 + 1e-6, f64::NAN]),
             other => {
                 assert!(
                     ["", "finite", "a frame of the model", "joints of the model"].contains(&other),

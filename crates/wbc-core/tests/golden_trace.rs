@@ -12,7 +12,7 @@ use wbc_core::reference::WalkParams;
 use wbc_core::{Controller, ReferenceRequest};
 
 /// FNV-1a over the bits of every command and of the telemetry's task errors.
-const GOLDEN: u64 = 0x4cc2_b474_a27e_2384;
+const GOLDEN: u64 = 0x8c3b_8bb3_b1b2_1686;
 
 struct Fnv(u64);
 
@@ -25,8 +25,8 @@ impl Fnv {
     }
 }
 
-/// Uneven forces that move with the step, so the stabilizer and the foot
-/// damping work throughout.
+/// Uneven forces that move with the step, so the stabilizer, the foot
+/// damping and the force difference control work throughout.
 fn forces(k: usize) -> [f64; 8] {
     let s = (k as f64 * 0.003).sin();
     let c = (k as f64 * 0.0021).cos();

@@ -210,3 +210,43 @@ fn a_foot_loaded_on_its_toes_turns_toe_up() {
     let turned = pitch(&q) - before;
     assert!(turned < -0.01, "left foot pitch change {turned}");
 }
+
+#[test]
+fn a_foot_loaded_beyond_its_planned_share_rises() {
+    let (model, cfg) = hoap3();
+    assert!(cfg.stabilizer.force_difference.enabled);
+    let height = |q: &[f64]| {
+        let mut data = Data::new(&model);
+        forward_kinematics(&model, &mut data, q).expect("fk");
+        frame_placement(
+            &data,
+            model.frame("L_FOOT").expect("frame"),
+            Some(model.frame("R_FOOT").expect("frame")),
+        )
+        .translation
+        .z
+    };
+    // Standing, the reference's ZMP between the soles: about half each is planned.
+    let mut rise = Vec::new();
+    for forces in [
+        [15.0, 15.0, 15.0, 15.0, 6.6, 6.6, 6.6, 6.6],
+        [6.6, 6.6, 6.6, 6.6, 15.0, 15.0, 15.0, 15.0],
+        [10.8; 8],
+    ] {
+        let mut ctrl = Controller::new(model.clone(), cfg.clone()).expect("controller");
+        let mut q = rest(&model);
+        let before = height(&q);
+        for k in 0..300 {
+            q = ctrl
+                .step(&q, &forces, k as f64 * 1e-3)
+                .expect("step")
+                .to_vec();
+        }
+        rise.push(height(&q) - before);
+    }
+    // 33.6 N too much on the left: it rises by a millimetre or so; the
+    // mirror case lowers it; an even split leaves it within a few microns.
+    assert!(rise[0] > 5e-4, "left overloaded: {}", rise[0]);
+    assert!(rise[1] < -5e-4, "right overloaded: {}", rise[1]);
+    assert!(rise[2].abs() < 5e-5, "even split: {}", rise[2]);
+}

@@ -127,6 +127,8 @@ fn telemetry_dict<'py>(
     d.set_item("com_correction", vector(py, &t.com_correction))?;
     d.set_item("tilt", vector(py, &t.tilt))?;
     d.set_item("stabilizer_fade", t.stabilizer_fade)?;
+    d.set_item("foot_compliance", array2(py, &t.foot_compliance))?;
+    d.set_item("foot_height_offset", t.foot_height_offset)?;
     d.set_item(
         "relative_feet_pose_error",
         vector(py, &t.relative_feet_pose_error),

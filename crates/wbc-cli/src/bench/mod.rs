@@ -120,7 +120,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let model_path = control::resolve_default(&args.model, control::DEFAULT_MODEL);
     let config_path = control::resolve_default(&args.config, control::DEFAULT_CONFIG);
     let model = inputs::load_model(&model_path)?;
-    let cfg = inputs::check_config(&config_path)?;
+    let cfg = ReducedPlant::served(&inputs::check_config(&config_path)?);
     let period_ns = (1e9 / args.rate).round() as u64;
     let steps = (args.duration.as_secs_f64() * args.rate).round().max(1.0) as u64;
     let config = LoopConfig {

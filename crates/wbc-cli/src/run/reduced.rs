@@ -10,6 +10,9 @@
 //! push into the ground) leaves; a foot touches down when its sole comes
 //! within [`CONTACT_HEIGHT`] of the ground. Only positions and yaw of the
 //! feet enter the ZMP model (the ground is flat; a tilt is seen as a bias).
+//! The soles are rigid and the weight is split by the ZMP alone, so the
+//! controller's force difference control has nothing to act through here
+//! ([`ReducedPlant::served`]).
 
 use std::sync::Arc;
 
@@ -139,6 +142,17 @@ fn yaw(iso: &Isometry3<f64>) -> f64 {
 }
 
 impl ReducedPlant {
+    /// `config` as this plant can serve it. Its soles do not sink and the
+    /// feet's loads follow the ZMP, whatever their heights, so the force
+    /// difference control (which acts through the soles' sinking) would only
+    /// drive a foot off the ground: it is turned off, with and without the
+    /// stabilizer alike.
+    pub fn served(config: &ControllerConfig) -> ControllerConfig {
+        let mut cfg = config.clone();
+        cfg.stabilizer.force_difference.enabled = false;
+        cfg
+    }
+
     /// The plant of `model` with the frames and sensors of `config`.
     pub fn new(
         model: &Arc<Model>,

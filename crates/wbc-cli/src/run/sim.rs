@@ -102,9 +102,10 @@ fn to_ground(right_in_ground: &Isometry3<f64>, p: &[f64; 3]) -> [f64; 3] {
     [g.x, g.y, g.z]
 }
 
-/// The scenario's configuration: the file's, with the `[gains]` overrides.
+/// The scenario's configuration: the file's as the reduced plant serves it, with
+/// the `[gains]` overrides.
 fn configure(scenario: &Scenario, config: &ControllerConfig) -> ControllerConfig {
-    let mut cfg = config.clone();
+    let mut cfg = ReducedPlant::served(config);
     let g = &scenario.gains;
     let gains = &mut cfg.gains;
     for (field, v) in [

@@ -9,8 +9,8 @@ use crate::config::{ConfigError, ControllerConfig};
 use crate::margins::MarginTracker;
 use crate::reference::ReferenceSample;
 use crate::stabilizer::{
-    cart_table_zmp, ContactEstimate, DesiredZmp, FootDamping, FootLoad, FootZmp, Stabilizer,
-    StabilizerOutput,
+    cart_table_zmp, planned_left_share, ContactEstimate, DesiredZmp, FootDamping, FootLoad,
+    FootZmp, ForceDifference, Stabilizer, StabilizerOutput,
 };
 use crate::support_margin::{robot_zmp, SupportMargin};
 use crate::task::Targets;
@@ -21,6 +21,7 @@ use crate::telemetry::Telemetry;
 pub(crate) struct Balance {
     pub(crate) stabilizer: Stabilizer,
     foot_damping: FootDamping,
+    force_difference: ForceDifference,
     margins: MarginTracker,
     support: SupportMargin,
     desired_zmp: DesiredZmp,
@@ -40,9 +41,15 @@ impl Balance {
                 field: format!("stabilizer.foot_damping.{}", e.field),
                 reason: e.reason.into(),
             })?;
+        let force_difference =
+            ForceDifference::new(s.force_difference.clone()).map_err(|e| ConfigError::Invalid {
+                field: format!("stabilizer.force_difference.{}", e.field),
+                reason: e.reason.into(),
+            })?;
         Ok(Balance {
             stabilizer,
             foot_damping,
+            force_difference,
             margins: MarginTracker::new(
                 config.feet.sole_length,
                 config.feet.sole_width,
@@ -88,6 +95,19 @@ impl Balance {
         let loads = [load(zl, contact.pads[0]), load(zr, contact.pads[1])];
         self.foot_damping
             .update(loads, self.stabilizer.enabled(), self.dt);
+        // The planned ZMP about the foot that carries more: the support
+        // foot in single support, either one in double support.
+        let s = [&samples.prev, &samples.now, &samples.next];
+        let left_support = zl.normal_force > zr.normal_force;
+        let plan = cart_table_zmp(s, self.dt, left_support).unwrap_or(samples.now.com.xy());
+        let share = planned_left_share(plan, contact.left_centre.xy());
+        self.force_difference.update(
+            zl.normal_force,
+            zr.normal_force,
+            share,
+            self.stabilizer.enabled(),
+            self.dt,
+        );
         let out = self.stabilizer.update(
             dz_left,
             dz_right,
@@ -119,9 +139,14 @@ impl Balance {
             tilt: out.tilt,
         };
         let angles = self.foot_damping.angles();
+        let dz = self.force_difference.offset();
+        let raise = |mut t: Targets| {
+            t.left_in_right.translation.vector.z += dz;
+            t
+        };
         (
-            comply(targets(&samples.now), angles),
-            comply(targets(&samples.ahead), angles),
+            comply(raise(targets(&samples.now)), angles),
+            comply(raise(targets(&samples.ahead)), angles),
         )
     }
 
@@ -133,6 +158,8 @@ impl Balance {
         tel.com_correction = out.com_correction.into();
         tel.tilt = out.tilt.into();
         tel.stabilizer_fade = out.fade;
+        tel.foot_compliance = self.foot_damping.angles().map(|a| [a.x, a.y]);
+        tel.foot_height_offset = self.force_difference.offset();
         let nan = f64::NAN;
         tel.mx = self.margins.mx().unwrap_or(nan);
         tel.my = self.margins.my().unwrap_or(nan);

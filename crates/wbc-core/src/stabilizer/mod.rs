@@ -5,6 +5,7 @@
 pub mod contact;
 pub mod desired_zmp;
 pub mod foot_damping;
+pub mod force_difference;
 pub mod npid;
 pub mod sphere;
 #[allow(clippy::module_inception)]
@@ -15,6 +16,7 @@ pub mod zmp;
 pub use contact::{ContactEstimate, ContactEstimator, FootFrames, Pads};
 pub use desired_zmp::{cart_table_zmp, DesiredZmp, GRAVITY};
 pub use foot_damping::{FootDamping, FootDampingParams, FootLoad};
+pub use force_difference::{planned_left_share, ForceDifference, ForceDifferenceParams};
 pub use npid::{nonlinear_gain, FastSign, Npid, Npid2, NpidParams};
 pub use sphere::{spherical_projection, tilt_compensation, MAX_SPHERE_ANGLE};
 pub use stabilizer::{Stabilizer, StabilizerOutput, StabilizerParams};

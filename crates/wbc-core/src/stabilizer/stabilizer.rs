@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::desired_zmp::DesiredZmp;
 use super::foot_damping::FootDampingParams;
+use super::force_difference::ForceDifferenceParams;
 use super::npid::{Npid2, NpidParams};
 use super::sphere::{spherical_projection, tilt_compensation};
 use super::zmp::zmp_error;
@@ -36,6 +37,9 @@ pub struct StabilizerParams {
     /// Feet that yield to an edge load (ankle damping), so they settle on
     /// uneven ground.
     pub foot_damping: FootDampingParams,
+    /// The feet's relative height yielding to the planned split of the
+    /// weight, so a landing foot takes its load as planned.
+    pub force_difference: ForceDifferenceParams,
 }
 
 impl Default for StabilizerParams {
@@ -50,6 +54,7 @@ impl Default for StabilizerParams {
             desired_zmp: DesiredZmp::Reference,
             zmp_margin: 0.01,
             foot_damping: FootDampingParams::default(),
+            force_difference: ForceDifferenceParams::default(),
         }
     }
 }
@@ -71,6 +76,9 @@ impl StabilizerParams {
         self.foot_damping
             .validate()
             .map_err(|e| e.within("foot_damping"))?;
+        self.force_difference
+            .validate()
+            .map_err(|e| e.within("force_difference"))?;
         Ok(())
     }
 }
