@@ -320,6 +320,8 @@ class Controller:
         (``stack_len``,), ``task_levels`` (list of ints); ``stack_len``,
         ``level_count``, ``task_names``;
         ``mx``, ``my``, ``mx_min``, ``my_min`` (the paper's margins, per foot),
+        ``mx_min_robot``, ``my_min_robot`` (their run minima with a foot counted
+        from ``feet.zmp_min_force``, as the robot's own ZMP measurement counts it),
         ``support_margin``, ``support_margin_min`` (the robot's ZMP inside its
         support polygon) (NaN when unknown); ``clamped``,
         ``max_joint_step``; ``q_outside_limits`` (joints measured beyond their limits).

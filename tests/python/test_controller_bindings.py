@@ -24,7 +24,7 @@ TELEMETRY_KEYS = {
     "relative_feet_pose_error", "com_error",
     "body_orientation_error", "task_errors", "task_error_norms", "task_levels",
     "stack_len", "level_count", "task_names",
-    "mx", "my", "mx_min", "my_min", "support_margin", "support_margin_min", "clamped", "max_joint_step", "q_outside_limits",
+    "mx", "my", "mx_min", "my_min", "mx_min_robot", "my_min_robot", "support_margin", "support_margin_min", "clamped", "max_joint_step", "q_outside_limits",
 }  # fmt: skip
 
 

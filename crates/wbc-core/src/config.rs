@@ -84,6 +84,16 @@ pub struct FeetConfig {
     /// FSR (x, y) in the left sensor frame, channels 0-3.
     #[serde(deserialize_with = "crate::exact_array::matrix")]
     pub left_fsr: [[f64; 2]; 4],
+    /// Load (N) from which the robot's own ZMP measurement counts a foot
+    /// (HOAP-3's ZMP sheet: 10 N). The margins of section 2.2.3 are also
+    /// reported with the stance intervals taken from this load, or from the
+    /// stabilizer's `min_force` if that is larger.
+    #[serde(default = "default_zmp_min_force")]
+    pub zmp_min_force: f64,
+}
+
+fn default_zmp_min_force() -> f64 {
+    10.0
 }
 
 /// Gain of each of the paper's task kinds: the share of its error closed per
@@ -281,6 +291,9 @@ impl ControllerConfig {
         }
         if !positive(self.feet.sole_width) {
             return bad("feet.sole_width", "must be positive");
+        }
+        if !(self.feet.zmp_min_force.is_finite() && self.feet.zmp_min_force >= 0.0) {
+            return bad("feet.zmp_min_force", "must be finite and >= 0");
         }
         let mut names = std::collections::BTreeSet::new();
         for (i, f) in self.frames.extra.iter().enumerate() {

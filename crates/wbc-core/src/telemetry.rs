@@ -67,6 +67,10 @@ pub struct Telemetry {
     pub my: f64,
     pub mx_min: f64,
     pub my_min: f64,
+    /// The same run minima with stance from `feet.zmp_min_force`, as the
+    /// robot's own ZMP measurement counts a foot, m.
+    pub mx_min_robot: f64,
+    pub my_min_robot: f64,
     /// The robot's ZMP's distance inside its support polygon (the pads of the
     /// feet in contact), now and its run minimum, m (`crate::support_margin`).
     pub support_margin: f64,

@@ -152,6 +152,8 @@ fn telemetry_dict<'py>(
     d.set_item("my", t.my)?;
     d.set_item("mx_min", t.mx_min)?;
     d.set_item("my_min", t.my_min)?;
+    d.set_item("mx_min_robot", t.mx_min_robot)?;
+    d.set_item("my_min_robot", t.my_min_robot)?;
     d.set_item("support_margin", t.support_margin)?;
     d.set_item("support_margin_min", t.support_margin_min)?;
     d.set_item("clamped", t.clamped)?;

@@ -573,6 +573,8 @@ def _summarize(
         "max_com_tracking_error": track,
         "mx_min": _finite_or_none(last.get("mx_min")),
         "my_min": _finite_or_none(last.get("my_min")),
+        "mx_min_robot": _finite_or_none(last.get("mx_min_robot")),
+        "my_min_robot": _finite_or_none(last.get("my_min_robot")),
         "support_margin_min": _finite_or_none(last.get("support_margin_min")),
         "settle": settle,
         "reference_start": ref_start,

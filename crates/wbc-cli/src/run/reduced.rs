@@ -368,6 +368,17 @@ mod tests {
         (model, cfg)
     }
 
+    #[test]
+    fn the_served_configuration_differs_in_the_force_difference_switch_alone() {
+        let (_, cfg) = hoap3();
+        assert!(cfg.stabilizer.force_difference.enabled);
+        let served = ReducedPlant::served(&cfg);
+        assert!(!served.stabilizer.force_difference.enabled);
+        let mut back = served.clone();
+        back.stabilizer.force_difference.enabled = true;
+        assert_eq!(back, cfg);
+    }
+
     /// HOAP-3's start posture (models/hoap3.robot.toml).
     fn hoap3_start(model: &Model, cfg: &ControllerConfig) -> Vec<f64> {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
