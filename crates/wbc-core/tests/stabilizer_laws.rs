@@ -7,7 +7,7 @@ mod common;
 
 use common::{hoap3, rest};
 
-use nalgebra::{Point3, Vector2};
+use nalgebra::{Isometry3, Point3, Vector2};
 use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::stabilizer::{DesiredZmp, FastSign};
 use wbc_core::{Controller, ControllerConfig, Data, Model, ReferenceRequest};
@@ -181,33 +181,40 @@ fn each_term_pushes_the_com_the_way_its_sign_says() {
     assert!((fixed + 0.0041).abs() < 3e-4, "static {fixed}");
 }
 
+/// The left sole's placement in the right sole frame at `q`.
+fn left_in_right(model: &Model, q: &[f64]) -> Isometry3<f64> {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q).expect("fk");
+    frame_placement(
+        &data,
+        model.frame("L_FOOT").expect("frame"),
+        Some(model.frame("R_FOOT").expect("frame")),
+    )
+}
+
+/// The command after `steps` periods from the rest posture under fixed forces.
+fn held(model: &Model, cfg: &ControllerConfig, forces: &[f64; 8], steps: usize) -> Vec<f64> {
+    let mut ctrl = Controller::new(model.clone(), cfg.clone()).expect("controller");
+    let mut q = rest(model);
+    for k in 0..steps {
+        q = ctrl
+            .step(&q, forces, k as f64 * 1e-3)
+            .expect("step")
+            .to_vec();
+    }
+    q
+}
+
 #[test]
 fn a_foot_loaded_on_its_toes_turns_toe_up() {
     let (model, cfg) = hoap3();
     assert!(cfg.stabilizer.foot_damping.enabled);
-    let mut ctrl = Controller::new(model.clone(), cfg).expect("controller");
-    let mut q = rest(&model);
     // Left foot: 40 N on its two front pads; right foot: 40 N spread evenly.
     let forces = [20.0, 20.0, 0.0, 0.0, 10.0, 10.0, 10.0, 10.0];
-    let pitch = |q: &[f64]| {
-        let mut data = Data::new(&model);
-        forward_kinematics(&model, &mut data, q).expect("fk");
-        let rel = frame_placement(
-            &data,
-            model.frame("L_FOOT").expect("frame"),
-            Some(model.frame("R_FOOT").expect("frame")),
-        );
-        rel.rotation.euler_angles().1
-    };
-    let before = pitch(&q);
-    for k in 0..500 {
-        q = ctrl
-            .step(&q, &forces, k as f64 * 1e-3)
-            .expect("step")
-            .to_vec();
-    }
+    let pitch = |q: &[f64]| left_in_right(&model, q).rotation.euler_angles().1;
+    let q = held(&model, &cfg, &forces, 500);
     // Pitch about +y below zero lifts the toe: the foot rolls back onto its heel.
-    let turned = pitch(&q) - before;
+    let turned = pitch(&q) - pitch(&rest(&model));
     assert!(turned < -0.01, "left foot pitch change {turned}");
 }
 
@@ -215,35 +222,17 @@ fn a_foot_loaded_on_its_toes_turns_toe_up() {
 fn a_foot_loaded_beyond_its_planned_share_rises() {
     let (model, cfg) = hoap3();
     assert!(cfg.stabilizer.force_difference.enabled);
-    let height = |q: &[f64]| {
-        let mut data = Data::new(&model);
-        forward_kinematics(&model, &mut data, q).expect("fk");
-        frame_placement(
-            &data,
-            model.frame("L_FOOT").expect("frame"),
-            Some(model.frame("R_FOOT").expect("frame")),
-        )
-        .translation
-        .z
-    };
+    let height = |q: &[f64]| left_in_right(&model, q).translation.z;
+    let before = height(&rest(&model));
     // Standing, the reference's ZMP between the soles: about half each is planned.
-    let mut rise = Vec::new();
-    for forces in [
+    let rise: Vec<f64> = [
         [15.0, 15.0, 15.0, 15.0, 6.6, 6.6, 6.6, 6.6],
         [6.6, 6.6, 6.6, 6.6, 15.0, 15.0, 15.0, 15.0],
         [10.8; 8],
-    ] {
-        let mut ctrl = Controller::new(model.clone(), cfg.clone()).expect("controller");
-        let mut q = rest(&model);
-        let before = height(&q);
-        for k in 0..300 {
-            q = ctrl
-                .step(&q, &forces, k as f64 * 1e-3)
-                .expect("step")
-                .to_vec();
-        }
-        rise.push(height(&q) - before);
-    }
+    ]
+    .iter()
+    .map(|forces| height(&held(&model, &cfg, forces, 300)) - before)
+    .collect();
     // 33.6 N too much on the left: it rises by a millimetre or so; the
     // mirror case lowers it; an even split leaves it within a few microns.
     assert!(rise[0] > 5e-4, "left overloaded: {}", rise[0]);
