@@ -233,7 +233,7 @@ fn a_foot_loaded_beyond_its_planned_share_rises() {
     .iter()
     .map(|forces| height(&held(&model, &cfg, forces, 300)) - before)
     .collect();
-    // 33.6 N too much on the left: it rises by a millimetre or so; the
+    // 33.6 N too much on the left: it rises towards its 2 mm bound; the
     // mirror case lowers it; an even split leaves it within a few microns.
     assert!(rise[0] > 5e-4, "left overloaded: {}", rise[0]);
     assert!(rise[1] < -5e-4, "right overloaded: {}", rise[1]);

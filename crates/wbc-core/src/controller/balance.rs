@@ -108,8 +108,8 @@ impl Balance {
         let plan = cart_table_zmp(s, self.dt, left_support).unwrap_or(samples.now.com.xy());
         let share = planned_left_share(plan, contact.left_centre.xy());
         self.force_difference.update(
-            zl.normal_force,
-            zr.normal_force,
+            [zl.normal_force, zr.normal_force],
+            [zl.in_contact, zr.in_contact],
             share,
             self.stabilizer.enabled(),
             self.dt,

@@ -1,4 +1,5 @@
-//! Foot force difference control (Kajita et al. 2010, the paper's ref. 5):
+//! Foot force difference control (Kajita et al., IROS 2010, "Biped walking
+//! stabilization based on linear inverted pendulum tracking"):
 //! the left foot's height relative to the right yields so that the measured
 //! split of the weight between the feet follows the planned one, so a foot
 //! that meets the ground early (the support sole sinks into it, the support
@@ -9,7 +10,8 @@
 //! the left foot's height offset `z` in the right sole frame follows
 //! `z' = gain e - z / return_time`, bounded by `max_offset`: a left foot
 //! loaded more than planned rises (and the right one, relatively, comes
-//! down). The return term acts only while both feet touch the ground.
+//! down). The law acts only while both feet are in contact (each carrying
+//! the stabilizer's `min_force`); with one lifted the offset is held.
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -25,7 +27,7 @@ pub struct ForceDifferenceParams {
     /// Height rate per newton of force-difference error (m / (N s)).
     pub gain: f64,
     /// Time constant (s) with which the offset returns to zero while both
-    /// feet touch the ground.
+    /// feet are in contact.
     pub return_time: f64,
     /// Largest offset (m).
     pub max_offset: f64,
@@ -59,11 +61,10 @@ impl ForceDifferenceParams {
     }
 }
 
-/// The left foot's planned share of the weight: where the desired ZMP `zmp`
+/// The left foot's planned share of the weight: where the planned ZMP `zmp`
 /// lies between the sole centres (`left_centre`, the right one at the
 /// origin), all in the right sole frame, 0 at the right sole centre and 1 at
-/// the left one. A walking pattern's ZMP rests on the support sole in single
-/// support, which plans nothing on the lifted foot.
+/// the left one, clamped to [0, 1].
 pub fn planned_left_share(zmp: Vector2<f64>, left_centre: Vector2<f64>) -> f64 {
     let d2 = left_centre.norm_squared();
     let a = zmp.dot(&left_centre) / d2;
@@ -101,39 +102,38 @@ impl ForceDifference {
         self.offset = 0.0;
     }
 
-    /// One period with the measured normal forces and the left foot's planned
-    /// share `left_share`; `active` false returns the offset to zero.
-    /// With one foot unloaded the offset is held.
+    /// One period with the measured normal forces, whether each foot is in
+    /// contact (`[left, right]`) and the left foot's planned share
+    /// `left_share`; `active` false returns the offset to zero. The law acts
+    /// only while both feet are in contact: with one lifted nothing measures
+    /// the ground under it, so the offset is held, drive and return alike.
     /// Non-finite inputs leave the offset as it is.
     pub fn update(
         &mut self,
-        f_left: f64,
-        f_right: f64,
+        forces: [f64; 2],
+        contact: [bool; 2],
         left_share: f64,
         active: bool,
         dt: f64,
     ) -> f64 {
+        let p = &self.params;
         if !(dt.is_finite() && dt > 0.0) {
             return self.offset;
         }
-        let p = &self.params;
-        let fl = f_left.max(0.0);
-        let fr = f_right.max(0.0);
-        let drive = if active && p.enabled {
+        let next = if !(active && p.enabled) {
+            self.offset * (1.0 - (dt / p.return_time).min(1.0))
+        } else if contact == [true, true] {
+            let [fl, fr] = forces;
+            if !(fl.is_finite() && fr.is_finite() && left_share.is_finite()) {
+                return self.offset;
+            }
             let e = (fl - fr) - (2.0 * left_share - 1.0) * (fl + fr);
-            p.gain * e * dt
+            let leak = self.offset * (dt / p.return_time).min(1.0);
+            self.offset + p.gain * e * dt - leak
         } else {
-            0.0
+            self.offset
         };
-        // While one foot is lifted nothing measures the ground under it, so
-        // the offset is held: the support sole's sinking that set it at the
-        // lift-off is still there at the landing.
-        let leak = if !active || (fl > 0.0 && fr > 0.0) {
-            -self.offset * (dt / p.return_time).min(1.0)
-        } else {
-            0.0
-        };
-        let next = (self.offset + drive + leak).clamp(-p.max_offset, p.max_offset);
+        let next = next.clamp(-p.max_offset, p.max_offset);
         if next.is_finite() {
             self.offset = next;
         }
@@ -144,6 +144,8 @@ impl ForceDifference {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const BOTH: [bool; 2] = [true, true];
 
     fn control() -> ForceDifference {
         ForceDifference::new(ForceDifferenceParams {
@@ -157,31 +159,31 @@ mod tests {
     fn an_overloaded_left_foot_rises_and_a_planned_split_leaves_it() {
         let mut c = control();
         // Planned: all on the right; measured: 20 N on the left.
-        let z = c.update(20.0, 60.0, 0.0, true, 1e-3);
+        let z = c.update([20.0, 60.0], BOTH, 0.0, true, 1e-3);
         assert!((z - 0.001 * 40.0 * 1e-3).abs() < 1e-15, "{z}");
         let mut c = control();
         // Half and half, as planned: no drive.
-        assert_eq!(c.update(40.0, 40.0, 0.5, true, 1e-3), 0.0);
+        assert_eq!(c.update([40.0, 40.0], BOTH, 0.5, true, 1e-3), 0.0);
         // The right foot overloaded: the left comes down relative to it.
-        assert!(c.update(10.0, 70.0, 0.5, true, 1e-3) < 0.0);
+        assert!(c.update([10.0, 70.0], BOTH, 0.5, true, 1e-3) < 0.0);
     }
 
     #[test]
     fn held_while_a_foot_is_lifted_and_returned_while_both_touch() {
         let mut c = control();
         for _ in 0..200 {
-            c.update(40.0, 40.0, 0.0, true, 1e-3);
+            c.update([40.0, 40.0], BOTH, 0.0, true, 1e-3);
         }
         let set = c.offset();
         assert!(set > 1e-3, "{set}");
-        // Left lifted, as planned: no drive, no return.
+        // Left lifted, a share planned on it and noise on its sensors: held.
         for _ in 0..500 {
-            c.update(0.0, 80.0, 0.0, true, 1e-3);
+            c.update([1.5, 80.0], [false, true], 0.1, true, 1e-3);
         }
         assert_eq!(c.offset(), set);
         // Both on the ground, split as planned: back with the return time (0.5 s).
         for _ in 0..500 {
-            c.update(40.0, 40.0, 0.5, true, 1e-3);
+            c.update([40.0, 40.0], BOTH, 0.5, true, 1e-3);
         }
         let back = c.offset() / set;
         assert!((back - (-1.0f64).exp()).abs() < 0.01, "{back}");
@@ -191,15 +193,29 @@ mod tests {
     fn clamped_and_back_to_zero_when_inactive() {
         let mut c = control();
         for _ in 0..20_000 {
-            c.update(80.0, 0.0, 0.0, true, 1e-3);
+            c.update([80.0, 0.0], BOTH, 0.0, true, 1e-3);
         }
         assert_eq!(c.offset(), ForceDifferenceParams::default().max_offset);
+        // Inactive: back to zero even with a foot lifted.
         for _ in 0..5_000 {
-            c.update(80.0, 0.0, 0.0, false, 1e-3);
+            c.update([80.0, 0.0], [true, false], 0.0, false, 1e-3);
         }
         assert!(c.offset().abs() < 1e-5, "{}", c.offset());
-        c.update(f64::NAN, 0.0, 0.0, true, 1e-3);
-        assert!(c.offset().is_finite());
+    }
+
+    #[test]
+    fn non_finite_inputs_leave_the_offset() {
+        let mut c = control();
+        c.update([30.0, 50.0], BOTH, 0.0, true, 1e-3);
+        let set = c.offset();
+        for (forces, share) in [
+            ([f64::NAN, 80.0], 0.5),
+            ([40.0, f64::INFINITY], 0.5),
+            ([40.0, 40.0], f64::NAN),
+        ] {
+            assert_eq!(c.update(forces, BOTH, share, true, 1e-3), set);
+        }
+        assert_eq!(c.update([40.0, 40.0], BOTH, 0.5, true, f64::NAN), set);
     }
 
     #[test]
