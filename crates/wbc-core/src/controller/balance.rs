@@ -79,16 +79,16 @@ impl Balance {
     ) -> StabilizerOutput {
         let [zl, zr] = &contact.feet;
         let [pl, pr] = contact.in_right;
+        // The reference's cart-table ZMP with each foot as the support: the
+        // desired ZMPs and the force difference control's plan.
+        let s = [&samples.prev, &samples.now, &samples.next];
+        let plan = |left: bool| cart_table_zmp(s, self.dt, left).unwrap_or(samples.now.com.xy());
+        let plans = [plan(true), plan(false)];
         let (zd_left, zd_right) = match self.desired_zmp {
             DesiredZmp::FootCentre => (contact.left_centre.xy(), Vector2::zeros()),
             DesiredZmp::Reference => {
                 let support = contact.support_polygon(self.zmp_margin);
-                let s = [&samples.prev, &samples.now, &samples.next];
-                let desired = |left: bool| {
-                    let z = cart_table_zmp(s, self.dt, left).unwrap_or(samples.now.com.xy());
-                    support.project(&z)
-                };
-                (desired(true), desired(false))
+                (support.project(&plans[0]), support.project(&plans[1]))
             }
         };
         let dz_left = zd_left - pl.xy();
@@ -101,11 +101,9 @@ impl Balance {
         let loads = [load(zl, contact.pads[0]), load(zr, contact.pads[1])];
         self.foot_damping
             .update(loads, self.stabilizer.enabled(), self.dt);
-        // The planned ZMP about the foot that carries more: the support
-        // foot in single support, either one in double support.
-        let s = [&samples.prev, &samples.now, &samples.next];
-        let left_support = zl.normal_force > zr.normal_force;
-        let plan = cart_table_zmp(s, self.dt, left_support).unwrap_or(samples.now.com.xy());
+        // The plan about the foot that carries more: the support foot in
+        // single support, either one in double support.
+        let plan = plans[usize::from(zl.normal_force <= zr.normal_force)];
         let share = planned_left_share(plan, contact.left_centre.xy());
         self.force_difference.update(
             [zl.normal_force, zr.normal_force],
