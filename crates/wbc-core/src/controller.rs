@@ -91,7 +91,12 @@ impl Controller {
         Ok(Controller {
             data: Data::new(&model),
             reference: ReferenceState::new(),
-            contact: ContactEstimator::new(frames, &config.feet, config.stabilizer.min_force),
+            contact: ContactEstimator::new(
+                frames,
+                &config.feet,
+                config.stabilizer.min_force,
+                config.stabilizer.foot_damping_force(),
+            ),
             balance: Balance::new(&config)?,
             stack,
             levels: LevelBuffers::new(model.nq()),

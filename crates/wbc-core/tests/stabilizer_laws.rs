@@ -219,6 +219,33 @@ fn a_foot_loaded_on_its_toes_turns_toe_up() {
 }
 
 #[test]
+fn a_foot_touching_lightly_on_an_edge_yields_from_the_dampings_own_load() {
+    let (model, cfg) = hoap3();
+    assert_eq!(cfg.stabilizer.foot_damping_force(), 1.0);
+    // Left foot: 3 N on its outer front pad (a touchdown); the right carries the rest.
+    let forces = [0.0, 3.0, 0.0, 0.0, 20.85, 20.85, 20.85, 20.85];
+    let angles = |cfg: &ControllerConfig| {
+        let mut ctrl = Controller::new(model.clone(), cfg.clone()).expect("controller");
+        let q = rest(&model);
+        for k in 0..50 {
+            ctrl.step(&q, &forces, k as f64 * 1e-3).expect("step");
+        }
+        ctrl.telemetry().foot_compliance[0]
+    };
+    let light = angles(&cfg);
+    // 5 mm past the band on both axes for 50 ms: 0.5 rad/s each, less the return.
+    // Roll up on the outer (+y) side, pitch toe up.
+    assert!(light[0] > 0.02 && light[1] < -0.02, "from 1 N: {light:?}");
+    let mut from_stance = cfg.clone();
+    from_stance.stabilizer.foot_damping.min_force = None;
+    assert_eq!(
+        angles(&from_stance),
+        [0.0, 0.0],
+        "from the stabilizer's 5 N"
+    );
+}
+
+#[test]
 fn a_foot_loaded_beyond_its_planned_share_rises() {
     let (model, cfg) = hoap3();
     assert!(cfg.stabilizer.force_difference.enabled);

@@ -11,7 +11,8 @@
 //! within [`CONTACT_HEIGHT`] of the ground. Only positions and yaw of the
 //! feet enter the ZMP model (the ground is flat; a tilt is seen as a bias).
 //! The soles are rigid and the weight is split by the ZMP alone, so the
-//! controller's force difference control has nothing to act through here
+//! controller's force difference control has nothing to act through here,
+//! nor a foot's light load anything to tell the foot damping
 //! ([`ReducedPlant::served`]).
 
 use std::sync::Arc;
@@ -145,11 +146,14 @@ impl ReducedPlant {
     /// `config` as this plant can serve it. Its soles do not sink and the
     /// feet's loads follow the ZMP, whatever their heights, so the force
     /// difference control (which acts through the soles' sinking) would only
-    /// drive a foot off the ground: it is turned off, with and without the
-    /// stabilizer alike.
+    /// drive a foot off the ground: it is turned off. For the same reason a
+    /// foot's light load says nothing of how it touches down or lifts off, so
+    /// the foot damping counts a foot from the stabilizer's load. Both apply
+    /// with and without the stabilizer alike.
     pub fn served(config: &ControllerConfig) -> ControllerConfig {
         let mut cfg = config.clone();
         cfg.stabilizer.force_difference.enabled = false;
+        cfg.stabilizer.foot_damping.min_force = None;
         cfg
     }
 
@@ -369,13 +373,19 @@ mod tests {
     }
 
     #[test]
-    fn the_served_configuration_differs_in_the_force_difference_switch_alone() {
+    fn the_served_configuration_differs_in_the_two_sole_settings_alone() {
         let (_, cfg) = hoap3();
         assert!(cfg.stabilizer.force_difference.enabled);
+        assert_eq!(cfg.stabilizer.foot_damping.min_force, Some(1.0));
         let served = ReducedPlant::served(&cfg);
         assert!(!served.stabilizer.force_difference.enabled);
+        assert_eq!(
+            served.stabilizer.foot_damping_force(),
+            cfg.stabilizer.min_force
+        );
         let mut back = served.clone();
         back.stabilizer.force_difference.enabled = true;
+        back.stabilizer.foot_damping.min_force = Some(1.0);
         assert_eq!(back, cfg);
     }
 

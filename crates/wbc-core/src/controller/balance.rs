@@ -93,12 +93,14 @@ impl Balance {
         };
         let dz_left = zd_left - pl.xy();
         let dz_right = zd_right - pr.xy();
+        // The foot damping counts a foot from its own load (`min_force`).
         let load = |z: &FootZmp, pads| FootLoad {
             cop: z.zmp,
             loaded: z.in_contact,
             pads,
         };
-        let loads = [load(zl, contact.pads[0]), load(zr, contact.pads[1])];
+        let [yl, yr] = &contact.yielding;
+        let loads = [load(yl, contact.pads[0]), load(yr, contact.pads[1])];
         self.foot_damping
             .update(loads, self.stabilizer.enabled(), self.dt);
         // The plan about the foot that carries more: the support foot in

@@ -28,6 +28,8 @@ pub type Pads = (Vector2<f64>, Vector2<f64>);
 pub struct ContactEstimate {
     /// Each foot's ZMP in its sensor frame, its normal force and contact.
     pub feet: [FootZmp; 2],
+    /// The same, with a foot counted in contact from the foot damping's load.
+    pub yielding: [FootZmp; 2],
     /// Each foot's ZMP in the right-foot frame.
     pub in_right: [Vector3<f64>; 2],
     /// Each foot's ZMP about its own sole centre (for the margins, section 2.2.3).
@@ -75,10 +77,11 @@ pub struct ContactEstimator {
     fsr: [[Vector2<f64>; 4]; 2],
     pads: [Pads; 2],
     min_force: f64,
+    yield_force: f64,
 }
 
 impl ContactEstimator {
-    pub fn new(frames: FootFrames, feet: &FeetConfig, min_force: f64) -> Self {
+    pub fn new(frames: FootFrames, feet: &FeetConfig, min_force: f64, yield_force: f64) -> Self {
         let v2 = |p: &[f64; 2]| Vector2::new(p[0], p[1]);
         let fsr = [
             feet.left_fsr.each_ref().map(v2),
@@ -89,6 +92,7 @@ impl ContactEstimator {
             pads: [pad_box(&fsr[0]), pad_box(&fsr[1])],
             fsr,
             min_force,
+            yield_force,
         }
     }
 
@@ -103,6 +107,10 @@ impl ContactEstimator {
         let fr = [forces[4], forces[5], forces[6], forces[7]];
         let zl = foot_zmp(&fl, &self.fsr[0], self.min_force);
         let zr = foot_zmp(&fr, &self.fsr[1], self.min_force);
+        let yielding = [
+            foot_zmp(&fl, &self.fsr[0], self.yield_force),
+            foot_zmp(&fr, &self.fsr[1], self.yield_force),
+        ];
         let r = f.right;
         let sensors_in_right = [
             frame_placement(data, f.left_sensors, Some(r)),
@@ -132,6 +140,7 @@ impl ContactEstimator {
                 in_foot(f.right, f.right_sensors, &zr),
             ],
             feet: [zl, zr],
+            yielding,
             in_right: [pl, pr],
             sensors_in_right,
             left_centre,

@@ -34,6 +34,9 @@ pub struct FootDampingParams {
     pub edge_margin: f64,
     /// Largest compliance rotation per axis (rad).
     pub max_angle: f64,
+    /// Load (N) from which a foot yields; the stabilizer's `min_force` when
+    /// absent.
+    pub min_force: Option<f64>,
 }
 
 impl Default for FootDampingParams {
@@ -44,6 +47,7 @@ impl Default for FootDampingParams {
             return_time: 0.5,
             edge_margin: 0.005,
             max_angle: 0.2,
+            min_force: None,
         }
     }
 }
@@ -63,6 +67,11 @@ impl FootDampingParams {
         }
         if !(self.max_angle.is_finite() && (0.0..=0.5).contains(&self.max_angle)) {
             return Err(ParamError::new("max_angle", "must be in [0, 0.5] rad"));
+        }
+        if let Some(f) = self.min_force {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(ParamError::new("min_force", "must be finite and > 0"));
+            }
         }
         Ok(())
     }

@@ -60,6 +60,11 @@ impl Default for StabilizerParams {
 }
 
 impl StabilizerParams {
+    /// The load from which the foot damping counts a foot as loaded.
+    pub fn foot_damping_force(&self) -> f64 {
+        self.foot_damping.min_force.unwrap_or(self.min_force)
+    }
+
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.npid_x.validate().map_err(|e| e.within("npid_x"))?;
