@@ -28,8 +28,6 @@ EDGE_TOLERANCE = 0.002
 """Distance of the centre of pressure to the pad rectangle's edge that counts as on it [m]."""
 DEBOUNCE = 0.1
 """Gap below which leaving and re-entering a state is one event [s]."""
-MIN_LOAD = 10.0
-"""Normal force below which a foot is not loaded (the HOAP-3's own FSR threshold) [N]."""
 
 
 @dataclass
@@ -73,6 +71,8 @@ class FootEdgeMonitor:
         fsr_positions: pad positions per foot, shape (2, 4, 2), in each sole frame.
         is_robot_geom: whether a geom belongs to the robot.
         dt: time per call [s].
+        min_load: normal force below which a foot is not loaded [N] (the
+            robot's ``feet.zmp_min_force``).
     """
 
     def __init__(
@@ -82,6 +82,7 @@ class FootEdgeMonitor:
         fsr_positions: np.ndarray,
         is_robot_geom: Callable[[int], bool],
         dt: float,
+        min_load: float,
     ) -> None:
         self._plates = [
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) for name in plate_geoms
@@ -94,6 +95,7 @@ class FootEdgeMonitor:
         # Plain floats for the per-step test: the pads' (lo, hi) corners per foot.
         self._bounds = list(zip(self._pos.min(axis=1).tolist(), self._pos.max(axis=1).tolist()))
         self._dt = float(dt)
+        self._min_load = float(min_load)
         self.reset()
 
     def reset(self) -> None:
@@ -130,7 +132,7 @@ class FootEdgeMonitor:
         f = np.asarray(forces, dtype=float)
         for row, load in enumerate(f.tolist()):
             # Negative readings count as zero, as in centre_of_pressure.
-            if not sum(x for x in load if x > 0.0) >= MIN_LOAD:
+            if not sum(x for x in load if x > 0.0) >= self._min_load:
                 continue
             cop = centre_of_pressure(f[row], self._pos[row])
             if cop is None:

@@ -375,7 +375,12 @@ class Plant:
             **thresholds,
         )
         self.foot_events = FootEdgeMonitor(
-            m, sim.sole_plates, self.robot.feet.fsr, self.fall_detector.is_robot_geom, DT
+            m,
+            sim.sole_plates,
+            self.robot.feet.fsr,
+            self.fall_detector.is_robot_geom,
+            DT,
+            self.robot.feet.zmp_min_force,
         )
         self._fall: FallEvent | None = None
         self._force6 = np.zeros(6)

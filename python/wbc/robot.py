@@ -123,12 +123,15 @@ class Feet:
         sole_width: sole rectangle, y extent [m].
         left_fsr: (4, 2) sensor positions in the left sensor frame [m].
         right_fsr: (4, 2) sensor positions in the right sensor frame [m].
+        zmp_min_force: load from which the robot's own ZMP measurement counts a
+            foot [N] (``feet.zmp_min_force``; 10 when absent, as in the core).
     """
 
     sole_length: float
     sole_width: float
     left_fsr: np.ndarray
     right_fsr: np.ndarray
+    zmp_min_force: float = 10.0
 
     @property
     def fsr(self) -> np.ndarray:
@@ -356,6 +359,7 @@ def _with_config(robot: Robot, config: Path) -> Robot:
         sole_width=c.number("feet.sole_width"),
         left_fsr=c.matrix("feet.left_fsr", (4, 2)),
         right_fsr=c.matrix("feet.right_fsr", (4, 2)),
+        zmp_min_force=c.number("feet.zmp_min_force", 10.0, minimum=0.0),
     )
     comfort = {str(k): float(v) for k, v in doc.get("joints", {}).get("comfort", {}).items()}
     rest = {**comfort, **robot.rest_over}
