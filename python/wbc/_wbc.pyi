@@ -215,10 +215,10 @@ class ControllerConfig:
     def use_stabilizer_variant(self, name: str) -> None:
         """Use ``[stabilizer_variants.<name>]`` (or ``default``) as the stabilizer."""
     @property
-    def solver(self) -> dict[str, float | bool]:
+    def solver(self) -> dict[str, float | bool | int]:
         """Solver options (``[solver]``): ``damping``, ``rank_tolerance``,
-        ``max_joint_velocity``, ``limit_margin``, ``limit_time`` (numbers) and
-        ``feedforward`` (bool).
+        ``max_joint_velocity``, ``limit_margin``, ``limit_time`` (numbers),
+        ``feedforward`` (bool) and ``active_set_refresh`` (int >= 1).
 
         Setting takes a mapping of some or all of them; an unknown name, a value of
         the wrong type or a refused value raises ``ConfigError`` naming the field.
@@ -262,6 +262,12 @@ class ControllerConfig:
 
     @feedforward.setter
     def feedforward(self, on: bool) -> None: ...
+    @property
+    def active_set_refresh(self) -> int:
+        """Periods between cold starts of the joint-limit active set (>= 1; 1: no warm start)."""
+
+    @active_set_refresh.setter
+    def active_set_refresh(self, periods: int) -> None: ...
 
 @final
 class Controller:

@@ -23,6 +23,7 @@ SOLVER_DEFAULTS = {
     "limit_margin": 0.005,
     "limit_time": 0.05,
     "feedforward": True,
+    "active_set_refresh": 1,
 }
 
 
@@ -52,6 +53,7 @@ def test_solver_options_read_as_the_file_says(config: wbc.ControllerConfig) -> N
         ("limit_margin", 0.01),
         ("limit_time", 0.1),
         ("feedforward", False),
+        ("active_set_refresh", 5),
     ],
 )
 def test_each_solver_option_is_settable_and_round_trips(
@@ -99,6 +101,12 @@ def test_solver_mapping_refuses_wrong_names_and_types(config: wbc.ControllerConf
         config.solver = {"dampnig": 0.1}
     with pytest.raises(wbc.ConfigError, match=r"'solver\.feedforward': must be a bool, got int"):
         config.solver = {"feedforward": 1}
+    with pytest.raises(wbc.ConfigError, match=r"'solver\.active_set_refresh': must be >= 1"):
+        config.solver = {"active_set_refresh": 0}
+    with pytest.raises(
+        wbc.ConfigError, match=r"'solver\.active_set_refresh': must be an integer >= 1, got float"
+    ):
+        config.solver = {"active_set_refresh": 2.5}
     with pytest.raises(wbc.ConfigError, match=r"'solver\.damping': must be a number, got str"):
         config.solver = {"damping": "0.1"}
     with pytest.raises(wbc.ConfigError, match=r"'solver\.damping': must be a number, got bool"):

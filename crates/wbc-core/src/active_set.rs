@@ -1,6 +1,12 @@
 //! The active-set solver: the strict hierarchy (eq. 21-27) over the stack's
 //! levels, with the joints whose solution leaves their [`Limits`] locked
 //! there one at a time, so a clamp never silently breaks the hierarchy.
+//!
+//! Warm start: a joint held at its limit (locked with a displacement under
+//! [`HELD`]) in one period starts the next one locked, since the locked joints rarely change
+//! from one millisecond to the next; every `refresh` periods the set starts
+//! empty again, which is when a joint the stack no longer pushes out is
+//! released.
 
 use crate::config::{ConfigError, ControllerConfig};
 use crate::hierarchy::Hierarchy;
@@ -23,22 +29,39 @@ pub struct ActiveSet {
     residual: Vec<f64>,
     /// Joints held at a limit this step, and their displacement.
     locked: Vec<bool>,
+    /// Per joint: the bound it is locked at (-1 lower, 1 upper), held (no
+    /// displacement) in the last period.
+    side: Vec<i8>,
+    held: Vec<bool>,
     free: Vec<bool>,
     dq_locked: Vec<f64>,
     dq: Vec<f64>,
+    /// Periods between cold starts, and periods since the last one.
+    refresh: u32,
+    since_cold: u32,
 }
 
+/// Largest locked displacement per period (rad or m) that counts as holding
+/// a joint: 1 mrad/s at 1 kHz, so a lock carried over moves a joint by
+/// microradians at most before the next cold start releases it.
+const HELD: f64 = 1e-6;
+
 impl ActiveSet {
-    pub fn new(controlled: Vec<bool>, damping: f64, rank_tolerance: f64) -> Self {
+    /// `refresh`: periods between cold starts (1: every period, no warm start).
+    pub fn new(controlled: Vec<bool>, damping: f64, rank_tolerance: f64, refresh: u32) -> Self {
         let nq = controlled.len();
         ActiveSet {
             hierarchy: Hierarchy::new(nq, damping, rank_tolerance),
             controlled,
             residual: vec![0.0; nq.max(MAX_TASK_DIM)],
             locked: vec![false; nq],
+            side: vec![0; nq],
+            held: vec![false; nq],
             free: vec![false; nq],
             dq_locked: vec![0.0; nq],
             dq: vec![0.0; nq],
+            refresh: refresh.max(1),
+            since_cold: 0,
         }
     }
 
@@ -54,7 +77,8 @@ impl ActiveSet {
 
     /// Solves the levels at `q`. The joint the solution pushes furthest
     /// through its interval is locked at its bound and the stack solved again
-    /// without it (at most [`LIMIT_PASSES`] times).
+    /// without it (at most [`LIMIT_PASSES`] times). Warm, the joints held in
+    /// the last period start locked at the same bound.
     pub fn solve(
         &mut self,
         q: &[f64],
@@ -63,8 +87,16 @@ impl ActiveSet {
         tel: &mut Telemetry,
     ) {
         let nq = q.len();
-        self.locked.fill(false);
+        let cold = self.since_cold == 0;
+        self.since_cold = (self.since_cold + 1) % self.refresh;
         self.dq_locked.fill(0.0);
+        for (i, &qi) in q.iter().enumerate() {
+            self.locked[i] = !cold && self.held[i];
+            if self.locked[i] {
+                let (lo, hi) = limits.range(i, qi);
+                self.dq_locked[i] = if self.side[i] < 0 { lo } else { hi } - qi;
+            }
+        }
         tel.resolutions = 0;
         for _ in 0..LIMIT_PASSES {
             tel.resolutions += 1;
@@ -111,9 +143,13 @@ impl ActiveSet {
             };
             self.locked[i] = true;
             let (lo, hi) = limits.range(i, q[i]);
+            self.side[i] = if q[i] + self.dq[i] < lo { -1 } else { 1 };
             // max/min, not clamp: an empty interval must not panic.
             self.dq_locked[i] = (q[i] + self.dq[i]).max(lo).min(hi) - q[i];
             self.dq[i] = self.dq_locked[i];
+        }
+        for ((held, &locked), dq) in self.held.iter_mut().zip(&self.locked).zip(&self.dq_locked) {
+            *held = locked && dq.abs() <= HELD;
         }
     }
 }
@@ -138,4 +174,66 @@ pub(crate) fn controlled_joints(
         mask[j] = true;
     }
     Ok(mask)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const URDF: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
+        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+
+    /// One joint-space level asking joint 0 to move by `push` every period,
+    /// on the kinematic plant (q <- q + dq), for `steps` periods.
+    fn run(solver: &mut ActiveSet, q: &mut f64, push: f64, steps: usize) -> Vec<(bool, usize)> {
+        let model = Model::from_urdf_str(URDF).expect("model");
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/hoap3.toml"
+        ))
+        .expect("models/hoap3.toml");
+        let cfg = ControllerConfig::from_toml_str(&text, "hoap3.toml").expect("valid");
+        let limits = Limits::new(&model, &cfg);
+        let mut levels = LevelBuffers::new(1);
+        levels.count = 1;
+        levels.rows[0] = 1;
+        levels.joint_space[0] = true;
+        levels.errors[0][0] = push;
+        let mut tel = Telemetry::default();
+        (0..steps)
+            .map(|_| {
+                solver.solve(&[*q], &levels, &limits, &mut tel);
+                *q += solver.dq()[0];
+                (solver.locked()[0], tel.resolutions)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_held_joint_starts_locked_and_is_released_at_the_next_cold_start() {
+        let (mut warm, mut cold) = (
+            ActiveSet::new(vec![true], 0.0, 1e-10, 10),
+            ActiveSet::new(vec![true], 0.0, 1e-10, 1),
+        );
+        let (mut qw, mut qc) = (-0.99, -0.99);
+        // Pushed down for 1 s: both end held on the lower bound (limit + margin).
+        let w = run(&mut warm, &mut qw, -0.01, 1000);
+        let c = run(&mut cold, &mut qc, -0.01, 1000);
+        assert_eq!(qw, qc);
+        assert!((qw - (-1.0 + 0.005)).abs() < 1e-9, "{qw}");
+        // Held: cold solves twice every period, warm once but at each cold start.
+        let tail = |r: &[(bool, usize)]| r[500..].iter().map(|x| x.1).sum::<usize>();
+        assert_eq!(tail(&c), 2 * 500);
+        assert_eq!(tail(&w), 500 + 50);
+        assert!(w[500..].iter().all(|x| x.0) && c[500..].iter().all(|x| x.0));
+        // Pulled up: cold releases at once, warm at its next cold start.
+        let w = run(&mut warm, &mut qw, 0.001, 20);
+        let c = run(&mut cold, &mut qc, 0.001, 20);
+        assert!(!c[0].0);
+        let held = w.iter().take_while(|x| x.0).count();
+        assert!(held < 10, "released after {held} periods");
+        assert!(!w[held].0 && w[held].1 == 1);
+        assert!(w[held..].iter().all(|x| !x.0));
+    }
 }

@@ -137,6 +137,10 @@ pub struct SolverConfig {
     /// Adds each reference's displacement over the next period to its task's
     /// error (closed-loop IK feedforward), so that low gains do not mean lag.
     pub feedforward: bool,
+    /// Periods between cold starts of the joint-limit active set. In the
+    /// others, the joints held at a limit in the previous period start locked,
+    /// so the stack is normally solved once; 1 starts cold every period.
+    pub active_set_refresh: u32,
 }
 
 impl Default for SolverConfig {
@@ -148,6 +152,7 @@ impl Default for SolverConfig {
             limit_margin: 0.005,
             limit_time: 0.05,
             feedforward: true,
+            active_set_refresh: 1,
         }
     }
 }
@@ -356,6 +361,9 @@ impl ControllerConfig {
                     reason: format!("joint '{twice}' is listed twice"),
                 });
             }
+        }
+        if self.solver.active_set_refresh == 0 {
+            return bad("solver.active_set_refresh", "must be >= 1");
         }
         if !positive(self.solver.limit_time) {
             return bad("solver.limit_time", "must be a positive number of seconds");

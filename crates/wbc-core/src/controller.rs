@@ -101,7 +101,12 @@ impl Controller {
             stack,
             levels: LevelBuffers::new(model.nq()),
             limits: Limits::new(&model, &config),
-            solver: ActiveSet::new(controlled, s.damping, s.rank_tolerance),
+            solver: ActiveSet::new(
+                controlled,
+                s.damping,
+                s.rank_tolerance,
+                s.active_set_refresh,
+            ),
             command: CommandShaper::new(model.nq()),
             telemetry: Telemetry::default(),
             model,

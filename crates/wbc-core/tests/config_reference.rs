@@ -133,6 +133,14 @@ fn the_defaults_are_those_the_parser_fills_in() -> TestResult {
 
 /// HOAP-3's configuration with `key` set to `value`, parsed and validated.
 fn with(key: &str, value: f64) -> Result<Result<ControllerConfig, ConfigError>, toml::de::Error> {
+    with_value(key, Value::Float(value))
+}
+
+/// [`with`] for a value of any TOML type.
+fn with_value(
+    key: &str,
+    value: Value,
+) -> Result<Result<ControllerConfig, ConfigError>, toml::de::Error> {
     let mut doc: Value = toml::from_str(&hoap3_text().map_err(serde::de::Error::custom)?)?;
     let mut slot = &mut doc;
     for part in key.split('.') {
@@ -141,7 +149,7 @@ fn with(key: &str, value: f64) -> Result<Result<ControllerConfig, ConfigError>, 
             None => return Err(serde::de::Error::custom(format!("no {key}"))),
         };
     }
-    *slot = Value::Float(value);
+    *slot = value;
     let text = toml::to_string(&doc).map_err(serde::de::Error::custom)?;
     Ok(ControllerConfig::from_toml_str(&text, "edited"))
 }
@@ -168,6 +176,20 @@ fn the_bounds_are_those_the_validation_enforces() -> TestResult {
             "[0, 1]" => (vec![0.0, 0.5, 1.0], vec![-1e-6, 1.0 + 1e-6, f64::NAN]),
             "[0, 0.5]" => (vec![0.0, 0.25, 0.5], vec![-1e-6, 0.5 + 1e-6, f64::NAN]),
             "[0, 0.05]" => (vec![0.0, 0.025, 0.05], vec![-1e-6, 0.05 + 1e-6, f64::NAN]),
+            "integer >= 1" => {
+                let int = |v: i64| with_value(key, Value::Integer(v));
+                assert!(matches!(int(1), Ok(Ok(_))), "{key} = 1");
+                assert!(matches!(int(10), Ok(Ok(_))), "{key} = 10");
+                assert!(
+                    matches!(int(0), Ok(Err(ConfigError::Invalid { ref field, .. })) if field == key),
+                    "{key} = 0"
+                );
+                // Negative and fractional values are refused by the parser.
+                assert!(matches!(int(-1), Ok(Err(_))), "{key} = -1");
+                assert!(matches!(with(key, 1.5), Ok(Err(_))), "{key} = 1.5");
+                checked += 1;
+                continue;
+            }
             other => {
                 assert!(
                     ["", "finite", "a frame of the model", "joints of the model"].contains(&other),

@@ -12,7 +12,12 @@ use wbc_core::reference::WalkParams;
 use wbc_core::{Controller, ReferenceRequest};
 
 /// FNV-1a over the bits of every command and of the telemetry's task errors.
-const GOLDEN: u64 = 0x8c3b_8bb3_b1b2_1686;
+const GOLDEN: u64 = 0x542f_1748_08a5_cda0;
+
+/// The same with the active set started cold every period
+/// (`solver.active_set_refresh = 1`): the trace before the warm start, which
+/// must not change it.
+const GOLDEN_COLD: u64 = 0x8c3b_8bb3_b1b2_1686;
 
 struct Fnv(u64);
 
@@ -85,6 +90,17 @@ fn the_default_controller_is_bit_for_bit_unchanged() {
     let mut ctrl = Controller::new(model, cfg).expect("controller");
     let hash = trace(&mut ctrl, q);
     assert_eq!(hash, GOLDEN, "golden trace: got {hash:#018x}");
+}
+
+#[test]
+fn the_cold_active_set_is_the_one_before_the_warm_start() {
+    let (model, mut cfg) = common::hoap3();
+    assert!(cfg.solver.active_set_refresh > 1);
+    cfg.solver.active_set_refresh = 1;
+    let q = common::rest(&model);
+    let mut ctrl = Controller::new(model, cfg).expect("controller");
+    let hash = trace(&mut ctrl, q);
+    assert_eq!(hash, GOLDEN_COLD, "cold trace: got {hash:#018x}");
 }
 
 /// `models/hoap3.toml` writes the paper's stack out; without `[[stack]]` the

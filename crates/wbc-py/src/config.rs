@@ -17,13 +17,14 @@ const GAIN_NAMES: [&str; 4] = [
     "joint_limits",
 ];
 
-const SOLVER_NAMES: [&str; 6] = [
+const SOLVER_NAMES: [&str; 7] = [
     "damping",
     "rank_tolerance",
     "max_joint_velocity",
     "limit_margin",
     "limit_time",
     "feedforward",
+    "active_set_refresh",
 ];
 
 fn solver_real_mut<'a>(s: &'a mut SolverConfig, name: &str) -> Option<&'a mut f64> {
@@ -196,8 +197,9 @@ impl PyControllerConfig {
     }
 
     /// Solver options by name (`[solver]`): damping, rank_tolerance,
-    /// max_joint_velocity, limit_margin, limit_time (numbers) and feedforward
-    /// (bool). Setting takes a mapping of some or all of them.
+    /// max_joint_velocity, limit_margin, limit_time (numbers), feedforward
+    /// (bool) and active_set_refresh (int >= 1). Setting takes a mapping of
+    /// some or all of them.
     #[getter]
     fn solver<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -208,6 +210,7 @@ impl PyControllerConfig {
         d.set_item("limit_margin", s.limit_margin)?;
         d.set_item("limit_time", s.limit_time)?;
         d.set_item("feedforward", s.feedforward)?;
+        d.set_item("active_set_refresh", s.active_set_refresh)?;
         Ok(d)
     }
 
@@ -220,6 +223,13 @@ impl PyControllerConfig {
             if key == "feedforward" {
                 solver.feedforward = value.extract().map_err(|_| {
                     invalid(&field, format!("must be a bool, got {}", type_name(&value)))
+                })?;
+            } else if key == "active_set_refresh" {
+                solver.active_set_refresh = value.extract().map_err(|_| {
+                    invalid(
+                        &field,
+                        format!("must be an integer >= 1, got {}", type_name(&value)),
+                    )
                 })?;
             } else if let Some(slot) = solver_real_mut(&mut solver, &key) {
                 let Real(x) = value.extract().map_err(|_| {
@@ -310,6 +320,18 @@ impl PyControllerConfig {
     #[setter]
     fn set_feedforward(&mut self, on: bool) -> PyResult<()> {
         self.update(|c| c.solver.feedforward = on)
+    }
+
+    /// Periods between cold starts of the joint-limit active set
+    /// (`solver.active_set_refresh`, >= 1; 1: no warm start).
+    #[getter]
+    fn active_set_refresh(&self) -> u32 {
+        self.inner.solver.active_set_refresh
+    }
+
+    #[setter]
+    fn set_active_set_refresh(&mut self, periods: u32) -> PyResult<()> {
+        self.update(|c| c.solver.active_set_refresh = periods)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
