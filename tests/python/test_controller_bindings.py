@@ -475,7 +475,17 @@ def test_mcap_logger(hoap3: wbc.Model, ctrl: wbc.Controller, tmp_path: Path) -> 
     assert list(task["errors"]) == ctrl.task_names
     assert len(task["errors"]["relative_feet_pose"]) == 6
     assert task["norms"]["joint_limits"] == pytest.approx(ctrl.telemetry()["task_error_norms"][3])
-    assert seen["/stabilizer"][-1]["enabled"] is True
+    stab = seen["/stabilizer"][-1]
+    assert stab["enabled"] is True
+    tel = ctrl.telemetry()
+    assert stab["foot_height_offset"] == pytest.approx(tel["foot_height_offset"])
+    for side, row in (("left", 0), ("right", 1)):
+        got = [stab[f"foot_compliance_{side}"][axis] for axis in "xy"]
+        np.testing.assert_allclose(got, tel["foot_compliance"][row])
+    margins = seen["/margins"][-1]
+    for key in ("mx_min_robot", "my_min_robot"):
+        want = tel[key]
+        assert margins[key] is None if np.isnan(want) else margins[key] == pytest.approx(want)
 
 
 def test_mcap_logger_dropped_without_close(ctrl: wbc.Controller, tmp_path: Path) -> None:

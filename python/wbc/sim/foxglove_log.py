@@ -28,7 +28,16 @@ import numpy as np
 TF_TOPIC = "/tf"
 SCENE_TOPIC = "/scene"
 ROBOT_DESCRIPTION_TOPIC = "/robot_description"
-MARGIN_KEYS = ("mx", "my", "mx_min", "my_min", "support_margin", "support_margin_min")
+MARGIN_KEYS = (
+    "mx",
+    "my",
+    "mx_min",
+    "my_min",
+    "support_margin",
+    "support_margin_min",
+    "mx_min_robot",
+    "my_min_robot",
+)
 """The fields of ``/margins``, as the controller's telemetry names them."""
 WORLD = "world"
 """The plant's world frame: z up, the ground at the scene's height."""

@@ -76,9 +76,11 @@ impl Sample {
             &self.com_correction,
             &self.tilt,
             self.stabilizer_enabled,
+            (&self.tasks.foot_compliance, self.tasks.foot_height_offset),
         )?;
         log.stack_errors(t, &self.tasks)?;
-        log.margins(t, self.margins, self.support_margins)
+        let robot = [self.tasks.mx_min_robot, self.tasks.my_min_robot];
+        log.margins(t, self.margins, self.support_margins, robot)
     }
 }
 

@@ -251,6 +251,7 @@ pub fn simulate(
             &tel.com_correction,
             &tel.tilt,
             tel.stabilizer_enabled,
+            (&tel.foot_compliance, tel.foot_height_offset),
         )
         .map_err(log_err)?;
         log.stack_errors(t, tel).map_err(log_err)?;
@@ -258,6 +259,7 @@ pub fn simulate(
             t,
             [mx, my, min_mx, min_my],
             [tel.support_margin, tel.support_margin_min],
+            [tel.mx_min_robot, tel.my_min_robot],
         )
         .map_err(log_err)?;
         done = k + 1;

@@ -39,12 +39,14 @@ impl TelemetryLog {
             &tel.com_correction,
             &tel.tilt,
             tel.stabilizer_enabled,
+            (&tel.foot_compliance, tel.foot_height_offset),
         )?;
         self.stack_errors(t, tel)?;
         self.margins(
             t,
             [tel.mx, tel.my, tel.mx_min, tel.my_min],
             [tel.support_margin, tel.support_margin_min],
+            [tel.mx_min_robot, tel.my_min_robot],
         )
     }
 

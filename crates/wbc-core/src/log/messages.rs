@@ -84,6 +84,12 @@ pub(crate) struct Stabilizer {
     tilt: Xyz,
     /// whether the stabilizer acts
     enabled: bool,
+    /// foot damping's roll and pitch of the left foot [rad]
+    foot_compliance_left: Xy,
+    /// foot damping's roll and pitch of the right foot [rad]
+    foot_compliance_right: Xy,
+    /// foot force difference control's raise of the left foot over the right [m]
+    foot_height_offset: f64,
 }
 
 /// Task errors, by task in priority order
@@ -116,6 +122,10 @@ pub(crate) struct Margins {
     support_margin: f64,
     /// smallest support margin over the run [m]
     support_margin_min: f64,
+    /// smallest margin along x, a foot counted from the robot's ZMP load [m]
+    mx_min_robot: f64,
+    /// smallest margin along y, a foot counted from the robot's ZMP load [m]
+    my_min_robot: f64,
 }
 
 /// The JSON schema of `T` (draft 2020-12, every subschema inlined, so that

@@ -432,7 +432,10 @@ impl TelemetryLog {
         self.end(self.channels.zmp, time)
     }
 
-    /// `/stabilizer`: ZMP error, NPID output, CoM and body corrections.
+    /// `/stabilizer`: ZMP error, NPID output, CoM and body corrections, and
+    /// the feet's compliance (roll and pitch, left then right) and height
+    /// offset.
+    #[allow(clippy::too_many_arguments)]
     pub fn stabilizer(
         &mut self,
         t: f64,
@@ -441,6 +444,7 @@ impl TelemetryLog {
         com_correction: &[f64; 3],
         tilt: &[f64; 3],
         enabled: bool,
+        feet: (&[[f64; 2]; 2], f64),
     ) -> Result<(), LogError> {
         let time = self.log_time_ns(STABILIZER, t)?;
         self.begin(t);
@@ -454,6 +458,13 @@ impl TelemetryLog {
         push_vec(&mut self.buf, tilt);
         self.buf.push_str(",\"enabled\":");
         self.buf.push_str(if enabled { "true" } else { "false" });
+        let (compliance, offset) = feet;
+        self.buf.push_str(",\"foot_compliance_left\":");
+        push_vec(&mut self.buf, &compliance[0]);
+        self.buf.push_str(",\"foot_compliance_right\":");
+        push_vec(&mut self.buf, &compliance[1]);
+        self.buf.push_str(",\"foot_height_offset\":");
+        push_num(&mut self.buf, offset);
         self.end(self.channels.stabilizer, time)
     }
 
@@ -490,9 +501,16 @@ impl TelemetryLog {
         self.end(self.channels.task_errors, time)
     }
 
-    /// `/margins`: the paper's margins `[mx, my, mx_min, my_min]` and the
-    /// support margin `[now, min]` (`crate::support_margin`).
-    pub fn margins(&mut self, t: f64, paper: [f64; 4], support: [f64; 2]) -> Result<(), LogError> {
+    /// `/margins`: the paper's margins `[mx, my, mx_min, my_min]`, the
+    /// support margin `[now, min]` (`crate::support_margin`) and the minima
+    /// by the robot's ZMP rule `[mx_min, my_min]`.
+    pub fn margins(
+        &mut self,
+        t: f64,
+        paper: [f64; 4],
+        support: [f64; 2],
+        robot: [f64; 2],
+    ) -> Result<(), LogError> {
         let time = self.log_time_ns(MARGINS, t)?;
         self.begin(t);
         let [mx, my, mx_min, my_min] = paper;
@@ -503,6 +521,8 @@ impl TelemetryLog {
             (",\"my_min\":", my_min),
             (",\"support_margin\":", support[0]),
             (",\"support_margin_min\":", support[1]),
+            (",\"mx_min_robot\":", robot[0]),
+            (",\"my_min_robot\":", robot[1]),
         ] {
             self.buf.push_str(key);
             push_num(&mut self.buf, v);
@@ -531,9 +551,23 @@ mod tests {
             log.joint_state(t, &[0.1, 0.2, t], &[0.1, 0.2, f64::NAN])?;
             log.com(t, &[0.01, 0.0, 0.2], &[0.011, 0.0, 0.2])?;
             log.zmp(t, &[0.0; 2], &[1e-3, 0.0], &[0.0, 0.04], &[0.0, -0.04])?;
-            log.stabilizer(t, &[1e-3, 0.0], &[2e-3, 0.0], &[0.0; 3], &[0.0; 3], true)?;
+            let feet_state = (&[[0.01, -0.02], [0.0, 0.03]], 1e-3);
+            log.stabilizer(
+                t,
+                &[1e-3, 0.0],
+                &[2e-3, 0.0],
+                &[0.0; 3],
+                &[0.0; 3],
+                true,
+                feet_state,
+            )?;
             log.task_errors(t, &[&feet, &com, &orientation, &limits])?;
-            log.margins(t, [0.05, 0.03, 0.04, 0.02], [0.01, 0.005])?;
+            log.margins(
+                t,
+                [0.05, 0.03, 0.04, 0.02],
+                [0.01, 0.005],
+                [0.045, f64::NAN],
+            )?;
         }
         Ok(())
     }
@@ -603,6 +637,11 @@ mod tests {
             .ok_or("no norm")?;
         assert!((norm - 0.14f64.sqrt()).abs() < 1e-12);
         assert_eq!(last[MARGINS]["my_min"], 0.02);
+        assert_eq!(last[MARGINS]["mx_min_robot"], 0.045);
+        assert_eq!(last[MARGINS]["my_min_robot"], Value::Null);
+        assert_eq!(last[STABILIZER]["foot_compliance_left"]["y"], -0.02);
+        assert_eq!(last[STABILIZER]["foot_compliance_right"]["y"], 0.03);
+        assert_eq!(last[STABILIZER]["foot_height_offset"], 1e-3);
         Ok(())
     }
 
@@ -625,7 +664,7 @@ mod tests {
             Err(LogError::Length { .. })
         ));
         assert!(matches!(
-            log.margins(f64::NAN, [0.0; 4], [0.0; 2]),
+            log.margins(f64::NAN, [0.0; 4], [0.0; 2], [0.0; 2]),
             Err(LogError::BadTime { .. })
         ));
         let dup = TelemetryLog::create(&path.0, &["a", "a"], &TASKS).err();
