@@ -93,7 +93,7 @@ impl Balance {
         };
         let dz_left = zd_left - pl.xy();
         let dz_right = zd_right - pr.xy();
-        // The foot damping counts a foot from its own load (`min_force`).
+        // The foot damping counts a foot from `foot_damping.min_force`.
         let load = |z: &FootZmp, pads| FootLoad {
             cop: z.zmp,
             loaded: z.in_contact,
