@@ -2,11 +2,11 @@
 //! levels, with the joints whose solution leaves their [`Limits`] locked
 //! there one at a time, so a clamp never silently breaks the hierarchy.
 //!
-//! Warm start: a joint held at its limit (locked with a displacement under
-//! [`HELD`]) in one period starts the next one locked, since the locked joints rarely change
-//! from one millisecond to the next; every `refresh` periods the set starts
-//! empty again, which is when a joint the stack no longer pushes out is
-//! released.
+//! Warm start: a joint held at its limit (locked, moving less than 1e-6 in
+//! the period) starts the next period locked, since the locked joints rarely
+//! change from one millisecond to the next; every `refresh` periods the set
+//! starts empty again, which is when a joint the stack no longer pushes out
+//! is released.
 
 use crate::config::{ConfigError, ControllerConfig};
 use crate::hierarchy::Hierarchy;
