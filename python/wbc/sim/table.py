@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .units import to_mm
+from .units import fixed, to_mm
 
 COLUMNS = (
     "experiment",
@@ -71,11 +71,7 @@ def _time_since_start(summary: Mapping[str, Any], key: str) -> float | None:
 
 
 def _mm(x: Any) -> str:
-    if x is None:
-        return "-"
-    # A centre of pressure on an edge can come out a rounding error outside it.
-    text = f"{float(x):.1f}"
-    return "0.0" if text == "-0.0" else text
+    return "-" if x is None else fixed(float(x))
 
 
 def _cells(summary: Mapping[str, Any] | None) -> dict[str, str]:

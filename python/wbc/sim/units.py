@@ -14,9 +14,18 @@ MM = 1000.0
 """Metres to millimetres."""
 
 
+def fixed(v: float, digits: int = 1) -> str:
+    """``v`` with ``digits`` decimals, a value that rounds to zero written without sign.
+
+    A centre of pressure on an edge can come out a rounding error outside it.
+    """
+    text = f"{v:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
 def mm(x: Any, digits: int = 1) -> str:
     """A length in metres written in millimetres, ``"-"`` for a missing value."""
-    return "-" if x is None else f"{MM * float(x):.{digits}f}"
+    return "-" if x is None else fixed(MM * float(x), digits)
 
 
 def to_mm(x: Any) -> float | None:
