@@ -105,12 +105,14 @@ impl ContactEstimator {
         let f = &self.frames;
         let fl = [forces[0], forces[1], forces[2], forces[3]];
         let fr = [forces[4], forces[5], forces[6], forces[7]];
-        let zl = foot_zmp(&fl, &self.fsr[0], self.min_force);
-        let zr = foot_zmp(&fr, &self.fsr[1], self.min_force);
-        let yielding = [
-            foot_zmp(&fl, &self.fsr[0], self.yield_force),
-            foot_zmp(&fr, &self.fsr[1], self.yield_force),
+        // Each foot read once, from the lower of the two thresholds.
+        let least = self.min_force.min(self.yield_force);
+        let read = [
+            foot_zmp(&fl, &self.fsr[0], least),
+            foot_zmp(&fr, &self.fsr[1], least),
         ];
+        let [zl, zr] = read.map(|z| z.counted_from(self.min_force));
+        let yielding = read.map(|z| z.counted_from(self.yield_force));
         let r = f.right;
         let sensors_in_right = [
             frame_placement(data, f.left_sensors, Some(r)),

@@ -15,6 +15,24 @@ pub struct FootZmp {
     pub in_contact: bool,
 }
 
+impl FootZmp {
+    /// The same reading with the foot counted from `min_force`: a threshold at
+    /// or above the one it was measured with, so one reading serves both the
+    /// stabilizer's contact and the foot damping's.
+    pub fn counted_from(self, min_force: f64) -> FootZmp {
+        let in_contact = self.in_contact && self.normal_force >= min_force;
+        FootZmp {
+            zmp: if in_contact {
+                self.zmp
+            } else {
+                Vector2::zeros()
+            },
+            in_contact,
+            ..self
+        }
+    }
+}
+
 impl Default for FootZmp {
     fn default() -> Self {
         Self {
@@ -173,6 +191,25 @@ mod tests {
         let z = foot_zmp(&[0.0; 4], &corners(), 0.0);
         assert!(!z.in_contact);
         assert_eq!(z.zmp, Vector2::zeros());
+    }
+
+    #[test]
+    fn a_reading_counted_from_a_higher_threshold_is_that_thresholds_reading() {
+        for f in [
+            [0.0; 4],
+            [0.3, 0.2, 0.0, 0.0],
+            [1.0, 2.0, 0.5, 0.1],
+            [9.0, 1.0, 3.0, 2.0],
+        ] {
+            for (low, high) in [(1.0, 5.0), (5.0, 5.0), (0.5, 10.0)] {
+                let counted = foot_zmp(&f, &corners(), low).counted_from(high);
+                assert_eq!(
+                    counted,
+                    foot_zmp(&f, &corners(), high),
+                    "{f:?} {low} {high}"
+                );
+            }
+        }
     }
 
     #[test]
