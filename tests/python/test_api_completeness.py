@@ -196,3 +196,15 @@ def test_stub_matches_the_compiled_module() -> None:
     )
     assert out.returncode == 0, out.stdout + out.stderr
     assert "Success: no issues found" in out.stdout
+
+
+def test_active_set_refresh_refuses_what_is_not_a_count(config: wbc.ControllerConfig) -> None:
+    before = config.to_toml()
+    for bad, named in ((-3, "got -3"), (2**40, "got 1099511627776"), (True, "got bool")):
+        with pytest.raises(wbc.ConfigError, match=rf"'solver\.active_set_refresh': .*{named}"):
+            config.active_set_refresh = bad
+        with pytest.raises(wbc.ConfigError, match=rf"'solver\.active_set_refresh': .*{named}"):
+            config.solver = {"active_set_refresh": bad}
+    with pytest.raises(wbc.ConfigError, match=r"'solver\.active_set_refresh': must be >= 1"):
+        config.active_set_refresh = 0
+    assert config.to_toml() == before

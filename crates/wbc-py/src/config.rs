@@ -225,12 +225,7 @@ impl PyControllerConfig {
                     invalid(&field, format!("must be a bool, got {}", type_name(&value)))
                 })?;
             } else if key == "active_set_refresh" {
-                solver.active_set_refresh = value.extract().map_err(|_| {
-                    invalid(
-                        &field,
-                        format!("must be an integer >= 1, got {}", type_name(&value)),
-                    )
-                })?;
+                solver.active_set_refresh = periods(&value)?;
             } else if let Some(slot) = solver_real_mut(&mut solver, &key) {
                 let Real(x) = value.extract().map_err(|_| {
                     invalid(
@@ -330,8 +325,9 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_active_set_refresh(&mut self, periods: u32) -> PyResult<()> {
-        self.update(|c| c.solver.active_set_refresh = periods)
+    fn set_active_set_refresh(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let n = periods(value)?;
+        self.update(|c| c.solver.active_set_refresh = n)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -353,6 +349,22 @@ impl PyControllerConfig {
 }
 
 /// The Python type name of `v`, for messages.
+/// `solver.active_set_refresh` from Python: an int (not a bool) that fits;
+/// the configuration's validation refuses 0.
+fn periods(value: &Bound<'_, PyAny>) -> PyResult<u32> {
+    let field = "solver.active_set_refresh";
+    if value.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(invalid(field, "must be an integer >= 1, got bool"));
+    }
+    let n: i64 = value.extract().map_err(|_| {
+        invalid(
+            field,
+            format!("must be an integer >= 1, got {}", type_name(value)),
+        )
+    })?;
+    u32::try_from(n).map_err(|_| invalid(field, format!("must be an integer >= 1, got {n}")))
+}
+
 fn type_name(v: &Bound<'_, PyAny>) -> String {
     v.get_type()
         .name()
