@@ -95,6 +95,8 @@ pub fn request(reference: &Reference) -> ReferenceRequest {
             period,
             double_support,
             start_ramp,
+            com_sway,
+            com_drop,
         } => ReferenceRequest::Walk {
             params: WalkParams {
                 step_length,
@@ -102,6 +104,8 @@ pub fn request(reference: &Reference) -> ReferenceRequest {
                 period,
                 double_support,
                 start_ramp,
+                com_sway,
+                com_drop,
                 ..WalkParams::default()
             },
             from_stance: true,

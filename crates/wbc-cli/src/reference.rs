@@ -37,6 +37,10 @@ pub enum Reference {
         double_support: f64,
         /// Time over which the sway grows before the first step, s.
         start_ramp: f64,
+        /// Lateral sway as a share of half the step width.
+        com_sway: f64,
+        /// How far the CoM comes down over the start ramp, m.
+        com_drop: f64,
     },
 }
 
@@ -58,6 +62,8 @@ impl Reference {
                     period: w.period,
                     double_support: w.double_support,
                     start_ramp: w.start_ramp,
+                    com_sway: w.com_sway,
+                    com_drop: w.com_drop,
                 }
             }
         }

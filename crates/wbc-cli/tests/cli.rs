@@ -590,3 +590,96 @@ fn sigterm_stops_capped_workers_and_finishes_the_table() -> TestResult {
     assert_eq!(table.matches(",interrupted,").count(), 3, "{table}");
     Ok(())
 }
+
+fn experiment(robot: &str, name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/experiments")
+        .join(robot)
+        .join(format!("{name}.toml"))
+}
+
+/// The paper's experiments as scenario files (the ones `wbc-sim` runs in
+/// MuJoCo) run on the reduced plant where it can model them.
+#[test]
+fn experiment_files_run_on_the_reduced_plant() -> TestResult {
+    let out = tempfile::tempdir()?;
+    let files: Vec<String> = ["walk", "stability", "slope"]
+        .iter()
+        .map(|n| experiment("hoap3", n).display().to_string())
+        .collect();
+    let mut args = vec!["run"];
+    args.extend(files.iter().map(String::as_str));
+    let dir = out.path().display().to_string();
+    args.extend(["--jobs", "2", "--out", &dir]);
+    let o = wbc(&args)?;
+    // Experiment 1 grows its sine until the fall: exit code 1.
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let summary = |name: &str| -> Result<Value, Box<dyn std::error::Error>> {
+        let text = std::fs::read_to_string(out.path().join(name).join("summary.json"))?;
+        Ok(serde_json::from_str(&text)?)
+    };
+    let walk = summary("walk")?;
+    assert_eq!(walk["status"], "ok", "{walk}");
+    assert_eq!(walk["steps"], 60_000);
+    assert_eq!(walk["title"], "Walking on flat ground for 60 s");
+    assert_eq!(walk["stabilizer_variant"], "on");
+    // The walking pattern is HOAP-3's [sim.walk].
+    assert_eq!(walk["reference"]["period"], 3.0);
+    assert_eq!(walk["reference"]["double_support"], 0.5);
+    assert_eq!(walk["reference"]["com_drop"], 0.01);
+    let single = walk["single_support_steps"].as_f64().unwrap_or(0.0);
+    assert!(single > 20_000.0, "{single} steps on one foot");
+    let sine = summary("stability")?;
+    assert_eq!(sine["status"], "fell", "{sine}");
+    let t = sine["fall"]["t"].as_f64().unwrap_or(f64::NAN);
+    assert!((1.0..10.0).contains(&t), "fell at {t} s");
+    let amplitude = sine["sine_amplitude_m"].as_f64().unwrap_or(f64::NAN);
+    assert!((amplitude - 0.01 * sine["simulated_s"].as_f64().unwrap_or(0.0)).abs() < 1e-12);
+    let slope = summary("slope")?;
+    assert_eq!(slope["status"], "ok", "{slope}");
+    assert_eq!(slope["steps"], 16_000);
+    assert_eq!(
+        slope["disturbances"]["ground_tilt_deg"],
+        serde_json::json!([12.0, 0.0])
+    );
+    Ok(())
+}
+
+/// What the reduced plant cannot model is refused by name before any run.
+#[test]
+fn wbc_run_refuses_a_slope_and_a_urdf_inside_a_python_package() -> TestResult {
+    let out = tempfile::tempdir()?;
+    let slope = experiment("hoap3", "walk-slope");
+    let o = run_scenario(&slope, out.path())?;
+    assert_bad_input(&o, &slope, 13, "disturbances.slope");
+    assert!(stderr(&o).contains("wbc-sim --scenario"), "{}", stderr(&o));
+    let g1 = experiment("g1", "walk");
+    let o = run_scenario(&g1, out.path())?;
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("field `robot`") && err.contains("example-robot-data"),
+        "{err}"
+    );
+    assert!(!out.path().join("summary.csv").exists());
+    Ok(())
+}
+
+/// `stabilizer = "paper"` runs the configuration's printed law.
+#[test]
+fn the_paper_stabilizer_runs_from_a_scenario() -> TestResult {
+    let (dir, file) = scenario(true, "")?;
+    let text =
+        std::fs::read_to_string(&file)?.replace("stabilizer = false", "stabilizer = \"paper\"");
+    std::fs::write(&file, text)?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(
+        dir.path().join("out/run1/summary.json"),
+    )?)?;
+    assert_eq!(
+        (&s["stabilizer"], &s["stabilizer_variant"]),
+        (&Value::Bool(true), &Value::from("paper"))
+    );
+    Ok(())
+}

@@ -24,11 +24,17 @@ use sim::{RunSummary, Status};
 
 /// `wbc run --help`, after the options.
 pub const RUN_HELP: &str = "\
-A scenario is a TOML file: name, duration (s), model and config (paths relative
-to the file), stabilizer (bool), and optional [reference] (kind = \"stance\" |
-\"sine\" | \"walk\" and its parameters), [gains] and [disturbances] (com_offset,
-payload, ground_tilt_deg, sensor_noise). An error in one names its file, line and
-field.
+A scenario is a TOML file (docs/scenarios.md), the format wbc-sim --scenario
+also reads: name, optional title, duration (s), either robot (a robot
+description, which names its URDF and config) or model and config (paths
+relative to the file), optional stabilizer (true/false or \"on\"/\"off\"/\"paper\",
+default \"on\"), and optional [reference] (kind = \"stance\" | \"sine\" | \"walk\"
+and its parameters; a walk's missing ones from the robot's [sim.walk]), [gains],
+[solver] (feedforward) and [disturbances] (com_offset, payload, ground_tilt_deg
+with tilt_start and tilt_ramp, sensor_noise, slope). The reduced plant refuses
+slope, and a URDF inside a Python package: run those with wbc-sim --scenario.
+The paper's experiments are scenarios/experiments/<robot>/*.toml. An error in a
+file names its file, line and field.
 
 Exit codes:
   0  ok
@@ -74,11 +80,34 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
             ));
         }
     }
+    // What the reduced plant cannot model is refused before anything runs.
+    scenarios.retain(|s| match s.check_reduced_plant() {
+        Ok(()) => true,
+        Err(e) => {
+            errors.push(e.to_string());
+            false
+        }
+    });
     let mut models = Vec::new();
     for s in &scenarios {
-        match inputs::load_model(&s.model)
-            .and_then(|m| control::load_config(&s.config).map(|c| (m, c)))
-        {
+        let scenario::ModelFile::File(model_file) = &s.model else {
+            continue; // refused above
+        };
+        let loaded = inputs::load_model(model_file).and_then(|m| {
+            let config = control::load_config(&s.config)?;
+            let config = match s.stabilizer {
+                scenario::StabilizerChoice::Paper => config
+                    .with_stabilizer_variant("paper")
+                    .map_err(|e| {
+                        CliError::bad_input(format!(
+                            "field `stabilizer`: \"paper\" needs the config's [stabilizer_variants.paper]: {e}"
+                        ))
+                    })?,
+                _ => config,
+            };
+            Ok((m, config))
+        });
+        match loaded {
             Ok(m) => {
                 // A payload's link is checked here, with the inputs, not at run time.
                 let link = s
@@ -90,7 +119,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
                     errors.push(format!(
                         "scenario {}: field `disturbances.payload.link`: the model {} has no link '{link}'",
                         s.file.display(),
-                        s.model.display()
+                        model_file.display()
                     ));
                 }
                 models.push(m);
@@ -188,7 +217,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
                     "{},error,{},{},,,,,,,,,,{},,{}",
                     csv_field(&s.name),
                     s.reference.kind(),
-                    s.stabilizer,
+                    s.stabilizer.enabled(),
                     csv_field(&s.file.display().to_string()),
                     csv_field(&e.message)
                 );

@@ -1,25 +1,40 @@
-//! Scenario files of `wbc run`: their TOML schema, and loading them with
-//! errors that name the file, the line and the field.
+//! Scenario files: their TOML schema, and loading them with errors that name
+//! the file, the line and the field. `wbc run` runs them on the reduced plant;
+//! `wbc-sim --scenario` (Python, `wbc.scenario`) reads the same files and runs
+//! them on the MuJoCo plant. Each plant refuses, naming the field, what it
+//! cannot model.
 //!
 //! ```toml
 //! name = "stability_sine"        # output folder name: letters, digits, _ - .
-//! duration = 20.0                # s
+//! title = "Exp. 1: ..."          # optional, for tables and plots
+//! duration = 20.0                # s the reference runs; a plant that settles
+//!                                # first (MuJoCo) adds its stance before, and
+//!                                # every time below counts from the reference's start
 //! model = "../models/hoap3.urdf" # relative to this file
 //! config = "../models/hoap3.toml"
-//! stabilizer = true
+//! # or, instead of model and config (exactly one of the two forms):
+//! # robot = "../models/hoap3.robot.toml"   # names its URDF and its config
+//! stabilizer = true              # optional: true | false | "on" | "off" | "paper"
+//!                                # (the config's [stabilizer_variants.paper]); default "on"
 //!
 //! [reference]                    # optional; stance when absent
 //! kind = "sine"                  # "stance" | "sine" | "walk"
 //! amplitude = 0.01               # sine: CoM x amplitude at t = 0, m (default 0.01)
-//! period = 1.5                   # sine: s (default 1.5); walk: s per cycle (default 2.0)
+//! period = 1.5                   # sine: s (default 1.5); walk: s per cycle
 //! growth = 0.002                 # sine: amplitude growth, m/s (default 0)
-//! # walk: step_length (m, 0.03), step_height (m, 0.02), period (s per cycle of
-//! #       two steps, 2.0), double_support (share of each half-cycle, 0.3),
-//! #       start_ramp (s of sway before the first step, 2.0); the step width and
-//! #       the CoM height are those of the initial stance.
+//! # walk: step_length (m), step_height (m), period (s per cycle of two steps),
+//! #       double_support (share of each half-cycle), start_ramp (s of sway
+//! #       before the first step), com_sway (share of half the step width),
+//! #       com_drop (m the CoM comes down over the start ramp). Those left out
+//! #       come from the robot description's [sim.walk] when the scenario names
+//! #       a robot, else from the library's defaults (0.03, 0.02, 3.0, 0.5, 2.0,
+//! #       1.0, 0.01). The step width and the CoM height are the stance's.
 //!
 //! [gains]                        # optional overrides of the config's task gains
 //! com = 0.05                     # relative_feet_pose, com, body_orientation, joint_limits
+//!
+//! [solver]                       # optional overrides of the config's [solver]
+//! feedforward = false
 //!
 //! [disturbances]                 # all optional
 //! com_offset = [0.005, 0.0, 0.0] # m: the real CoM is off the model's
@@ -29,13 +44,20 @@
 //! tilt_start = 2.0               # s: the tilt starts growing then (default 0)
 //! tilt_ramp = 10.0               # s: and reaches its value after this long (default 0)
 //! sensor_noise = { std_n = 0.3, seed = 7 }  # N, per force sensor
+//! slope = { deg = 5.0, start_x = 0.30 }     # a ramp up in the ground, start_x m
+//!                                           # ahead of the feet (MuJoCo only)
 //! ```
+//!
+//! The reduced plant refuses `slope` (its ground is a plane). The MuJoCo plant
+//! refuses `com_offset`, a pitch in `ground_tilt_deg` (its tilting board turns
+//! about the x axis: a roll) and a payload without `link` (docs/scenarios.md).
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 use wbc_core::reference::WalkParams;
+use wbc_core::robot::{RobotDescription, UrdfSource};
 
 use super::toml_path::key_path_at;
 use crate::inputs::line_of;
@@ -69,6 +91,64 @@ fn column_of(text: &str, offset: usize) -> usize {
     let offset = offset.min(text.len());
     let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     text[start..offset].chars().count() + 1
+}
+
+/// Which stabilizer a scenario runs with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StabilizerChoice {
+    /// The configuration's `[stabilizer]`.
+    On,
+    /// No stabilizer.
+    Off,
+    /// The configuration's `[stabilizer_variants.paper]`: the printed law.
+    Paper,
+}
+
+impl StabilizerChoice {
+    /// Whether the stabilizer acts.
+    pub fn enabled(self) -> bool {
+        self != StabilizerChoice::Off
+    }
+
+    /// `on`, `off` or `paper`.
+    pub fn name(self) -> &'static str {
+        match self {
+            StabilizerChoice::On => "on",
+            StabilizerChoice::Off => "off",
+            StabilizerChoice::Paper => "paper",
+        }
+    }
+}
+
+/// Solver overrides; each replaces the configuration's value.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverOverrides {
+    /// `solver.feedforward`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feedforward: Option<bool>,
+}
+
+/// A ramp up in the ground along +x, then a plateau.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Slope {
+    /// Angle of the ramp, degrees.
+    pub deg: f64,
+    /// Where the ramp starts, m ahead of the feet.
+    pub start_x: f64,
+}
+
+/// Where the robot's model comes from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ModelFile {
+    /// A URDF file.
+    File(PathBuf),
+    /// A URDF inside an installed Python package (robot descriptions such as
+    /// the G1's): only `wbc-sim` resolves it.
+    Package { package: String, path: String },
 }
 
 /// Task gain overrides; each replaces the configuration's value.
@@ -137,6 +217,9 @@ pub struct Disturbances {
     pub tilt_ramp: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sensor_noise: Option<SensorNoise>,
+    /// A ramp in the ground (the MuJoCo plant's slope scene).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slope: Option<Slope>,
 }
 
 impl Disturbances {
@@ -153,6 +236,45 @@ impl Disturbances {
             1.0
         };
         full.map(|a| (a * share).to_radians())
+    }
+}
+
+/// The parameters of a walk, in the order of the docs.
+pub const WALK_PARAMETERS: [&str; 7] = [
+    "step_length",
+    "step_height",
+    "period",
+    "double_support",
+    "start_ramp",
+    "com_sway",
+    "com_drop",
+];
+
+/// The values a walk's parameters take when the scenario leaves them out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct WalkDefaults {
+    step_length: f64,
+    step_height: f64,
+    period: f64,
+    double_support: f64,
+    start_ramp: f64,
+    com_sway: f64,
+    com_drop: f64,
+}
+
+impl Default for WalkDefaults {
+    /// The library's.
+    fn default() -> Self {
+        let w = WalkParams::default();
+        Self {
+            step_length: w.step_length,
+            step_height: w.step_height,
+            period: w.period,
+            double_support: w.double_support,
+            start_ramp: w.start_ramp,
+            com_sway: w.com_sway,
+            com_drop: w.com_drop,
+        }
     }
 }
 
@@ -175,18 +297,23 @@ struct RawReference {
     step_height: Option<Spanned<f64>>,
     double_support: Option<Spanned<f64>>,
     start_ramp: Option<Spanned<f64>>,
+    com_sway: Option<Spanned<f64>>,
+    com_drop: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScenario {
     name: Spanned<String>,
+    title: Option<String>,
     duration: Spanned<f64>,
-    model: Spanned<String>,
-    config: Spanned<String>,
-    stabilizer: bool,
+    model: Option<Spanned<String>>,
+    config: Option<Spanned<String>>,
+    robot: Option<Spanned<String>>,
+    stabilizer: Option<Spanned<toml::Value>>,
     reference: Option<RawReference>,
     gains: Option<Spanned<GainOverrides>>,
+    solver: Option<SolverOverrides>,
     disturbances: Option<Spanned<Disturbances>>,
 }
 
@@ -194,6 +321,8 @@ struct RawScenario {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scenario {
     pub name: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
     /// The scenario file.
     pub file: PathBuf,
     /// Line of `name` in the file (to point at duplicates).
@@ -201,12 +330,50 @@ pub struct Scenario {
     pub name_line: usize,
     /// s.
     pub duration: f64,
-    pub model: PathBuf,
+    pub model: ModelFile,
     pub config: PathBuf,
-    pub stabilizer: bool,
+    /// The robot description, when the file names one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<PathBuf>,
+    pub stabilizer: StabilizerChoice,
     pub reference: Reference,
     pub gains: GainOverrides,
+    pub solver: SolverOverrides,
     pub disturbances: Disturbances,
+    /// Line and column of `disturbances.slope`, when given.
+    #[serde(skip)]
+    pub slope_place: Option<(usize, usize)>,
+}
+
+impl Scenario {
+    /// Refuses what the reduced plant of `wbc run` cannot model, naming the field.
+    pub fn check_reduced_plant(&self) -> Result<(), ScenarioError> {
+        if self.disturbances.slope.is_some() {
+            return Err(ScenarioError {
+                file: self.file.clone(),
+                place: self.slope_place,
+                field: Some("disturbances.slope".into()),
+                message: format!(
+                    "the reduced plant of `wbc run` has a flat ground and cannot model a slope; \
+                     run this scenario in MuJoCo: wbc-sim --scenario {}",
+                    self.file.display()
+                ),
+            });
+        }
+        if let ModelFile::Package { package, path } = &self.model {
+            return Err(ScenarioError {
+                file: self.file.clone(),
+                place: None,
+                field: Some("robot".into()),
+                message: format!(
+                    "the robot's URDF is inside the Python package '{package}' ({path}), which \
+                     `wbc run` cannot read; run this scenario in MuJoCo: wbc-sim --scenario {}",
+                    self.file.display()
+                ),
+            });
+        }
+        Ok(())
+    }
 }
 
 /// Reads and checks a scenario file.
@@ -370,11 +537,27 @@ impl Checker<'_> {
             |x| x > 0.0 && x <= 86_400.0,
             "above 0 s, at most one day",
         )?;
-        let model = self.path(&raw.model, "model")?;
-        let config = self.path(&raw.config, "config")?;
+        let (model, config, robot, walk_defaults) = self.robot_or_files(&raw)?;
+        let stabilizer = match &raw.stabilizer {
+            None => StabilizerChoice::On,
+            Some(v) => match v.get_ref() {
+                toml::Value::Boolean(true) => StabilizerChoice::On,
+                toml::Value::Boolean(false) => StabilizerChoice::Off,
+                toml::Value::String(x) if x == "on" => StabilizerChoice::On,
+                toml::Value::String(x) if x == "off" => StabilizerChoice::Off,
+                toml::Value::String(x) if x == "paper" => StabilizerChoice::Paper,
+                other => return Err(self.error(
+                    v.span().start,
+                    "stabilizer",
+                    format!(
+                        "{other} is not a stabilizer: true, false, \"on\", \"off\" or \"paper\""
+                    ),
+                )),
+            },
+        };
         let reference = match &raw.reference {
             None => Reference::Stance,
-            Some(r) => self.reference(r)?,
+            Some(r) => self.reference(r, &walk_defaults)?,
         };
         let gains = match raw.gains {
             None => GainOverrides::default(),
@@ -396,6 +579,12 @@ impl Checker<'_> {
                 g
             }
         };
+        let slope_place = raw.disturbances.as_ref().and_then(|d| {
+            d.get_ref().slope.as_ref().map(|_| {
+                let at = self.at(d.span().start, "disturbances.slope");
+                (line_of(self.text, at), column_of(self.text, at))
+            })
+        });
         let disturbances = match raw.disturbances {
             None => Disturbances::default(),
             Some(d) => {
@@ -407,16 +596,153 @@ impl Checker<'_> {
         };
         Ok(Scenario {
             name: name.clone(),
+            title: raw.title,
             file: self.file.to_path_buf(),
             name_line: line_of(self.text, raw.name.span().start),
             duration,
             model,
             config,
-            stabilizer: raw.stabilizer,
+            robot,
+            stabilizer,
             reference,
             gains,
+            solver: raw.solver.unwrap_or_default(),
             disturbances,
+            slope_place,
         })
+    }
+
+    /// The model, the configuration, the robot description and its `[sim.walk]`,
+    /// from either `robot` or `model` and `config`.
+    fn robot_or_files(
+        &self,
+        raw: &RawScenario,
+    ) -> Result<(ModelFile, PathBuf, Option<PathBuf>, WalkDefaults), ScenarioError> {
+        let both = "give either `robot` (a robot description) or `model` and `config`, not both";
+        match (&raw.robot, &raw.model, &raw.config) {
+            (Some(_), Some(m), _) => Err(self.error(m.span().start, "model", both)),
+            (Some(_), None, Some(c)) => Err(self.error(c.span().start, "config", both)),
+            (None, Some(m), Some(c)) => Ok((
+                ModelFile::File(self.path(m, "model")?),
+                self.path(c, "config")?,
+                None,
+                WalkDefaults::default(),
+            )),
+            (None, Some(_), None) | (None, None, None) => Err(ScenarioError {
+                file: self.file.to_path_buf(),
+                place: Some((1, 1)),
+                field: Some(
+                    if raw.model.is_some() {
+                        "config"
+                    } else {
+                        "robot"
+                    }
+                    .into(),
+                ),
+                message: "missing: give `robot` (a robot description), or `model` and `config`"
+                    .into(),
+            }),
+            (None, None, Some(_)) => Err(ScenarioError {
+                file: self.file.to_path_buf(),
+                place: Some((1, 1)),
+                field: Some("model".into()),
+                message: "missing: give `robot` (a robot description), or `model` and `config`"
+                    .into(),
+            }),
+            (Some(r), None, None) => {
+                let path = self.path(r, "robot")?;
+                let at = r.span().start;
+                let desc = RobotDescription::from_toml_file(&path).map_err(|e| {
+                    self.error(
+                        at,
+                        "robot",
+                        format!("robot description {}: {e}", path.display()),
+                    )
+                })?;
+                let config = desc.config_path();
+                if !config.is_file() {
+                    return Err(self.error(
+                        at,
+                        "robot",
+                        format!(
+                            "robot description {}: field `config`: no such file {}",
+                            path.display(),
+                            config.display()
+                        ),
+                    ));
+                }
+                let model = match &desc.urdf {
+                    UrdfSource::File(p) => {
+                        let urdf = desc.dir.join(p);
+                        if !urdf.is_file() {
+                            return Err(self.error(
+                                at,
+                                "robot",
+                                format!(
+                                    "robot description {}: field `urdf`: no such file {}",
+                                    path.display(),
+                                    urdf.display()
+                                ),
+                            ));
+                        }
+                        ModelFile::File(urdf)
+                    }
+                    UrdfSource::Package { package, path } => ModelFile::Package {
+                        package: package.clone(),
+                        path: path.clone(),
+                    },
+                };
+                let walk = self.walk_defaults(&desc, &path, at)?;
+                Ok((model, config, Some(path), walk))
+            }
+        }
+    }
+
+    /// `[sim.walk]` of a robot description: the defaults of a walk's parameters.
+    fn walk_defaults(
+        &self,
+        desc: &RobotDescription,
+        path: &Path,
+        at: usize,
+    ) -> Result<WalkDefaults, ScenarioError> {
+        let mut w = WalkDefaults::default();
+        let Some(walk) = desc.sim.get("walk") else {
+            return Ok(w);
+        };
+        let fail = |m: String| {
+            self.error(
+                at,
+                "robot",
+                format!("robot description {}: field `sim.walk`{m}", path.display()),
+            )
+        };
+        let Some(table) = walk.as_table() else {
+            return Err(fail(": must be a table".into()));
+        };
+        for (key, v) in table {
+            let x = match v {
+                toml::Value::Float(x) => *x,
+                toml::Value::Integer(i) => *i as f64,
+                _ => return Err(fail(format!(".{key}: must be a number"))),
+            };
+            let slot = match key.as_str() {
+                "step_length" => &mut w.step_length,
+                "step_height" => &mut w.step_height,
+                "period" => &mut w.period,
+                "double_support" => &mut w.double_support,
+                "start_ramp" => &mut w.start_ramp,
+                "com_sway" => &mut w.com_sway,
+                "com_drop" => &mut w.com_drop,
+                _ => {
+                    return Err(fail(format!(
+                        ".{key}: unknown (known: {})",
+                        WALK_PARAMETERS.join(", ")
+                    )))
+                }
+            };
+            *slot = x;
+        }
+        Ok(w)
     }
 
     fn disturbances(&self, d: &Disturbances, start: usize) -> Result<(), ScenarioError> {
@@ -469,6 +795,22 @@ impl Checker<'_> {
                 }
             }
         }
+        if let Some(sl) = &d.slope {
+            if !(sl.deg.is_finite() && sl.deg > 0.0 && sl.deg < 45.0) {
+                return Err(self.error(
+                    self.at(start, "disturbances.slope.deg"),
+                    "disturbances.slope.deg",
+                    format!("{} is out of range: above 0, below 45 degrees", sl.deg),
+                ));
+            }
+            if !(sl.start_x.is_finite() && (0.0..=10.0).contains(&sl.start_x)) {
+                return Err(self.error(
+                    self.at(start, "disturbances.slope.start_x"),
+                    "disturbances.slope.start_x",
+                    format!("{} is out of range: 0 to 10 m", sl.start_x),
+                ));
+            }
+        }
         if let Some(n) = &d.sensor_noise {
             if !(n.std_n.is_finite() && n.std_n >= 0.0) {
                 return Err(self.error(
@@ -481,7 +823,7 @@ impl Checker<'_> {
         Ok(())
     }
 
-    fn reference(&self, r: &RawReference) -> Result<Reference, ScenarioError> {
+    fn reference(&self, r: &RawReference, walk: &WalkDefaults) -> Result<Reference, ScenarioError> {
         let kind_name = match r.kind.get_ref() {
             KindName::Stance => "stance",
             KindName::Sine => "sine",
@@ -490,15 +832,9 @@ impl Checker<'_> {
         let allowed: &[&str] = match r.kind.get_ref() {
             KindName::Stance => &[],
             KindName::Sine => &["amplitude", "period", "growth"],
-            KindName::Walk => &[
-                "step_length",
-                "step_height",
-                "period",
-                "double_support",
-                "start_ramp",
-            ],
+            KindName::Walk => &WALK_PARAMETERS,
         };
-        let given: [(&str, Option<usize>); 7] = [
+        let given: [(&str, Option<usize>); 9] = [
             ("start_ramp", r.start_ramp.as_ref().map(|v| v.span().start)),
             ("amplitude", r.amplitude.as_ref().map(|v| v.span().start)),
             ("period", r.period.as_ref().map(|v| v.span().start)),
@@ -515,6 +851,8 @@ impl Checker<'_> {
                 "double_support",
                 r.double_support.as_ref().map(|v| v.span().start),
             ),
+            ("com_sway", r.com_sway.as_ref().map(|v| v.span().start)),
+            ("com_drop", r.com_drop.as_ref().map(|v| v.span().start)),
         ];
         for (field, at) in given {
             if let (Some(at), false) = (at, allowed.contains(&field)) {
@@ -538,7 +876,6 @@ impl Checker<'_> {
             None => Ok(default),
             Some(v) => self.number(v, &format!("reference.{field}"), ok, expected),
         };
-        let walk = WalkParams::default();
         Ok(match r.kind.get_ref() {
             KindName::Stance => Reference::Stance,
             KindName::Sine => Reference::Sine {
@@ -600,6 +937,20 @@ impl Checker<'_> {
                     |x| (0.0..=1e6).contains(&x),
                     "0 to 1e6 s",
                 )?,
+                com_sway: num(
+                    &r.com_sway,
+                    "com_sway",
+                    walk.com_sway,
+                    |x| (0.0..=2.0).contains(&x),
+                    "0 to 2",
+                )?,
+                com_drop: num(
+                    &r.com_drop,
+                    "com_drop",
+                    walk.com_drop,
+                    |x| (0.0..=0.2).contains(&x),
+                    "0 to 0.2 m",
+                )?,
             },
         })
     }
@@ -647,8 +998,160 @@ mod tests {
         assert_eq!(s.disturbances.payload.as_ref().map(|p| p.mass), Some(0.5));
         assert_eq!(
             s.model,
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml")
+            ModelFile::File(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
         );
+        assert_eq!(s.stabilizer, StabilizerChoice::On);
+        Ok(())
+    }
+
+    /// The repository's folder of the paper's experiments as scenario files.
+    fn experiments(robot: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/experiments")
+            .join(robot)
+    }
+
+    #[test]
+    fn the_experiment_files_parse_with_their_values() -> Result<(), ScenarioError> {
+        let hoap3 = |name: &str| load(&experiments("hoap3").join(format!("{name}.toml")));
+        let s = hoap3("stability-paper")?;
+        assert_eq!((s.name.as_str(), s.duration), ("stability-paper", 40.0));
+        assert_eq!(
+            s.reference,
+            Reference::Sine {
+                amplitude: 0.0,
+                period: 1.5,
+                growth: 0.01
+            }
+        );
+        assert_eq!(s.gains.com, Some(0.0005));
+        assert_eq!(s.solver.feedforward, Some(false));
+        assert_eq!(s.stabilizer, StabilizerChoice::On);
+        assert!(s
+            .robot
+            .is_some_and(|r| r.ends_with("models/hoap3.robot.toml")));
+        assert!(matches!(&s.model, ModelFile::File(p) if p.ends_with("models/hoap3.urdf")));
+        assert!(s.config.ends_with("models/hoap3.toml"));
+        let s = hoap3("slope")?;
+        assert_eq!(s.duration, 16.0);
+        assert_eq!(s.disturbances.ground_tilt_deg, Some([12.0, 0.0]));
+        assert_eq!(
+            (s.disturbances.tilt_start, s.disturbances.tilt_ramp),
+            (Some(1.0), Some(12.0))
+        );
+        // Walks take the robot's [sim.walk] (models/hoap3.robot.toml).
+        let walk = Reference::Walk {
+            step_length: 0.03,
+            step_height: 0.02,
+            period: 3.0,
+            double_support: 0.5,
+            start_ramp: 2.0,
+            com_sway: 1.0,
+            com_drop: 0.01,
+        };
+        let s = hoap3("walk-slope")?;
+        assert_eq!((s.duration, &s.reference), (40.0, &walk));
+        assert_eq!(
+            s.disturbances.slope,
+            Some(Slope {
+                deg: 5.0,
+                start_x: 0.30
+            })
+        );
+        assert!(s.check_reduced_plant().is_err());
+        let s = hoap3("walk-payload")?;
+        assert_eq!((s.duration, &s.reference), (20.0, &walk));
+        assert_eq!(
+            s.disturbances.payload,
+            Some(Payload {
+                mass: 0.5,
+                position: [0.0; 3],
+                link: Some("R_HAND".into())
+            })
+        );
+        assert_eq!(
+            (hoap3("walk")?.duration, hoap3("walk")?.reference),
+            (60.0, walk)
+        );
+        assert_eq!(
+            (hoap3("stand")?.duration, hoap3("stand")?.reference),
+            (10.0, Reference::Stance)
+        );
+        // The G1's walks take its own pattern; its URDF is only in Python's reach.
+        let g1 = load(&experiments("g1").join("walk.toml"))?;
+        assert_eq!(
+            g1.reference,
+            Reference::Walk {
+                step_length: 0.04,
+                step_height: 0.03,
+                period: 5.0,
+                double_support: 0.6,
+                start_ramp: 2.0,
+                com_sway: 0.65,
+                com_drop: 0.03,
+            }
+        );
+        assert!(matches!(g1.model, ModelFile::Package { .. }));
+        let e = g1.check_reduced_plant().err().map(|e| e.to_string());
+        assert!(
+            e.as_deref()
+                .is_some_and(|e| e.contains("field `robot`") && e.contains("wbc-sim --scenario")),
+            "{e:?}"
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn robot_and_model_together_are_refused() {
+        let text = base().replace(
+            "config = \"Cargo.toml\"\n",
+            "config = \"Cargo.toml\"\nrobot = \"Cargo.toml\"\n",
+        );
+        let e = err(&text);
+        assert_eq!(
+            (e.field.as_deref(), e.place.map(|p| p.0)),
+            (Some("model"), Some(3))
+        );
+        assert!(e.message.contains("not both"), "{e}");
+        let e = err(&base().replace("config = \"Cargo.toml\"\n", ""));
+        assert_eq!(e.field.as_deref(), Some("config"));
+    }
+
+    #[test]
+    fn stabilizer_takes_a_bool_or_a_name() -> Result<(), ScenarioError> {
+        for (value, choice) in [
+            ("false", StabilizerChoice::Off),
+            ("\"paper\"", StabilizerChoice::Paper),
+            ("\"on\"", StabilizerChoice::On),
+        ] {
+            let text = base().replace("stabilizer = true", &format!("stabilizer = {value}"));
+            assert_eq!(parse(&text, &file())?.stabilizer, choice);
+        }
+        let e = err(&base().replace("stabilizer = true", "stabilizer = \"printed\""));
+        assert_eq!(
+            (e.field.as_deref(), e.place.map(|p| p.0)),
+            (Some("stabilizer"), Some(5))
+        );
+        let s = parse(&base().replace("stabilizer = true\n", ""), &file())?;
+        assert_eq!(s.stabilizer, StabilizerChoice::On);
+        Ok(())
+    }
+
+    #[test]
+    fn a_slope_is_refused_by_the_reduced_plant_at_its_line() -> Result<(), ScenarioError> {
+        let text = base() + "[disturbances]\nslope = { deg = 5.0, start_x = 0.3 }\n";
+        let Err(e) = parse(&text, &file())?.check_reduced_plant() else {
+            panic!("the reduced plant accepted a slope");
+        };
+        assert_eq!(
+            (e.field.as_deref(), e.place),
+            (Some("disturbances.slope"), Some((7, 1)))
+        );
+        assert!(e.message.contains("wbc-sim --scenario"), "{e}");
+        let e = err(&(base() + "[disturbances]\nslope = { deg = 50.0, start_x = 0.3 }\n"));
+        assert_eq!(e.field.as_deref(), Some("disturbances.slope.deg"));
+        let e = err(&(base() + "[solver]\nfeedforward = false\ndamping = 1.0\n"));
+        assert_eq!(e.field.as_deref(), Some("solver.damping"));
         Ok(())
     }
 

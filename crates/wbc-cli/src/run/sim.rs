@@ -53,6 +53,8 @@ pub struct Fall {
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
     pub name: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
     pub scenario: PathBuf,
     pub status: Status,
     pub fall: Option<Fall>,
@@ -63,9 +65,12 @@ pub struct RunSummary {
     pub steps: u64,
     pub dt_s: f64,
     pub stabilizer: bool,
+    /// `on`, `off` or `paper` (the config's `[stabilizer_variants.paper]`).
+    pub stabilizer_variant: &'static str,
     pub reference: Reference,
     pub disturbances: super::scenario::Disturbances,
     pub gains: super::scenario::GainOverrides,
+    pub solver: super::scenario::SolverOverrides,
     /// Robot plus payload, kg.
     pub mass_kg: f64,
     /// Smallest stability margins over the run, m.
@@ -103,7 +108,7 @@ fn to_ground(right_in_ground: &Isometry3<f64>, p: &[f64; 3]) -> [f64; 3] {
 }
 
 /// The scenario's configuration: the file's as the reduced plant serves it, with
-/// the `[gains]` overrides.
+/// the `[gains]` and `[solver]` overrides.
 fn configure(scenario: &Scenario, config: &ControllerConfig) -> ControllerConfig {
     let mut cfg = ReducedPlant::served(config);
     let g = &scenario.gains;
@@ -117,6 +122,9 @@ fn configure(scenario: &Scenario, config: &ControllerConfig) -> ControllerConfig
         if let Some(v) = v {
             *field = v;
         }
+    }
+    if let Some(feedforward) = scenario.solver.feedforward {
+        cfg.solver.feedforward = feedforward;
     }
     cfg
 }
@@ -156,7 +164,7 @@ pub fn simulate(
         cfg,
         &scenario.config,
         &scenario.reference,
-        scenario.stabilizer,
+        scenario.stabilizer.enabled(),
     )?;
     let mut q_cmd = q.clone();
 
@@ -301,6 +309,7 @@ pub fn simulate(
     let tel = ctrl.telemetry();
     let summary = RunSummary {
         name: scenario.name.clone(),
+        title: scenario.title.clone(),
         scenario: scenario.file.clone(),
         status,
         fall,
@@ -308,10 +317,12 @@ pub fn simulate(
         simulated_s: simulated,
         steps: done,
         dt_s: dt,
-        stabilizer: scenario.stabilizer,
+        stabilizer: scenario.stabilizer.enabled(),
+        stabilizer_variant: scenario.stabilizer.name(),
         reference: scenario.reference.clone(),
         disturbances: scenario.disturbances.clone(),
         gains: scenario.gains.clone(),
+        solver: scenario.solver.clone(),
         mass_kg: plant.mass(),
         min_mx: if done > 0 { min_mx } else { f64::NAN },
         min_my: if done > 0 { min_my } else { f64::NAN },
