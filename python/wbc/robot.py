@@ -4,7 +4,7 @@ A description names the robot's URDF (a file beside it, or a file inside an
 installed Python package) and its controller configuration, and holds what
 the code would otherwise write per robot: the rest and start postures, the
 servo groups and gains of the simulated plant, the force-sensor spheres, the
-fall thresholds, the walking pattern and the payload of the experiments. The
+fall thresholds and the default walking pattern of the walking runs. The
 force-sensor layout, the sole size and the frames are read from the
 controller configuration (``[frames]``, ``[feet]``), the one place they are
 written.
@@ -158,8 +158,8 @@ class SimDescription:
             URDF, takes ``token_mass`` from the donor.
         token_mass: mass moved to each receiver [kg].
         token_inertia: principal inertia of each token mass [kg m^2].
-        walk: keyword arguments of ``Controller.set_reference_walk``.
-        payload: ``body`` and ``mass`` of the payload experiment.
+        walk: keyword arguments of ``Controller.set_reference_walk``: the walk
+            parameters a scenario leaves out (:mod:`wbc.scenario`).
     """
 
     root: str
@@ -174,7 +174,6 @@ class SimDescription:
     token_mass: float = 0.0
     token_inertia: float = 0.0
     walk: Mapping[str, float] = field(default_factory=dict)
-    payload: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -248,8 +247,6 @@ class Robot:
         named = [("sim.root", self.sim.root)]
         named += [("sim.drop_collisions_of", b) for b in self.sim.drop_collisions_of]
         named += [("sim.token_masses", b) for pair in self.sim.token_masses for b in pair]
-        if self.sim.payload:
-            named.append(("sim.payload.body", str(self.sim.payload["body"])))
         for key, body in named:
             if body not in frames:
                 raise RobotError(f"{where} `{key}`: the model has no link {body!r}")
@@ -441,11 +438,6 @@ def _sim(r: _Reader) -> SimDescription:
     walk = s.table("walk", {})
     for k in walk:
         s.number(f"walk.{k}")
-    payload = s.at("payload", s.table("payload", {}))
-    payload_d: dict[str, Any] = {}
-    if payload.doc:
-        payload_d = {"body": payload.string("body"), "mass": payload.number("mass", minimum=0.0)}
-        payload.done(("body", "mass"))
     tokens = s.doc.get("token_masses", [])
     if not all(isinstance(t, list) and len(t) == 2 for t in tokens):
         raise RobotError(f"robot {r.path}: field `sim.token_masses`: [donor, receiver] pairs")
@@ -462,7 +454,6 @@ def _sim(r: _Reader) -> SimDescription:
         token_mass=s.number("token_mass", 0.0, minimum=0.0),
         token_inertia=s.number("token_inertia", 0.0, minimum=0.0),
         walk={k: float(v) for k, v in walk.items()},
-        payload=payload_d,
     )
     if len(desc.sole_plates) not in (0, 2):
         raise RobotError(f"robot {r.path}: field `sim.sole_plates`: two geoms, left and right")
@@ -480,7 +471,6 @@ def _sim(r: _Reader) -> SimDescription:
             "token_mass",
             "token_inertia",
             "walk",
-            "payload",
         )
     )
     return desc

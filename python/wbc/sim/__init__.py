@@ -2,8 +2,9 @@
 
 The MuJoCo plant (:mod:`wbc.plant`) and the controller run together at
 1 kHz. :func:`run_experiment` runs one experiment with the stabilizer on or
-off; :data:`EXPERIMENTS` holds the four scenarios; :func:`write_comparison`
-tabulates several runs.
+off; off; :data:`EXPERIMENTS` holds HOAP-3's experiments, read from the scenario
+files of ``scenarios/experiments/hoap3`` (:func:`experiment_from` makes any
+scenario file a run); :func:`write_comparison` tabulates several runs.
 
 The names are loaded on first use, so that ``wbc.sim.cli`` starts (and tells
 what is missing) without the ``[sim]`` extra installed.
@@ -21,6 +22,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 _EXPORTS = {
     "EXPERIMENTS": "experiments",
     "Experiment": "experiments",
+    "experiment_from": "experiments",
     "RunResult": "runner",
     "StepInfo": "runner",
     "run_experiment": "runner",
@@ -31,6 +33,7 @@ __all__ = [
     "EXPERIMENTS",
     "Experiment",
     "RunResult",
+    "experiment_from",
     "StepInfo",
     "run_experiment",
     "write_comparison",

@@ -1,9 +1,14 @@
-"""``wbc-sim``: run the paper's experiments in simulation.
+"""``wbc-sim``: run the paper's experiments, or any scenario file, in simulation.
+
+The experiments are the scenario files of ``scenarios/experiments/<robot>/``
+(shipped in the package, :func:`wbc.scenario.experiment_files`); ``--scenario``
+runs any file of that format, the one ``wbc run`` reads.
 
 Examples::
 
     wbc-sim stability --stabilizer on --out runs
     wbc-sim all --out runs --no-video
+    wbc-sim --scenario scenarios/experiments/hoap3/walk.toml --duration 5
     wbc-sim sweep sweeps/smoke.toml --jobs 2   # see wbc.sim.sweep
     wbc-sim stability --duration 2 --json
 
@@ -36,6 +41,7 @@ EXPERIMENT_NAMES = (
     "walk",
     "stand",
 )
+"""The experiments of the shipped files (``scenarios/experiments/hoap3``), in order."""
 
 
 def _number(minimum: float, strict: bool) -> Callable[[str], float]:
@@ -71,26 +77,38 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Run the four experiments of Galdeano et al. (IJHR 2021) on a simulated "
             "robot (HOAP-3 by default, or --robot g1): plant and controller at 1 kHz, from "
-            "the robot's start posture, after a settling stance. Each run writes summary.json, plots, an MCAP log and a "
-            "video into OUT/<experiment>-<on|off>/."
+            "the robot's start posture, after a settling stance. Each experiment is a scenario "
+            "file (scenarios/experiments/<robot>/<experiment>.toml, shipped in the package); "
+            "--scenario runs any scenario file, the format wbc run reads. Each run writes "
+            "summary.json, plots, an MCAP log and a video into OUT/<experiment>-<on|off|paper>/."
         ),
         epilog=EXIT_CODES_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
         "experiment",
+        nargs="?",
         choices=(*EXPERIMENT_NAMES, "all"),
         help="stability (exp. 1), stability-paper (exp. 1 with the paper's slow CoM task), "
         "slope (exp. 2), walk-slope (exp. 3), walk-payload (exp. 4), walk (flat, 60 s), "
         "stand (flat, 10 s), or all of them but stand with every stabilizer "
-        "(plus comparison.md/csv)",
+        "(plus comparison.md/csv); or none, with --scenario",
+    )
+    p.add_argument(
+        "--scenario",
+        type=Path,
+        default=None,
+        metavar="FILE.toml",
+        help="run this scenario file instead of a named experiment (its robot, or the "
+        "robot description beside its config; docs/scenarios.md)",
     )
     p.add_argument(
         "--stabilizer",
         choices=("on", "off", "paper", "both", "all"),
         default=None,
         help="on: the project's stabilizer; paper: the printed law; off; both: on and off; "
-        "all: off, paper and on (default: on for one experiment, all for 'all')",
+        "all: off, paper and on (default: the scenario file's, on unless it says "
+        "otherwise; all for 'all')",
     )
     p.add_argument("--out", type=Path, default=Path("wbc-sim-out"), help="output directory")
     p.add_argument(
@@ -111,10 +129,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--robot",
-        default="hoap3",
+        default=None,
         metavar="NAME",
-        help="the robot: a name of the shipped descriptions (models/NAME.robot.toml: "
-        "hoap3, g1) or a description file (default hoap3)",
+        help="the robot of a named experiment: a name of the shipped descriptions "
+        "(models/NAME.robot.toml: hoap3, g1) or a description file (default hoap3)",
     )
     p.add_argument(
         "--urdf",
@@ -218,7 +236,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .sweep.command import main as sweep_main
 
         return sweep_main(argv[1:])
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if (args.experiment is None) == (args.scenario is None):
+        parser.error("give an experiment or --scenario FILE.toml, not both and not neither")
+    if args.scenario is not None and args.robot is not None:
+        parser.error("--robot: a scenario file names its robot (use --urdf, --config to change it)")
     os.environ.setdefault("MUJOCO_GL", "egl")
     absent = requirements.missing(video=not args.no_video)
     if absent:
@@ -240,9 +263,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
 
     from .. import robot as robots
+    from ..scenario import ScenarioError
+    from .experiments import experiment_from, experiments_for, scenario_robot
 
     try:
-        robot = robots.load(args.robot)
+        if args.scenario is not None:
+            from ..scenario import load as load_scenario
+
+            scenario = load_scenario(args.scenario)
+            robot = scenario_robot(scenario)
+        else:
+            robot = robots.load(args.robot or "hoap3")
         if args.urdf is not None and not args.urdf.is_file():
             raise inputs.BadInput(f"model {args.urdf}: no such file")
         if args.config is not None and not args.config.is_file():
@@ -250,26 +281,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         robot = robot.with_files(urdf=args.urdf, config=args.config)
         model, cfg = inputs.load(robot.urdf, robot.config)
         robot.check(model.with_frames(cfg))
-    except robots.RobotError as e:
-        return _error(str(e), Exit.BAD_INPUT)
-    except inputs.BadInput as e:
+        if args.scenario is not None:
+            known = {scenario.name: experiment_from(scenario)}
+        else:
+            known = experiments_for(robot)
+    except (robots.RobotError, ScenarioError, inputs.BadInput) as e:
         return _error(str(e), Exit.BAD_INPUT)
 
-    from .experiments import experiments_for
     from .runner import run_experiment
     from .table import write_comparison
     from .viewer import Viewer
 
-    known = experiments_for(robot)
-    everything = [n for n in EXPERIMENT_NAMES if n != "stand" and n in known]
-    names = everything if args.experiment == "all" else [args.experiment]
-    if names[0] not in known:
-        return _error(
-            f"robot {robot.name} has no {names[0]} experiment (its description lacks "
-            f"[sim.walk] or [sim.payload]); it runs {', '.join(known)}",
-            Exit.USAGE,
-        )
-    switch = args.stabilizer or ("all" if args.experiment == "all" else "on")
+    if args.scenario is not None:
+        names = list(known)
+    else:
+        everything = [n for n in known if n != "stand"]
+        names = everything if args.experiment == "all" else [args.experiment]
+        if not names or names[0] not in known:
+            missing = names[0] if names else args.experiment
+            return _error(
+                f"robot {robot.name} has no {missing} experiment (no file "
+                f"scenarios/experiments/{robot.name}/{missing}.toml); it runs "
+                f"{', '.join(known) or 'none: run a scenario file with --scenario'}",
+                Exit.USAGE,
+            )
+    own = known[names[0]].stabilizer
+    switch = args.stabilizer or ("all" if args.experiment == "all" else own)
     settings = {
         "on": ["on"],
         "off": ["off"],
@@ -293,7 +330,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 viewer = Viewer() if args.viewer else None
                 try:
                     result = run_experiment(
-                        name,
+                        known[name],
                         on,
                         args.out,
                         duration=args.duration,

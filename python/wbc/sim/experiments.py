@@ -1,38 +1,46 @@
-"""The paper's four experiments (section 3) as simulation scenarios.
+"""The paper's experiments (section 3) as simulation runs, built from scenario files.
 
-Each :class:`Experiment` names a scene, how long it runs after the settling
-stance, and the reference it hands the controller once settled. With and
-without the stabilizer the scenario is the same: only the switch differs.
-The walking pattern and the payload are the robot's (``[sim.walk]`` and
-``[sim.payload]`` of its description): :func:`experiments_for` builds the
-experiments of one robot, :data:`EXPERIMENTS` are HOAP-3's.
+Each experiment is a scenario file (:mod:`wbc.scenario`), the same format that
+``wbc run`` reads; the shipped ones are ``scenarios/experiments/<robot>/*.toml``
+(in the wheel, ``wbc/scenarios/experiments``). :func:`experiment_from` turns a
+scenario into an :class:`Experiment` for the MuJoCo plant and refuses, naming
+the field, what that plant cannot model. :func:`experiments_for` reads one
+robot's files; :data:`EXPERIMENTS` are HOAP-3's.
+
+With and without the stabilizer the scenario is the same: only the switch
+differs.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from pathlib import Path
+from typing import Any, Callable, Literal
 
-from ..robot import Robot, load
-from ..scenes import FlatScene, PayloadScene, Scene, SlopeScene, TiltingBoardScene
+import numpy as np
 
-SINE_GROWTH = 0.01
-"""Growth of the CoM sine amplitude in experiment 1 [m/s]."""
-SINE_PERIOD = 1.5
-"""Period of the CoM sine in experiment 1 [s] (the paper's value)."""
+from ..robot import Robot, RobotError, load
+from ..scenario import Scenario, ScenarioError, SensorNoise, experiment_files
+from ..scenario import load as load_scenario
+from ..scenes import FlatScene, PayloadScene, Scene, SlopeScene, TiltingBoardScene, WithPayload
 
-TILT_RATE_DEG_S = 1.0
-"""Tilt rate of the board in experiment 2 [deg/s]."""
-TILT_MAX_DEG = 12.0
-"""Final tilt of the board in experiment 2 [deg]."""
-TILT_DELAY = 1.0
-"""Time between the end of the settling stance and the start of the tilt [s]."""
+ORDER = (
+    "stability",
+    "stability-paper",
+    "slope",
+    "walk-slope",
+    "walk-payload",
+    "walk",
+    "stand",
+)
+"""The shipped experiments in the paper's order, then standing; other files follow
+by name."""
 
 
 @dataclass(frozen=True)
 class Experiment:
-    """One scenario.
+    """One scenario, as the MuJoCo runner takes it.
 
     Attributes:
         name: command-line name (``stability``, ``slope``, ...).
@@ -46,6 +54,10 @@ class Experiment:
             function of the time since the reference started [s].
         configure: changes the protocol makes to the controller configuration,
             the same with and without the stabilizer (``None``: the file's).
+        sensor_noise: Gaussian noise on each force reading the controller gets.
+        stabilizer: the scenario's stabilizer (``on``, ``off``, ``paper``), used
+            when the command line does not choose one.
+        scenario: the scenario file it comes from, if any.
     """
 
     name: str
@@ -56,139 +68,223 @@ class Experiment:
     params: Mapping[str, object] = field(default_factory=dict)
     amplitude: Callable[[float], float] | None = None
     configure: Callable[[Any], None] | None = None
+    sensor_noise: SensorNoise | None = None
+    stabilizer: str = "on"
+    scenario: Path | None = None
 
 
-PAPER_COM_GAIN = 0.0005
-"""CoM task gain of the paper-protocol stability run (a 2 s time constant at 1 kHz)."""
+def _scene_maker(s: Scenario) -> tuple[Callable[[float], Scene], dict[str, object]]:
+    """The scene of ``s`` on the MuJoCo plant, and its parameters for the summary.
+
+    Raises:
+        ScenarioError: a disturbance the plant cannot model, naming its field.
+    """
+    d = s.disturbances
+    params: dict[str, object] = {}
+    if d.com_offset is not None:
+        raise s.error(
+            "disturbances.com_offset",
+            "the MuJoCo plant cannot move the real CoM off the model's "
+            "(use a payload, or wbc run's reduced plant)",
+        )
+    roll, pitch = d.ground_tilt_deg if d.ground_tilt_deg is not None else (0.0, 0.0)
+    base: Callable[[float], Scene] = lambda settle: FlatScene()
+    if pitch != 0.0:
+        raise s.error(
+            "disturbances.ground_tilt_deg",
+            f"the MuJoCo plant's tilting board turns about the x axis (a roll) and cannot "
+            f"pitch {pitch:g} degrees: give [roll, 0.0]",
+        )
+    if roll != 0.0:
+        if d.slope is not None:
+            raise s.error(
+                "disturbances.slope",
+                "the MuJoCo plant has one ground: a slope or a tilting board, not both",
+            )
+        ramp = 0.0 if d.tilt_ramp is None else d.tilt_ramp
+        if ramp <= 0.0:
+            raise s.error(
+                "disturbances.tilt_ramp",
+                "the MuJoCo plant's board tilts at a finite rate: give tilt_ramp > 0 s",
+            )
+        delay = 0.0 if d.tilt_start is None else d.tilt_start
+        rate, top = abs(roll) / ramp, abs(roll)
+        hinge: Literal["left", "right"] = "right" if roll > 0.0 else "left"
+
+        def board(settle: float) -> Scene:
+            return TiltingBoardScene(
+                rate_deg_s=rate, max_deg=top, start_time=settle + delay, hinge_side=hinge
+            )
+
+        base = board
+        params.update(tilt_rate_deg_s=rate, tilt_max_deg=top, tilt_delay_s=delay)
+    if d.slope is not None:
+        slope = d.slope
+        base = lambda settle: SlopeScene(start_x=slope.start_x, angle_deg=slope.deg)
+        params.update(slope_deg=slope.deg, slope_start_x_m=slope.start_x)
+    if d.payload is None:
+        return base, params
+    p = d.payload
+    if p.link is None:
+        raise s.error(
+            "disturbances.payload.link",
+            "the MuJoCo plant welds a payload to a body of the robot: name it with link",
+        )
+    params.update(payload_kg=p.mass, payload_body=p.link)
+    link = p.link
+
+    def loaded(settle: float) -> Scene:
+        payload = PayloadScene(mass=p.mass, body=link, offset=p.position)
+        scene = base(settle)
+        return payload if isinstance(scene, FlatScene) else WithPayload(base=scene, payload=payload)
+
+    return loaded, params
 
 
-def _paper_protocol(cfg: Any) -> None:
-    """The paper's experiment 1 as its numbers suggest: a slow CoM task, no feedforward."""
-    cfg.gains = {"com": PAPER_COM_GAIN}
-    cfg.feedforward = False
+def _sine_amplitude(a0: float, growth: float) -> Callable[[float], float]:
+    def amplitude(t: float) -> float:
+        return a0 + growth * max(t, 0.0)
+
+    return amplitude
 
 
-def _start_sine(ctrl: Any) -> None:
-    ctrl.set_reference_sine(0.0, SINE_GROWTH, SINE_PERIOD)
+def experiment_from(scenario: Scenario) -> Experiment:
+    """The :class:`Experiment` that runs ``scenario`` on the MuJoCo plant.
 
+    ``ground_tilt_deg = [roll, 0]`` with ``tilt_start`` and ``tilt_ramp`` is the
+    tilting board (``roll / tilt_ramp`` degrees per second up to ``roll``, from the
+    settling stance's end plus ``tilt_start``), ``slope`` the slope scene,
+    ``payload`` a mass welded to body ``link``, ``sensor_noise`` Gaussian noise on
+    each force reading (clipped at 0 N).
 
-def _start_stance(ctrl: Any) -> None:
-    ctrl.set_reference_stance()
+    Raises:
+        ScenarioError: a field the MuJoCo plant cannot model (``com_offset``, a
+            pitch of the ground, a payload without ``link``, ...), named.
+    """
+    make_scene, scene_params = _scene_maker(scenario)
+    ref = scenario.reference
+    rp = dict(ref.params)
+    params: dict[str, object] = {}
+    amplitude: Callable[[float], float] | None = None
+    if ref.kind == "sine":
+        a0, growth, period = rp["amplitude"], rp["growth"], rp["period"]
+        params.update(a0=a0, growth_m_s=growth, period_s=period)
+        amplitude = _sine_amplitude(a0, growth)
 
+        def start(ctrl: Any) -> None:
+            ctrl.set_reference_sine(a0, growth, period)
 
-def _flat(settle: float) -> Scene:
-    return FlatScene()
+    elif ref.kind == "walk":
 
+        def start(ctrl: Any) -> None:
+            ctrl.set_reference_walk(**rp)
 
-def _board(settle: float) -> Scene:
-    return TiltingBoardScene(
-        rate_deg_s=TILT_RATE_DEG_S, max_deg=TILT_MAX_DEG, start_time=settle + TILT_DELAY
+    else:
+
+        def start(ctrl: Any) -> None:
+            ctrl.set_reference_stance()
+
+    gains = dict(scenario.gains)
+    solver = dict(scenario.solver)
+    params.update({f"{k}_gain": v for k, v in gains.items()})
+    params.update(solver)
+    params.update(scene_params)
+    if ref.kind == "walk":
+        params.update(rp)
+    noise = scenario.disturbances.sensor_noise
+    if noise is not None:
+        params.update(fsr_noise_n=noise.std_n, fsr_noise_seed=noise.seed)
+    configure = None
+    if gains or solver:
+
+        def configure(cfg: Any) -> None:
+            if gains:
+                cfg.gains = gains
+            if "feedforward" in solver:
+                cfg.feedforward = solver["feedforward"]
+
+    return Experiment(
+        name=scenario.name,
+        title=scenario.title or scenario.name,
+        duration=scenario.duration,
+        make_scene=make_scene,
+        start=start,
+        params=params,
+        amplitude=amplitude,
+        configure=configure,
+        sensor_noise=noise,
+        stabilizer=scenario.stabilizer,
+        scenario=scenario.file,
     )
 
 
-def _slope(settle: float) -> Scene:
-    return SlopeScene()
+def noise_filter(noise: SensorNoise) -> Callable[[np.ndarray, float], np.ndarray]:
+    """An ``fsr_filter`` (:func:`wbc.sim.run_experiment`) adding Gaussian noise of
+    ``noise.std_n`` N to each reading, from ``numpy.random.default_rng(noise.seed)``,
+    clipped at 0 N."""
+    rng = np.random.default_rng(noise.seed)
+
+    def read(fsr: np.ndarray, t: float) -> np.ndarray:
+        return np.maximum(fsr + rng.normal(0.0, noise.std_n, size=np.shape(fsr)), 0.0)
+
+    return read
 
 
-def _sine_amplitude(t: float) -> float:
-    return SINE_GROWTH * max(t, 0.0)
+def scenario_robot(scenario: Scenario) -> Robot:
+    """The robot a scenario runs on in MuJoCo: its ``robot``, or for ``model`` and
+    ``config`` the robot description beside the configuration (``NAME.robot.toml``
+    beside ``NAME.toml``) with that model and configuration.
+
+    Raises:
+        ScenarioError: no robot description to be found, or a bad one.
+    """
+    try:
+        if scenario.robot is not None:
+            return load(scenario.robot)
+        beside = scenario.config.with_name(scenario.config.stem + ".robot.toml")
+        if not beside.is_file():
+            raise scenario.error(
+                "config",
+                f"the MuJoCo plant needs the robot's description ({beside.name} beside "
+                f"{scenario.config.name} has none): name one with robot = ...",
+            )
+        return load(beside).with_files(urdf=scenario.model, config=scenario.config)
+    except RobotError as e:
+        raise scenario.error("robot" if scenario.robot else "config", str(e)) from None
+
+
+def _ordered(names: list[str]) -> list[str]:
+    known = [n for n in ORDER if n in names]
+    return known + sorted(n for n in names if n not in ORDER)
 
 
 def experiments_for(robot: Robot) -> dict[str, Experiment]:
-    """The experiments with ``robot``'s walking pattern and payload, by name.
+    """The shipped experiment files of ``robot`` (by its name) as experiments, by name,
+    in the paper's order; empty for a robot without files.
 
-    The walking experiments need ``[sim.walk]``; the payload experiment needs
-    ``[sim.payload]`` (``body``, ``mass``); without them they are left out.
+    The walking pattern is ``robot``'s ``[sim.walk]`` where a file leaves a walk
+    parameter out, so a changed description (``wbc-sim --robot FILE``) walks its
+    own pattern.
+
+    Raises:
+        ScenarioError: a shipped file the MuJoCo plant cannot run.
     """
-    walk = dict(robot.sim.walk)
-    payload = dict(robot.sim.payload)
-
-    def start_walk(ctrl: Any) -> None:
-        ctrl.set_reference_walk(**walk)
-
-    def payload_scene(settle: float) -> Scene:
-        return PayloadScene(mass=float(payload["mass"]), body=str(payload["body"]))
-
-    experiments = (
-        Experiment(
-            name="stability",
-            title="Exp. 1: CoM sine of growing amplitude, feet fixed, until the fall",
-            duration=40.0,
-            make_scene=_flat,
-            start=_start_sine,
-            params={"a0": 0.0, "growth_m_s": SINE_GROWTH, "period_s": SINE_PERIOD},
-            amplitude=_sine_amplitude,
-        ),
-        Experiment(
-            name="stability-paper",
-            title="Exp. 1, paper protocol: slow CoM task (gain 0.0005), no feedforward",
-            duration=40.0,
-            make_scene=_flat,
-            start=_start_sine,
-            params={
-                "a0": 0.0,
-                "growth_m_s": SINE_GROWTH,
-                "period_s": SINE_PERIOD,
-                "com_gain": PAPER_COM_GAIN,
-                "feedforward": False,
-            },
-            amplitude=_sine_amplitude,
-            configure=_paper_protocol,
-        ),
-        Experiment(
-            name="slope",
-            title="Exp. 2: standing on a board tilting slowly to 12 degrees",
-            duration=TILT_DELAY + TILT_MAX_DEG / TILT_RATE_DEG_S + 3.0,
-            make_scene=_board,
-            start=_start_stance,
-            params={
-                "tilt_rate_deg_s": TILT_RATE_DEG_S,
-                "tilt_max_deg": TILT_MAX_DEG,
-                "tilt_delay_s": TILT_DELAY,
-            },
-        ),
-        Experiment(
-            name="walk-slope",
-            title="Exp. 3: walking onto a 5 degree slope",
-            # The feet reach the slope 18 s after the walk starts: 22 s on it.
-            duration=40.0,
-            make_scene=_slope,
-            start=start_walk,
-            params={"slope_deg": 5.0, "slope_start_x_m": 0.30, **walk},
-        ),
-        Experiment(
-            name="walk-payload",
-            title=f"Exp. 4: walking with {payload.get('mass', 0.0):g} kg on the right hand",
-            duration=20.0,
-            make_scene=payload_scene,
-            start=start_walk,
-            params={
-                "payload_kg": payload.get("mass"),
-                "payload_body": payload.get("body"),
-                **walk,
-            },
-        ),
-        Experiment(
-            name="stand",
-            title="Standing on flat ground for 10 s",
-            duration=10.0,
-            make_scene=_flat,
-            start=_start_stance,
-        ),
-        Experiment(
-            name="walk",
-            title="Walking on flat ground for 60 s",
-            duration=60.0,
-            make_scene=_flat,
-            start=start_walk,
-            params=dict(walk),
-        ),
-    )
-    needs = {"walk-slope": walk, "walk-payload": payload, "walk": walk}
-    return {e.name: e for e in experiments if needs.get(e.name, True)}
+    files = experiment_files(robot.name)
+    out = {}
+    for name in _ordered(list(files)):
+        scenario = load_scenario(files[name], robot=robot)
+        out[scenario.name] = experiment_from(scenario)
+    return out
 
 
-EXPERIMENTS: dict[str, Experiment] = experiments_for(load("hoap3"))
+def _hoap3() -> dict[str, Experiment]:
+    try:
+        return experiments_for(load("hoap3"))
+    except ScenarioError as e:  # pragma: no cover - the shipped files are tested
+        raise RuntimeError(f"the shipped experiments do not load: {e}") from None
+
+
+EXPERIMENTS: dict[str, Experiment] = _hoap3()
 """HOAP-3's experiments by name: the four, in the paper's order, with the
 paper-protocol variant of the first, standing and flat walking (the bases of
 parameter sweeps)."""

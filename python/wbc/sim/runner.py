@@ -24,7 +24,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import robot as robots
-from .experiments import Experiment, experiments_for
+from .experiments import Experiment, experiments_for, noise_filter
 from .foxglove_log import open_log
 
 DEFAULT_ROBOT = "hoap3"
@@ -285,8 +285,8 @@ def run_experiment(
         out: output root; the run writes into ``out/<experiment>-<on|off>/``.
         duration: run time after the settling stance [s] (default: the experiment's).
         video: film the run (skipped with a notice when rendering is unavailable).
-        seed: seed of numpy's global generator, recorded in the summary (the
-            scenarios themselves hold no random element).
+        seed: seed of numpy's global generator, recorded in the summary (a
+            scenario's ``sensor_noise`` draws from its own seeded generator).
         settle: stance time before the experiment's reference starts [s].
         progress: show a progress bar.
         hook: called after every step; raising ``KeyboardInterrupt`` from it
@@ -307,7 +307,8 @@ def run_experiment(
             before it is reset (edits of its compiled model: gains, friction).
         fsr_filter: maps the plant's FSR readings (2, 4) [N] at time t [s] to
             what the controller is given (noise, bias, a dead channel, delay);
-            fall and foot-edge detection keep the true readings.
+            fall and foot-edge detection keep the true readings. An experiment's
+            own ``sensor_noise`` is added first, then this filter applied.
         live: a :class:`wbc.sim.live.LiveServer` that also gets the log's 3D
             messages while the run goes on.
 
@@ -331,6 +332,10 @@ def run_experiment(
     else:
         exp = experiment
     choice = stabilizer_choice(stabilizer)
+    if exp.sensor_noise is not None:
+        noisy = noise_filter(exp.sensor_noise)
+        outer = fsr_filter
+        fsr_filter = noisy if outer is None else (lambda f, t: outer(noisy(f, t), t))
     w = core()
     run_time = exp.duration if duration is None else float(duration)
     total = settle + run_time
