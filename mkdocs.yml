@@ -10,6 +10,7 @@ nav:
   - Configuration reference: configuration.md
   - Design notes: design.md
   - The stabilizer: stabilizer.md
+  - Scenarios: scenarios.md
   - Robustness sweeps: sweeps.md
   - Logs in Foxglove: foxglove.md
   - Python API: api.md
