@@ -546,13 +546,11 @@ impl Checker<'_> {
                 toml::Value::String(x) if x == "on" => StabilizerChoice::On,
                 toml::Value::String(x) if x == "off" => StabilizerChoice::Off,
                 toml::Value::String(x) if x == "paper" => StabilizerChoice::Paper,
-                other => return Err(self.error(
-                    v.span().start,
-                    "stabilizer",
-                    format!(
-                        "{other} is not a stabilizer: true, false, \"on\", \"off\" or \"paper\""
-                    ),
-                )),
+                other => {
+                    let expected = r#"true, false, "on", "off" or "paper""#;
+                    let message = format!("{other} is not a stabilizer: {expected}");
+                    return Err(self.error(v.span().start, "stabilizer", message));
+                }
             },
         };
         let reference = match &raw.reference {
