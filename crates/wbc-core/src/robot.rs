@@ -13,6 +13,8 @@
 //! WAIST_R_LR_joint = 0.0
 //!
 //! [sim]                        # the MuJoCo plant's data, read by the Python package
+//! [sim.walk]                   # the walk parameters a scenario leaves out (both
+//!                              # scenario readers: `wbc run`, `wbc-sim`)
 //! ```
 //!
 //! The rest posture is the controller's comfort posture (`[joints.comfort]`,
@@ -64,7 +66,8 @@ pub struct RobotDescription {
     pub config: String,
     #[serde(default)]
     pub postures: Postures,
-    /// The simulated plant's data, read by the Python package (`wbc.robot`).
+    /// The simulated plant's data, read by the Python package (`wbc.robot`);
+    /// its `walk` table also by `wbc run`'s scenario reader.
     #[serde(default)]
     pub sim: toml::Table,
     /// Folder of the description file: the base of its relative paths.
