@@ -33,8 +33,8 @@ __all__ = [
     "EXPERIMENTS",
     "Experiment",
     "RunResult",
-    "experiment_from",
     "StepInfo",
+    "experiment_from",
     "run_experiment",
     "write_comparison",
 ]
