@@ -85,7 +85,7 @@ def test_smoke_sweep_table(local: dict[str, Any]) -> None:
     assert all(seeds[(p, "off")] == seeds[(p, "on")] for p in range(6))
     assert len({seeds[(p, "on")] for p in range(6)}) == 6
     csv = (local["out"] / "results.csv").read_text().splitlines()
-    assert len(csv) == 13 and csv[0].startswith("run,key,experiment,stabilizer")
+    assert len(csv) == 13 and csv[0].startswith("run,key,robot,experiment,stabilizer")
     for name in ("survival-push_impulse.png", "survival-map.png", "largest-push.png"):
         assert (local["out"] / name).stat().st_size > 1000
 
@@ -188,3 +188,47 @@ def test_random_sweep_points_are_seeded_and_within_range() -> None:
     assert len({r.param_dict["fsr_dropout"] for r in runs}) == 9
     for name in ("push-stand", "push-walk", "push-stand-walk", "slope", "payload", "plant"):
         assert expand(parse_sweep(ROOT / "sweeps" / f"{name}.toml"))
+
+
+def _robot_sweep(tmp_path: Path, robot: str) -> Path:
+    path = tmp_path / f"{robot}.toml"
+    path.write_text(
+        f'[sweep]\nrobot = "{robot}"\nexperiment = "stand"\n'
+        'stabilizers = ["off", "on"]\nduration = 0.3\nsettle = 0.2\n'
+    )
+    return path
+
+
+def test_a_sweep_runs_the_robot_it_names(tmp_path: Path) -> None:
+    g1, hoap3 = _robot_sweep(tmp_path, "g1"), _robot_sweep(tmp_path, "hoap3")
+    spec = parse_sweep(g1)
+    assert (spec.robot, spec.experiments) == ("g1", ("stand",))
+    # The description is part of every run's key: the same sweep on another robot
+    # shares no run with it.
+    assert {r.key for r in expand(spec)}.isdisjoint(r.key for r in expand(parse_sweep(hoap3)))
+    tables = {}
+    for name, path in (("g1", g1), ("hoap3", hoap3)):
+        report = run_sweep(path, tmp_path / name, jobs=1, progress=False, plots=False)
+        assert not report.errors and len(report.executed) == 2
+        tables[name] = read_table(tmp_path / name / "results.parquet")
+    assert [r["robot"] for r in tables["g1"]] == ["g1", "g1"]
+    assert [r["robot"] for r in tables["hoap3"]] == ["hoap3", "hoap3"]
+    for rows in tables.values():
+        assert not any(r["fell"] for r in rows)
+    # Each stood on its own feet: the G1's soles are not HOAP-3's.
+    for g, h in zip(tables["g1"], tables["hoap3"]):
+        assert abs(g["mx_min"] - h["mx_min"]) > 0.005, (g["mx_min"], h["mx_min"])
+
+
+def test_a_sweep_with_an_unknown_robot_names_the_field(tmp_path: Path) -> None:
+    path = tmp_path / "bad.toml"
+    path.write_text('# a sweep\n[sweep]\nrobot = "nao"\nexperiment = "stand"\n')
+    with pytest.raises(SweepFileError) as e:
+        parse_sweep(path)
+    assert (e.value.line, e.value.field) == (3, "sweep.robot")
+    assert "unknown robot 'nao'" in str(e.value) and "g1" in str(e.value)
+    missing = tmp_path / "file.toml"
+    missing.write_text('[sweep]\nrobot = "robots/mine.robot.toml"\nexperiment = "stand"\n')
+    with pytest.raises(SweepFileError, match="no such file") as e:
+        parse_sweep(missing)
+    assert e.value.field == "sweep.robot"

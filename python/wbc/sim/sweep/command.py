@@ -21,7 +21,7 @@ from .executors import EXECUTORS, Outcome, run_local, run_ray
 from .plots import plot_sweep
 from .progress import SweepProgress
 from .results import summarize, write_summary, write_table
-from .runs import RunSpec, expand, model_files
+from .runs import RunSpec, expand
 from .spec import SweepFileError, parse_sweep
 from .store import ResultStore
 from .worker import LOG_CHOICES, WorkerOptions
@@ -90,10 +90,10 @@ def run_sweep(
     runs = expand(spec)
     done = store.done()
     todo = [r for r in runs if r.key not in done]
-    urdf, config = model_files(spec)
     options = WorkerOptions(
-        urdf=urdf.read_text(),
-        config=config.read_text(),
+        robot=spec.robot,
+        urdf=None if spec.urdf is None else spec.urdf.read_text(),
+        config=None if spec.config is None else spec.config.read_text(),
         logs=logs,
         crash_once=tuple(crash_once),
         crash_dir=str(directory.resolve() / "crash-markers"),

@@ -19,7 +19,7 @@ from typing import Any
 
 from .parameters import PARAMETERS
 
-IDENTITY = ("run", "key", "experiment", "stabilizer", "point", "repetition", "seed")
+IDENTITY = ("run", "key", "robot", "experiment", "stabilizer", "point", "repetition", "seed")
 OUTCOME = (
     "fell",
     "fall_time",

@@ -19,8 +19,7 @@ from typing import Any
 import numpy as np
 
 from ... import robot as robots
-from ..experiments import EXPERIMENTS
-from ..runner import DEFAULT_ROBOT
+from ..experiments import experiments_for
 from .parameters import PARAMETERS, Value
 from .spec import SweepSpec
 
@@ -72,10 +71,10 @@ def _digest(obj: Any) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()
 
 
-def model_files(spec: SweepSpec) -> tuple[Path, Path]:
-    """The robot description and controller configuration of a sweep."""
-    default = robots.load(DEFAULT_ROBOT)
-    return (spec.urdf or default.urdf, spec.config or default.config)
+def model_files(spec: SweepSpec) -> tuple[Path, Path, Path]:
+    """The robot description, URDF and controller configuration of a sweep's runs."""
+    robot = robots.load(spec.robot)
+    return (robot.path, spec.urdf or robot.urdf, spec.config or robot.config)
 
 
 def points(spec: SweepSpec) -> list[dict[str, Value]]:
@@ -104,11 +103,11 @@ def points(spec: SweepSpec) -> list[dict[str, Value]]:
 
 def expand(spec: SweepSpec) -> list[RunSpec]:
     """Every run of the sweep, comparisons adjacent (stabilizers innermost)."""
-    urdf, config = model_files(spec)
-    models = _digest([urdf.read_text(), config.read_text()])
+    models = _digest([f.read_text() for f in model_files(spec)])
+    known = experiments_for(robots.load(spec.robot))
     runs: list[RunSpec] = []
     for experiment in spec.experiments:
-        exp = EXPERIMENTS[experiment]
+        exp = known[experiment]
         duration = exp.duration if spec.duration is None else spec.duration
         for i, point in enumerate(points(spec)):
             params = tuple(sorted(point.items()))

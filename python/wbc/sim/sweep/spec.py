@@ -3,7 +3,9 @@
 Example::
 
     [sweep]
-    experiments = ["stand", "walk"]   # or experiment = "stand"
+    robot = "g1"                       # a shipped robot (default hoap3) or a
+                                       # description file, relative to this one
+    experiments = ["stand", "walk"]   # or experiment = "stand": the robot's
     stabilizers = ["off", "on"]        # any of off, paper, on
     mode = "grid"                      # or "random", with samples = N
     repetitions = 1
@@ -35,8 +37,9 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python < 3.11
     import tomli as tomllib
 
-from ..experiments import EXPERIMENTS
-from ..runner import STABILIZERS
+from ... import robot as robots
+from ..experiments import experiments_for
+from ..runner import DEFAULT_ROBOT, STABILIZERS
 from .parameters import PARAMETERS, Value, applicable
 
 MODES = ("grid", "random")
@@ -51,6 +54,7 @@ SWEEP_KEYS = (
     "duration",
     "settle",
     "joint_state",
+    "robot",
     "urdf",
     "config",
     "name",
@@ -92,6 +96,7 @@ class SweepSpec:
     joint_state: str
     urdf: Path | None
     config: Path | None
+    robot: str = DEFAULT_ROBOT
     axes: tuple[Axis, ...] = field(default_factory=tuple)
 
     @property
@@ -195,6 +200,20 @@ class _Reader:
         return Axis(name, values=(value(raw),))
 
 
+def _robot(r: _Reader, sweep: dict[str, Any], path: Path) -> str:
+    """The sweep's robot: a shipped name as it is, a description file as an absolute path."""
+    value = sweep.get("robot", DEFAULT_ROBOT)
+    if not isinstance(value, str) or not value:
+        raise r.fail("sweep.robot", f"must be a robot name or a description file, got {value!r}")
+    is_file = value.endswith(".toml") or "/" in value
+    robot = str((path.parent / value).resolve()) if is_file else value
+    try:
+        robots.load(robot)
+    except robots.RobotError as e:
+        raise r.fail("sweep.robot", str(e)) from None
+    return robot
+
+
 def parse_sweep(path: str | Path) -> SweepSpec:
     """Read and check a sweep file.
 
@@ -223,7 +242,8 @@ def parse_sweep(path: str | Path) -> SweepSpec:
     if ("experiment" in sweep) == ("experiments" in sweep):
         raise r.fail("sweep", "give exactly one of experiment = NAME or experiments = [NAMES]")
     exp_key = "experiment" if "experiment" in sweep else "experiments"
-    experiments = r.names(sweep, exp_key, tuple(EXPERIMENTS))
+    robot = _robot(r, sweep, path)
+    experiments = r.names(sweep, exp_key, tuple(experiments_for(robots.load(robot))))
     stabilizers = (
         r.names(sweep, "stabilizers", tuple(STABILIZERS))
         if "stabilizers" in sweep
@@ -257,11 +277,11 @@ def parse_sweep(path: str | Path) -> SweepSpec:
         raise r.fail("parameters", "must be a table")
     axes = tuple(r.axis(name, raw, mode) for name, raw in params.items())
     for a in axes:
-        for e in experiments:
-            if not applicable(a.name, e):
+        for exp in experiments:
+            if not applicable(a.name, exp):
                 raise r.fail(
                     f"parameters.{a.name}",
-                    f"does not apply to {e!r} (only to {list(PARAMETERS[a.name].experiments or ())})",
+                    f"does not apply to {exp!r} (only to {list(PARAMETERS[a.name].experiments or ())})",
                 )
     name = sweep.get("name", path.stem)
     if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.\-]+", name):
@@ -280,5 +300,6 @@ def parse_sweep(path: str | Path) -> SweepSpec:
         joint_state=joint_state,
         urdf=files["urdf"],
         config=files["config"],
+        robot=robot,
         axes=axes,
     )

@@ -1,9 +1,11 @@
 """One run of a sweep, on whichever worker: the MuJoCo episode and its table row.
 
-The worker writes the robot description and configuration it is sent into a
-temporary directory, runs :func:`wbc.sim.run_experiment` there without video
-or plots, and returns the row (and the MCAP log's bytes when it is kept), so
-that a cluster's nodes need ``wbc`` installed but no shared filesystem.
+The worker loads the sweep's robot (a shipped robot by its name, so that a
+cluster's nodes need ``wbc`` installed but no shared filesystem; a description
+file by its path, which every node must then read), writes the URDF and
+configuration it is sent, if any, into a temporary directory, runs
+:func:`wbc.sim.run_experiment` there without video or plots, and returns the
+row (and the MCAP log's bytes when it is kept).
 """
 
 from __future__ import annotations
@@ -30,26 +32,29 @@ class WorkerOptions:
     """What every run of a sweep shares.
 
     Attributes:
-        urdf: text of the robot description.
-        config: text of the controller configuration.
+        robot: the robot: a shipped robot's name, or its description file.
+        urdf: text of the URDF that replaces the robot's, if any.
+        config: text of the controller configuration that replaces the robot's, if any.
         logs: ``failures`` (keep the MCAP log of runs that fell), ``all`` or ``none``.
         crash_once: keys of runs whose first attempt kills its worker process
             (a test of the retries); the marker files go to ``crash_dir``.
         crash_dir: directory of the crash markers.
     """
 
-    urdf: str
-    config: str
+    robot: str
+    urdf: str | None = None
+    config: str | None = None
     logs: str = "failures"
     crash_once: tuple[str, ...] = ()
     crash_dir: str = ""
 
 
-def _row(run: RunSpec, summary: dict[str, Any]) -> dict[str, Any]:
+def _row(run: RunSpec, robot: str, summary: dict[str, Any]) -> dict[str, Any]:
     events = summary.get("foot_edge_events") or {}
     return {
         "run": run.index,
         "key": run.key,
+        "robot": robot,
         "experiment": run.experiment,
         "stabilizer": run.stabilizer,
         "point": run.point,
@@ -80,6 +85,14 @@ def _maybe_crash(run: RunSpec, options: WorkerOptions) -> None:
     os._exit(CRASH_EXIT)
 
 
+def _written(path: Path, text: str | None) -> Path | None:
+    """``path`` holding ``text``, or ``None`` without a text."""
+    if text is None:
+        return None
+    path.write_text(text)
+    return path
+
+
 def simulate(run: RunSpec, options: WorkerOptions) -> dict[str, Any]:
     """Run one episode of a sweep.
 
@@ -88,18 +101,20 @@ def simulate(run: RunSpec, options: WorkerOptions) -> dict[str, Any]:
     """
     _maybe_crash(run, options)
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from ..experiments import EXPERIMENTS
+    from ... import robot as robots
+    from ..experiments import experiments_for
     from ..runner import run_experiment
     from .parameters import perturbation
 
     unknown = set(run.param_dict) - set(PARAMETERS)
     if unknown:
         raise ValueError(f"unknown parameters {sorted(unknown)}")
-    p = perturbation(EXPERIMENTS[run.experiment], run.param_dict, run.seed, run.settle)
+    robot = robots.load(options.robot)
+    experiment = experiments_for(robot)[run.experiment]
+    p = perturbation(experiment, run.param_dict, run.seed, run.settle)
     with tempfile.TemporaryDirectory(prefix="wbc-sweep-") as tmp:
-        urdf, config = Path(tmp) / "robot.urdf", Path(tmp) / "controller.toml"
-        urdf.write_text(options.urdf)
-        config.write_text(options.config)
+        urdf = _written(Path(tmp) / "robot.urdf", options.urdf)
+        config = _written(Path(tmp) / "controller.toml", options.config)
         result = run_experiment(
             p.experiment,
             run.stabilizer,
@@ -114,10 +129,11 @@ def simulate(run: RunSpec, options: WorkerOptions) -> dict[str, Any]:
             hook=p.hook,
             plant_setup=p.plant_setup,
             fsr_filter=p.fsr_filter,
+            robot=robot,
             urdf=urdf,
             config=config,
             joint_state=run.joint_state,
         )
         mcap = result.files.get("mcap")
         log = mcap.read_bytes() if mcap is not None and mcap.exists() else None
-    return {"row": _row(run, result.summary), "log": log}
+    return {"row": _row(run, robot.name, result.summary), "log": log}
