@@ -51,7 +51,7 @@ def run_sweep(
     out: str | Path,
     *,
     executor: str = "local",
-    jobs: int = 1,
+    jobs: int | None = 1,
     address: str | None = None,
     logs: str = "failures",
     progress: bool = True,
@@ -66,7 +66,8 @@ def run_sweep(
         out: the sweep's directory: ``results.jsonl`` (resumable record),
             ``results.csv``/``.parquet``, ``summary.*``, plots, ``logs/``.
         executor: ``local`` (processes) or ``ray``.
-        jobs: worker processes (local) or CPUs of a local Ray instance.
+        jobs: worker processes (local; ``None`` is 1) or CPUs of a local Ray
+            instance (``None``: all).
         address: Ray cluster to join (``ray`` only).
         logs: MCAP logs kept: ``failures``, ``all`` or ``none``.
         progress: print a line per finished run.
@@ -127,7 +128,7 @@ def run_sweep(
 
     if todo:
         if executor == "local":
-            run_local(todo, options, record, jobs=jobs)
+            run_local(todo, options, record, jobs=1 if jobs is None else jobs)
         else:
             run_ray(todo, options, record, address=address, jobs=jobs)
     report = finish(spec.varied, runs, store, directory, plots=plots)
