@@ -4,7 +4,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, Vector2};
-use wbc_benches::{forces, hoap3, hoap3_config, standing};
+use wbc_benches::{forces, frames, hoap3, hoap3_config, standing};
 use wbc_core::com::com_jacobian;
 use wbc_core::hierarchy::Hierarchy;
 use wbc_core::jacobian::frame_jacobian;
@@ -19,27 +19,14 @@ fn hierarchy(c: &mut Criterion) {
     let q = standing(&model);
     forward_kinematics(&model, &mut data, &q).expect("fk");
     let n = model.nq();
-    let rf = model.frame("R_FOOT").expect("R_FOOT");
+    let frames = frames(&model);
+    let rf = frames.right_foot;
     let mut j1 = DMatrix::zeros(6, n);
     let mut j2 = DMatrix::zeros(3, n);
     let mut jb = DMatrix::zeros(6, n);
-    frame_jacobian(
-        &model,
-        &data,
-        model.frame("L_FOOT").expect("L_FOOT"),
-        Some(rf),
-        &mut j1,
-    )
-    .expect("j");
+    frame_jacobian(&model, &data, frames.left_foot, Some(rf), &mut j1).expect("j");
     com_jacobian(&model, &data, Some(rf), &mut j2).expect("j");
-    frame_jacobian(
-        &model,
-        &data,
-        model.frame("WAIST").expect("WAIST"),
-        Some(rf),
-        &mut jb,
-    )
-    .expect("j");
+    frame_jacobian(&model, &data, frames.body, Some(rf), &mut jb).expect("j");
     let j3 = jb.rows(3, 3).into_owned();
     let mut h = Hierarchy::new(n, 0.01, 1e-10);
     let controlled = vec![true; n];

@@ -4,7 +4,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::DMatrix;
-use wbc_benches::{hoap3, standing};
+use wbc_benches::{frames, hoap3, standing};
 use wbc_core::com::com_jacobian;
 use wbc_core::jacobian::frame_jacobian;
 use wbc_core::kinematics::forward_kinematics;
@@ -14,8 +14,8 @@ fn kinematics(c: &mut Criterion) {
     let model = hoap3();
     let mut data = Data::new(&model);
     let q = standing(&model);
-    let rf = model.frame("R_FOOT").expect("R_FOOT");
-    let lf = model.frame("L_FOOT").expect("L_FOOT");
+    let frames = frames(&model);
+    let (rf, lf) = (frames.right_foot, frames.left_foot);
     let mut j6 = DMatrix::zeros(6, model.nq());
     let mut j3 = DMatrix::zeros(3, model.nq());
     forward_kinematics(&model, &mut data, &q).expect("fk");

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use wbc_core::{ControllerConfig, Model, RobotDescription};
+use wbc_core::{ControllerConfig, FrameId, Model, RobotDescription};
 
 /// `models/` of the repository.
 pub fn models_dir() -> PathBuf {
@@ -16,6 +16,27 @@ pub fn hoap3() -> Model {
 pub fn hoap3_config() -> ControllerConfig {
     ControllerConfig::from_toml_file(models_dir().join("hoap3.toml"))
         .expect("models/hoap3.toml loads")
+}
+
+/// The frames of the step's tasks, named by the configuration's `[frames]`.
+pub struct Frames {
+    pub right_foot: FrameId,
+    pub left_foot: FrameId,
+    pub body: FrameId,
+}
+
+pub fn frames(model: &Model) -> Frames {
+    let names = hoap3_config().frames;
+    let id = |name: &str| {
+        model
+            .frame(name)
+            .expect("the configuration's frames are the model's")
+    };
+    Frames {
+        right_foot: id(&names.right_foot),
+        left_foot: id(&names.left_foot),
+        body: id(&names.body),
+    }
 }
 
 /// HOAP-3's start posture (models/hoap3.robot.toml): knees and hips bent as
