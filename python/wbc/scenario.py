@@ -30,6 +30,7 @@ else:  # pragma: no cover - Python < 3.11
     import tomli as tomllib
 
 __all__ = [
+    "EXPERIMENT_ORDER",
     "WALK_DEFAULTS",
     "Disturbances",
     "Payload",
@@ -43,18 +44,42 @@ __all__ = [
     "parse",
 ]
 
-WALK_DEFAULTS: Mapping[str, float] = {
-    "step_length": 0.03,
-    "step_height": 0.02,
-    "period": 3.0,
-    "double_support": 0.5,
-    "start_ramp": 2.0,
-    "com_sway": 1.0,
-    "com_drop": 0.01,
-}
+_WALK_KEYS = (
+    "step_length",
+    "step_height",
+    "period",
+    "double_support",
+    "start_ramp",
+    "com_sway",
+    "com_drop",
+)
+
+
+def _walk_defaults() -> Mapping[str, float]:
+    """The walk parameters of ``Controller.set_reference_walk``, read from its signature."""
+    import inspect
+
+    from ._wbc import Controller
+
+    params = inspect.signature(Controller.set_reference_walk).parameters
+    return {k: float(params[k].default) for k in _WALK_KEYS}
+
+
+WALK_DEFAULTS: Mapping[str, float] = _walk_defaults()
 """The library's walk parameters (``wbc_core::reference::WalkParams::default()``, the
 defaults of ``Controller.set_reference_walk``): a walk's parameters when neither
 the scenario nor its robot's ``[sim.walk]`` gives them."""
+
+EXPERIMENT_ORDER = (
+    "stability",
+    "stability-paper",
+    "slope",
+    "walk-slope",
+    "walk-payload",
+    "walk",
+    "stand",
+)
+"""The shipped experiments in the paper's order, then standing."""
 
 STABILIZERS = ("on", "off", "paper")
 """Values of a scenario's ``stabilizer`` (besides ``true`` and ``false``)."""

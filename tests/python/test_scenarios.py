@@ -4,13 +4,11 @@ experiments written in it, and what the MuJoCo plant refuses."""
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-import wbc
 import wbc.scenario as scenarios
 from helpers import BIN, run
 from wbc.robot import load as load_robot
@@ -115,10 +113,17 @@ def test_the_package_ships_every_experiment_file() -> None:
             assert (path.parent / "../../../models" / f"{robot}.robot.toml").is_file()
 
 
-def test_the_walk_defaults_are_the_bindings() -> None:
-    signature = inspect.signature(wbc.Controller.set_reference_walk)
-    for key, value in scenarios.WALK_DEFAULTS.items():
-        assert signature.parameters[key].default == value, key
+def test_the_walk_defaults_are_the_librarys() -> None:
+    """Read from the bindings, so the Rust and the Python readers share them."""
+    assert dict(scenarios.WALK_DEFAULTS) == {
+        "step_length": 0.03,
+        "step_height": 0.02,
+        "period": 3.0,
+        "double_support": 0.5,
+        "start_ramp": 2.0,
+        "com_sway": 1.0,
+        "com_drop": 0.01,
+    }
 
 
 def test_the_experiments_are_todays() -> None:

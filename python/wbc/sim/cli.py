@@ -28,19 +28,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Callable
 
+from ..scenario import EXPERIMENT_ORDER
 from . import inputs, requirements
 from .exit_codes import EXIT_CODES_HELP, Exit
 from .units import mm
 
-EXPERIMENT_NAMES = (
-    "stability",
-    "stability-paper",
-    "slope",
-    "walk-slope",
-    "walk-payload",
-    "walk",
-    "stand",
-)
+EXPERIMENT_NAMES = EXPERIMENT_ORDER
 """The experiments of the shipped files (``scenarios/experiments/hoap3``), in order."""
 
 

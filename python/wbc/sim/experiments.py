@@ -21,21 +21,10 @@ from typing import Any, Callable, Literal
 import numpy as np
 
 from ..robot import Robot, RobotError, load
+from ..scenario import EXPERIMENT_ORDER as ORDER
 from ..scenario import Scenario, ScenarioError, SensorNoise, experiment_files
 from ..scenario import load as load_scenario
 from ..scenes import FlatScene, PayloadScene, Scene, SlopeScene, TiltingBoardScene, WithPayload
-
-ORDER = (
-    "stability",
-    "stability-paper",
-    "slope",
-    "walk-slope",
-    "walk-payload",
-    "walk",
-    "stand",
-)
-"""The shipped experiments in the paper's order, then standing; other files follow
-by name."""
 
 
 @dataclass(frozen=True)
