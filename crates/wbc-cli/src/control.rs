@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use wbc_core::plant::{settled_posture as settled_posture_of, SettleError};
 use wbc_core::reference::WalkParams;
 use wbc_core::robot::{self, RobotDescription};
 use wbc_core::{ConfigError, Controller, ControllerConfig, Model, ReferenceRequest};
@@ -128,33 +129,20 @@ pub fn build(
     Ok(ctrl)
 }
 
-/// The initial posture after `steps` periods of the stance reference on the
-/// ideal servos (stabilizer off, the weight spread evenly): the controller's
-/// stance, with the CoM at rest above the centre of the feet, so that a run
-/// starts without the transient of the first convergence.
+/// The initial posture settled by `steps` periods of the stance reference on
+/// ideal servos ([`wbc_core::plant::settled_posture`]), so that a run starts
+/// without the transient of the first convergence.
 pub fn settled_posture(
     model: &std::sync::Arc<Model>,
     config: &ControllerConfig,
     config_path: &Path,
     steps: u64,
 ) -> Result<Vec<f64>, CliError> {
-    let mut q = initial_posture(model, config, config_path)?;
-    let mut ctrl = build(
-        std::sync::Arc::clone(model),
-        config.clone(),
-        config_path,
-        &Reference::Stance,
-        false,
-    )?;
-    let forces = [model.total_mass() * 9.81 / 8.0; 8];
-    let dt = config.dt;
-    for k in 0..steps {
-        let cmd = ctrl
-            .step(&q, &forces, k as f64 * dt)
-            .map_err(|e| CliError::runtime(format!("settling the initial posture: {e}")))?;
-        q.copy_from_slice(cmd);
-    }
-    Ok(q)
+    let q0 = initial_posture(model, config, config_path)?;
+    settled_posture_of(model, config, &q0, steps).map_err(|e| match e {
+        SettleError::Config(e) => config_error(config_path, &e),
+        SettleError::Step(e) => CliError::runtime(format!("settling the initial posture: {e}")),
+    })
 }
 
 /// The benches' FSR readings at period `k`: `weight` (N) on each sensor,

@@ -20,6 +20,7 @@ pub mod log;
 pub mod margins;
 pub mod model;
 pub mod names;
+pub mod plant;
 pub mod reference;
 pub mod robot;
 pub mod so3;

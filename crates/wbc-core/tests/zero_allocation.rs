@@ -273,3 +273,47 @@ fn a_controller_with_inserted_tasks_allocates_nothing() {
     assert_eq!(ctrl.telemetry().stack_len, 6);
     assert_eq!(n, 0, "{n} allocations");
 }
+
+#[test]
+fn the_closed_loop_on_the_reduced_plant_allocates_nothing() {
+    use wbc_core::plant::{GroundTilt, Noise, Plant, PlantDisturbances, ReducedPlant};
+    let (model, cfg) = common::hoap3();
+    let model = std::sync::Arc::new(model);
+    let cfg = ReducedPlant::served(&cfg);
+    let robot = wbc_core::RobotDescription::from_toml_file(
+        common::hoap3_path().with_extension("robot.toml"),
+    )
+    .unwrap();
+    let start = wbc_core::robot::configuration(&model, &robot.start(&cfg)).unwrap();
+    let q0 = wbc_core::plant::settled_posture(&model, &cfg, &start, 1000).unwrap();
+    // Every disturbance on: payload, noise, a slowly tilting ground.
+    let disturbances = PlantDisturbances {
+        payload: Some((0.5, Some("R_HAND".into()), [0.0; 3])),
+        noise: Some((Noise::new(3), 0.2)),
+        tilt: GroundTilt {
+            deg: [1.0, 0.5],
+            start: 0.5,
+            ramp: 5.0,
+        },
+        ..PlantDisturbances::default()
+    };
+    let mut plant = ReducedPlant::new(&model, &cfg, disturbances, &q0).unwrap();
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    ctrl.set_reference(ReferenceRequest::Walk {
+        params: WalkParams::default(),
+        from_stance: true,
+    })
+    .unwrap();
+    let n = count(|| {
+        for _ in 0..10_000 {
+            let cmd = ctrl
+                .step(plant.measured_q(), plant.forces(), plant.time())
+                .unwrap();
+            plant.apply(cmd).unwrap();
+            plant.advance().unwrap();
+            assert!(plant.fall().is_none());
+        }
+    });
+    assert!((plant.time() - 10.0).abs() < 1e-9);
+    assert_eq!(n, 0, "{n} allocations");
+}

@@ -22,10 +22,10 @@ use crate::control;
 use crate::exit::CliError;
 use crate::inputs;
 use crate::reference::{Reference, ReferenceKind};
-use crate::run::reduced::{Measurement, PlantDisturbances, ReducedPlant};
 use crate::signals;
 use stats::BenchReport;
 use timed_loop::LoopConfig;
+use wbc_core::plant::{Measurement, PlantDisturbances, ReducedPlant};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -139,11 +139,9 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         if args.no_stabilizer { "off" } else { "on" },
     );
     let q0 = control::settled_posture(&model, &cfg, &config_path, 1000)?;
-    let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())
+    let plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default(), &q0)
         .map_err(|e| CliError::bad_input(format!("plant: {e}")))?;
-    let measurement = plant
-        .measure(&q0, [0.0; 2])
-        .map_err(|e| CliError::runtime(format!("plant: {e}")))?;
+    let measurement = *plant.measurement();
     let controller = control::build(model, cfg, &config_path, &reference, !args.no_stabilizer)?;
     let joint_names = controller.model().joint_names().to_vec();
     let task_names: Vec<String> = controller.stack().task_names().map(String::from).collect();

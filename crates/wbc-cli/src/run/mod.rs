@@ -3,11 +3,10 @@
 //! Each run writes `<out>/<name>/summary.json` and `<out>/<name>/run.mcap`;
 //! the batch writes `<out>/summary.csv`, one row per run.
 
-pub(crate) mod plant;
-pub(crate) mod reduced;
+mod closed_loop;
+mod figures;
 mod scenario;
 mod sim;
-pub(crate) mod support;
 mod toml_path;
 
 use std::collections::BTreeMap;

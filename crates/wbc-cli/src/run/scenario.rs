@@ -223,19 +223,14 @@ pub struct Disturbances {
 }
 
 impl Disturbances {
-    /// Ground roll and pitch at time `t`, rad.
-    pub fn tilt_at(&self, t: f64) -> [f64; 2] {
-        let full = self.ground_tilt_deg.unwrap_or([0.0; 2]);
-        let start = self.tilt_start.unwrap_or(0.0);
-        let ramp = self.tilt_ramp.unwrap_or(0.0);
-        let share = if t < start {
-            0.0
-        } else if ramp > 0.0 {
-            ((t - start) / ramp).min(1.0)
-        } else {
-            1.0
-        };
-        full.map(|a| (a * share).to_radians())
+    /// The ground's tilt (`ground_tilt_deg`, `tilt_start`, `tilt_ramp`), as
+    /// the reduced plant sees it.
+    pub fn ground_tilt(&self) -> wbc_core::plant::GroundTilt {
+        wbc_core::plant::GroundTilt {
+            deg: self.ground_tilt_deg.unwrap_or([0.0; 2]),
+            start: self.tilt_start.unwrap_or(0.0),
+            ramp: self.tilt_ramp.unwrap_or(0.0),
+        }
     }
 }
 

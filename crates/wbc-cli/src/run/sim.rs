@@ -2,19 +2,18 @@
 //! disturbances, telemetry, fall detection and summary.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
 use indicatif::ProgressBar;
-use nalgebra::{Isometry3, Point3};
 use serde::Serialize;
 use wbc_core::log::TelemetryLog;
-use wbc_core::stabilizer::centre_of_pressure;
+use wbc_core::plant::{Noise, PlantDisturbances, ReducedError, ReducedPlant};
 use wbc_core::{ControllerConfig, Model};
 
-use super::plant;
-use super::reduced::{Noise, PlantDisturbances, ReducedError, ReducedPlant};
+use super::closed_loop::closed_loop;
+use super::figures::Figures;
 use super::scenario::Scenario;
 use crate::control;
 use crate::exit::CliError;
@@ -101,12 +100,6 @@ fn io_error(context: &str, e: impl std::fmt::Display) -> CliError {
     CliError::runtime(format!("{context}: {e}"))
 }
 
-/// A point of the right-foot frame in the ground frame.
-fn to_ground(right_in_ground: &Isometry3<f64>, p: &[f64; 3]) -> [f64; 3] {
-    let g = right_in_ground * Point3::new(p[0], p[1], p[2]);
-    [g.x, g.y, g.z]
-}
-
 /// The scenario's configuration: the file's as the reduced plant serves it, with
 /// the `[gains]` and `[solver]` overrides.
 fn configure(scenario: &Scenario, config: &ControllerConfig) -> ControllerConfig {
@@ -154,11 +147,12 @@ pub fn simulate(
             .sensor_noise
             .as_ref()
             .map(|n| (Noise::new(n.seed), n.std_n)),
+        tilt: d.ground_tilt(),
     };
+    let q0 = control::settled_posture(model, &cfg, &scenario.config, SETTLE_STEPS)?;
     let bad =
         |e: ReducedError| CliError::bad_input(format!("scenario {}: {e}", scenario.file.display()));
-    let mut plant = ReducedPlant::new(model, &cfg, disturbances).map_err(bad)?;
-    let mut q = control::settled_posture(model, &cfg, &scenario.config, SETTLE_STEPS)?;
+    let mut plant = ReducedPlant::new(model, &cfg, disturbances, &q0).map_err(bad)?;
     let mut ctrl = control::build(
         model.clone(),
         cfg,
@@ -166,7 +160,6 @@ pub fn simulate(
         &scenario.reference,
         scenario.stabilizer.enabled(),
     )?;
-    let mut q_cmd = q.clone();
 
     let mcap = dir.join("run.mcap");
     let joints: Vec<&str> = model.joint_names().iter().map(String::as_str).collect();
@@ -175,128 +168,27 @@ pub fn simulate(
         .map_err(|e| io_error("cannot create the MCAP log", e))?;
     // Log times are the wall clock at the start plus the simulated time.
     log.set_time_origin_ns(wbc_core::log::unix_now_ns());
-    let log_err = |e| io_error("MCAP log", e);
 
     let steps = (scenario.duration / dt).round() as u64;
-    let mut status = Status::Ok;
-    let mut fall = None;
-    let (mut min_mx, mut min_my) = (f64::INFINITY, f64::INFINITY);
-    let mut max_zmp_error: f64 = 0.0;
-    let mut com_sq = 0.0;
-    let mut clamped_steps = 0;
-    let mut single_steps = 0;
-    let mut done = 0;
-    // The desired CoM in the ground frame, for its cart-table ZMP.
-    let mut desired_hist = [[0.0; 3]; 3];
-    let nan2 = [f64::NAN; 2];
-
-    for k in 0..steps {
-        if stop.load(Ordering::Relaxed) {
-            status = Status::Interrupted;
-            break;
-        }
-        let t = k as f64 * dt;
-        let m = plant
-            .measure(&q, d.tilt_at(t))
-            .map_err(|e| CliError::runtime(format!("plant at t = {t} s: {e}")))?;
-        match ctrl.step(&q, &m.forces, t) {
-            Ok(cmd) => q_cmd.copy_from_slice(cmd),
-            Err(e) => {
-                status = Status::Fell;
-                fall = Some(Fall {
-                    t,
-                    cause: format!("the controller refused the step: {e}"),
-                });
-                break;
-            }
-        }
-        let tel = ctrl.telemetry();
-        let g = &m.right_in_ground;
-        let com_desired = to_ground(g, &tel.com_desired);
-        desired_hist = [desired_hist[1], desired_hist[2], com_desired];
-        if k == 0 {
-            desired_hist = [com_desired; 3];
-        }
-        let mut acc = [0.0; 3];
-        for (i, a) in acc.iter_mut().enumerate() {
-            let h = &desired_hist;
-            *a = (h[2][i] - 2.0 * h[1][i] + h[0][i]) / (dt * dt);
-        }
-        let zmp_desired = plant::cart_table_zmp(&com_desired, &acc);
-        let measured = centre_of_pressure(&m.forces, &m.sensors).unwrap_or(nan2);
-        let left = centre_of_pressure(&m.forces[..4], &m.sensors[..4]).unwrap_or(nan2);
-        let right = centre_of_pressure(&m.forces[4..], &m.sensors[4..]).unwrap_or(nan2);
-        let zmp_error = ((measured[0] - zmp_desired[0]).powi(2)
-            + (measured[1] - zmp_desired[1]).powi(2))
-        .sqrt();
-        if zmp_error.is_finite() {
-            max_zmp_error = max_zmp_error.max(zmp_error);
-        }
-        let [mx, my] = m.support.margins(&measured);
-        min_mx = min_mx.min(mx);
-        min_my = min_my.min(my);
-        let com_error = [
-            tel.com_desired[0] - tel.com[0],
-            tel.com_desired[1] - tel.com[1],
-            tel.com_desired[2] - tel.com[2],
-        ];
-        com_sq += com_error.iter().map(|e| e * e).sum::<f64>();
-        if m.out.clamped {
-            clamped_steps += 1;
-        }
-        if m.contact != [true, true] {
-            single_steps += 1;
-        }
-
-        log.joint_state(t, &q, &q_cmd).map_err(log_err)?;
-        log.com(t, &com_desired, &m.com).map_err(log_err)?;
-        log.zmp(t, &zmp_desired, &measured, &left, &right)
-            .map_err(log_err)?;
-        log.stabilizer(
-            t,
-            &tel.zmp_error,
-            &tel.stabilizer_u,
-            &tel.com_correction,
-            &tel.tilt,
-            tel.stabilizer_enabled,
-            (&tel.foot_compliance, tel.foot_height_offset),
-        )
-        .map_err(log_err)?;
-        log.stack_errors(t, tel).map_err(log_err)?;
-        log.margins(
-            t,
-            [mx, my, min_mx, min_my],
-            [tel.support_margin, tel.support_margin_min],
-            [tel.mx_min_robot, tel.my_min_robot],
-        )
-        .map_err(log_err)?;
-        done = k + 1;
+    let mut figures = Figures::new(dt);
+    let end = closed_loop(&mut plant, &mut ctrl, steps, stop, |plant, ctrl, k| {
+        figures.record(plant, ctrl, k, &mut log)?;
         if k % 100 == 0 {
             progress.set_position(k);
         }
-
-        // The cart-table tips once its ZMP leaves the support polygon.
-        if !m.support.contains(&m.out.zmp) {
-            status = Status::Fell;
-            fall = Some(Fall {
-                t,
-                cause: format!(
-                    "the ZMP ({:.4}, {:.4}) m left the support polygon ({})",
-                    m.out.zmp[0],
-                    m.out.zmp[1],
-                    match m.contact {
-                        [true, true] => "both feet",
-                        [true, false] => "left foot",
-                        _ => "right foot",
-                    }
-                ),
-            });
-            break;
-        }
-        // Ideal servos: the next period measures this command.
-        q.copy_from_slice(&q_cmd);
-    }
-    log.finish().map_err(log_err)?;
+        Ok(())
+    })?;
+    let (status, fall, done) = (end.status, end.fall, end.done);
+    let Figures {
+        min_mx,
+        min_my,
+        max_zmp_error,
+        com_sq,
+        clamped_steps,
+        single_steps,
+        ..
+    } = figures;
+    log.finish().map_err(|e| io_error("MCAP log", e))?;
     progress.set_position(done);
 
     let simulated = done as f64 * dt;
@@ -348,15 +240,4 @@ pub fn simulate(
     std::fs::write(&path, json + "\n")
         .map_err(|e| io_error(&format!("cannot write {}", path.display()), e))?;
     Ok(summary)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn ground_mapping_keeps_positions() {
-        let iso = Isometry3::translation(0.1, 0.2, 0.0);
-        assert_eq!(to_ground(&iso, &[0.0, 0.0, 0.3]), [0.1, 0.2, 0.3]);
-    }
 }

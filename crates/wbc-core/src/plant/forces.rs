@@ -1,5 +1,4 @@
-//! The reduced plant of `wbc run`: ideal position servos (q <- q_cmd, applied
-//! by the run loop) and the cart-table model for the ZMP, turned into the 8
+//! The reduced plant's force model: the cart-table ZMP turned into the 8
 //! force-sensor readings that the controller measures.
 //!
 //! Everything here is a pure function of the CoM position and acceleration,
@@ -308,13 +307,13 @@ pub fn distribute_on(zmp: &[f64; 2], feet: &Feet, weight: f64, contact: [bool; 2
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wbc_core::stabilizer::centre_of_pressure as cop_of;
+    use crate::stabilizer::centre_of_pressure as cop_of;
 
     /// HOAP-3's sensors (`[feet]` of models/hoap3.toml) with the feet side by
     /// side, in the right-foot sole frame.
     fn hoap3_feet() -> Feet {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hoap3.toml");
-        let feet = match wbc_core::ControllerConfig::from_toml_file(path) {
+        let feet = match crate::ControllerConfig::from_toml_file(path) {
             Ok(cfg) => cfg.feet,
             Err(e) => panic!("{e}"),
         };

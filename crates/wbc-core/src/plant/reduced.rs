@@ -1,8 +1,9 @@
-//! The reduced plant as a whole, shared by `wbc run` and `wbc bench`: ideal
-//! position servos (the caller applies q <- q_cmd), the robot's kinematics at
-//! the measured q (own workspace), which foot is on the ground, and the
-//! cart-table ZMP turned into the 8 force readings, with the disturbances of
-//! a scenario.
+//! The reduced cart-table plant, the [`Plant`] of `wbc run` (and the plant
+//! `wbc bench` measures with): ideal position servos (the command is the next
+//! period's measured q), the robot's kinematics at the measured q (own
+//! workspace), which foot is on the ground, and the cart-table ZMP turned into
+//! the 8 force readings, with the disturbances of a scenario. It falls when
+//! that ZMP leaves the support polygon.
 //!
 //! The ground frame is the right sole frame at the first measurement. A foot
 //! on the ground stays where it is; the other one is placed by the
@@ -17,12 +18,14 @@
 
 use std::sync::Arc;
 
+use crate::kinematics::{forward_kinematics, frame_placement};
+use crate::{ControllerConfig, Data, FrameId, KinematicsError, Model};
 use nalgebra::{Isometry3, Point3, Vector3};
-use wbc_core::kinematics::{forward_kinematics, frame_placement};
-use wbc_core::{ControllerConfig, Data, FrameId, KinematicsError, Model};
 
-use super::plant::{self, Feet, FootPlacement, PlantError, PlantOutput};
+use super::disturbances::{GroundTilt, Noise, PlantDisturbances};
+use super::forces::{self, Feet, FootPlacement, PlantError, PlantOutput};
 use super::support::Polygon;
+use super::{Fall, FallCause, Plant};
 
 /// A sole this close to the ground (m) is on it.
 pub const CONTACT_HEIGHT: f64 = 1e-3;
@@ -42,54 +45,8 @@ pub enum ReducedError {
     },
     #[error("disturbances.payload.link: the model has no link '{0}'{1}")]
     UnknownPayloadLink(String, String),
-}
-
-/// A small deterministic normal generator (SplitMix64 and Box-Muller), so
-/// that a seed gives the same noise everywhere.
-pub struct Noise {
-    state: u64,
-    spare: Option<f64>,
-}
-
-impl Noise {
-    pub fn new(seed: u64) -> Self {
-        Self {
-            state: seed,
-            spare: None,
-        }
-    }
-
-    fn uniform(&mut self) -> f64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        // In (0, 1]: never 0, for the logarithm.
-        ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
-    }
-
-    pub fn normal(&mut self) -> f64 {
-        if let Some(s) = self.spare.take() {
-            return s;
-        }
-        let r = (-2.0 * self.uniform().ln()).sqrt();
-        let a = std::f64::consts::TAU * self.uniform();
-        self.spare = Some(r * a.sin());
-        r * a.cos()
-    }
-}
-
-/// The disturbances the plant applies (see the scenario schema).
-#[derive(Default)]
-pub struct PlantDisturbances {
-    /// Added to the model's CoM, ground frame, m.
-    pub com_offset: [f64; 3],
-    /// Extra mass (kg), its link (`None`: the right sole frame) and its
-    /// position in that frame (m).
-    pub payload: Option<(f64, Option<String>, [f64; 3])>,
-    /// Force-sensor noise: generator and standard deviation (N).
-    pub noise: Option<(Noise, f64)>,
+    #[error("joint positions: {what} (the model has {nq} joints)")]
+    BadJoints { what: &'static str, nq: usize },
 }
 
 /// One measurement.
@@ -112,6 +69,46 @@ pub struct Measurement {
     pub right_in_ground: Isometry3<f64>,
 }
 
+impl Measurement {
+    /// A placeholder until the first measurement.
+    fn none() -> Self {
+        let out = PlantOutput {
+            forces: [0.0; 8],
+            zmp: [0.0; 2],
+            zmp_reproduced: [0.0; 2],
+            cop: [[f64::NAN; 2]; 2],
+            left_share: 0.5,
+            clamped: false,
+        };
+        Self {
+            forces: [0.0; 8],
+            out,
+            contact: [true, true],
+            support: Polygon::hull(&[[0.0; 2]; 8]),
+            sensors: [[0.0; 2]; 8],
+            com: [0.0; 3],
+            right_in_ground: Isometry3::identity(),
+        }
+    }
+}
+
+/// Joint positions of the model's length, every one finite.
+fn check_joints(q: &[f64], nq: usize) -> Result<(), ReducedError> {
+    if q.len() != nq {
+        return Err(ReducedError::BadJoints {
+            what: "wrong length",
+            nq,
+        });
+    }
+    if q.iter().any(|v| !v.is_finite()) {
+        return Err(ReducedError::BadJoints {
+            what: "not finite",
+            nq,
+        });
+    }
+    Ok(())
+}
+
 /// The reduced plant's state.
 pub struct ReducedPlant {
     model: Arc<Model>,
@@ -129,6 +126,7 @@ pub struct ReducedPlant {
     payload_pos: Vector3<f64>,
     com_offset: Vector3<f64>,
     noise: Option<(Noise, f64)>,
+    tilt: GroundTilt,
     dt: f64,
     /// Sole frames in the ground frame, once measured.
     ground: Option<(Isometry3<f64>, Isometry3<f64>)>,
@@ -136,6 +134,13 @@ pub struct ReducedPlant {
     /// The last three CoM positions, ground frame, and how many are valid.
     history: [[f64; 3]; 3],
     filled: usize,
+    /// The closed loop's state ([`Plant`]): the period's index, the measured
+    /// joint positions and their measurement, the command, the fall.
+    period: u64,
+    q: Vec<f64>,
+    q_cmd: Vec<f64>,
+    measurement: Measurement,
+    fall: Option<Fall>,
 }
 
 fn yaw(iso: &Isometry3<f64>) -> f64 {
@@ -157,12 +162,16 @@ impl ReducedPlant {
         cfg
     }
 
-    /// The plant of `model` with the frames and sensors of `config`.
+    /// The plant of `model` with the frames and sensors of `config`, standing
+    /// at joint positions `q0` at time 0 (its first measurement; the right sole
+    /// there is the ground frame).
     pub fn new(
         model: &Arc<Model>,
         config: &ControllerConfig,
         disturbances: PlantDisturbances,
+        q0: &[f64],
     ) -> Result<Self, ReducedError> {
+        check_joints(q0, model.nq())?;
         let frame = |field: &'static str, name: &str| {
             model.frame(name).map_err(|e| ReducedError::UnknownFrame {
                 field,
@@ -192,7 +201,7 @@ impl ReducedPlant {
             fsr,
         };
         Feet::new(probe(config.feet.left_fsr), probe(config.feet.right_fsr))?;
-        Ok(Self {
+        let mut plant = Self {
             data: Data::new(model),
             model: Arc::clone(model),
             right: frame("frames.right_foot", &f.right_foot)?,
@@ -207,12 +216,48 @@ impl ReducedPlant {
             payload_pos: Vector3::from(payload_pos),
             com_offset: Vector3::from(disturbances.com_offset),
             noise: disturbances.noise,
+            tilt: disturbances.tilt,
             dt: config.dt,
             ground: None,
             contact: [true, true],
             history: [[0.0; 3]; 3],
             filled: 0,
-        })
+            period: 0,
+            q: q0.to_vec(),
+            q_cmd: q0.to_vec(),
+            measurement: Measurement::none(),
+            fall: None,
+        };
+        plant.measurement = plant.measure(q0, plant.tilt.at(0.0))?;
+        Ok(plant)
+    }
+
+    /// This period's measurement, in the ground frame.
+    pub fn measurement(&self) -> &Measurement {
+        &self.measurement
+    }
+
+    /// The command applied this period (the last one given to
+    /// [`Plant::apply`]; at first, the start posture).
+    pub fn command(&self) -> &[f64] {
+        &self.q_cmd
+    }
+
+    /// The robot's CoM and the left sole's origin in the right sole frame
+    /// of this period, m.
+    pub fn in_right_foot(&self) -> ([f64; 3], [f64; 3]) {
+        let m = &self.measurement;
+        let to_right = m.right_in_ground.inverse();
+        let c = to_right * Point3::from(m.com);
+        let l = to_right * Point3::from(self.ground_feet()[0].translation.vector);
+        ([c.x, c.y, c.z], [l.x, l.y, l.z])
+    }
+
+    /// The sole frames in the ground frame, `[left, right]`.
+    fn ground_feet(&self) -> [Isometry3<f64>; 2] {
+        let identity = Isometry3::identity();
+        let (right, left) = self.ground.unwrap_or((identity, identity));
+        [left, right]
     }
 
     /// Robot plus payload, kg.
@@ -295,8 +340,7 @@ impl ReducedPlant {
 
         // CoM of the robot as it is (offset) and of its payload.
         let robot_mass = self.model.total_mass();
-        let c_robot =
-            to_ground * Point3::from(wbc_core::com::com(&self.data, None)) + self.com_offset;
+        let c_robot = to_ground * Point3::from(crate::com::com(&self.data, None)) + self.com_offset;
         let c = if self.payload_mass > 0.0 {
             let p = match self.payload_link {
                 Some(link) => {
@@ -325,7 +369,7 @@ impl ReducedPlant {
         // A tilted ground under a CoM kept vertical: a ZMP bias h tan(angle).
         let [roll, pitch] = tilt;
         let bias = [c[2] * pitch.tan(), -c[2] * roll.tan()];
-        let out = plant::fsr_forces(&c, &com_acc, &feet, self.mass(), &bias, self.contact)?;
+        let out = forces::fsr_forces(&c, &com_acc, &feet, self.mass(), &bias, self.contact)?;
         let mut forces = out.forces;
         if let Some((rng, std_n)) = self.noise.as_mut() {
             for f in &mut forces {
@@ -344,187 +388,62 @@ impl ReducedPlant {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+impl Plant for ReducedPlant {
+    type Error = ReducedError;
 
-    #[test]
-    fn noise_is_seeded_and_standard() {
-        let mut a = Noise::new(7);
-        let mut b = Noise::new(7);
-        let xs: Vec<f64> = (0..20_000).map(|_| a.normal()).collect();
-        assert!(xs
-            .iter()
-            .zip((0..20_000).map(|_| b.normal()))
-            .all(|(x, y)| *x == y));
-        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
-        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
-        assert!(
-            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
-            "{mean} {var}"
-        );
+    fn dt(&self) -> f64 {
+        self.dt
     }
 
-    fn hoap3() -> (Arc<Model>, ControllerConfig) {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        let model = Arc::new(Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model"));
-        let cfg = ControllerConfig::from_toml_file(dir.join("hoap3.toml")).expect("config");
-        (model, cfg)
+    fn time(&self) -> f64 {
+        self.period as f64 * self.dt
     }
 
-    #[test]
-    fn the_served_configuration_differs_in_the_two_sole_settings_alone() {
-        let (_, cfg) = hoap3();
-        assert!(cfg.stabilizer.force_difference.enabled);
-        assert_eq!(cfg.stabilizer.foot_damping.min_force, Some(1.0));
-        let served = ReducedPlant::served(&cfg);
-        assert!(!served.stabilizer.force_difference.enabled);
-        assert_eq!(
-            served.stabilizer.foot_damping_force(),
-            cfg.stabilizer.min_force
-        );
-        let mut back = served.clone();
-        back.stabilizer.force_difference.enabled = true;
-        back.stabilizer.foot_damping.min_force = Some(1.0);
-        assert_eq!(back, cfg);
+    fn measured_q(&self) -> &[f64] {
+        &self.q
     }
 
-    /// HOAP-3's start posture (models/hoap3.robot.toml).
-    fn hoap3_start(model: &Model, cfg: &ControllerConfig) -> Vec<f64> {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        crate::control::initial_posture(model, cfg, &dir.join("hoap3.toml")).expect("posture")
+    fn forces(&self) -> &[f64; 8] {
+        &self.measurement.forces
     }
 
-    #[test]
-    fn standing_still_puts_the_weight_on_both_feet() -> Result<(), ReducedError> {
-        let (model, cfg) = hoap3();
-        let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
-        let q = hoap3_start(&model, &cfg);
-        let mut m = plant.measure(&q, [0.0; 2])?;
-        for _ in 0..3 {
-            m = plant.measure(&q, [0.0; 2])?;
+    fn apply(&mut self, q_cmd: &[f64]) -> Result<(), ReducedError> {
+        check_joints(q_cmd, self.q.len())?;
+        self.q_cmd.copy_from_slice(q_cmd);
+        Ok(())
+    }
+
+    /// The cart-table tips once its ZMP leaves the support polygon: then the
+    /// fall is latched at this period's time and the plant stays. Otherwise,
+    /// ideal servos: the next period measures this period's command.
+    fn advance(&mut self) -> Result<(), ReducedError> {
+        if self.fall.is_some() {
+            return Ok(());
         }
-        assert_eq!(m.contact, [true, true]);
-        let sum: f64 = m.forces.iter().sum();
-        assert!((sum - model.total_mass() * plant::G).abs() < 1e-9, "{sum}");
-        assert!(m.support.contains(&m.out.zmp), "{:?}", m.out.zmp);
-        Ok(())
-    }
-
-    #[test]
-    fn a_lifted_foot_carries_nothing() -> Result<(), ReducedError> {
-        let (model, cfg) = hoap3();
-        let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
-        let mut q = hoap3_start(&model, &cfg);
-        plant.measure(&q, [0.0; 2])?;
-        // Bend the left knee more: the left sole rises.
-        let j = model.joint_index("L_LFE_L_KN_joint").expect("knee");
-        q[j] += 0.3;
-        let m = plant.measure(&q, [0.0; 2])?;
-        assert_eq!(m.contact, [false, true]);
-        assert!(m.forces[..4].iter().all(|&f| f == 0.0), "{:?}", m.forces);
-        Ok(())
-    }
-
-    /// A foot that lifts and touches down again moves the ground frame by
-    /// nothing: the CoM acceleration stays smooth across both contact
-    /// changes (a jump of the reconstructed ground by 1 um would show as
-    /// 1 m/s^2 at dt = 1 ms).
-    #[test]
-    fn lift_off_and_touchdown_keep_the_com_acceleration_smooth() -> Result<(), ReducedError> {
-        let (model, cfg) = hoap3();
-        let mut plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default())?;
-        let q0 = hoap3_start(&model, &cfg);
-        let j = model.joint_index("L_LFE_L_KN_joint").expect("knee");
-        let n = 1000;
-        let mut q = q0.clone();
-        let mut contacts = Vec::new();
-        let mut acc = Vec::new();
-        for k in 0..n + 200 {
-            let s = (k.min(n) as f64) / n as f64;
-            // Up and back with no jump of velocity or acceleration.
-            let bump = 0.5 * (1.0 - (std::f64::consts::TAU * s).cos());
-            q[j] = q0[j] + 0.2 * bump * bump;
-            let m = plant.measure(&q, [0.0; 2])?;
-            contacts.push(m.contact);
-            if k >= 2 {
-                // The plant's acceleration, read back from its ZMP.
-                acc.push([
-                    (m.com[0] - m.out.zmp[0]) / m.com[2] * plant::G,
-                    (m.com[1] - m.out.zmp[1]) / m.com[2] * plant::G,
-                ]);
-            }
+        let m = &self.measurement;
+        if !m.support.contains(&m.out.zmp) {
+            self.fall = Some(Fall {
+                t: self.time(),
+                cause: FallCause::ZmpLeftSupport {
+                    zmp: m.out.zmp,
+                    contact: m.contact,
+                },
+            });
+            return Ok(());
         }
-        assert!(
-            contacts.contains(&[false, true]),
-            "the left foot never lifted"
-        );
-        assert_eq!(contacts.last(), Some(&[true, true]));
-        let jump = acc
-            .windows(2)
-            .map(|w| (w[1][0] - w[0][0]).abs().max((w[1][1] - w[0][1]).abs()))
-            .fold(0.0, f64::max);
-        assert!(jump < 0.01, "{jump} m/s^2 in one period");
+        let next = self.period + 1;
+        let t = next as f64 * self.dt;
+        // On a refused measurement the period does not move on.
+        let q_cmd = std::mem::take(&mut self.q_cmd);
+        let measured = self.measure(&q_cmd, self.tilt.at(t));
+        self.q_cmd = q_cmd;
+        self.measurement = measured?;
+        self.q.copy_from_slice(&self.q_cmd);
+        self.period = next;
         Ok(())
     }
 
-    /// Closed loop on the reduced plant: the controller's command is the next
-    /// measured q, the CoM carries `offset` (a load the kinematics does not
-    /// see). Returns the controller's CoM offset from its reference along x
-    /// after `steps`, and the last ZMP error along x.
-    fn stand_with_offset(
-        cfg: ControllerConfig,
-        offset: f64,
-        steps: usize,
-    ) -> Result<(f64, f64, f64), ReducedError> {
-        let (model, _) = hoap3();
-        let disturbances = PlantDisturbances {
-            com_offset: [offset, 0.0, 0.0],
-            ..PlantDisturbances::default()
-        };
-        let mut plant = ReducedPlant::new(&model, &cfg, disturbances)?;
-        let mut q = hoap3_start(&model, &cfg);
-        let mut ctrl = wbc_core::Controller::new(model.clone(), cfg).expect("controller");
-        let mut first_u = 0.0;
-        for k in 0..steps {
-            let m = plant.measure(&q, [0.0; 2])?;
-            q = ctrl
-                .step(&q, &m.forces, k as f64 * 1e-3)
-                .expect("step")
-                .to_vec();
-            if k == 600 {
-                first_u = ctrl.telemetry().stabilizer_u[0];
-            }
-        }
-        let t = ctrl.telemetry();
-        Ok((t.com[0] - t.com_desired[0], t.zmp_error[0], first_u))
-    }
-
-    /// A load 1 cm ahead of the CoM puts the ZMP 1 cm ahead: the static-sign
-    /// integral moves the robot's own CoM 1 cm back, until the ZMP error is
-    /// gone; the dynamic-sign proportional term first pushes forward.
-    #[test]
-    fn on_the_reduced_plant_the_integral_removes_a_load_and_the_fast_term_leans_into_it(
-    ) -> Result<(), ReducedError> {
-        let (_, cfg) = hoap3();
-        assert_eq!(
-            cfg.stabilizer.npid_x.fast_sign,
-            wbc_core::stabilizer::FastSign::Dynamic
-        );
-        let (shift, error, first_u) = stand_with_offset(cfg.clone(), 0.01, 12_000)?;
-        assert!((shift + 0.01).abs() < 1e-3, "CoM shift {shift}");
-        assert!(error.abs() < 5e-4, "ZMP error left {error}");
-        // 0.1 s after the fade-in started (0.5 s), the fast term dominates.
-        let mut fast_only = cfg.clone();
-        fast_only.stabilizer.npid_x.ki = 0.0;
-        let (_, _, u_fast) = stand_with_offset(fast_only, 0.01, 700)?;
-        assert!(u_fast > 1e-4, "fast term {u_fast}");
-        assert!(first_u.is_finite());
-        // Without the stabilizer the kinematic CoM stays on its reference.
-        let mut off = cfg;
-        off.stabilizer.enabled = false;
-        let (shift, error, _) = stand_with_offset(off, 0.01, 3000)?;
-        assert!(shift.abs() < 1e-3 && error < -0.009, "{shift} {error}");
-        Ok(())
+    fn fall(&self) -> Option<&Fall> {
+        self.fall.as_ref()
     }
 }

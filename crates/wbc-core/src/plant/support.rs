@@ -1,5 +1,5 @@
-//! The support polygon (convex hull of the force sensors) and the ZMP's
-//! margins to it along x and y.
+//! The reduced plant's support polygon (convex hull of the soles of the feet
+//! on the ground) and the ZMP's margins to it along x and y.
 
 /// A convex polygon of at most 8 vertices, counter-clockwise.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,39 @@
+//! The start posture of a reduced-plant run: the controller's own stance.
+
+use std::sync::Arc;
+
+use super::forces::G;
+use crate::{ConfigError, Controller, ControllerConfig, Model, ReferenceRequest, StepError};
+
+/// Why the start posture could not be settled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SettleError {
+    /// The configuration was refused (by [`Controller::new`] or the stance).
+    #[error("{0}")]
+    Config(#[from] ConfigError),
+    /// A step was refused (a bad `q0`).
+    #[error("{0}")]
+    Step(#[from] StepError),
+}
+
+/// `q0` after `steps` periods of the stance reference on ideal servos
+/// (stabilizer off, the weight spread evenly over the 8 sensors): the
+/// controller's stance, with the CoM at rest above the centre of the feet, so
+/// that a run starts without the transient of the first convergence.
+pub fn settled_posture(
+    model: &Arc<Model>,
+    config: &ControllerConfig,
+    q0: &[f64],
+    steps: u64,
+) -> Result<Vec<f64>, SettleError> {
+    let mut ctrl = Controller::new(Arc::clone(model), config.clone())?;
+    ctrl.set_reference(ReferenceRequest::Stance)?;
+    ctrl.set_stabilizer_enabled(false);
+    let forces = [model.total_mass() * G / 8.0; 8];
+    let mut q = q0.to_vec();
+    for k in 0..steps {
+        let cmd = ctrl.step(&q, &forces, k as f64 * config.dt)?;
+        q.copy_from_slice(cmd);
+    }
+    Ok(q)
+}
