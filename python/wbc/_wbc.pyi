@@ -17,6 +17,8 @@ __all__ = [
     "McapLogger",
     "Model",
     "ModelError",
+    "PlantFall",
+    "ReducedPlant",
     "StepError",
     "TaskHandle",
     "__version__",
@@ -575,6 +577,121 @@ class McapLogger:
 
     def __enter__(self) -> Self: ...
     def __exit__(self, *args: object) -> bool: ...
+
+@final
+class PlantFall:
+    """A fall of a plant: the time of the period it fell in and why."""
+
+    @property
+    def time(self) -> float:
+        """Time of the period the plant fell in [s]."""
+
+    @property
+    def cause(self) -> str:
+        """What happened, in words."""
+
+@final
+class ReducedPlant:
+    """The reduced cart-table plant of ``wbc run`` (docs/plants.md).
+
+    Ideal position servos (the command is the next period's measured ``q``),
+    rigid flat feet, the cart-table ZMP of the kinematic CoM turned into the 8
+    force readings; it falls when that ZMP leaves the support polygon of the
+    soles on the ground. It satisfies :class:`wbc.plants.PlantProtocol`.
+
+    The disturbances are a scenario's ``[disturbances]`` (docs/scenarios.md):
+    ``com_offset`` [m] (the real CoM off the model's), a payload of
+    ``payload_mass`` [kg] at ``payload_position`` [m] in ``payload_link``'s frame
+    (the right-foot frame without a link), a ground seen tilted by
+    ``ground_tilt_deg`` (roll, pitch) [deg] from ``tilt_start`` over
+    ``tilt_ramp`` [s] (a ZMP bias ``h tan(angle)``), Gaussian noise of
+    ``noise_std`` [N] on each reading from the plant's own generator seeded by
+    ``noise_seed`` (clipped at 0 N).
+
+    Raises ``ConfigError`` naming the argument (an unknown frame or
+    ``payload_link``, a value not finite or out of range, an array of another
+    shape), ``ValueError`` for a ``q0`` of another length or not finite,
+    ``TypeError`` for a bool where a number is expected.
+    """
+
+    def __new__(
+        cls,
+        model: Model,
+        config: ControllerConfig,
+        q0: _Configuration,
+        *,
+        com_offset: npt.ArrayLike | None = None,
+        payload_mass: float = 0.0,
+        payload_position: npt.ArrayLike | None = None,
+        payload_link: str | None = None,
+        ground_tilt_deg: npt.ArrayLike | None = None,
+        tilt_start: float = 0.0,
+        tilt_ramp: float = 0.0,
+        noise_std: float = 0.0,
+        noise_seed: int = 0,
+    ) -> Self:
+        """The plant of ``model`` with the frames and sensors of ``config``, standing
+        at ``q0`` (model order) at time 0; the right sole there is the ground frame."""
+
+    @staticmethod
+    def served(config: ControllerConfig) -> ControllerConfig:
+        """``config`` as this plant serves it: the force difference control off and
+        the foot damping counting a foot from the stabilizer's load (rigid soles).
+        ``wbc run`` drives the controller with it."""
+
+    @staticmethod
+    def settled_posture(
+        model: Model, config: ControllerConfig, q0: _Configuration, steps: int = 1000
+    ) -> _F64Array:
+        """``q0`` after ``steps`` periods of the stance reference on ideal servos
+        (stabilizer off, the weight spread evenly): ``wbc run``'s start posture.
+        Raises ``ValueError`` for a ``q0`` of another length, ``StepError`` for one
+        the controller refuses."""
+
+    @property
+    def time(self) -> float:
+        """Time of the current period [s]."""
+
+    @property
+    def dt(self) -> float:
+        """The control period [s] (the configuration's ``dt``)."""
+
+    @property
+    def mass(self) -> float:
+        """Robot plus payload [kg]."""
+
+    @property
+    def joint_names(self) -> list[str]:
+        """The joint order of :meth:`q`, :meth:`set_command`, :meth:`command`: the
+        model's."""
+
+    def q(self) -> _F64Array:
+        """The joint positions the controller is given this period [rad], (nq,)."""
+
+    def command(self) -> _F64Array:
+        """The command applied this period [rad], (nq,) (at first, the start posture)."""
+
+    def fsr_forces(self) -> _F64Array:
+        """The 8 force readings of this period [N], (2, 4): row 0 the left sole's
+        channels 0-3, row 1 the right sole's."""
+
+    def set_command(self, q_cmd: _Configuration) -> None:
+        """Takes the command for this period: the next period's measured ``q``.
+        Raises ``ValueError`` for another length or a non-finite entry (the command
+        is then unchanged)."""
+
+    def step(self) -> None:
+        """Ends the period, :attr:`time` one period on. A ZMP off the support polygon
+        is a fall (latched at this period's time; the plant then measures no more
+        and stays, a further ``step`` does nothing); otherwise the plant measures
+        its command."""
+
+    def check_fall(self) -> PlantFall | None:
+        """The first fall, or ``None``."""
+
+    def right_foot_view(self) -> tuple[_F64Array, _F64Array]:
+        """The CoM and the left sole's origin in the right sole frame of this
+        period [m], each (3,)."""
 
 def centre_of_pressure(forces: npt.ArrayLike, positions: npt.ArrayLike) -> _F64Array | None:
     """Centre of pressure (2,) of normal forces (n,) [N] measured at ``positions`` (n, 2)

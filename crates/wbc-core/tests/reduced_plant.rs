@@ -193,8 +193,12 @@ fn a_zmp_off_the_support_is_a_fall_at_that_period_and_the_plant_stays() -> Resul
         "{}",
         fall.cause
     );
+    // The period ended; the plant stays there.
+    assert_eq!(plant.time(), cfg.dt);
+    let forces = *plant.forces();
     plant.advance()?;
-    assert_eq!(plant.time(), 0.0);
+    assert_eq!(plant.time(), cfg.dt);
+    assert_eq!(*plant.forces(), forces);
     assert_eq!(plant.fall(), Some(&fall));
     Ok(())
 }

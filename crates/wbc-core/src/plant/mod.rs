@@ -66,9 +66,11 @@ pub trait Plant {
     /// this period; a command of the wrong length or not finite is refused.
     fn apply(&mut self, q_cmd: &[f64]) -> Result<(), Self::Error>;
 
-    /// Ends the period. The plant first judges the period's state (a fall is
-    /// latched, at this period's time); a plant that has not fallen then moves
-    /// one period on and measures. A fallen plant stays where it fell.
+    /// Ends the period: the time moves one period on. The plant first judges
+    /// the period's state (a fall is latched, at this period's time); a plant
+    /// that has not fallen then measures the new period. A fallen plant
+    /// measures no more and stays where it fell: advancing it again does
+    /// nothing.
     fn advance(&mut self) -> Result<(), Self::Error>;
 
     /// The first fall, if the plant fell.

@@ -414,8 +414,9 @@ impl Plant for ReducedPlant {
     }
 
     /// The cart-table tips once its ZMP leaves the support polygon: then the
-    /// fall is latched at this period's time and the plant stays. Otherwise,
-    /// ideal servos: the next period measures this period's command.
+    /// fall is latched at this period's time, the period ends with no new
+    /// measurement, and the plant stays there. Otherwise, ideal servos: the
+    /// next period measures this period's command.
     fn advance(&mut self) -> Result<(), ReducedError> {
         if self.fall.is_some() {
             return Ok(());
@@ -429,6 +430,7 @@ impl Plant for ReducedPlant {
                     contact: m.contact,
                 },
             });
+            self.period += 1;
             return Ok(());
         }
         let next = self.period + 1;
