@@ -298,6 +298,9 @@ def build_spec(
 class Plant:
     """A simulated robot with position-servoed joints, force sensors and fall detection.
 
+    It satisfies :class:`wbc.plants.PlantProtocol`, with the optional capabilities
+    :class:`wbc.plants.FootEdgeEvents` and :class:`wbc.plants.MujocoState`.
+
     Args:
         robot: the robot description, or the name or path of one (default ``hoap3``).
         scene: the surroundings (default: :class:`FlatScene`).
@@ -435,6 +438,11 @@ class Plant:
         """Simulated time [s]."""
         return float(self.data.time)
 
+    @property
+    def dt(self) -> float:
+        """The physics step and control period [s] (:data:`DT`)."""
+        return DT
+
     def q(self) -> np.ndarray:
         """Joint positions [rad] in the caller's order."""
         return self.data.qpos[self._qadr].copy()
@@ -490,6 +498,10 @@ class Plant:
         for _ in range(n):
             self.scene.update(m, d)
             mujoco.mj_step(m, d)
+
+    def update_foot_events(self) -> None:
+        """Feed :attr:`foot_events` the state after the last :meth:`step`."""
+        self.foot_events.update(self.data, self.fsr_forces())
 
     def forward(self) -> None:
         """Recompute kinematics, contacts and sensors for the current state."""
@@ -563,6 +575,12 @@ class Plant:
         """World position (3,) and rotation matrix (3, 3) of a body (URDF link or frame)."""
         b = self._body_id(body_name)
         return self.data.xpos[b].copy(), self.data.xmat[b].reshape(3, 3).copy()
+
+    def right_foot_view(self) -> tuple[np.ndarray, np.ndarray]:
+        """Whole-body CoM and left-foot origin in the right-foot frame [m], each (3,)."""
+        frames = self.robot.frames
+        p, r = self.frame_pose(frames.right_foot)
+        return r.T @ (self.com() - p), r.T @ (self.frame_pose(frames.left_foot)[0] - p)
 
     def waist_height(self) -> float:
         """Height of the WAIST origin above the scene's ground height [m]."""

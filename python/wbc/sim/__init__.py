@@ -24,7 +24,7 @@ _EXPORTS = {
     "Experiment": "experiments",
     "experiment_from": "experiments",
     "RunResult": "runner",
-    "StepInfo": "runner",
+    "StepInfo": "closed_loop",
     "run_experiment": "runner",
     "write_comparison": "table",
 }

@@ -147,6 +147,14 @@ def build_parser() -> argparse.ArgumentParser:
         "the plant's measured ones, or feedback (the command integrates from itself, "
         "the task errors come from the measured ones)",
     )
+    p.add_argument(
+        "--plant",
+        choices=("mujoco", "reduced"),
+        default="mujoco",
+        help="mujoco (default), or reduced: wbc run's cart-table plant through the same "
+        "loop, set up as wbc run sets it up (its start posture settled, no --settle), "
+        "giving wbc run's figures; no video, foot-edge events, viewer or live view there",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
         "--viewer",
@@ -235,6 +243,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error("give an experiment or --scenario FILE.toml, not both and not neither")
     if args.scenario is not None and args.robot is not None:
         parser.error("--robot: a scenario file names its robot (use --urdf, --config to change it)")
+    if args.plant == "reduced":
+        for flag, given in (("--viewer", args.viewer), ("--live", args.live is not None)):
+            if given:
+                parser.error(f"{flag}: the reduced plant has no MuJoCo state to show")
+        if not args.no_video:
+            print("notice: no video on the reduced plant (nothing to render)", file=sys.stderr)
+            args.no_video = True
     os.environ.setdefault("MUJOCO_GL", "egl")
     absent = requirements.missing(video=not args.no_video)
     if absent:
@@ -275,9 +290,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         model, cfg = inputs.load(robot.urdf, robot.config)
         robot.check(model.with_frames(cfg))
         if args.scenario is not None:
-            known = {scenario.name: experiment_from(scenario)}
+            known = {scenario.name: experiment_from(scenario, args.plant)}
         else:
-            known = experiments_for(robot)
+            known = experiments_for(robot, args.plant)
     except (robots.RobotError, ScenarioError, inputs.BadInput) as e:
         return _error(str(e), Exit.BAD_INPUT)
 
@@ -335,6 +350,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         joint_state=args.joint_state,
                         hook=viewer,
                         live=live,
+                        plant=args.plant,
                     )
                 finally:
                     if viewer is not None:

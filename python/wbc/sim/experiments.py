@@ -5,7 +5,8 @@ Each experiment is a scenario file (:mod:`wbc.scenario`), the same format that
 (in the wheel, ``wbc/scenarios/experiments``). :func:`experiment_from` turns a
 scenario into an :class:`Experiment` for the MuJoCo plant and refuses, naming
 the field, what that plant cannot model. :func:`experiments_for` reads one
-robot's files; :data:`EXPERIMENTS` are HOAP-3's.
+robot's files; :data:`EXPERIMENTS` are HOAP-3's. With ``plant="reduced"`` both
+check a scenario for the reduced plant instead (:mod:`wbc.sim.reduced`).
 
 With and without the stabilizer the scenario is the same: only the switch
 differs.
@@ -22,7 +23,7 @@ import numpy as np
 
 from ..robot import Robot, RobotError, load
 from ..scenario import EXPERIMENT_ORDER as ORDER
-from ..scenario import Scenario, ScenarioError, SensorNoise, experiment_files
+from ..scenario import Disturbances, Scenario, ScenarioError, SensorNoise, experiment_files
 from ..scenario import load as load_scenario
 from ..scenes import FlatScene, PayloadScene, Scene, SlopeScene, TiltingBoardScene, WithPayload
 
@@ -47,6 +48,8 @@ class Experiment:
         stabilizer: the scenario's stabilizer (``on``, ``off``, ``paper``), used
             when the command line does not choose one.
         scenario: the scenario file it comes from, if any.
+        disturbances: the scenario's disturbances, as the reduced plant takes them
+            (the MuJoCo plant's are in ``make_scene`` and ``sensor_noise``).
     """
 
     name: str
@@ -60,6 +63,7 @@ class Experiment:
     sensor_noise: SensorNoise | None = None
     stabilizer: str = "on"
     scenario: Path | None = None
+    disturbances: Disturbances = field(default_factory=Disturbances)
 
 
 def _scene_maker(s: Scenario) -> tuple[Callable[[float], Scene], dict[str, object]]:
@@ -137,8 +141,9 @@ def _sine_amplitude(a0: float, growth: float) -> Callable[[float], float]:
     return amplitude
 
 
-def experiment_from(scenario: Scenario) -> Experiment:
-    """The :class:`Experiment` that runs ``scenario`` on the MuJoCo plant.
+def experiment_from(scenario: Scenario, plant: str = "mujoco") -> Experiment:
+    """The :class:`Experiment` that runs ``scenario`` on the MuJoCo plant (or, with
+    ``plant="reduced"``, on the reduced plant: :func:`wbc.sim.reduced.check`).
 
     ``ground_tilt_deg = [roll, 0]`` with ``tilt_start`` and ``tilt_ramp`` is the
     tilting board (``roll / tilt_ramp`` degrees per second up to ``roll``, from the
@@ -147,10 +152,19 @@ def experiment_from(scenario: Scenario) -> Experiment:
     each force reading (clipped at 0 N).
 
     Raises:
-        ScenarioError: a field the MuJoCo plant cannot model (``com_offset``, a
-            pitch of the ground, a payload without ``link``, ...), named.
+        ScenarioError: a field the plant cannot model (on MuJoCo ``com_offset``, a
+            pitch of the ground, a payload without ``link``, ...; on the reduced
+            plant ``slope``), named.
+        ValueError: ``plant`` is neither ``"mujoco"`` nor ``"reduced"``.
     """
-    make_scene, scene_params = _scene_maker(scenario)
+    if plant == "reduced":
+        from .reduced import check
+
+        make_scene, scene_params = check(scenario)
+    elif plant == "mujoco":
+        make_scene, scene_params = _scene_maker(scenario)
+    else:
+        raise ValueError(f"plant must be 'mujoco' or 'reduced', not {plant!r}")
     ref = scenario.reference
     rp = dict(ref.params)
     params: dict[str, object] = {}
@@ -204,6 +218,7 @@ def experiment_from(scenario: Scenario) -> Experiment:
         sensor_noise=noise,
         stabilizer=scenario.stabilizer,
         scenario=scenario.file,
+        disturbances=scenario.disturbances,
     )
 
 
@@ -247,13 +262,16 @@ def _ordered(names: list[str]) -> list[str]:
     return known + sorted(n for n in names if n not in ORDER)
 
 
-def experiments_for(robot: Robot) -> dict[str, Experiment]:
+def experiments_for(robot: Robot, plant: str = "mujoco") -> dict[str, Experiment]:
     """The shipped experiment files of ``robot`` (by its name) as experiments, by name,
     in the paper's order; empty for a robot without files.
 
     The walking pattern is ``robot``'s ``[sim.walk]`` where a file leaves a walk
     parameter out, so a changed description (``wbc-sim --robot FILE``) walks its
     own pattern.
+
+    On the reduced plant (``plant="reduced"``) the files it cannot run (a slope)
+    are left out.
 
     Raises:
         ScenarioError: a shipped file the MuJoCo plant cannot run.
@@ -262,7 +280,9 @@ def experiments_for(robot: Robot) -> dict[str, Experiment]:
     out = {}
     for name in _ordered(list(files)):
         scenario = load_scenario(files[name], robot=robot)
-        out[scenario.name] = experiment_from(scenario)
+        if plant == "reduced" and scenario.disturbances.slope is not None:
+            continue
+        out[scenario.name] = experiment_from(scenario, plant)
     return out
 
 

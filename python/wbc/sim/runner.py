@@ -24,6 +24,14 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import robot as robots
+from ..plants import FootEdgeEvents, MujocoState, PlantProtocol
+from .closed_loop import (
+    LoopParts,
+    LoopState,
+    StepHook,
+    StepInfo,  # noqa: F401 - re-exported: the hooks' argument
+    closed_loop,
+)
 from .experiments import Experiment, experiments_for, noise_filter
 from .foxglove_log import open_log
 
@@ -33,6 +41,9 @@ SETTLE = 1.0
 """Default settling stance before the experiment's reference starts [s]."""
 JOINT_STATES = ("command", "measured", "feedback")
 """Sources of the joint positions handed to the controller, see :func:`run_experiment`."""
+PLANTS = ("mujoco", "reduced")
+"""The plants a run can drive: the MuJoCo plant (:class:`wbc.plant.Plant`) or the
+reduced cart-table plant of ``wbc run`` (:class:`wbc.ReducedPlant`, :mod:`wbc.sim.reduced`)."""
 LOG_POLICIES = ("always", "failure", "never")
 """When a run keeps its MCAP log, see :func:`run_experiment`."""
 VIDEO_FPS = 30.0
@@ -62,28 +73,6 @@ def core() -> Any:
             return getattr(wbc, name) if hasattr(wbc, name) else getattr(wbc._wbc, name)
 
     return _Core()
-
-
-@dataclass
-class StepInfo:
-    """What a step hook sees, after the plant stepped.
-
-    Attributes:
-        step: steps done so far (1 after the first).
-        t: simulated time [s].
-        plant: the :class:`wbc.plant.Plant`.
-        controller: the controller.
-        telemetry: the controller's telemetry of this step.
-    """
-
-    step: int
-    t: float
-    plant: Any
-    controller: Any
-    telemetry: Mapping[str, Any]
-
-
-StepHook = Callable[[StepInfo], None]
 
 
 @dataclass
@@ -119,20 +108,17 @@ class Trace:
     def __init__(self) -> None:
         self._data: dict[str, list[Any]] = {k: [] for k in self.KEYS}
 
-    def append(self, telemetry: Mapping[str, Any], plant: Any) -> None:
+    def append(self, telemetry: Mapping[str, Any], plant: PlantProtocol) -> None:
         """Keep the plotted fields of one step.
 
         Besides the controller's telemetry, the plant's own whole-body CoM and
         left-foot position in its right-foot frame (``com_plant``,
-        ``left_foot_plant``): the controller's ``com`` and ``left_foot`` come from
-        the joint positions it was given.
+        ``left_foot_plant``, :meth:`~wbc.plants.PlantProtocol.right_foot_view`):
+        the controller's ``com`` and ``left_foot`` come from the joint positions
+        it was given.
         """
-        frames = plant.robot.frames
-        p, r = plant.frame_pose(frames.right_foot)
-        plant_values = {
-            "com_plant": r.T @ (plant.com() - p),
-            "left_foot_plant": r.T @ (plant.frame_pose(frames.left_foot)[0] - p),
-        }
+        com, left = plant.right_foot_view()
+        plant_values = {"com_plant": com, "left_foot_plant": left}
         # Kept as given; stacked once, in arrays().
         for k in self.KEYS:
             self._data[k].append(plant_values[k] if k in plant_values else telemetry[k])
@@ -230,8 +216,12 @@ def run_dir_name(experiment: str, stabilizer: bool | str) -> str:
     return f"{experiment}-{stabilizer_choice(stabilizer)}"
 
 
-def _open_video(plant: Any, path: Path) -> Any:
-    """A :class:`wbc.video.Recorder`, or ``None`` with a notice if rendering is unavailable."""
+def _open_video(plant: PlantProtocol, path: Path) -> Any:
+    """A :class:`wbc.video.Recorder`, or ``None`` with a notice if rendering is unavailable
+    (or the plant has no MuJoCo state to render)."""
+    if not isinstance(plant, MujocoState):
+        print("notice: no video (the reduced plant has no scene to render)", file=sys.stderr)
+        return None
     from ..video import Recorder
 
     try:
@@ -243,6 +233,47 @@ def _open_video(plant: Any, path: Path) -> Any:
             file=sys.stderr,
         )
         return None
+
+
+def _make_plant(
+    kind: str,
+    bot: robots.Robot,
+    exp: Experiment,
+    settle: float,
+    model: Any,
+    cfg: Any,
+    plant_setup: Callable[[Any], None] | None,
+) -> PlantProtocol:
+    """The run's plant at its start posture, in the joint order of ``model``."""
+    joint_names = list(model.joint_names)
+    if kind == "reduced":
+        from .reduced import build
+
+        return build(model, cfg, bot.posture(joint_names, "start"), exp.disturbances)
+    from ..plant import Plant
+
+    plant = Plant(bot, exp.make_scene(settle))
+    if plant_setup is not None:
+        plant_setup(plant)
+    plant.set_joint_order(joint_names)
+    plant.reset(plant.start_posture())
+    return plant
+
+
+def _open_logger(
+    w: Any,
+    path: Path,
+    joint_names: list[str],
+    model: Any,
+    plant: PlantProtocol,
+    bot: robots.Robot,
+    live: Any,
+) -> Any:
+    """The run's MCAP log, with Foxglove's 3D channels on a plant with a MuJoCo state."""
+    logger = w.McapLogger(str(path), joint_names)
+    if isinstance(plant, MujocoState):
+        return open_log(logger, model, plant, bot.urdf, bot.config, live=live)
+    return logger
 
 
 @contextmanager
@@ -274,6 +305,7 @@ def run_experiment(
     plant_setup: Callable[[Any], None] | None = None,
     fsr_filter: Callable[[np.ndarray, float], np.ndarray] | None = None,
     live: Any = None,
+    plant: str = "mujoco",
 ) -> RunResult:
     """Run one experiment with the stabilizer on or off.
 
@@ -311,28 +343,45 @@ def run_experiment(
             own ``sensor_noise`` is added first, then this filter applied.
         live: a :class:`wbc.sim.live.LiveServer` that also gets the log's 3D
             messages while the run goes on.
+        plant: ``"mujoco"`` (:class:`wbc.plant.Plant`) or ``"reduced"``, the
+            reduced cart-table plant of ``wbc run`` (:mod:`wbc.sim.reduced`),
+            set up as ``wbc run`` sets it up: its start posture settled, no
+            settling time (``settle`` is not used), the scenario's disturbances
+            on the plant. It has no video, no foot-edge events and no 3D
+            channels in the log; ``plant_setup`` is refused.
 
     Returns:
         The summary and the files written.
 
     Raises:
         KeyboardInterrupt: after the summary and the log are written, if interrupted.
+        ValueError: an unknown experiment, ``joint_state``, ``log`` or ``plant``, or
+            ``plant_setup`` on the reduced plant.
     """
-    from ..plant import DT, Plant
-
+    if plant not in PLANTS:
+        raise ValueError(f"plant must be one of {PLANTS}, not {plant!r}")
+    if plant == "reduced" and plant_setup is not None:
+        raise ValueError("plant_setup edits the MuJoCo model; the reduced plant has none")
+    if joint_state not in JOINT_STATES:
+        raise ValueError(f"joint_state must be one of {JOINT_STATES}, not {joint_state!r}")
+    if log not in LOG_POLICIES:
+        raise ValueError(f"log must be one of {LOG_POLICIES}, not {log!r}")
     bot = robot if isinstance(robot, robots.Robot) else robots.load(robot)
     bot = bot.with_files(urdf=urdf, config=config)
     if isinstance(experiment, str):
-        known = experiments_for(bot)
+        known = experiments_for(bot, plant)
         if experiment not in known:
             raise ValueError(
-                f"robot {bot.name} has no experiment {experiment!r} (it runs {', '.join(known)})"
+                f"robot {bot.name} has no experiment {experiment!r} on the {plant} plant "
+                f"(it runs {', '.join(known)})"
             )
         exp = known[experiment]
     else:
         exp = experiment
     choice = stabilizer_choice(stabilizer)
-    if exp.sensor_noise is not None:
+    if plant == "reduced":
+        settle = 0.0  # its start posture is settled, as wbc run's
+    elif exp.sensor_noise is not None:
         noisy = noise_filter(exp.sensor_noise)
         outer = fsr_filter
         fsr_filter = noisy if outer is None else (lambda f, t: outer(noisy(f, t), t))
@@ -344,10 +393,6 @@ def run_experiment(
     files: dict[str, Path] = {}
     np.random.seed(seed)
 
-    if joint_state not in JOINT_STATES:
-        raise ValueError(f"joint_state must be one of {JOINT_STATES}, not {joint_state!r}")
-    if log not in LOG_POLICIES:
-        raise ValueError(f"log must be one of {LOG_POLICIES}, not {log!r}")
     cfg = w.ControllerConfig.from_toml(str(bot.config))
     model = w.Model.from_urdf(str(bot.urdf)).with_frames(cfg)
     variant = STABILIZERS[choice]
@@ -358,117 +403,64 @@ def run_experiment(
     # Switched in the configuration, so that "off" is off from the first step
     # (switching a built controller fades the stabilizer's output out over time).
     cfg.stabilizer_enabled = variant is not None
+    if plant == "reduced":
+        cfg = w.ReducedPlant.served(cfg)
     ctrl = w.Controller(model, cfg)
     ctrl.stabilizer_enabled = variant is not None
     ctrl.set_reference_stance()
     joint_names = list(model.joint_names)
-
-    plant = Plant(bot, exp.make_scene(settle))
-    if plant_setup is not None:
-        plant_setup(plant)
-    plant.set_joint_order(joint_names)
-    plant.reset(plant.start_posture())
-    q_cmd = plant.q()
+    the_plant = _make_plant(plant, bot, exp, settle, model, cfg, plant_setup)
 
     mcap_path = directory / "log.mcap"
     logger = None
     if log != "never":
-        logger = open_log(
-            w.McapLogger(str(mcap_path), joint_names),
-            model,
-            plant,
-            bot.urdf,
-            bot.config,
-            live=live,
-        )
+        logger = _open_logger(w, mcap_path, joint_names, model, the_plant, bot, live)
         files["mcap"] = mcap_path
-    recorder = _open_video(plant, directory / "video.mp4") if video else None
+    recorder = _open_video(the_plant, directory / "video.mp4") if video else None
 
     trace = Trace()
     bar = Progress(total, run_dir_name(exp.name, choice), enabled=progress)
-    n_steps = round(total / DT)
-    n_settle = round(settle / DT)
-    steps = 0
-    fall = None
-    error: str | None = None
-    interrupted = False
-    ref_start: float | None = None
-    stance: Mapping[str, Any] | None = None
-    telemetry: Mapping[str, Any] = {}
-    render = 0.0
-
+    n_steps = round(total / the_plant.dt)
+    n_settle = round(settle / the_plant.dt)
+    parts = LoopParts(
+        start=exp.start,
+        refused=w.StepError,
+        joint_state=joint_state,
+        fsr_filter=fsr_filter,
+        logger=logger,
+        trace=trace,
+        recorder=recorder,
+        hook=hook,
+        progress=bar.update,
+    )
+    state = LoopState()
     with _wall_clock() as clock:
         try:
-            for i in range(n_steps):
-                if i == n_settle:
-                    exp.start(ctrl)
-                t = plant.time
-                try:
-                    q_in = q_cmd if joint_state == "command" else plant.q()
-                    fsr = plant.fsr_forces()
-                    if fsr_filter is not None:
-                        fsr = fsr_filter(fsr, t)
-                    if joint_state == "feedback":
-                        cmd = ctrl.step(q_cmd, fsr, t, measured=plant.q())
-                    else:
-                        cmd = ctrl.step(q_in, fsr, t)
-                except w.StepError as e:
-                    error = f"controller refused the step: {e}"
-                    break
-                if i == n_settle:
-                    ref_start = t
-                if stance is None:
-                    stance = ctrl.stance
-                q_cmd = np.array(cmd, dtype=float)
-                plant.set_command(q_cmd)
-                if logger is not None:
-                    logger.log(ctrl, t)
-                telemetry = ctrl.telemetry()
-                trace.append(telemetry, plant)
-                plant.step()
-                plant.foot_events.update(plant.data, plant.fsr_forces())
-                steps += 1
-                if recorder is not None:
-                    r0 = time.perf_counter()
-                    recorder.capture()
-                    render += time.perf_counter() - r0
-                if hook is not None:
-                    hook(StepInfo(steps, plant.time, plant, ctrl, telemetry))
-                fall = plant.check_fall()
-                if steps % 100 == 0:
-                    bar.update(plant.time)
-                if fall is not None:
-                    break
-        except KeyboardInterrupt:
-            interrupted = True
+            closed_loop(the_plant, ctrl, parts, n_steps, n_settle, state)
         finally:
             if logger is not None:
                 logger.close()
-            bar.update(plant.time)
+            bar.update(the_plant.time)
             bar.close()
     wall = clock[1]
 
-    sim_time = plant.time
+    sim_time = the_plant.time
     arrays = trace.arrays()
     summary = _summarize(
         exp,
         choice,
         arrays,
-        telemetry,
-        stance,
-        fall,
-        error,
-        interrupted,
-        ref_start,
+        state,
         sim_time=sim_time,
         settle=settle,
         wall=wall,
-        render=render,
-        steps=steps,
         seed=seed,
     )
     summary["joint_state"] = joint_state
-    summary["foot_edge_events"] = plant.foot_events.counts.as_dict()
+    summary["plant"] = plant
+    summary["foot_edge_events"] = (
+        the_plant.foot_events.counts.as_dict() if isinstance(the_plant, FootEdgeEvents) else None
+    )
     files["summary"] = directory / "summary.json"
     files["summary"].write_text(json.dumps(summary, indent=2) + "\n")
 
@@ -487,7 +479,7 @@ def run_experiment(
             files["video"] = recorder.close()
         except Exception as e:  # noqa: BLE001 - a failed encoder must not lose the run
             print(f"notice: video not written ({type(e).__name__}: {e})", file=sys.stderr)
-    if interrupted:
+    if state.interrupted:
         raise KeyboardInterrupt
     return RunResult(summary, directory, files)
 
@@ -525,21 +517,16 @@ def _summarize(
     exp: Experiment,
     stabilizer: str,
     a: Mapping[str, np.ndarray],
-    last: Mapping[str, Any],
-    stance: Mapping[str, Any] | None,
-    fall: Any,
-    error: str | None,
-    interrupted: bool,
-    ref_start: float | None,
+    loop: LoopState,
     *,
     sim_time: float,
     settle: float,
     wall: float,
-    render: float,
-    steps: int,
     seed: int,
 ) -> dict[str, Any]:
     """The run's summary (JSON-ready)."""
+    last, stance, fall, ref_start = loop.telemetry, loop.stance, loop.fall, loop.ref_start
+    error, interrupted, render, steps = loop.error, loop.interrupted, loop.render, loop.steps
     fell = fall is not None
     fall_time = float(fall.time) if fell else None
     cause = str(fall.cause) if fell else error

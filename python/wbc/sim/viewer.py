@@ -13,7 +13,7 @@ import sys
 import time
 from typing import Any, Callable
 
-from .runner import StepInfo
+from .closed_loop import StepInfo
 
 Launch = Callable[[Any, Any], Any]
 """``launch(model, data)`` returning a handle with ``sync()``, ``is_running()``,

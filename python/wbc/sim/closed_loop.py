@@ -1,0 +1,160 @@
+"""The one run loop of ``wbc-sim``: the controller and any plant of the protocol.
+
+Each period the controller steps on the plant's measurement, the plant takes
+the command and advances, and the loop stops at the first fall, at a step the
+controller refuses or when interrupted. It works on
+:class:`wbc.plants.PlantProtocol` alone; the optional capabilities
+(:class:`wbc.plants.FootEdgeEvents`) are used when the plant has them.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from ..plants import FallReport, FootEdgeEvents, PlantProtocol
+
+
+@dataclass
+class StepInfo:
+    """What a step hook sees, after the plant stepped.
+
+    Attributes:
+        step: steps done so far (1 after the first).
+        t: simulated time [s].
+        plant: the plant (:class:`wbc.plants.PlantProtocol`: the MuJoCo
+            :class:`wbc.plant.Plant` or :class:`wbc.ReducedPlant`).
+        controller: the controller.
+        telemetry: the controller's telemetry of this step.
+    """
+
+    step: int
+    t: float
+    plant: PlantProtocol
+    controller: Any
+    telemetry: Mapping[str, Any]
+
+
+StepHook = Callable[[StepInfo], None]
+
+
+@dataclass
+class LoopState:
+    """Where a loop is, and how it ended.
+
+    Attributes:
+        steps: periods the plant advanced.
+        fall: the plant's fall, if it fell.
+        error: why the controller refused a step, if it did.
+        interrupted: a ``KeyboardInterrupt`` (Ctrl-C, or from a hook) stopped it.
+        ref_start: time the experiment's reference started [s].
+        stance: the controller's stance, from its first step.
+        telemetry: the controller's last telemetry.
+        render: wall time spent on video frames [s].
+    """
+
+    steps: int = 0
+    fall: FallReport | None = None
+    error: str | None = None
+    interrupted: bool = False
+    ref_start: float | None = None
+    stance: Mapping[str, Any] | None = None
+    telemetry: Mapping[str, Any] = field(default_factory=dict)
+    render: float = 0.0
+
+
+@dataclass
+class LoopParts:
+    """What a loop drives and feeds besides the plant and the controller.
+
+    Attributes:
+        start: sets the experiment's reference, at the end of the settling stance.
+        refused: the controller's exception class for a refused step.
+        joint_state: ``"command"``, ``"measured"`` or ``"feedback"`` (see
+            :func:`wbc.sim.run_experiment`).
+        fsr_filter: maps the readings at t to what the controller gets.
+        logger: the MCAP log (``log(ctrl, t)``), or ``None``.
+        trace: keeps the plotted fields (``append(telemetry, plant)``).
+        recorder: the video (``capture()``), or ``None``.
+        hook: called after every step, or ``None``.
+        progress: told the plant's time every 100 steps.
+    """
+
+    start: Callable[[Any], None]
+    refused: type[Exception]
+    joint_state: str = "command"
+    fsr_filter: Callable[[np.ndarray, float], np.ndarray] | None = None
+    logger: Any = None
+    trace: Any = None
+    recorder: Any = None
+    hook: StepHook | None = None
+    progress: Callable[[float], None] = lambda t: None
+
+
+def closed_loop(
+    plant: PlantProtocol,
+    ctrl: Any,
+    parts: LoopParts,
+    n_steps: int,
+    n_settle: int,
+    state: LoopState,
+) -> LoopState:
+    """Run up to ``n_steps`` periods, the reference starting at period ``n_settle``.
+
+    ``state`` is updated as the loop goes, so that an interrupted loop leaves it
+    as far as it got; a ``KeyboardInterrupt`` sets ``state.interrupted`` and ends
+    the loop. Returns ``state``.
+    """
+    events = plant if isinstance(plant, FootEdgeEvents) else None
+    p = parts
+    q_cmd = plant.q()
+    try:
+        for i in range(n_steps):
+            if i == n_settle:
+                p.start(ctrl)
+            t = plant.time
+            try:
+                q_in = q_cmd if p.joint_state == "command" else plant.q()
+                fsr = plant.fsr_forces()
+                if p.fsr_filter is not None:
+                    fsr = p.fsr_filter(fsr, t)
+                if p.joint_state == "feedback":
+                    cmd = ctrl.step(q_cmd, fsr, t, measured=plant.q())
+                else:
+                    cmd = ctrl.step(q_in, fsr, t)
+            except p.refused as e:
+                state.error = f"controller refused the step: {e}"
+                break
+            if i == n_settle:
+                state.ref_start = t
+            if state.stance is None:
+                state.stance = ctrl.stance
+            q_cmd = np.array(cmd, dtype=float)
+            plant.set_command(q_cmd)
+            if p.logger is not None:
+                p.logger.log(ctrl, t)
+            state.telemetry = ctrl.telemetry()
+            if p.trace is not None:
+                p.trace.append(state.telemetry, plant)
+            plant.step()
+            if events is not None:
+                events.update_foot_events()
+            state.steps += 1
+            if p.recorder is not None:
+                r0 = time.perf_counter()
+                p.recorder.capture()
+                state.render += time.perf_counter() - r0
+            if p.hook is not None:
+                p.hook(StepInfo(state.steps, plant.time, plant, ctrl, state.telemetry))
+            state.fall = plant.check_fall()
+            if state.steps % 100 == 0:
+                p.progress(plant.time)
+            if state.fall is not None:
+                break
+    except KeyboardInterrupt:
+        state.interrupted = True
+    return state
