@@ -11,6 +11,7 @@ nav:
   - Design notes: design.md
   - The stabilizer: stabilizer.md
   - Scenarios: scenarios.md
+  - Plants: plants.md
   - Robustness sweeps: sweeps.md
   - Logs in Foxglove: foxglove.md
   - Python API: api.md
