@@ -81,6 +81,9 @@ EXPERIMENT_ORDER = (
 )
 """The shipped experiments in the paper's order, then standing."""
 
+MAX_NAME = 128
+"""Longest scenario name: an output folder's name with room for ``-paper``."""
+
 STABILIZERS = ("on", "off", "paper")
 """Values of a scenario's ``stabilizer`` (besides ``true`` and ``false``)."""
 
@@ -345,10 +348,11 @@ def parse(text: str, file: str | Path, *, robot: Any = None) -> Scenario:
         if key not in doc:
             raise ScenarioError(path, key, f"missing field `{key}`", 1)
     name = c.string(doc, "name", "name")
-    if not _NAME.match(name) or name in (".", ".."):
+    if not _NAME.match(name) or name in (".", "..") or len(name) > MAX_NAME:
         raise c.fail(
             "name",
-            f"{name!r} cannot name an output folder: use letters, digits, '_', '-' and '.'",
+            f"{name!r} cannot name an output folder: use at most {MAX_NAME} letters, "
+            "digits, '_', '-' and '.'",
         )
     title = c.string(doc, "title", "title") if "title" in doc else None
     duration = c.number(

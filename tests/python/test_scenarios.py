@@ -358,3 +358,16 @@ def test_wbc_sim_refuses_a_pitch_and_a_bad_file_with_exit_3(tmp_path: Path) -> N
     assert r.returncode == 3 and "field `model`" in r.stderr and r.stderr.count("\n") == 1
     r = run([str(BIN / "wbc-sim"), "walk", "--scenario", str(bad)], cwd=tmp_path)
     assert r.returncode == 2 and "not both" in r.stderr
+
+
+def test_a_name_too_long_for_a_folder_is_refused(tmp_path: Path) -> None:
+    robot = REPO / "models" / "hoap3.robot.toml"
+    for n, ok in ((scenarios.MAX_NAME, True), (scenarios.MAX_NAME + 1, False)):
+        head = f'name = "{"x" * n}"\nduration = 1.0\nrobot = "{robot}"\n'
+        path = _scenario(tmp_path, "", head)
+        if ok:
+            assert len(scenarios.load(path).name) == n
+            continue
+        with pytest.raises(scenarios.ScenarioError, match="at most 128") as e:
+            scenarios.load(path)
+        assert f"{path}:1: field `name`" in str(e.value)

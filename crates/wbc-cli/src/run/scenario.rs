@@ -5,7 +5,7 @@
 //! cannot model.
 //!
 //! ```toml
-//! name = "stability_sine"        # output folder name: letters, digits, _ - .
+//! name = "stability_sine"        # output folder name: at most 128 letters, digits, _ - .
 //! title = "Exp. 1: ..."          # optional, for tables and plots
 //! duration = 20.0                # s the reference runs; a plant that settles
 //!                                # first (MuJoCo) adds its stance before, and
@@ -62,6 +62,10 @@ use wbc_core::robot::{RobotDescription, UrdfSource};
 use super::toml_path::key_path_at;
 use crate::inputs::line_of;
 use crate::reference::Reference;
+
+/// Longest scenario name: an output folder's name, with room for the
+/// `-paper` that `wbc-sim` appends, well inside a file name's 255 bytes.
+pub const MAX_NAME: usize = 128;
 
 /// A scenario file that could not be used.
 #[derive(Debug, Clone, PartialEq)]
@@ -512,6 +516,7 @@ impl Checker<'_> {
     fn check(&self, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         let name = raw.name.get_ref();
         let name_ok = !name.is_empty()
+            && name.len() <= MAX_NAME
             && name != "."
             && name != ".."
             && name
@@ -522,7 +527,7 @@ impl Checker<'_> {
                 raw.name.span().start,
                 "name",
                 format!(
-                    "{name:?} cannot name an output folder: use letters, digits, '_', '-' and '.'"
+                    "{name:?} cannot name an output folder: use at most {MAX_NAME} letters, digits, '_', '-' and '.'"
                 ),
             ));
         }
@@ -1159,6 +1164,18 @@ mod tests {
                 + "[disturbances]\npayload = { mass = \"heavy\", position = [0, 0, 0] }\n"));
         assert_eq!(e.place.map(|p| p.0), Some(7));
         assert_eq!(e.field.as_deref(), Some("disturbances.payload.mass"));
+    }
+
+    #[test]
+    fn a_name_too_long_for_a_folder_is_refused() {
+        let named =
+            |n: usize| base().replace("name = \"ok\"", &format!("name = \"{}\"", "x".repeat(n)));
+        let e = err(&named(MAX_NAME + 1));
+        assert_eq!(e.place.map(|p| p.0), Some(1));
+        assert_eq!(e.field.as_deref(), Some("name"));
+        assert!(e.message.contains("at most 128"), "{e}");
+        let fits = parse(&named(MAX_NAME), &file()).map(|s| s.name.len());
+        assert_eq!(fits.ok(), Some(MAX_NAME));
     }
 
     #[test]
