@@ -106,16 +106,7 @@ impl Figures {
         log.com(t, &com_desired, &m.com).map_err(log_error)?;
         log.zmp(t, &zmp_desired, &measured, &left, &right)
             .map_err(log_error)?;
-        log.stabilizer(
-            t,
-            &tel.zmp_error,
-            &tel.stabilizer_u,
-            &tel.com_correction,
-            &tel.tilt,
-            tel.stabilizer_enabled,
-            (&tel.foot_compliance, tel.foot_height_offset),
-        )
-        .map_err(log_error)?;
+        log.stabilizer_of(t, tel).map_err(log_error)?;
         log.stack_errors(t, tel).map_err(log_error)?;
         log.margins(
             t,

@@ -32,6 +32,20 @@ impl TelemetryLog {
         };
         let [left, right] = tel.zmp_measured;
         self.zmp(t, &desired, &tel.zmp, &left, &right)?;
+        self.stabilizer_of(t, tel)?;
+        self.stack_errors(t, tel)?;
+        self.margins(
+            t,
+            [tel.mx, tel.my, tel.mx_min, tel.my_min],
+            [tel.support_margin, tel.support_margin_min],
+            [tel.mx_min_robot, tel.my_min_robot],
+        )
+    }
+
+    /// `/stabilizer` from the telemetry: the ZMP error, the stabilizer's output,
+    /// the CoM correction and tilt, the switch, the feet's compliance and
+    /// height offset.
+    pub fn stabilizer_of(&mut self, t: f64, tel: &Telemetry) -> Result<(), LogError> {
         self.stabilizer(
             t,
             &tel.zmp_error,
@@ -40,13 +54,6 @@ impl TelemetryLog {
             &tel.tilt,
             tel.stabilizer_enabled,
             (&tel.foot_compliance, tel.foot_height_offset),
-        )?;
-        self.stack_errors(t, tel)?;
-        self.margins(
-            t,
-            [tel.mx, tel.my, tel.mx_min, tel.my_min],
-            [tel.support_margin, tel.support_margin_min],
-            [tel.mx_min_robot, tel.my_min_robot],
         )
     }
 
