@@ -34,6 +34,8 @@ from .closed_loop import (
 )
 from .experiments import Experiment, experiments_for, noise_filter
 from .foxglove_log import open_log
+from .progress import Progress
+from .trace import Trace
 
 DEFAULT_ROBOT = "hoap3"
 """The robot of every run unless told otherwise (``models/hoap3.robot.toml``)."""
@@ -82,118 +84,6 @@ class RunResult:
     summary: dict[str, Any]
     directory: Path
     files: dict[str, Path] = field(default_factory=dict)
-
-
-class Trace:
-    """Per-step telemetry kept for the plots (as arrays once :meth:`arrays` is called)."""
-
-    KEYS = (
-        "t",
-        "com_desired",
-        "com",
-        "left_foot",
-        "left_foot_desired",
-        "zmp",
-        "zmp_measured",
-        "normal_force",
-        "in_contact",
-        "mx",
-        "my",
-        "support_margin",
-        "com_correction",
-        "com_plant",
-        "left_foot_plant",
-    )
-
-    def __init__(self) -> None:
-        self._data: dict[str, list[Any]] = {k: [] for k in self.KEYS}
-
-    def append(self, telemetry: Mapping[str, Any], plant: PlantProtocol) -> None:
-        """Keep the plotted fields of one step.
-
-        Besides the controller's telemetry, the plant's own whole-body CoM and
-        left-foot position in its right-foot frame (``com_plant``,
-        ``left_foot_plant``, :meth:`~wbc.plants.PlantProtocol.right_foot_view`):
-        the controller's ``com`` and ``left_foot`` come from the joint positions
-        it was given.
-        """
-        com, left = plant.right_foot_view()
-        plant_values = {"com_plant": com, "left_foot_plant": left}
-        # Kept as given; stacked once, in arrays().
-        for k in self.KEYS:
-            self._data[k].append(plant_values[k] if k in plant_values else telemetry[k])
-
-    def __len__(self) -> int:
-        return len(self._data["t"])
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Every field stacked along time (axis 0)."""
-        return {k: np.array(v, dtype=float) for k, v in self._data.items()}
-
-
-class Progress:
-    """A progress bar over simulated time: tqdm if installed, else a plain line.
-
-    It reads ``label |####      | 3.20/10.00 sim s [wall time]`` and, when the
-    run stops early (a fall), it ends full at the time the run ended
-    (``4.00/4.00``) rather than stranded short of the planned total.
-    """
-
-    FORMAT = "{desc} |{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]"
-    """The tqdm bar format: simulated seconds with two decimals."""
-
-    def __init__(self, total: float, label: str, enabled: bool = True) -> None:
-        self.total = total
-        self.label = label
-        self.enabled = enabled
-        self._t = 0.0
-        self._bar: Any = None
-        self._last_print = 0.0
-        if enabled:
-            try:
-                from tqdm import tqdm
-
-                self._bar = tqdm(
-                    total=total, desc=label, bar_format=self.FORMAT, leave=True, dynamic_ncols=True
-                )
-            except ImportError:
-                self._bar = None
-
-    def update(self, t: float) -> None:
-        """Move the bar to simulated time ``t``."""
-        if not self.enabled:
-            return
-        self._t = min(t, self.total)
-        if self._bar is not None:
-            self._bar.update(self._t - self._bar.n)
-            return
-        now = time.monotonic()
-        if now - self._last_print > 0.5:
-            self._last_print = now
-            self._print_line()
-
-    def _print_line(self) -> None:
-        frac = min(self._t / self.total, 1.0) if self.total > 0 else 1.0
-        n = int(30 * frac)
-        sys.stderr.write(
-            f"\r{self.label} |{'#' * n}{' ' * (30 - n)}| {self._t:.2f}/{self.total:.2f} sim s"
-        )
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        """Finish the bar at the last time given to :meth:`update`."""
-        if not self.enabled:
-            return
-        if self._bar is not None:
-            # A run that stopped early (a fall) ends the bar at its own end time.
-            self._bar.total = self._t
-            self._bar.n = self._t
-            self._bar.refresh()
-            self._bar.close()
-        else:
-            self.total = self._t
-            self._print_line()
-            sys.stderr.write("\n")
 
 
 STABILIZERS: dict[str, str | None] = {"off": None, "paper": "paper", "on": "default"}
