@@ -25,7 +25,13 @@ def number(pattern: str, text: str) -> float:
 
 
 def test_every_example_is_tested() -> None:
-    tested = {"kinematics.py", "kinematic_plant.py", "mujoco_run.py", "read_log.py"}
+    tested = {
+        "kinematics.py",
+        "kinematic_plant.py",
+        "mujoco_run.py",
+        "read_log.py",
+        "reduced_plant.py",
+    }
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -41,6 +47,12 @@ def test_kinematic_plant(tmp_path: Path) -> None:
     assert "3000 steps of 1 ms" in out
     # A perfect plant follows the 1 cm sway to a fraction of a millimetre.
     assert number(r"during the sway: (\S+) mm", out) < 0.5
+
+
+def test_reduced_plant(tmp_path: Path) -> None:
+    out = example("reduced_plant.py", cwd=tmp_path)
+    assert "6000 steps, no fall" in out
+    assert number(r"Mx (\S+) mm", out) > 0.0 and number(r"My (\S+) mm", out) > 0.0
 
 
 def test_mujoco_run_then_read_its_log(tmp_path: Path) -> None:
