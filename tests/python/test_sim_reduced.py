@@ -90,3 +90,20 @@ def test_a_run_on_the_reduced_plant_says_what_it_lacks(tmp_path: Path) -> None:
     summary = json.loads((tmp_path / "wbc-sim-out" / "stand-on" / "summary.json").read_text())
     assert summary["plant"] == "reduced" and summary["steps"] == 200
     assert (tmp_path / "wbc-sim-out" / "stand-on" / "log.mcap").stat().st_size > 0
+
+
+def test_the_comparison_says_when_its_runs_are_on_the_reduced_plant(tmp_path: Path) -> None:
+    from wbc.sim import run_experiment, write_comparison
+
+    runs = [
+        run_experiment(
+            "stand", s, tmp_path, duration=0.1, plant="reduced", progress=False, plots=False
+        )
+        for s in ("off", "on")
+    ]
+    md, _ = write_comparison([r.summary for r in runs], tmp_path)
+    assert "On the reduced plant (`--plant reduced`" in md.read_text()
+    with pytest.raises(ValueError, match="plant must be one of"):
+        run_experiment("stand", "on", tmp_path, plant="kinematic")
+    with pytest.raises(ValueError, match="plant_setup"):
+        run_experiment("stand", "on", tmp_path, plant="reduced", plant_setup=print)

@@ -125,6 +125,17 @@ def markdown(summaries: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _reduced_note(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
+    """What differs on the reduced plant, when a run is on it (nothing otherwise)."""
+    if not any(s.get("plant") == "reduced" for s in summaries):
+        return []
+    return [
+        "On the reduced plant (`--plant reduced`, docs/plants.md) a fall is the ZMP",
+        "leaving the support polygon of the soles, and there are no foot-edge events.",
+        "",
+    ]
+
+
 def write_comparison(summaries: Sequence[Mapping[str, Any]], out: str | Path) -> list[Path]:
     """Write ``comparison.csv`` and ``comparison.md`` in ``out``; returns both paths."""
     out = Path(out)
@@ -153,6 +164,7 @@ def write_comparison(summaries: Sequence[Mapping[str, Any]], out: str | Path) ->
         "feet's centres of pressure weighted by their loads) inside the convex hull of",
         "the pads of the feet in contact; 0 means on its edge.",
         "",
+        *_reduced_note(summaries),
         markdown(summaries),
     ]
     md_path.write_text("\n".join(text))
