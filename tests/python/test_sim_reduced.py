@@ -25,7 +25,7 @@ def wbc_binary() -> Path:
     built = [REPO / "target" / kind / "wbc" for kind in ("debug", "release")]
     found = [p for p in built if p.is_file()]
     if not found:
-        pytest.skip("no wbc binary: cargo build -p wbc-cli (cargo test builds it)")
+        pytest.fail("no wbc binary: cargo build -p wbc-cli first (the README's test command does)")
     return max(found, key=lambda p: p.stat().st_mtime)
 
 
