@@ -249,34 +249,6 @@ pub const WALK_PARAMETERS: [&str; 7] = [
     "com_drop",
 ];
 
-/// The values a walk's parameters take when the scenario leaves them out.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct WalkDefaults {
-    step_length: f64,
-    step_height: f64,
-    period: f64,
-    double_support: f64,
-    start_ramp: f64,
-    com_sway: f64,
-    com_drop: f64,
-}
-
-impl Default for WalkDefaults {
-    /// The library's.
-    fn default() -> Self {
-        let w = WalkParams::default();
-        Self {
-            step_length: w.step_length,
-            step_height: w.step_height,
-            period: w.period,
-            double_support: w.double_support,
-            start_ramp: w.start_ramp,
-            com_sway: w.com_sway,
-            com_drop: w.com_drop,
-        }
-    }
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(rename_all = "lowercase")]
 enum KindName {
@@ -615,7 +587,7 @@ impl Checker<'_> {
     fn robot_or_files(
         &self,
         raw: &RawScenario,
-    ) -> Result<(ModelFile, PathBuf, Option<PathBuf>, WalkDefaults), ScenarioError> {
+    ) -> Result<(ModelFile, PathBuf, Option<PathBuf>, WalkParams), ScenarioError> {
         let both = "give either `robot` (a robot description) or `model` and `config`, not both";
         match (&raw.robot, &raw.model, &raw.config) {
             (Some(_), Some(m), _) => Err(self.error(m.span().start, "model", both)),
@@ -624,7 +596,7 @@ impl Checker<'_> {
                 ModelFile::File(self.path(m, "model")?),
                 self.path(c, "config")?,
                 None,
-                WalkDefaults::default(),
+                WalkParams::default(),
             )),
             (None, Some(_), None) | (None, None, None) => Err(ScenarioError {
                 file: self.file.to_path_buf(),
@@ -702,8 +674,8 @@ impl Checker<'_> {
         desc: &RobotDescription,
         path: &Path,
         at: usize,
-    ) -> Result<WalkDefaults, ScenarioError> {
-        let mut w = WalkDefaults::default();
+    ) -> Result<WalkParams, ScenarioError> {
+        let mut w = WalkParams::default();
         let Some(walk) = desc.sim.get("walk") else {
             return Ok(w);
         };
@@ -821,7 +793,7 @@ impl Checker<'_> {
         Ok(())
     }
 
-    fn reference(&self, r: &RawReference, walk: &WalkDefaults) -> Result<Reference, ScenarioError> {
+    fn reference(&self, r: &RawReference, walk: &WalkParams) -> Result<Reference, ScenarioError> {
         let kind_name = match r.kind.get_ref() {
             KindName::Stance => "stance",
             KindName::Sine => "sine",
