@@ -9,6 +9,9 @@ use crate::model::Model;
 pub struct Data {
     /// Placement of every link frame in the root frame.
     pub(crate) placements: Vec<Isometry3<f64>>,
+    /// Each link's joint axis in the root frame (zero for a fixed joint),
+    /// turned once per configuration rather than once per Jacobian column.
+    pub(crate) axes: Vec<Vector3<f64>>,
     /// Mass of each link's subtree (the link and its descendants); model-constant.
     pub(crate) subtree_mass: Vec<f64>,
     /// Sum over each subtree of mass x CoM position, in the root frame.
@@ -30,6 +33,7 @@ impl Data {
         }
         Data {
             placements: vec![Isometry3::identity(); n],
+            axes: vec![Vector3::zeros(); n],
             subtree_mass,
             subtree_mc: vec![Vector3::zeros(); n],
             com: Vector3::zeros(),

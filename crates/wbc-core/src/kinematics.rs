@@ -53,6 +53,9 @@ pub fn forward_kinematics(
             Some(p) => data.placements[p] * local,
             None => local,
         };
+        if link.q_index.is_some() {
+            data.axes[i] = data.placements[i].rotation * link.axis.into_inner();
+        }
     }
     // Mass-weighted CoMs, summed from the leaves up (parents precede children).
     for (i, link) in model.links.iter().enumerate() {
@@ -92,11 +95,10 @@ pub(crate) fn joint_axis(
 ) -> Option<(usize, JointKind, Vector3<f64>, Vector3<f64>)> {
     let l = &model.links[link];
     let j = l.q_index?;
-    let m = &data.placements[link];
     Some((
         j,
         l.kind,
-        m.rotation * l.axis.into_inner(),
-        m.translation.vector,
+        data.axes[link],
+        data.placements[link].translation.vector,
     ))
 }
