@@ -460,7 +460,7 @@ class Plant:
         q_cmd = np.asarray(q_cmd, dtype=float)
         if q_cmd.shape != (len(self._names),):
             raise ValueError(f"q_cmd must have shape ({len(self._names)},), not {q_cmd.shape}")
-        if not np.all(np.isfinite(q_cmd)):
+        if not np.isfinite(q_cmd).all():
             raise ValueError("q_cmd must be finite")
         self.data.ctrl[self._act] = q_cmd
 

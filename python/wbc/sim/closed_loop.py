@@ -133,7 +133,8 @@ def closed_loop(
                 state.ref_start = t
             if state.stance is None:
                 state.stance = ctrl.stance
-            q_cmd = np.array(cmd, dtype=float)
+            # A new array each step (the bindings return one): no copy needed.
+            q_cmd = np.asarray(cmd, dtype=float)
             plant.set_command(q_cmd)
             if p.logger is not None:
                 p.logger.log(ctrl, t)

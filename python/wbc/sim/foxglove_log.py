@@ -269,7 +269,7 @@ class FoxgloveLog:
             sphere(tel["com_desired"], 0.012, color(1.0, 0.5, 0.0, 0.4)),
             sphere([tel["com"][0], tel["com"][1], 0.0], 0.008, color(1.0, 0.5, 0.0, 0.6)),
         ]
-        if np.all(np.isfinite(zmp)):
+        if np.isfinite(zmp).all():
             spheres.append(sphere(zmp, 0.01, color(0.9, 0.1, 0.1)))
         if desired is not None:
             spheres.append(sphere(desired, 0.01, color(0.9, 0.1, 0.1, 0.4)))
