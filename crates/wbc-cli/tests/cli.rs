@@ -539,8 +539,9 @@ fn an_unknown_payload_link_is_bad_input() -> TestResult {
         "[disturbances]\npayload = { mass = 0.5, position = [0.0, 0.0, 0.0], link = \"NOPE\" }\n";
     let (dir, file) = scenario(true, body)?;
     let o = run_scenario(&file, &dir.path().join("out"))?;
-    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
-    assert!(stderr(&o).contains("disturbances.payload.link") && stderr(&o).contains("'NOPE'"));
+    // Its line too: the payload is on line 7, after the 5 lines of the head.
+    assert_bad_input(&o, &file, 7, "disturbances.payload.link");
+    assert!(stderr(&o).contains("has no link 'NOPE'"), "{}", stderr(&o));
     Ok(())
 }
 

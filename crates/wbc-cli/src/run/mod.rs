@@ -109,17 +109,8 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
         match loaded {
             Ok(m) => {
                 // A payload's link is checked here, with the inputs, not at run time.
-                let link = s
-                    .disturbances
-                    .payload
-                    .as_ref()
-                    .and_then(|p| p.link.as_ref());
-                if let Some(link) = link.filter(|l| m.0.frame(l).is_err()) {
-                    errors.push(format!(
-                        "scenario {}: field `disturbances.payload.link`: the model {} has no link '{link}'",
-                        s.file.display(),
-                        model_file.display()
-                    ));
+                if let Err(e) = s.check_link(&m.0, model_file) {
+                    errors.push(e.to_string());
                 }
                 models.push(m);
             }

@@ -314,9 +314,33 @@ pub struct Scenario {
     /// Line and column of `disturbances.slope`, when given.
     #[serde(skip)]
     pub slope_place: Option<(usize, usize)>,
+    /// Line and column of `disturbances.payload`'s `link`, when given.
+    #[serde(skip)]
+    pub link_place: Option<(usize, usize)>,
 }
 
 impl Scenario {
+    /// The error for a payload `link` that `model` (read from `file`) does not have.
+    pub fn check_link(&self, model: &wbc_core::Model, file: &Path) -> Result<(), ScenarioError> {
+        let Some(link) = self
+            .disturbances
+            .payload
+            .as_ref()
+            .and_then(|p| p.link.as_ref())
+        else {
+            return Ok(());
+        };
+        if model.frame(link).is_ok() {
+            return Ok(());
+        }
+        Err(ScenarioError {
+            file: self.file.clone(),
+            place: self.link_place,
+            field: Some("disturbances.payload.link".into()),
+            message: format!("the model {} has no link '{link}'", file.display()),
+        })
+    }
+
     /// Refuses what the reduced plant of `wbc run` cannot model, naming the field.
     pub fn check_reduced_plant(&self) -> Result<(), ScenarioError> {
         if self.disturbances.slope.is_some() {
@@ -555,6 +579,13 @@ impl Checker<'_> {
                 (line_of(self.text, at), column_of(self.text, at))
             })
         });
+        let link_place = raw.disturbances.as_ref().and_then(|d| {
+            let payload = d.get_ref().payload.as_ref()?;
+            payload.link.as_ref().map(|_| {
+                let at = self.at(d.span().start, "disturbances.payload.link");
+                (line_of(self.text, at), column_of(self.text, at))
+            })
+        });
         let disturbances = match raw.disturbances {
             None => Disturbances::default(),
             Some(d) => {
@@ -579,6 +610,7 @@ impl Checker<'_> {
             solver: raw.solver.unwrap_or_default(),
             disturbances,
             slope_place,
+            link_place,
         })
     }
 
