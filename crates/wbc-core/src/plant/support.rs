@@ -1,57 +1,34 @@
 //! The reduced plant's support polygon (convex hull of the soles of the feet
-//! on the ground) and the ZMP's margins to it along x and y.
+//! on the ground, built as the stabilizer builds its own) and the ZMP's
+//! margins to it along x and y.
 
-/// A convex polygon of at most 8 vertices, counter-clockwise.
+use nalgebra::Vector2;
+
+use crate::stabilizer::support_polygon::SupportPolygon;
+
+/// The support polygon the controller keeps its desired ZMP in
+/// ([`SupportPolygon`]), with the margins along x and y the plant reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Polygon {
-    vertices: [[f64; 2]; 8],
-    len: usize,
-}
+pub struct Polygon(SupportPolygon);
 
-fn cross(o: &[f64; 2], a: &[f64; 2], b: &[f64; 2]) -> f64 {
-    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+fn vector(p: &[f64; 2]) -> Vector2<f64> {
+    Vector2::new(p[0], p[1])
 }
 
 impl Polygon {
-    /// The convex hull of `points` (monotone chain).
+    /// The convex hull of `points`.
     pub fn hull(points: &[[f64; 2]; 8]) -> Self {
-        let mut p = *points;
-        p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-        let mut hull = [[0.0; 2]; 16];
-        let mut k = 0;
-        for q in &p {
-            while k >= 2 && cross(&hull[k - 2], &hull[k - 1], q) <= 0.0 {
-                k -= 1;
-            }
-            hull[k] = *q;
-            k += 1;
-        }
-        let lower = k + 1;
-        for q in p.iter().rev().skip(1) {
-            while k >= lower && cross(&hull[k - 2], &hull[k - 1], q) <= 0.0 {
-                k -= 1;
-            }
-            hull[k] = *q;
-            k += 1;
-        }
-        let len = k.saturating_sub(1).min(8);
-        let mut vertices = [[0.0; 2]; 8];
-        vertices[..len].copy_from_slice(&hull[..len]);
-        Self { vertices, len }
+        Self(SupportPolygon::from_points(&points.map(|p| vector(&p))))
     }
 
     /// The vertices, counter-clockwise.
-    pub fn vertices(&self) -> &[[f64; 2]] {
-        &self.vertices[..self.len]
+    pub fn vertices(&self) -> &[Vector2<f64>] {
+        self.0.vertices()
     }
 
     /// Whether `p` is inside or on the boundary.
     pub fn contains(&self, p: &[f64; 2]) -> bool {
-        let v = self.vertices();
-        if v.len() < 3 {
-            return false;
-        }
-        (0..v.len()).all(|i| cross(&v[i], &v[(i + 1) % v.len()], p) >= -1e-15)
+        self.0.contains(&vector(p))
     }
 
     /// The polygon's extent along axis `a` (0 = x, 1 = y) on the line
