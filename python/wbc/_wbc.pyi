@@ -641,10 +641,11 @@ class ReducedPlant:
 
     @staticmethod
     def settled_posture(
-        model: Model, config: ControllerConfig, q0: _Configuration, steps: int = 1000
+        model: Model, config: ControllerConfig, q0: _Configuration, steps: int | None = None
     ) -> _F64Array:
         """``q0`` after ``steps`` periods of the stance reference on ideal servos
-        (stabilizer off, the weight spread evenly): ``wbc run``'s start posture.
+        (stabilizer off, the weight spread evenly): ``wbc run``'s start posture,
+        with ``wbc run``'s 1000 periods when ``steps`` is ``None``.
         Raises ``ValueError`` for a ``q0`` of another length, ``StepError`` for one
         the controller refuses."""
 

@@ -285,7 +285,8 @@ fn the_closed_loop_on_the_reduced_plant_allocates_nothing() {
     )
     .unwrap();
     let start = wbc_core::robot::configuration(&model, &robot.start(&cfg)).unwrap();
-    let q0 = wbc_core::plant::settled_posture(&model, &cfg, &start, 1000).unwrap();
+    let q0 = wbc_core::plant::settled_posture(&model, &cfg, &start, wbc_core::plant::SETTLE_STEPS)
+        .unwrap();
     // Every disturbance on: payload, noise, a slowly tilting ground.
     let disturbances = PlantDisturbances {
         payload: Some((0.5, Some("R_HAND".into()), [0.0; 3])),

@@ -9,7 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use wbc_core::plant::{
     settled_posture, GroundTilt, Noise, Plant, PlantDisturbances, ReducedError, ReducedPlant,
-    SettleError,
+    SettleError, SETTLE_STEPS,
 };
 
 use crate::config::PyControllerConfig;
@@ -171,16 +171,18 @@ impl PyReducedPlant {
     }
 
     /// `q0` after `steps` periods of the stance reference on ideal servos
-    /// (stabilizer off, the weight spread evenly): `wbc run`'s start posture.
+    /// (stabilizer off, the weight spread evenly): `wbc run`'s start posture,
+    /// with `wbc run`'s number of periods when `steps` is None.
     #[staticmethod]
-    #[pyo3(signature = (model, config, q0, steps=1000))]
+    #[pyo3(signature = (model, config, q0, steps=None))]
     fn settled_posture<'py>(
         py: Python<'py>,
         model: PyRef<'_, PyModel>,
         config: PyRef<'_, PyControllerConfig>,
         q0: &Bound<'_, PyAny>,
-        steps: u64,
+        steps: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let steps = steps.unwrap_or(SETTLE_STEPS);
         let model = model.shared();
         let q0 = configuration(q0, model.nq())?;
         let config = config.inner.clone();

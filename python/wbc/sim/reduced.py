@@ -17,9 +17,6 @@ from typing import Any, Callable
 from ..scenario import Disturbances, Scenario
 from ..scenes import FlatScene, Scene
 
-SETTLE_STEPS = 1000
-"""Periods of the stance that settle the start posture, as ``wbc run``'s."""
-
 
 def check(scenario: Scenario) -> tuple[Callable[[float], Scene], dict[str, object]]:
     """The scene maker and summary parameters of ``scenario`` on the reduced plant.
@@ -53,7 +50,7 @@ def check(scenario: Scenario) -> tuple[Callable[[float], Scene], dict[str, objec
 
 def build(model: Any, cfg: Any, start: Any, disturbances: Disturbances) -> Any:
     """The reduced plant of a run: ``start`` (joint positions in the model's order)
-    settled by :data:`SETTLE_STEPS` periods of the stance with ``cfg``, and the
+    settled by the stance with ``cfg`` as ``wbc run`` settles it, and the
     scenario's ``disturbances``.
 
     Args:
@@ -67,7 +64,7 @@ def build(model: Any, cfg: Any, start: Any, disturbances: Disturbances) -> Any:
     """
     import wbc
 
-    q0 = wbc.ReducedPlant.settled_posture(model, cfg, start, SETTLE_STEPS)
+    q0 = wbc.ReducedPlant.settled_posture(model, cfg, start)
     d = disturbances
     kwargs: dict[str, Any] = {}
     if d.com_offset is not None:

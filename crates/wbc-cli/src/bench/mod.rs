@@ -25,7 +25,7 @@ use crate::reference::{Reference, ReferenceKind};
 use crate::signals;
 use stats::BenchReport;
 use timed_loop::LoopConfig;
-use wbc_core::plant::{Measurement, PlantDisturbances, ReducedPlant};
+use wbc_core::plant::{Measurement, PlantDisturbances, ReducedPlant, SETTLE_STEPS};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -138,7 +138,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         reference.kind(),
         if args.no_stabilizer { "off" } else { "on" },
     );
-    let q0 = control::settled_posture(&model, &cfg, &config_path, 1000)?;
+    let q0 = control::settled_posture(&model, &cfg, &config_path, SETTLE_STEPS)?;
     let plant = ReducedPlant::new(&model, &cfg, PlantDisturbances::default(), &q0)
         .map_err(|e| CliError::bad_input(format!("plant: {e}")))?;
     let measurement = *plant.measurement();

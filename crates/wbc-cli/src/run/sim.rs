@@ -9,7 +9,7 @@ use std::time::Instant;
 use indicatif::ProgressBar;
 use serde::Serialize;
 use wbc_core::log::TelemetryLog;
-use wbc_core::plant::{Noise, PlantDisturbances, ReducedError, ReducedPlant};
+use wbc_core::plant::{Noise, PlantDisturbances, ReducedError, ReducedPlant, SETTLE_STEPS};
 use wbc_core::{ControllerConfig, Model};
 
 use super::closed_loop::closed_loop;
@@ -27,9 +27,6 @@ pub fn controller_summary(stack: &wbc_core::Stack) -> String {
         stack.levels().join(" > ")
     )
 }
-
-/// Periods of the stance reference that settle the initial posture.
-const SETTLE_STEPS: u64 = 1000;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

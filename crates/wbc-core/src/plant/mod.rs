@@ -34,7 +34,7 @@ pub use forces::{
     PlantOutput, G,
 };
 pub use reduced::{Measurement, ReducedError, ReducedPlant, CONTACT_HEIGHT};
-pub use settle::{settled_posture, SettleError};
+pub use settle::{settled_posture, SettleError, SETTLE_STEPS};
 pub use support::Polygon;
 
 /// What a closed loop needs from a plant, once per control period.

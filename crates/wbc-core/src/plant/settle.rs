@@ -5,6 +5,10 @@ use std::sync::Arc;
 use super::forces::G;
 use crate::{ConfigError, Controller, ControllerConfig, Model, ReferenceRequest, StepError};
 
+/// Periods of the stance that settle a run's start posture (1 s at 1 kHz):
+/// what `wbc run`, `wbc bench` and `wbc-sim --plant reduced` start from.
+pub const SETTLE_STEPS: u64 = 1000;
+
 /// Why the start posture could not be settled.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SettleError {
