@@ -83,12 +83,11 @@ class FallDetector:
 
     def forbidden_contact(self, data: mujoco.MjData) -> tuple[int, int] | None:
         """First active contact (robot geom, world geom) not allowed, or ``None``."""
-        n = data.ncon
-        if n == 0:
+        if data.ncon == 0:
             return None
         robot, allowed = self._robot, self._allowed
-        contact = data.contact
-        for (g1, g2), dist in zip(contact.geom[:n].tolist(), contact.dist[:n].tolist()):
+        contact = data.contact  # the ncon active contacts
+        for (g1, g2), dist in zip(contact.geom.tolist(), contact.dist.tolist()):
             if allowed[g1] or allowed[g2] or dist > 0.0:
                 continue
             if robot[g1] != robot[g2]:
@@ -97,16 +96,25 @@ class FallDetector:
 
     def check(self, data: mujoco.MjData) -> FallEvent | None:
         """Return a :class:`FallEvent` if ``data`` shows a fall, else ``None``."""
-        t = float(data.time)
-        if not math.isfinite(float(data.qpos.sum()) + float(data.qvel.sum())):
-            return FallEvent(t, "simulation diverged (non-finite state)")
+        qpos, qvel = data.qpos, data.qvel
+        # The sum of the state is finite when its sum of squares is (no entry
+        # non-finite or above 1e154: no sum of them overflows); only otherwise
+        # is the sum itself needed.
+        if not (
+            math.isfinite(qpos.dot(qpos) + qvel.dot(qvel))
+            or math.isfinite(float(qpos.sum()) + float(qvel.sum()))
+        ):
+            return FallEvent(float(data.time), "simulation diverged (non-finite state)")
         height = float(data.xpos[self._waist, 2]) - self.ground_height
         if height < self.min_waist_height:
-            return FallEvent(t, f"waist height {height:.3f} m below {self.min_waist_height:.3f} m")
+            return FallEvent(
+                float(data.time),
+                f"waist height {height:.3f} m below {self.min_waist_height:.3f} m",
+            )
         tilt = math.acos(min(1.0, max(-1.0, float(data.xmat[self._waist, 8]))))
         if tilt > self.max_trunk_tilt:
             return FallEvent(
-                t,
+                float(data.time),
                 f"trunk tilt {math.degrees(tilt):.1f} deg above "
                 f"{math.degrees(self.max_trunk_tilt):.1f} deg",
             )
@@ -114,7 +122,7 @@ class FallDetector:
         if hit is not None:
             robot, world = hit
             return FallEvent(
-                t,
+                float(data.time),
                 f"contact of {self._geom_label(robot)} with {self._geom_label(world)}",
             )
         return None

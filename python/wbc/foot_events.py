@@ -91,9 +91,21 @@ class FootEdgeMonitor:
             if gid < 0:
                 raise ValueError(f"no geom named {name!r}")
         self._robot = [is_robot_geom(g) for g in range(model.ngeom)]
+        # Per geom: the rows of the feet whose plate it is (none for most).
+        rows: list[list[int]] = [[] for _ in range(model.ngeom)]
+        for row, gid in enumerate(self._plates):
+            rows[gid].append(row)
+        self._plate_rows = [tuple(r) for r in rows]
         self._pos = np.asarray(fsr_positions, dtype=float)
-        # Plain floats for the per-step test: the pads' (lo, hi) corners per foot.
+        # Plain floats for the per-step test: the pads' (lo, hi) corners per foot,
+        # and each pad's position, None where it is not finite (the pad then
+        # counts in the load but not in the centre of pressure, as in
+        # wbc.centre_of_pressure).
         self._bounds = list(zip(self._pos.min(axis=1).tolist(), self._pos.max(axis=1).tolist()))
+        self._pads = [
+            [(x, y) if math.isfinite(x) and math.isfinite(y) else None for x, y in foot]
+            for foot in self._pos.tolist()
+        ]
         self._dt = float(dt)
         self._min_load = float(min_load)
         self.reset()
@@ -109,57 +121,69 @@ class FootEdgeMonitor:
     def plates_touching(self, data: mujoco.MjData) -> list[bool]:
         """Whether each sole plate touches a world geom in ``data``."""
         out = [False, False]
-        n = data.ncon
-        if n == 0:
+        if data.ncon == 0:
             return out
         # A handful of contacts: plain lists beat numpy's per-call cost here.
-        robot = self._robot
-        contact = data.contact
-        for (g1, g2), dist in zip(contact.geom[:n].tolist(), contact.dist[:n].tolist()):
+        robot, plate_rows = self._robot, self._plate_rows
+        contact = data.contact  # the ncon active contacts
+        for (g1, g2), dist in zip(contact.geom.tolist(), contact.dist.tolist()):
             if dist > 0.0:
                 continue
-            for row, plate in enumerate(self._plates):
-                other = g2 if g1 == plate else g1 if g2 == plate else -1
-                if other >= 0 and not robot[other]:
+            if not robot[g2]:
+                for row in plate_rows[g1]:
+                    out[row] = True
+            if not robot[g1]:
+                for row in plate_rows[g2]:
                     out[row] = True
         return out
 
     def on_edge(self, forces: np.ndarray) -> list[bool]:
         """Whether each loaded foot has its centre of pressure on the pad rectangle's edge."""
-        from wbc import centre_of_pressure
+        return self._on_edge(np.asarray(forces, dtype=float).tolist())
 
+    def _on_edge(self, forces: list[list[float]]) -> list[bool]:
         out = [False, False]
-        f = np.asarray(forces, dtype=float)
-        for row, load in enumerate(f.tolist()):
-            # Negative readings count as zero, as in centre_of_pressure.
-            if not sum(x for x in load if x > 0.0) >= self._min_load:
+        inf = math.inf
+        for row, load in enumerate(forces):
+            # The centre of pressure as wbc.centre_of_pressure computes it, in the
+            # same order: negative or non-finite readings count as zero.
+            positive = total = mx = my = 0.0
+            for f, pad in zip(load, self._pads[row]):
+                if f > 0.0:
+                    positive += f
+                    if f != inf and pad is not None:
+                        total += f
+                        mx += pad[0] * f
+                        my += pad[1] * f
+            if not positive >= self._min_load or not (0.0 < total < inf):
                 continue
-            cop = centre_of_pressure(f[row], self._pos[row])
-            if cop is None:
-                continue
-            lo, hi = self._bounds[row]
-            out[row] = distance_to_rectangle_edge(cop.tolist(), lo, hi) <= EDGE_TOLERANCE
+            px, py = mx / total, my / total
+            (lo_x, lo_y), (hi_x, hi_y) = self._bounds[row]
+            edge = max(0.0, min(px - lo_x, hi_x - px, py - lo_y, hi_y - py))
+            out[row] = edge <= EDGE_TOLERANCE
         return out
 
     def update(self, data: mujoco.MjData, forces: np.ndarray) -> None:
         """Account one step: ``forces`` are the plant's FSR readings, shape (2, 4)."""
-        plates = self.plates_touching(data)
-        edges = self.on_edge(forces)
-        c = self.counts
-        for row in range(2):
+        self._account(self.plates_touching(data), self.on_edge(forces))
+
+    def _account(self, plates: list[bool], edges: list[bool]) -> None:
+        c, dt = self.counts, self._dt
+        for row in (0, 1):
             since = self._since_off[row]
-            for k, (now, before, onsets, durations) in enumerate(
-                (
-                    (plates[row], self._plate_on[row], c.plate_contacts, c.plate_time),
-                    (edges[row], self._edge_on[row], c.edge_rotations, c.edge_time),
-                )
-            ):
-                if now:
-                    durations[row] += self._dt
-                    if not before and since[k] >= DEBOUNCE:
-                        onsets[row] += 1
-                    since[k] = 0.0
-                else:
-                    since[k] += self._dt
+            if plates[row]:
+                c.plate_time[row] += dt
+                if not self._plate_on[row] and since[0] >= DEBOUNCE:
+                    c.plate_contacts[row] += 1
+                since[0] = 0.0
+            else:
+                since[0] += dt
+            if edges[row]:
+                c.edge_time[row] += dt
+                if not self._edge_on[row] and since[1] >= DEBOUNCE:
+                    c.edge_rotations[row] += 1
+                since[1] = 0.0
+            else:
+                since[1] += dt
         self._plate_on = plates
         self._edge_on = edges

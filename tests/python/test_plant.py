@@ -315,6 +315,25 @@ def test_deterministic() -> None:
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
 
 
+def test_a_state_whose_sum_is_not_finite_has_diverged() -> None:
+    p = Hoap3Plant(URDF)
+    d = p.data
+    assert p.fall_detector.check(d) is None
+    # Squares above the largest float, the sum finite: not diverged.
+    d.qvel[0] = 1e200
+    fall = p.fall_detector.check(d)
+    assert fall is None or "diverged" not in fall.cause
+    # Two finite entries whose sum overflows, or one NaN: diverged.
+    d.qvel[1] = 1.7e308
+    d.qvel[2] = 1.7e308
+    fall = p.fall_detector.check(d)
+    assert fall is not None and "diverged" in fall.cause
+    d.qvel[:3] = 0.0
+    d.qpos[5] = math.nan
+    fall = p.fall_detector.check(d)
+    assert fall is not None and "diverged" in fall.cause
+
+
 def _can_render() -> bool:
     if importlib.util.find_spec("imageio") is None:
         return False

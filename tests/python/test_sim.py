@@ -254,6 +254,34 @@ def test_a_foot_on_its_toes_is_on_its_edge() -> None:
     assert mon.counts.edge_rotations == [2, 0]
 
 
+def test_the_edge_test_takes_the_centre_of_pressure_of_the_controller() -> None:
+    from wbc.foot_events import EDGE_TOLERANCE, distance_to_rectangle_edge
+    from wbc.plant import Hoap3Plant
+
+    plant = Hoap3Plant(ROOT / "models" / "hoap3.urdf", FlatScene())
+    mon = plant.foot_events
+    pos = np.asarray(plant.robot.feet.fsr, dtype=float)
+    min_load = plant.robot.feet.zmp_min_force
+    rng = np.random.default_rng(7)
+    specials = np.array([0.0, -1.0, np.nan, np.inf, -np.inf, 1e-300, 1e300])
+    for k in range(3000):
+        forces = rng.uniform(-5.0, 40.0, (2, 4))
+        if k % 3 == 0:
+            forces[rng.integers(2), rng.integers(4)] = rng.choice(specials)
+        if k % 5 == 0:  # on an edge: two pads unloaded
+            forces[k % 2, rng.choice(4, 2, replace=False)] = 0.0
+        expected = [False, False]
+        for row in range(2):
+            if not sum(x for x in forces[row].tolist() if x > 0.0) >= min_load:
+                continue
+            cop = wbc.centre_of_pressure(forces[row], pos[row])
+            if cop is not None:
+                lo, hi = pos[row].min(axis=0), pos[row].max(axis=0)
+                d = distance_to_rectangle_edge(cop.tolist(), lo.tolist(), hi.tolist())
+                expected[row] = d <= EDGE_TOLERANCE
+        assert mon.on_edge(forces) == expected, forces
+
+
 def test_the_paper_stabilizer_is_a_variant_of_the_configuration(tmp_path: Path) -> None:
     require_bindings()
     cfg = wbc.ControllerConfig.from_toml(str(ROOT / "models" / "hoap3.toml"))
