@@ -387,6 +387,8 @@ class Plant:
         )
         self._fall: FallEvent | None = None
         self._force6 = np.zeros(6)
+        # Body ids of the right and left foot frames, on the first right_foot_view.
+        self._feet: tuple[int, int] | None = None
 
         self._names: list[str] = []
         self.set_joint_order(joint_names if joint_names is not None else self._model_joints)
@@ -422,6 +424,8 @@ class Plant:
         self._qadr = self._qadr_all[sel]
         self._vadr = self._vadr_all[sel]
         self._act = self._act_all[sel]
+        self._cmd_shape = (len(names),)
+        self._cmd_zeros = np.zeros(len(names))
 
     def rest_posture(self) -> np.ndarray:
         """The robot's rest posture in the caller's joint order [rad]."""
@@ -458,9 +462,11 @@ class Plant:
     def set_command(self, q_cmd: np.ndarray) -> None:
         """Set the servo targets [rad], caller's order (clamped to the joint limits)."""
         q_cmd = np.asarray(q_cmd, dtype=float)
-        if q_cmd.shape != (len(self._names),):
+        if q_cmd.shape != self._cmd_shape:
             raise ValueError(f"q_cmd must have shape ({len(self._names)},), not {q_cmd.shape}")
-        if not np.isfinite(q_cmd).all():
+        # x * 0 is 0 for a finite x and NaN otherwise: one dot product with
+        # zeros tells whether every entry is finite.
+        if not q_cmd.dot(self._cmd_zeros) == 0.0:
             raise ValueError("q_cmd must be finite")
         self.data.ctrl[self._act] = q_cmd
 
@@ -501,7 +507,7 @@ class Plant:
 
     def update_foot_events(self) -> None:
         """Feed :attr:`foot_events` the state after the last :meth:`step`."""
-        self.foot_events.update(self.data, self.fsr_forces())
+        self.foot_events.update(self.data, self.data.sensordata[self._fsr_adr])
 
     def forward(self) -> None:
         """Recompute kinematics, contacts and sensors for the current state."""
@@ -529,7 +535,8 @@ class Plant:
 
         Raw readings: the HOAP-3's 10 N detection threshold is left to the caller.
         """
-        return self.data.sensordata[self._fsr_adr].copy()
+        # Indexing by an array makes a new array: a copy already.
+        return self.data.sensordata[self._fsr_adr]
 
     def fsr_zmp(self, foot: Foot) -> np.ndarray | None:
         """Centre of pressure of one sole from its FSRs, in its sole frame (x, y) [m]."""
@@ -578,9 +585,44 @@ class Plant:
 
     def right_foot_view(self) -> tuple[np.ndarray, np.ndarray]:
         """Whole-body CoM and left-foot origin in the right-foot frame [m], each (3,)."""
-        frames = self.robot.frames
-        p, r = self.frame_pose(frames.right_foot)
-        return r.T @ (self.com() - p), r.T @ (self.frame_pose(frames.left_foot)[0] - p)
+        d = self.data
+        right, left = self._feet_ids()
+        p = d.xpos[right]
+        rt = d.xmat[right].reshape(3, 3).T
+        return rt @ (d.subtree_com[self._waist] - p), rt @ (d.xpos[left] - p)
+
+    def right_foot_sample(self) -> np.ndarray:
+        """What :meth:`right_foot_view` is made of, as one (18,) array: the right foot's
+        world position (3) and rotation matrix (9, row-major), the whole-body CoM (3)
+        and the left foot's origin (3), all in the world [m].
+
+        :meth:`right_foot_views` turns a stack of them into the views, the same
+        numbers as :meth:`right_foot_view` at each: a run keeps one sample a step and
+        transforms them once, after the loop.
+        """
+        d = self.data
+        right, left = self._feet_ids()
+        return np.concatenate(
+            (d.xpos[right], d.xmat[right], d.subtree_com[self._waist], d.xpos[left])
+        )
+
+    @staticmethod
+    def right_foot_views(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`right_foot_view` of each row of ``samples`` (n, 18) of
+        :meth:`right_foot_sample`: the CoM and the left-foot origin, each (n, 3)."""
+        s = np.asarray(samples, dtype=float).reshape(-1, 18)
+        p = s[:, None, 0:3]
+        rt = s[:, 3:12].reshape(-1, 3, 3).transpose(0, 2, 1)
+        com = rt @ (s[:, None, 12:15] - p).transpose(0, 2, 1)
+        left = rt @ (s[:, None, 15:18] - p).transpose(0, 2, 1)
+        return com[:, :, 0], left[:, :, 0]
+
+    def _feet_ids(self) -> tuple[int, int]:
+        """Body ids of the right and left foot frames."""
+        if self._feet is None:
+            frames = self.robot.frames
+            self._feet = (self._body_id(frames.right_foot), self._body_id(frames.left_foot))
+        return self._feet
 
     def waist_height(self) -> float:
         """Height of the WAIST origin above the scene's ground height [m]."""

@@ -315,6 +315,34 @@ def test_deterministic() -> None:
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
 
 
+def test_right_foot_views_of_samples_are_the_views_step_by_step() -> None:
+    p = Hoap3Plant(URDF)
+    p.apply_external_force("WAIST", (3.0, -2.0, 0.0))
+    views, samples = [], []
+    for _ in range(300):
+        p.step()
+        views.append(p.right_foot_view())
+        samples.append(p.right_foot_sample())
+    com, left = Hoap3Plant.right_foot_views(np.array(samples))
+    # The same numbers, bit for bit: a run's trace keeps the samples.
+    np.testing.assert_array_equal(com, np.array([v[0] for v in views]))
+    np.testing.assert_array_equal(left, np.array([v[1] for v in views]))
+
+
+def test_set_command_refuses_what_is_not_finite() -> None:
+    p = Hoap3Plant(URDF)
+    q = p.command()
+    for bad in (math.nan, math.inf, -math.inf):
+        q2 = q.copy()
+        q2[3] = bad
+        with pytest.raises(ValueError, match="must be finite"):
+            p.set_command(q2)
+    np.testing.assert_array_equal(p.command(), q)
+    p.set_command(np.full_like(q, 1e300))  # finite, clamped by the servos' range
+    with pytest.raises(ValueError, match="shape"):
+        p.set_command(q[:-1])
+
+
 def test_a_state_whose_sum_is_not_finite_has_diverged() -> None:
     p = Hoap3Plant(URDF)
     d = p.data

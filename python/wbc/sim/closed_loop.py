@@ -109,24 +109,31 @@ def closed_loop(
     as far as it got; a ``KeyboardInterrupt`` sets ``state.interrupted`` and ends
     the loop. Returns ``state``.
     """
-    events = plant if isinstance(plant, FootEdgeEvents) else None
+    events = plant.update_foot_events if isinstance(plant, FootEdgeEvents) else None
     p = parts
-    q_cmd = plant.q()
+    # What the loop calls, looked up once.
+    command, feedback = p.joint_state == "command", p.joint_state == "feedback"
+    fsr_filter, logger, trace, recorder, hook = p.fsr_filter, p.logger, p.trace, p.recorder, p.hook
+    step, telemetry = ctrl.step, ctrl.telemetry
+    fsr_forces, set_command, plant_step = plant.fsr_forces, plant.set_command, plant.step
+    check_fall, q, refused = plant.check_fall, plant.q, p.refused
+    asarray = np.asarray
+    q_cmd = q()
     try:
         for i in range(n_steps):
             if i == n_settle:
                 p.start(ctrl)
             t = plant.time
             try:
-                q_in = q_cmd if p.joint_state == "command" else plant.q()
-                fsr = plant.fsr_forces()
-                if p.fsr_filter is not None:
-                    fsr = p.fsr_filter(fsr, t)
-                if p.joint_state == "feedback":
-                    cmd = ctrl.step(q_cmd, fsr, t, measured=plant.q())
+                q_in = q_cmd if command else q()
+                fsr = fsr_forces()
+                if fsr_filter is not None:
+                    fsr = fsr_filter(fsr, t)
+                if feedback:
+                    cmd = step(q_cmd, fsr, t, measured=q())
                 else:
-                    cmd = ctrl.step(q_in, fsr, t)
-            except p.refused as e:
+                    cmd = step(q_in, fsr, t)
+            except refused as e:
                 state.error = f"controller refused the step: {e}"
                 break
             if i == n_settle:
@@ -134,27 +141,27 @@ def closed_loop(
             if state.stance is None:
                 state.stance = ctrl.stance
             # A new array each step (the bindings return one): no copy needed.
-            q_cmd = np.asarray(cmd, dtype=float)
-            plant.set_command(q_cmd)
-            if p.logger is not None:
-                p.logger.log(ctrl, t)
-            state.telemetry = ctrl.telemetry()
-            if p.trace is not None:
-                p.trace.append(state.telemetry, plant)
-            plant.step()
+            q_cmd = asarray(cmd, dtype=float)
+            set_command(q_cmd)
+            if logger is not None:
+                logger.log(ctrl, t)
+            state.telemetry = tel = telemetry()
+            if trace is not None:
+                trace.append(tel, plant)
+            plant_step()
             if events is not None:
-                events.update_foot_events()
+                events()
             state.steps += 1
-            if p.recorder is not None:
+            if recorder is not None:
                 r0 = time.perf_counter()
-                p.recorder.capture()
+                recorder.capture()
                 state.render += time.perf_counter() - r0
-            if p.hook is not None:
-                p.hook(StepInfo(state.steps, plant.time, plant, ctrl, state.telemetry))
-            state.fall = plant.check_fall()
+            if hook is not None:
+                hook(StepInfo(state.steps, plant.time, plant, ctrl, tel))
+            state.fall = fall = check_fall()
             if state.steps % 100 == 0:
                 p.progress(plant.time)
-            if state.fall is not None:
+            if fall is not None:
                 break
     except KeyboardInterrupt:
         state.interrupted = True
