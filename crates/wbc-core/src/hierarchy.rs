@@ -107,8 +107,12 @@ impl Hierarchy {
                 *r = j[(i, c)];
             }
             res[i] = e[i] - dot(row, dq);
-            for t in 0..first {
-                let qt = &qs[t * n..(t + 1) * n];
+        }
+        // Direction by direction across the rows: each row sees the directions in
+        // the same order, but the rows' dependency chains interleave.
+        for t in 0..first {
+            let qt = &qs[t * n..(t + 1) * n];
+            for row in rows[..m * n].chunks_exact_mut(n) {
                 let d = dot(qt, row);
                 axpy(-d, qt, row);
             }
