@@ -34,6 +34,9 @@ pub struct ActiveSet {
     side: Vec<i8>,
     held: Vec<bool>,
     free: Vec<bool>,
+    /// The locked joints in order, and each joint's interval this step.
+    locked_list: Vec<usize>,
+    range: Vec<(f64, f64)>,
     dq_locked: Vec<f64>,
     dq: Vec<f64>,
     /// Periods between cold starts, and periods since the last one.
@@ -58,6 +61,8 @@ impl ActiveSet {
             side: vec![0; nq],
             held: vec![false; nq],
             free: vec![false; nq],
+            locked_list: Vec::with_capacity(nq),
+            range: vec![(0.0, 0.0); nq],
             dq_locked: vec![0.0; nq],
             dq: vec![0.0; nq],
             refresh: refresh.max(1),
@@ -75,6 +80,11 @@ impl ActiveSet {
         &self.locked
     }
 
+    /// Each joint's interval for its command in the last solve ([`Limits::range`]).
+    pub fn ranges(&self) -> &[(f64, f64)] {
+        &self.range
+    }
+
     /// Solves the levels at `q`. The joint the solution pushes furthest
     /// through its interval is locked at its bound and the stack solved again
     /// without it (at most [`LIMIT_PASSES`] times). Warm, the joints held in
@@ -90,18 +100,26 @@ impl ActiveSet {
         let cold = self.since_cold == 0;
         self.since_cold = (self.since_cold + 1) % self.refresh;
         self.dq_locked.fill(0.0);
+        // The intervals depend on q alone: once per step, for every pass.
+        for (r, (i, &qi)) in self.range.iter_mut().zip(q.iter().enumerate()) {
+            *r = limits.range(i, qi);
+        }
         for (i, &qi) in q.iter().enumerate() {
             self.locked[i] = !cold && self.held[i];
             if self.locked[i] {
-                let (lo, hi) = limits.range(i, qi);
+                let (lo, hi) = self.range[i];
                 self.dq_locked[i] = if self.side[i] < 0 { lo } else { hi } - qi;
             }
         }
         tel.resolutions = 0;
         for _ in 0..LIMIT_PASSES {
             tel.resolutions += 1;
+            self.locked_list.clear();
             for i in 0..nq {
                 self.free[i] = self.controlled[i] && !self.locked[i];
+                if self.locked[i] {
+                    self.locked_list.push(i);
+                }
             }
             self.hierarchy.reset(&self.free);
             for k in 0..levels.count {
@@ -112,9 +130,10 @@ impl ActiveSet {
                 } else {
                     let j = levels.jacobians[k].view((0, 0), (m, nq));
                     for r in 0..m {
-                        let moved: f64 = (0..nq)
-                            .filter(|&i| self.locked[i])
-                            .map(|i| j[(r, i)] * self.dq_locked[i])
+                        let moved: f64 = self
+                            .locked_list
+                            .iter()
+                            .map(|&i| j[(r, i)] * self.dq_locked[i])
                             .sum();
                         self.residual[r] = levels.errors[k][r] - moved;
                     }
@@ -132,7 +151,7 @@ impl ActiveSet {
                 }
                 self.dq[i] = dq[i];
                 let want = q[i] + dq[i];
-                let (lo, hi) = limits.range(i, q[i]);
+                let (lo, hi) = self.range[i];
                 let excess = (lo - want).max(want - hi);
                 if self.controlled[i] && excess > 0.0 && worst.is_none_or(|(_, w)| excess > w) {
                     worst = Some((i, excess));
@@ -142,7 +161,7 @@ impl ActiveSet {
                 break;
             };
             self.locked[i] = true;
-            let (lo, hi) = limits.range(i, q[i]);
+            let (lo, hi) = self.range[i];
             self.side[i] = if q[i] + self.dq[i] < lo { -1 } else { 1 };
             // max/min, not clamp: an empty interval must not panic.
             self.dq_locked[i] = (q[i] + self.dq[i]).max(lo).min(hi) - q[i];

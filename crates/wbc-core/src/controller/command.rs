@@ -35,7 +35,8 @@ impl CommandShaper {
     }
 
     /// q + dq, the whole dq scaled to the speed bound, each joint clamped to
-    /// its interval; `locked` joints count as clamped.
+    /// its interval (`ranges`, the solver's [`Limits::range`] of this step);
+    /// `locked` joints count as clamped.
     pub(crate) fn shape(
         &mut self,
         model: &Model,
@@ -43,6 +44,7 @@ impl CommandShaper {
         dq: &[f64],
         locked: &[bool],
         limits: &Limits,
+        ranges: &[(f64, f64)],
         tel: &mut Telemetry,
     ) -> Result<&[f64], StepError> {
         if let Some(index) = dq.iter().position(|x| !x.is_finite()) {
@@ -59,7 +61,7 @@ impl CommandShaper {
         for (i, &qi) in q.iter().enumerate() {
             let want = qi + dq[i] * scale;
             // lo <= hi, both inside the limits: Controller::new checked the ranges.
-            let (lo, hi) = limits.range(i, qi);
+            let (lo, hi) = ranges[i];
             let c = want.max(lo).min(hi);
             clamped |= c != want;
             outside += usize::from(!(lower[i]..=upper[i]).contains(&qi));
