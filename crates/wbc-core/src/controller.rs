@@ -166,9 +166,8 @@ impl Controller {
         self.stack.evaluate(&ctx, &ahead, ff, &mut self.levels, tel);
         // The strict hierarchy within the limits (eq. 21-27), then the command.
         self.solver.solve(q, &self.levels, &self.limits, tel);
-        let (dq, locked, ranges) = (self.solver.dq(), self.solver.locked(), self.solver.ranges());
         self.command
-            .shape(&self.model, q, dq, locked, &self.limits, ranges, tel)?;
+            .shape(&self.model, q, &self.solver, &self.limits, tel)?;
         self.record(t, &samples.now, &out);
         Ok(self.command.command())
     }

@@ -1,6 +1,7 @@
 //! Command shaping: q + dq scaled to the speed bound and kept inside the
 //! limits; the last safe command is replaced only by a finite one.
 
+use crate::active_set::ActiveSet;
 use crate::limit::Limits;
 use crate::model::Model;
 use crate::telemetry::Telemetry;
@@ -34,19 +35,18 @@ impl CommandShaper {
         }
     }
 
-    /// q + dq, the whole dq scaled to the speed bound, each joint clamped to
-    /// its interval (`ranges`, the solver's [`Limits::range`] of this step);
-    /// `locked` joints count as clamped.
+    /// q + dq (the solver's), the whole dq scaled to the speed bound, each
+    /// joint clamped to its interval (the solver's [`Limits::range`] of this
+    /// step); the joints it locked count as clamped.
     pub(crate) fn shape(
         &mut self,
         model: &Model,
         q: &[f64],
-        dq: &[f64],
-        locked: &[bool],
+        solution: &ActiveSet,
         limits: &Limits,
-        ranges: &[(f64, f64)],
         tel: &mut Telemetry,
     ) -> Result<&[f64], StepError> {
+        let (dq, locked, ranges) = (solution.dq(), solution.locked(), solution.ranges());
         if let Some(index) = dq.iter().position(|x| !x.is_finite()) {
             return Err(StepError::NonFiniteSolution {
                 index,
