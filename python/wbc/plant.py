@@ -425,7 +425,6 @@ class Plant:
         self._vadr = self._vadr_all[sel]
         self._act = self._act_all[sel]
         self._cmd_shape = (len(names),)
-        self._cmd_zeros = np.zeros(len(names))
 
     def rest_posture(self) -> np.ndarray:
         """The robot's rest posture in the caller's joint order [rad]."""
@@ -464,9 +463,9 @@ class Plant:
         q_cmd = np.asarray(q_cmd, dtype=float)
         if q_cmd.shape != self._cmd_shape:
             raise ValueError(f"q_cmd must have shape ({len(self._names)},), not {q_cmd.shape}")
-        # x * 0 is 0 for a finite x and NaN otherwise: one dot product with
-        # zeros tells whether every entry is finite.
-        if not q_cmd.dot(self._cmd_zeros) == 0.0:
+        # A finite sum of squares means every entry is finite; only otherwise
+        # (an entry not finite, or above 1e154) are the entries tested.
+        if not math.isfinite(q_cmd.dot(q_cmd)) and not np.isfinite(q_cmd).all():
             raise ValueError("q_cmd must be finite")
         self.data.ctrl[self._act] = q_cmd
 

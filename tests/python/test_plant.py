@@ -329,6 +329,7 @@ def test_right_foot_views_of_samples_are_the_views_step_by_step() -> None:
     np.testing.assert_array_equal(left, np.array([v[1] for v in views]))
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 def test_set_command_refuses_what_is_not_finite() -> None:
     p = Hoap3Plant(URDF)
     q = p.command()
@@ -343,6 +344,7 @@ def test_set_command_refuses_what_is_not_finite() -> None:
         p.set_command(q[:-1])
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 def test_a_state_whose_sum_is_not_finite_has_diverged() -> None:
     p = Hoap3Plant(URDF)
     d = p.data
