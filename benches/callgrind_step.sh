@@ -19,12 +19,9 @@ if ! command -v valgrind >/dev/null 2>&1; then
     echo "valgrind not found (Debian: apt-get install valgrind)" >&2
     exit 3
 fi
-if [ -n "${WBC:-}" ]; then
-    wbc="$WBC"
-else
-    (cd "$repo" && cargo build --release --quiet --locked -p wbc-cli)
-    wbc="$repo/target/release/wbc"
-fi
+# shellcheck source=benches/wbc_binary.sh
+. "$here/wbc_binary.sh"
+wbc_binary "$repo"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 

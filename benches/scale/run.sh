@@ -44,12 +44,9 @@ mkdir -p "$out"
 exe="$here/build/fk_scale"
 build_against_pinocchio "$here/fk_scale.cpp" "$exe"
 
-if [ -n "${WBC:-}" ]; then
-    wbc="$WBC"
-else
-    (cd "$repo" && cargo build --release --quiet --locked -p wbc-cli)
-    wbc="$repo/target/release/wbc"
-fi
+# shellcheck source=benches/wbc_binary.sh
+. "$repo/benches/wbc_binary.sh"
+wbc_binary "$repo"
 manifest="$here/models.toml"
 
 # The models, their URDF files (the synthetic ones written to OUT/urdf) and frames.
