@@ -35,11 +35,38 @@ pub fn frame_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
     check_shape(out, 6, model.nq())?;
+    fill::<true, R, C, S>(model, data, frame, reference, out);
+    Ok(())
+}
+
+/// Writes the 3 x nq angular rows of [`frame_jacobian`] (its rows 3-5, the
+/// same figures), for an orientation task that needs no linear rows (eq. 8).
+pub fn frame_angular_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+    reference: Option<FrameId>,
+    out: &mut Matrix<f64, R, C, S>,
+) -> Result<(), KinematicsError> {
+    check_shape(out, 3, model.nq())?;
+    fill::<false, R, C, S>(model, data, frame, reference, out);
+    Ok(())
+}
+
+/// Both Jacobians: the linear rows first when `LINEAR`, then the angular ones.
+fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+    reference: Option<FrameId>,
+    out: &mut Matrix<f64, R, C, S>,
+) {
+    let a = if LINEAR { 3 } else { 0 };
     out.fill(0.0);
     let p = data.placements[frame.0].translation.vector;
-    add_chain(model, data, frame.0, &p, 1.0, out);
+    add_chain::<LINEAR, R, C, S>(model, data, frame.0, &p, 1.0, out);
     if let Some(r) = reference {
-        add_chain(model, data, r.0, &p, -1.0, out);
+        add_chain::<LINEAR, R, C, S>(model, data, r.0, &p, -1.0, out);
         // Only the columns of the two chains are non-zero: only they turn (a
         // common joint's column cancelled exactly to zero, and turns harmlessly twice).
         let rt = data.placements[r.0].rotation.inverse().to_rotation_matrix();
@@ -47,22 +74,26 @@ pub fn frame_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
             let mut cur = Some(link);
             while let Some(l) = cur {
                 if let Some(j) = model.links[l].q_index {
-                    let v = rt * Vector3::new(out[(0, j)], out[(1, j)], out[(2, j)]);
-                    let w = rt * Vector3::new(out[(3, j)], out[(4, j)], out[(5, j)]);
+                    if LINEAR {
+                        let v = rt * Vector3::new(out[(0, j)], out[(1, j)], out[(2, j)]);
+                        for k in 0..3 {
+                            out[(k, j)] = v[k];
+                        }
+                    }
+                    let w = rt * Vector3::new(out[(a, j)], out[(a + 1, j)], out[(a + 2, j)]);
                     for k in 0..3 {
-                        out[(k, j)] = v[k];
-                        out[(k + 3, j)] = w[k];
+                        out[(k + a, j)] = w[k];
                     }
                 }
                 cur = model.links[l].parent;
             }
         }
     }
-    Ok(())
 }
 
-/// Adds `sign` x the twist each joint on the chain of `link` gives the point `p`.
-fn add_chain<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+/// Adds `sign` x the twist each joint on the chain of `link` gives the point
+/// `p`: its linear part in rows 0-2 when `LINEAR`, then its angular part.
+fn add_chain<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     model: &Model,
     data: &Data,
     link: usize,
@@ -70,16 +101,20 @@ fn add_chain<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     sign: f64,
     out: &mut Matrix<f64, R, C, S>,
 ) {
+    let a = if LINEAR { 3 } else { 0 };
     let mut cur = Some(link);
     while let Some(l) = cur {
         if let Some((j, kind, axis, origin)) = joint_axis(model, data, l) {
             let (v, w) = match kind {
                 JointKind::Prismatic => (axis, Vector3::zeros()),
-                _ => (axis.cross(&(p - origin)), axis),
+                _ if LINEAR => (axis.cross(&(p - origin)), axis),
+                _ => (Vector3::zeros(), axis),
             };
             for k in 0..3 {
-                out[(k, j)] += sign * v[k];
-                out[(k + 3, j)] += sign * w[k];
+                if LINEAR {
+                    out[(k, j)] += sign * v[k];
+                }
+                out[(k + a, j)] += sign * w[k];
             }
         }
         cur = model.links[l].parent;

@@ -4,7 +4,7 @@ mod common;
 
 use nalgebra::{DMatrix, Vector3};
 use wbc_core::com::{com, com_jacobian};
-use wbc_core::jacobian::frame_jacobian;
+use wbc_core::jacobian::{frame_angular_jacobian, frame_jacobian};
 use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::so3;
 use wbc_core::{Data, FrameId, Model};
@@ -108,4 +108,32 @@ fn hoap3_matches_finite_differences_at_100_configurations() {
         (f("HEAD"), None),
     ];
     check_model(&model, 7, 100, &pairs);
+}
+
+#[test]
+fn the_angular_jacobian_is_the_frame_jacobians_angular_rows_bit_for_bit() {
+    let model = Model::from_urdf_file(common::hoap3_path()).unwrap();
+    let n = model.nq();
+    let frames = ["WAIST", "L_FOOT", "R_FOOT", "R_HAND", "HEAD"];
+    let mut data = Data::new(&model);
+    let mut r = common::rng(7);
+    let (mut full, mut angular) = (DMatrix::zeros(6, n), DMatrix::zeros(3, n));
+    for _ in 0..20 {
+        let q = common::random_q(&mut r, n);
+        forward_kinematics(&model, &mut data, &q).unwrap();
+        for f in frames {
+            let frame = model.frame(f).unwrap();
+            for reference in [None, Some(model.frame("R_FOOT").unwrap())] {
+                frame_jacobian(&model, &data, frame, reference, &mut full).unwrap();
+                frame_angular_jacobian(&model, &data, frame, reference, &mut angular).unwrap();
+                for (a, b) in angular.iter().zip(full.rows(3, 3).iter()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{f} in {reference:?}");
+                }
+            }
+        }
+    }
+    // A wrong shape is refused, not written.
+    let mut wrong = DMatrix::zeros(6, n);
+    let frame = model.frame("WAIST").unwrap();
+    assert!(frame_angular_jacobian(&model, &data, frame, None, &mut wrong).is_err());
 }

@@ -106,7 +106,7 @@ fn com() {
 fn body_orientation() {
     check(
         "orientation",
-        &|m| Box::new(OrientationTask::new(m.frame("WAIST").unwrap(), m.nq())),
+        &|m| Box::new(OrientationTask::new(m.frame("WAIST").unwrap())),
         3,
     );
 }
@@ -189,10 +189,7 @@ fn feedforward_is_the_error_change_of_a_moving_target() {
         ),
         (Box::new(ComTask::default()), 0..0),
         (
-            Box::new(OrientationTask::new(
-                model.frame("WAIST").unwrap(),
-                model.nq(),
-            )),
+            Box::new(OrientationTask::new(model.frame("WAIST").unwrap())),
             0..3,
         ),
     ];

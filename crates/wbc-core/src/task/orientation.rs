@@ -1,10 +1,10 @@
 //! Frame orientation (eq. 7-8), for the paper's body task tilted by the
 //! stabilizer (eq. 20).
 
-use nalgebra::{DMatrix, DMatrixViewMut, UnitQuaternion};
+use nalgebra::{DMatrixViewMut, UnitQuaternion};
 
 use super::{Targets, Task, TaskContext};
-use crate::jacobian::frame_jacobian;
+use crate::jacobian::frame_angular_jacobian;
 use crate::kinematics::frame_placement;
 use crate::model::FrameId;
 use crate::so3;
@@ -16,15 +16,13 @@ pub struct OrientationTask {
     pub frame: FrameId,
     /// A fixed orientation instead of the reference's, without the tilt.
     pub target: Option<UnitQuaternion<f64>>,
-    scratch: DMatrix<f64>,
 }
 
 impl OrientationTask {
-    pub fn new(frame: FrameId, nq: usize) -> Self {
+    pub fn new(frame: FrameId) -> Self {
         OrientationTask {
             frame,
             target: None,
-            scratch: DMatrix::zeros(6, nq),
         }
     }
 }
@@ -52,17 +50,14 @@ impl Task for OrientationTask {
             }
         };
         error[..3].copy_from_slice(e.as_slice());
-        if frame_jacobian(
+        // Shape fixed at construction: cannot fail.
+        let _ = frame_angular_jacobian(
             ctx.model,
             ctx.data,
             self.frame,
             Some(ctx.reference),
-            &mut self.scratch,
-        )
-        .is_ok()
-        {
-            jacobian.copy_from(&self.scratch.rows(3, 3));
-        }
+            jacobian,
+        );
     }
 
     /// The tilt of eq. (20) is feedback: only the reference moves ahead.

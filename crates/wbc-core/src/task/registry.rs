@@ -184,7 +184,7 @@ fn com(c: &BuildContext) -> Result<Box<dyn Task>, ConfigError> {
 
 fn orientation(c: &BuildContext) -> Result<Box<dyn Task>, ConfigError> {
     c.only(&["frame", "target"])?;
-    let mut task = OrientationTask::new(c.frame()?, c.model.nq());
+    let mut task = OrientationTask::new(c.frame()?);
     task.target = c.target(3)?.map(rpy);
     Ok(Box::new(task))
 }
