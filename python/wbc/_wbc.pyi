@@ -335,6 +335,33 @@ class Controller:
         ``max_joint_step``; ``q_outside_limits`` (joints measured beyond their limits).
         """
 
+    def accepted_telemetry(self) -> dict[str, Any] | None:
+        """The :meth:`telemetry` of the last accepted step, as it was right after
+        that step; ``None`` before the first accepted step.
+
+        It differs from :meth:`telemetry` only after a refused step, which leaves
+        the controller's telemetry part-updated.
+        """
+
+    def trace_row(self, out: npt.NDArray[np.float64], row: int) -> None:
+        """Write the plotted fields of the last step's telemetry into ``out[row]``.
+
+        ``out``: a writable, C-contiguous float64 array of shape ``(n, 29)``; no
+        dict is built. The row holds the values of :meth:`telemetry`'s entries,
+        in this order: ``t``, ``com_desired`` (3), ``com`` (3), ``left_foot`` (3),
+        ``left_foot_desired`` (3), ``zmp`` (2), ``zmp_measured`` (2 x 2,
+        row-major), ``normal_force`` (2), ``in_contact`` (2, 1.0 or 0.0), ``mx``,
+        ``my``, ``support_margin``, ``com_correction`` (3) (the layout of
+        :attr:`wbc.sim.trace.Trace.ROW`).
+
+        Raises:
+            TypeError: ``out`` is not a float64 numpy array.
+            ValueError: ``out`` has another shape, or is not writable or not
+                C-contiguous.
+            IndexError: ``row`` is not below ``n``.
+            OverflowError: ``row`` is negative.
+        """
+
     def levels(self) -> list[dict[str, Any]]:
         """The stack's levels, highest priority first: ``{"name", "dim", "tasks"}``
         per level (``dim`` its rows, ``tasks`` the names of its tasks)."""

@@ -4,8 +4,11 @@ use std::sync::{Mutex, MutexGuard};
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
-use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyIndexError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use wbc_core::config::TaskConfig;
@@ -24,6 +27,9 @@ pub(crate) struct Inner {
     pub(crate) ctrl: Controller,
     /// Joint positions of the last accepted step (for the joint-state log).
     pub(crate) last_q: Vec<f64>,
+    /// The telemetry of the last accepted step (a refused step leaves the
+    /// controller's own part-updated); `None` before the first one.
+    accepted: Option<Box<Telemetry>>,
 }
 
 /// The whole-body controller (Galdeano et al. 2021): the stack of the
@@ -162,6 +168,86 @@ fn telemetry_dict<'py>(
     Ok(d)
 }
 
+/// Entries of a trace row ([`trace_values`], `Controller.trace_row`).
+const TRACE_ROW_LEN: usize = 29;
+
+/// The fields the plots keep of `t`, flat, in this order: `t`, `com_desired`
+/// (3), `com` (3), `left_foot` (3), `left_foot_desired` (3), `zmp` (2),
+/// `zmp_measured` (2 x 2, row-major), `normal_force` (2), `in_contact` (2, 1.0
+/// or 0.0), `mx`, `my`, `support_margin`, `com_correction` (3).
+fn trace_values(t: &Telemetry) -> [f64; TRACE_ROW_LEN] {
+    let m = &t.zmp_measured;
+    let mut row = [0.0; TRACE_ROW_LEN];
+    let values = std::iter::once(t.t)
+        .chain(t.com_desired)
+        .chain(t.com)
+        .chain(t.left_foot)
+        .chain(t.left_foot_desired)
+        .chain(t.zmp)
+        .chain([m[0][0], m[0][1], m[1][0], m[1][1]])
+        .chain(t.normal_force)
+        .chain(t.in_contact.map(f64::from))
+        .chain([t.mx, t.my, t.support_margin])
+        .chain(t.com_correction);
+    for (r, v) in row.iter_mut().zip(values) {
+        *r = v;
+    }
+    row
+}
+
+/// Row `row` of `out`, a writable C-contiguous float64 array of shape
+/// `(n, TRACE_ROW_LEN)`, as a mutable slice for `write`; a `TypeError` or
+/// `ValueError` naming what is wrong otherwise.
+fn write_row(out: &Bound<'_, PyAny>, row: usize, write: impl FnOnce(&mut [f64])) -> PyResult<()> {
+    let untyped = out.cast::<PyUntypedArray>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "out must be a numpy.ndarray of float64, got {}",
+            out.get_type()
+                .name()
+                .map_or_else(|_| "?".to_string(), |n| n.to_string())
+        ))
+    })?;
+    let dtype = untyped.dtype();
+    if !dtype.is_equiv_to(&numpy::dtype::<f64>(out.py())) {
+        return Err(PyTypeError::new_err(format!(
+            "out must have dtype float64, got {dtype}"
+        )));
+    }
+    let shape = untyped.shape();
+    if shape.len() != 2 || shape[1] != TRACE_ROW_LEN {
+        return Err(PyValueError::new_err(format!(
+            "out must have shape (n, {TRACE_ROW_LEN}), got {}",
+            shape_string(shape)
+        )));
+    }
+    if row >= shape[0] {
+        return Err(PyIndexError::new_err(format!(
+            "row {row} is out of range for out of {} rows",
+            shape[0]
+        )));
+    }
+    if !untyped.is_c_contiguous() {
+        return Err(PyValueError::new_err("out must be C-contiguous"));
+    }
+    let array = out
+        .cast::<PyArray2<f64>>()
+        .map_err(|_| PyTypeError::new_err("out must be a numpy.ndarray of float64"))?;
+    let mut rw = array
+        .try_readwrite()
+        .map_err(|_| PyValueError::new_err("out must be writable (and not borrowed elsewhere)"))?;
+    let flat = rw
+        .as_slice_mut()
+        .map_err(|_| PyValueError::new_err("out must be C-contiguous"))?;
+    let start = row * TRACE_ROW_LEN;
+    match flat.get_mut(start..start + TRACE_ROW_LEN) {
+        Some(dst) => {
+            write(dst);
+            Ok(())
+        }
+        None => Err(PyValueError::new_err("out is smaller than its shape")),
+    }
+}
+
 fn sample_dict<'py>(py: Python<'py>, s: &ReferenceSample) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item(
@@ -192,6 +278,7 @@ impl PyController {
             inner: Mutex::new(Inner {
                 ctrl,
                 last_q: Vec::new(),
+                accepted: None,
             }),
             joint_names,
         })
@@ -260,6 +347,11 @@ impl PyController {
                     let cmd = cmd.to_vec();
                     inner.last_q.clear();
                     inner.last_q.extend_from_slice(&q);
+                    let tel = *inner.ctrl.telemetry();
+                    match &mut inner.accepted {
+                        Some(kept) => **kept = tel,
+                        None => inner.accepted = Some(Box::new(tel)),
+                    }
                     Ok(cmd)
                 }
                 Err(e) => Err(e.to_string()),
@@ -288,6 +380,37 @@ impl PyController {
             (*inner.ctrl.telemetry(), task_names(&inner.ctrl))
         };
         telemetry_dict(py, &t, names)
+    }
+
+    /// The telemetry of the last accepted step, as `telemetry()` gave it right
+    /// after that step; None before the first accepted step. It differs from
+    /// `telemetry()` only after a refused step, which leaves the controller's
+    /// telemetry part-updated.
+    fn accepted_telemetry<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let (t, names) = {
+            let inner = self.lock();
+            match inner.accepted.as_deref() {
+                Some(t) => (*t, task_names(&inner.ctrl)),
+                None => return Ok(None),
+            }
+        };
+        telemetry_dict(py, &t, names).map(Some)
+    }
+
+    /// Writes the fields the plots keep of the last step's telemetry into row
+    /// `row` of `out`, a writable C-contiguous float64 array of shape `(n, 29)`,
+    /// without building the `telemetry()` dict. The row holds, in order: `t`,
+    /// `com_desired` (3), `com` (3), `left_foot` (3), `left_foot_desired` (3),
+    /// `zmp` (2), `zmp_measured` (2 x 2, row-major), `normal_force` (2),
+    /// `in_contact` (2, 1.0 or 0.0), `mx`, `my`, `support_margin`,
+    /// `com_correction` (3): the same values as `telemetry()`'s entries.
+    ///
+    /// Raises `TypeError` when `out` is not a float64 numpy array, `ValueError`
+    /// for another shape or an array that is not writable or not C-contiguous,
+    /// `IndexError` when `row` is not below `n`.
+    fn trace_row(&self, out: &Bound<'_, PyAny>, row: usize) -> PyResult<()> {
+        let values = trace_values(self.lock().ctrl.telemetry());
+        write_row(out, row, |dst| dst.copy_from_slice(&values))
     }
 
     /// The stack's levels, highest priority first: a dict per level with
@@ -663,4 +786,39 @@ impl PyController {
 
 pub(crate) fn task_names(ctrl: &Controller) -> Vec<String> {
     ctrl.stack().task_names().map(str::to_owned).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{trace_values, Telemetry, TRACE_ROW_LEN};
+
+    #[test]
+    fn a_trace_row_is_the_fields_in_their_order() {
+        let t = Telemetry {
+            t: 0.5,
+            com_desired: [1.0, 2.0, 3.0],
+            com: [4.0, 5.0, 6.0],
+            left_foot: [7.0, 8.0, 9.0],
+            left_foot_desired: [10.0, 11.0, 12.0],
+            zmp: [13.0, 14.0],
+            zmp_measured: [[15.0, 16.0], [17.0, 18.0]],
+            normal_force: [19.0, 20.0],
+            in_contact: [true, false],
+            mx: 23.0,
+            my: 24.0,
+            support_margin: 25.0,
+            com_correction: [26.0, 27.0, 28.0],
+            tilt: [-1.0; 3],
+            ..Telemetry::default()
+        };
+        let row = trace_values(&t);
+        let mut want = [0.0; TRACE_ROW_LEN];
+        want[0] = 0.5;
+        for (k, w) in want.iter_mut().enumerate().skip(1) {
+            *w = k as f64;
+        }
+        want[21] = 1.0;
+        want[22] = 0.0;
+        assert_eq!(row, want);
+    }
 }
