@@ -45,7 +45,10 @@ PARTS: tuple[tuple[str, str, str], ...] = (
     ("plant", "check_fall", "fall check"),
 )
 """(object, method, label) of every timed part, in loop order; a part the run's
-objects lack is left out."""
+objects lack is left out. The trace is filled by ``append`` (of the telemetry
+dict) or, when it has it, by ``append_from`` (the controller writes the row
+itself: the trace's time then includes it, and ``telemetry()`` is called once,
+at the end, untimed)."""
 
 
 class _Timed:
@@ -54,7 +57,8 @@ class _Timed:
     def __init__(self, inner: Any, methods: dict[str, str], sink: dict[str, list[float]]) -> None:
         self._inner = inner
         for name, label in methods.items():
-            setattr(self, name, _timer(getattr(inner, name), sink.setdefault(label, [])))
+            if hasattr(inner, name):
+                setattr(self, name, _timer(getattr(inner, name), sink.setdefault(label, [])))
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._inner, name)
@@ -109,7 +113,16 @@ def _timed_loop(sink: dict[str, list[float]]) -> Callable[..., LoopState]:
         methods = {name: label for obj, name, label in PARTS if obj == "ctrl"}
         timed_ctrl = _Timed(ctrl, methods, sink)
         if parts.trace is not None:
-            parts.trace = _Timed(parts.trace, {"append": "trace"}, sink)
+            trace = parts.trace
+            timed_trace = _Timed(trace, {"append": "trace"}, sink)
+            if hasattr(trace, "append_from"):
+                # Handed the controller itself, not its proxy (whose attribute
+                # look-ups would be timed as the trace's).
+                fill = trace.append_from
+                timed_trace.append_from = _timer(  # type: ignore[attr-defined]
+                    lambda _ctrl, p: fill(ctrl, p), sink.setdefault("trace", [])
+                )
+            parts.trace = timed_trace
         if parts.logger is not None:
             parts.logger = _TimedLogger(parts.logger, sink.setdefault("log", []))
         t0 = time.perf_counter()
@@ -170,7 +183,7 @@ def main() -> None:
                 res = results[log]
                 res["rtf"].append(float(plain["real_time_factor"]))
                 res["step"].append(float(plain["wall_time_s"]) / steps * 1e6)
-                parts = {k: _us(v) for k, v in timed["_parts"].items() if k in labels}
+                parts = {k: _us(v) for k, v in timed["_parts"].items() if k in labels and v}
                 wall = timed["_parts"]["_wall"][0] / int(timed["steps"]) * 1e6
                 parts["rest"] = (wall - sum(parts[k][1] for k in labels if k in parts),) * 2
                 res["parts"].append(parts)

@@ -53,7 +53,7 @@ class LoopState:
         interrupted: a ``KeyboardInterrupt`` (Ctrl-C, or from a hook) stopped it.
         ref_start: time the experiment's reference started [s].
         stance: the controller's stance, from its first step.
-        telemetry: the controller's last telemetry.
+        telemetry: the controller's telemetry of its last accepted step.
         render: wall time spent on video frames [s].
     """
 
@@ -78,7 +78,9 @@ class LoopParts:
             :func:`wbc.sim.run_experiment`).
         fsr_filter: maps the readings at t to what the controller gets.
         logger: the MCAP log (``log(ctrl, t)``), or ``None``.
-        trace: keeps the plotted fields (``append(telemetry, plant)``).
+        trace: keeps the plotted fields (``append(telemetry, plant)``, or
+            ``append_from(ctrl, plant)`` when it has it and the controller has
+            ``trace_row``: then no telemetry dict is built a step).
         recorder: the video (``capture()``), or ``None``.
         hook: called after every step, or ``None``.
         progress: told the plant's time every 100 steps.
@@ -118,6 +120,15 @@ def closed_loop(
     fsr_forces, set_command, plant_step = plant.fsr_forces, plant.set_command, plant.step
     check_fall, q, refused = plant.check_fall, plant.q, p.refused
     asarray = np.asarray
+    # The trace's rows written by the controller into the trace's array, and
+    # the telemetry dict only for a hook (or a trace without rows): the end
+    # state's is then the controller's telemetry of its last accepted step,
+    # taken once at the end (the same dict; after an interrupt, that of the
+    # last step the controller accepted).
+    append_from = getattr(trace, "append_from", None) if hasattr(ctrl, "trace_row") else None
+    accepted = getattr(ctrl, "accepted_telemetry", None)
+    every_step = hook is not None or (trace is not None and append_from is None) or accepted is None
+    stepped = False
     q_cmd = q()
     try:
         for i in range(n_steps):
@@ -136,6 +147,7 @@ def closed_loop(
             except refused as e:
                 state.error = f"controller refused the step: {e}"
                 break
+            stepped = True
             if i == n_settle:
                 state.ref_start = t
             if state.stance is None:
@@ -145,8 +157,11 @@ def closed_loop(
             set_command(q_cmd)
             if logger is not None:
                 logger.log(ctrl, t)
-            state.telemetry = tel = telemetry()
-            if trace is not None:
+            if every_step:
+                state.telemetry = tel = telemetry()
+            if append_from is not None:
+                append_from(ctrl, plant)
+            elif trace is not None:
                 trace.append(tel, plant)
             plant_step()
             if events is not None:
@@ -165,4 +180,8 @@ def closed_loop(
                 break
     except KeyboardInterrupt:
         state.interrupted = True
+    if stepped and not every_step and accepted is not None:
+        last = accepted()
+        if last is not None:
+            state.telemetry = last
     return state
