@@ -13,6 +13,8 @@ __all__ = [
     "Controller",
     "ControllerConfig",
     "Error",
+    "FallCore",
+    "FootEdgeCore",
     "InternalError",
     "McapLogger",
     "Model",
@@ -616,6 +618,90 @@ class PlantFall:
     @property
     def cause(self) -> str:
         """What happened, in words."""
+
+@final
+class FootEdgeCore:
+    """The per-step test and the counts of :class:`wbc.foot_events.FootEdgeMonitor`,
+    on MuJoCo's arrays (the monitor builds it; the same operations in the same order
+    as its Python form, in float64).
+
+    ``robot`` tells per geom whether it is the robot's, ``plates`` the sole plate geom
+    of each foot (left, right; at most two), ``pads`` per foot each pad's (x, y) in its
+    sole frame or ``None`` where not finite, ``bounds`` per foot the pad rectangle's
+    (lo_x, lo_y, hi_x, hi_y); ``dt`` the time per update [s], ``min_load`` the load
+    below which a foot is not loaded [N], ``tolerance`` the distance to the edge that
+    counts as on it [m], ``debounce`` the gap below which leaving and re-entering a
+    state is one event [s]. Raises ``ValueError`` or ``IndexError`` for inconsistent
+    arguments.
+
+    The arrays of the methods: ``geom`` the active contacts' geom pairs (n, 2) int32
+    (``data.contact.geom``), ``dist`` their distances (n,) float64
+    (``data.contact.dist``), ``forces`` the FSR readings (2, pads) float64. Another
+    dtype or number of dimensions raises ``TypeError``, other shapes ``ValueError``, a
+    geom id out of range ``IndexError``.
+    """
+
+    def __new__(
+        cls,
+        robot: Sequence[bool],
+        plates: Sequence[int],
+        pads: Sequence[Sequence[tuple[float, float] | None]],
+        bounds: Sequence[tuple[float, float, float, float]],
+        dt: float,
+        min_load: float,
+        tolerance: float,
+        debounce: float,
+    ) -> Self: ...
+    def reset(self) -> None:
+        """Forget every event (a new run)."""
+    def plates_touching(self, geom: npt.NDArray[np.int32], dist: _F64Array) -> list[bool]:
+        """Whether each sole plate touches a world geom (a contact at distance <= 0)."""
+    def on_edge(self, forces: _F64Array) -> list[bool]:
+        """Whether each loaded foot has its centre of pressure within ``tolerance`` of
+        the pad rectangle's edge (negative or non-finite readings count as zero)."""
+    def update(self, geom: npt.NDArray[np.int32], dist: _F64Array, forces: _F64Array) -> None:
+        """Account one step from the active contacts and the FSR readings."""
+    def account_states(self, plates: tuple[bool, bool], edges: tuple[bool, bool]) -> None:
+        """Account one step from each foot's plate and edge state."""
+    def counts(
+        self,
+    ) -> tuple[list[int], list[int], list[float], list[float]]:
+        """Plate onsets, edge onsets, plate time [s] and edge time [s], per foot."""
+
+@final
+class FallCore:
+    """The per-step test of :class:`wbc.fall.FallDetector`, on MuJoCo's arrays (the
+    detector builds it and words the cause).
+
+    ``waist`` is the body whose height and tilt are checked, ``robot`` per geom whether
+    it is the robot's, ``allowed`` per geom whether it may touch the world (as long as
+    ``robot``, else ``ValueError``).
+    """
+
+    def __new__(cls, waist: int, robot: Sequence[bool], allowed: Sequence[bool]) -> Self: ...
+    def check(
+        self,
+        qpos: _F64Array,
+        qvel: _F64Array,
+        xpos: _F64Array,
+        xmat: _F64Array,
+        geom: npt.NDArray[np.int32],
+        dist: _F64Array,
+        ground_height: float,
+        min_waist_height: float,
+        max_trunk_tilt: float,
+    ) -> tuple[int, float, int, int] | None:
+        """The first fall criterion that holds, or ``None``: ``(0, nan, -1, -1)`` a
+        non-finite state, ``(1, height, -1, -1)`` the waist lower than
+        ``min_waist_height`` above ``ground_height``, ``(2, tilt, -1, -1)`` the trunk
+        tilted more than ``max_trunk_tilt`` [rad], ``(3, nan, robot geom, world geom)``
+        a forbidden contact. ``xpos`` is (nbody, 3) and ``xmat`` (nbody, 9); a waist
+        outside them raises ``IndexError``; the arrays' errors are
+        :class:`FootEdgeCore`'s."""
+    def forbidden_contact(
+        self, geom: npt.NDArray[np.int32], dist: _F64Array
+    ) -> tuple[int, int] | None:
+        """The first active contact (robot geom, world geom) not allowed, or ``None``."""
 
 @final
 class ReducedPlant:

@@ -8,6 +8,7 @@ mod convert;
 mod errors;
 mod logger;
 mod model;
+mod monitors;
 mod plant;
 mod task;
 mod zmp;
@@ -37,6 +38,8 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<logger::PyMcapLogger>()?;
     m.add_class::<plant::PyReducedPlant>()?;
     m.add_class::<plant::PyPlantFall>()?;
+    m.add_class::<monitors::PyFootEdgeCore>()?;
+    m.add_class::<monitors::PyFallCore>()?;
     m.add_function(wrap_pyfunction!(zmp::centre_of_pressure, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
