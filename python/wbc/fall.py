@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ._wbc import FallCore
+
 
 @dataclass(frozen=True)
 class FallEvent:
@@ -76,6 +78,8 @@ class FallDetector:
         self._allowed = [False] * model.ngeom
         for name in allowed_geoms:
             self._allowed[_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)] = True
+        # The per-step test, in Rust on MuJoCo's arrays.
+        self._core = FallCore(self._waist, self._robot, self._allowed)
 
     def is_robot_geom(self, geom_id: int) -> bool:
         """Whether a geom belongs to the robot."""
@@ -83,49 +87,49 @@ class FallDetector:
 
     def forbidden_contact(self, data: mujoco.MjData) -> tuple[int, int] | None:
         """First active contact (robot geom, world geom) not allowed, or ``None``."""
-        if data.ncon == 0:
-            return None
-        robot, allowed = self._robot, self._allowed
         contact = data.contact  # the ncon active contacts
-        for (g1, g2), dist in zip(contact.geom.tolist(), contact.dist.tolist()):
-            if allowed[g1] or allowed[g2] or dist > 0.0:
-                continue
-            if robot[g1] != robot[g2]:
-                return (g1, g2) if robot[g1] else (g2, g1)
-        return None
+        return self._core.forbidden_contact(contact.geom, contact.dist)
 
     def check(self, data: mujoco.MjData) -> FallEvent | None:
-        """Return a :class:`FallEvent` if ``data`` shows a fall, else ``None``."""
-        qpos, qvel = data.qpos, data.qvel
-        # The sum of the state is finite when its sum of squares is (no entry
-        # non-finite or above 1e154: no sum of them overflows); only otherwise
-        # is the sum itself needed.
-        if not (
-            math.isfinite(qpos.dot(qpos) + qvel.dot(qvel))
-            or math.isfinite(float(qpos.sum()) + float(qvel.sum()))
-        ):
+        """Return a :class:`FallEvent` if ``data`` shows a fall, else ``None``.
+
+        In order: a non-finite state (the sum of squares of qpos and qvel not
+        finite, and nor their sum), the waist lower than ``min_waist_height``
+        above ``ground_height``, the trunk tilted more than ``max_trunk_tilt``,
+        a forbidden contact.
+        """
+        contact = data.contact  # the ncon active contacts
+        hit = self._core.check(
+            data.qpos,
+            data.qvel,
+            data.xpos,
+            data.xmat,
+            contact.geom,
+            contact.dist,
+            self.ground_height,
+            self.min_waist_height,
+            self.max_trunk_tilt,
+        )
+        if hit is None:
+            return None
+        kind, value, robot, world = hit
+        if kind == 0:
             return FallEvent(float(data.time), "simulation diverged (non-finite state)")
-        height = float(data.xpos[self._waist, 2]) - self.ground_height
-        if height < self.min_waist_height:
+        if kind == 1:
             return FallEvent(
                 float(data.time),
-                f"waist height {height:.3f} m below {self.min_waist_height:.3f} m",
+                f"waist height {value:.3f} m below {self.min_waist_height:.3f} m",
             )
-        tilt = math.acos(min(1.0, max(-1.0, float(data.xmat[self._waist, 8]))))
-        if tilt > self.max_trunk_tilt:
+        if kind == 2:
             return FallEvent(
                 float(data.time),
-                f"trunk tilt {math.degrees(tilt):.1f} deg above "
+                f"trunk tilt {math.degrees(value):.1f} deg above "
                 f"{math.degrees(self.max_trunk_tilt):.1f} deg",
             )
-        hit = self.forbidden_contact(data)
-        if hit is not None:
-            robot, world = hit
-            return FallEvent(
-                float(data.time),
-                f"contact of {self._geom_label(robot)} with {self._geom_label(world)}",
-            )
-        return None
+        return FallEvent(
+            float(data.time),
+            f"contact of {self._geom_label(robot)} with {self._geom_label(world)}",
+        )
 
     def _geom_label(self, geom_id: int) -> str:
         name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, geom_id)

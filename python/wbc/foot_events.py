@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from ._wbc import FootEdgeCore
+
 EDGE_TOLERANCE = 0.002
 """Distance of the centre of pressure to the pad rectangle's edge that counts as on it [m]."""
 DEBOUNCE = 0.1
@@ -108,82 +110,41 @@ class FootEdgeMonitor:
         ]
         self._dt = float(dt)
         self._min_load = float(min_load)
+        # The per-step test and the accounting, in Rust on MuJoCo's arrays
+        # (wbc._wbc.FootEdgeCore: the centre of pressure and the distances to the
+        # edge in this order, in float64).
+        self._core = FootEdgeCore(
+            self._robot,
+            self._plates,
+            self._pads,
+            [(*lo, *hi) for lo, hi in self._bounds],
+            self._dt,
+            self._min_load,
+            EDGE_TOLERANCE,
+            DEBOUNCE,
+        )
         self.reset()
 
     def reset(self) -> None:
         """Forget every event (a new run)."""
-        self._plate_on = [False, False]
-        self._edge_on = [False, False]
-        # Time since each foot last left each state (plate, edge).
-        self._since_off = [[math.inf, math.inf], [math.inf, math.inf]]
-        self.counts = FootEdgeCounts()
+        self._core.reset()
+
+    @property
+    def counts(self) -> FootEdgeCounts:
+        """The events so far (a new :class:`FootEdgeCounts` each read)."""
+        plate_contacts, edge_rotations, plate_time, edge_time = self._core.counts()
+        return FootEdgeCounts(plate_contacts, edge_rotations, plate_time, edge_time)
 
     def plates_touching(self, data: mujoco.MjData) -> list[bool]:
         """Whether each sole plate touches a world geom in ``data``."""
-        out = [False, False]
-        if data.ncon == 0:
-            return out
-        # A handful of contacts: plain lists beat numpy's per-call cost here.
-        robot, plate_rows = self._robot, self._plate_rows
         contact = data.contact  # the ncon active contacts
-        for (g1, g2), dist in zip(contact.geom.tolist(), contact.dist.tolist()):
-            if dist > 0.0:
-                continue
-            if not robot[g2]:
-                for row in plate_rows[g1]:
-                    out[row] = True
-            if not robot[g1]:
-                for row in plate_rows[g2]:
-                    out[row] = True
-        return out
+        return list(self._core.plates_touching(contact.geom, contact.dist))
 
     def on_edge(self, forces: np.ndarray) -> list[bool]:
         """Whether each loaded foot has its centre of pressure on the pad rectangle's edge."""
-        return self._on_edge(np.asarray(forces, dtype=float).tolist())
-
-    def _on_edge(self, forces: list[list[float]]) -> list[bool]:
-        out = [False, False]
-        inf = math.inf
-        for row, load in enumerate(forces):
-            # The centre of pressure as wbc.centre_of_pressure computes it, in the
-            # same order: negative or non-finite readings count as zero.
-            positive = total = mx = my = 0.0
-            for f, pad in zip(load, self._pads[row]):
-                if f > 0.0:
-                    positive += f
-                    if f != inf and pad is not None:
-                        total += f
-                        mx += pad[0] * f
-                        my += pad[1] * f
-            if not positive >= self._min_load or not (0.0 < total < inf):
-                continue
-            px, py = mx / total, my / total
-            (lo_x, lo_y), (hi_x, hi_y) = self._bounds[row]
-            edge = max(0.0, min(px - lo_x, hi_x - px, py - lo_y, hi_y - py))
-            out[row] = edge <= EDGE_TOLERANCE
-        return out
+        return list(self._core.on_edge(np.asarray(forces, dtype=float)))
 
     def update(self, data: mujoco.MjData, forces: np.ndarray) -> None:
         """Account one step: ``forces`` are the plant's FSR readings, shape (2, 4)."""
-        self._account(self.plates_touching(data), self.on_edge(forces))
-
-    def _account(self, plates: list[bool], edges: list[bool]) -> None:
-        c, dt = self.counts, self._dt
-        for row in (0, 1):
-            since = self._since_off[row]
-            if plates[row]:
-                c.plate_time[row] += dt
-                if not self._plate_on[row] and since[0] >= DEBOUNCE:
-                    c.plate_contacts[row] += 1
-                since[0] = 0.0
-            else:
-                since[0] += dt
-            if edges[row]:
-                c.edge_time[row] += dt
-                if not self._edge_on[row] and since[1] >= DEBOUNCE:
-                    c.edge_rotations[row] += 1
-                since[1] = 0.0
-            else:
-                since[1] += dt
-        self._plate_on = plates
-        self._edge_on = edges
+        contact = data.contact  # the ncon active contacts
+        self._core.update(contact.geom, contact.dist, np.asarray(forces, dtype=float))
