@@ -34,9 +34,7 @@ pub fn frame_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     reference: Option<FrameId>,
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
-    check_shape(out, 6, model.nq())?;
-    fill::<true, R, C, S>(model, data, frame, reference, out);
-    Ok(())
+    fill::<true, R, C, S>(model, data, frame, reference, out)
 }
 
 /// Writes the 3 x nq angular rows of [`frame_jacobian`] (its rows 3-5, the
@@ -48,20 +46,19 @@ pub fn frame_angular_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     reference: Option<FrameId>,
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
-    check_shape(out, 3, model.nq())?;
-    fill::<false, R, C, S>(model, data, frame, reference, out);
-    Ok(())
+    fill::<false, R, C, S>(model, data, frame, reference, out)
 }
 
-/// Both Jacobians: the linear rows first when `LINEAR`, then the angular ones.
+/// Both Jacobians, `out` checked first: the linear rows when `LINEAR`, then the angular ones.
 fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     model: &Model,
     data: &Data,
     frame: FrameId,
     reference: Option<FrameId>,
     out: &mut Matrix<f64, R, C, S>,
-) {
+) -> Result<(), KinematicsError> {
     let a = if LINEAR { 3 } else { 0 };
+    check_shape(out, a + 3, model.nq())?;
     out.fill(0.0);
     let p = data.placements[frame.0].translation.vector;
     add_chain::<LINEAR, R, C, S>(model, data, frame.0, &p, 1.0, out);
@@ -89,6 +86,7 @@ fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
             }
         }
     }
+    Ok(())
 }
 
 /// Adds `sign` x the twist each joint on the chain of `link` gives the point
