@@ -93,16 +93,10 @@ class FootEdgeMonitor:
             if gid < 0:
                 raise ValueError(f"no geom named {name!r}")
         self._robot = [is_robot_geom(g) for g in range(model.ngeom)]
-        # Per geom: the rows of the feet whose plate it is (none for most).
-        rows: list[list[int]] = [[] for _ in range(model.ngeom)]
-        for row, gid in enumerate(self._plates):
-            rows[gid].append(row)
-        self._plate_rows = [tuple(r) for r in rows]
         self._pos = np.asarray(fsr_positions, dtype=float)
-        # Plain floats for the per-step test: the pads' (lo, hi) corners per foot,
-        # and each pad's position, None where it is not finite (the pad then
-        # counts in the load but not in the centre of pressure, as in
-        # wbc.centre_of_pressure).
+        # For the compiled per-step test: the pads' (lo, hi) corners per foot, and
+        # each pad's position, None where it is not finite (the pad then counts in
+        # the load but not in the centre of pressure, wbc.centre_of_pressure's rule).
         self._bounds = list(zip(self._pos.min(axis=1).tolist(), self._pos.max(axis=1).tolist()))
         self._pads = [
             [(x, y) if math.isfinite(x) and math.isfinite(y) else None for x, y in foot]
@@ -111,8 +105,8 @@ class FootEdgeMonitor:
         self._dt = float(dt)
         self._min_load = float(min_load)
         # The per-step test and the accounting, in Rust on MuJoCo's arrays
-        # (wbc._wbc.FootEdgeCore: the centre of pressure and the distances to the
-        # edge in this order, in float64).
+        # (wbc._wbc.FootEdgeCore: the core's centre of pressure, then the
+        # distances to the edge in this order, in float64).
         self._core = FootEdgeCore(
             self._robot,
             self._plates,

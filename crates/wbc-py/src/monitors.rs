@@ -8,6 +8,7 @@
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
+use wbc_core::stabilizer::centre_of_pressure;
 
 /// Python's `min(a, b)` of two floats: `b` only when it is smaller.
 fn py_min(a: f64, b: f64) -> f64 {
@@ -61,6 +62,29 @@ fn contacts(
 /// A pad's position in its sole frame, `None` when not finite.
 type Pad = Option<(f64, f64)>;
 
+/// One kind of foot-edge state of one foot for a step: its time, and an onset
+/// when it starts more than `debounce` after it last ended.
+#[allow(clippy::too_many_arguments)]
+fn account_state(
+    now: bool,
+    before: bool,
+    since_off: &mut f64,
+    onsets: &mut u64,
+    time: &mut f64,
+    dt: f64,
+    debounce: f64,
+) {
+    if now {
+        *time += dt;
+        if !before && *since_off >= debounce {
+            *onsets += 1;
+        }
+        *since_off = 0.0;
+    } else {
+        *since_off += dt;
+    }
+}
+
 /// The state of `wbc.foot_events.FootEdgeMonitor`: its per-step test and counts.
 ///
 /// `robot` tells per geom whether it is the robot's, `plates` the sole plate
@@ -75,7 +99,9 @@ pub struct PyFootEdgeCore {
     robot: Vec<bool>,
     /// Per geom: a bit per foot whose plate it is.
     plate_bits: Vec<u8>,
-    pads: [Vec<Pad>; 2],
+    /// Per foot the pads' positions, NaN where not finite (left out of the
+    /// centre of pressure, as the core's `centre_of_pressure` does).
+    pads: [Vec<[f64; 2]>; 2],
     bounds: [[f64; 4]; 2],
     dt: f64,
     min_load: f64,
@@ -125,24 +151,19 @@ impl PyFootEdgeCore {
         }
         let mut out = [false, false];
         for (row, load) in f.rows().into_iter().enumerate() {
-            // wbc.centre_of_pressure's order: negative or non-finite readings count as zero.
-            let (mut positive, mut total, mut mx, mut my) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-            for (&f, pad) in load.iter().zip(&self.pads[row]) {
-                if f > 0.0 {
-                    positive += f;
-                    if let (true, Some((x, y))) = (f != f64::INFINITY, pad) {
-                        total += f;
-                        mx += x * f;
-                        my += y * f;
-                    }
-                }
-            }
-            // Python's `not positive >= min_load or not (0.0 < total < inf)`.
-            let loaded = positive >= self.min_load && 0.0 < total && total < f64::INFINITY;
+            // The same rule as the robot's ZMP: negative or non-finite readings count as zero.
+            let positive: f64 = load.iter().filter(|&&x| x > 0.0).sum();
+            let loaded = positive >= self.min_load;
             if !loaded {
                 continue;
             }
-            let (px, py) = (mx / total, my / total);
+            let cop = match load.as_slice() {
+                Some(forces) => centre_of_pressure(forces, &self.pads[row]),
+                None => centre_of_pressure(&load.to_vec(), &self.pads[row]),
+            };
+            let Some([px, py]) = cop else {
+                continue;
+            };
             let [lo_x, lo_y, hi_x, hi_y] = self.bounds[row];
             let m = py_min(py_min(py_min(px - lo_x, hi_x - px), py - lo_y), hi_y - py);
             out[row] = py_max(0.0, m) <= self.tolerance;
@@ -151,27 +172,27 @@ impl PyFootEdgeCore {
     }
 
     fn account(&mut self, plates: [bool; 2], edges: [bool; 2]) {
-        let dt = self.dt;
+        let (dt, debounce) = (self.dt, self.debounce);
         for row in 0..2 {
             let since = &mut self.since_off[row];
-            if plates[row] {
-                self.plate_time[row] += dt;
-                if !self.plate_on[row] && since[0] >= self.debounce {
-                    self.plate_contacts[row] += 1;
-                }
-                since[0] = 0.0;
-            } else {
-                since[0] += dt;
-            }
-            if edges[row] {
-                self.edge_time[row] += dt;
-                if !self.edge_on[row] && since[1] >= self.debounce {
-                    self.edge_rotations[row] += 1;
-                }
-                since[1] = 0.0;
-            } else {
-                since[1] += dt;
-            }
+            account_state(
+                plates[row],
+                self.plate_on[row],
+                &mut since[0],
+                &mut self.plate_contacts[row],
+                &mut self.plate_time[row],
+                dt,
+                debounce,
+            );
+            account_state(
+                edges[row],
+                self.edge_on[row],
+                &mut since[1],
+                &mut self.edge_rotations[row],
+                &mut self.edge_time[row],
+                dt,
+                debounce,
+            );
         }
         self.plate_on = plates;
         self.edge_on = edges;
@@ -213,6 +234,11 @@ impl PyFootEdgeCore {
         if pads[0].len() != pads[1].len() {
             return Err(PyValueError::new_err("both feet need as many pads"));
         }
+        let pads = pads.map(|foot| {
+            foot.into_iter()
+                .map(|p| p.map_or([f64::NAN; 2], |(x, y)| [x, y]))
+                .collect()
+        });
         let mut core = Self {
             robot,
             plate_bits,
@@ -357,16 +383,9 @@ impl PyFallCore {
         if tilt > max_trunk_tilt {
             return Ok(Some((2, tilt, -1, -1)));
         }
-        for (g1, g2, dist) in contacts(&geom, &dist, self.robot.len())? {
-            if self.allowed[g1] || self.allowed[g2] || dist > 0.0 {
-                continue;
-            }
-            if self.robot[g1] != self.robot[g2] {
-                let (r, w) = if self.robot[g1] { (g1, g2) } else { (g2, g1) };
-                return Ok(Some((3, f64::NAN, r as i64, w as i64)));
-            }
-        }
-        Ok(None)
+        Ok(self
+            .first_forbidden(&contacts(&geom, &dist, self.robot.len())?)
+            .map(|(r, w)| (3, f64::NAN, r as i64, w as i64)))
     }
 
     /// The first active contact (robot geom, world geom) not allowed, or `None`.
@@ -375,15 +394,23 @@ impl PyFallCore {
         geom: PyReadonlyArray2<'_, i32>,
         dist: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<Option<(usize, usize)>> {
-        for (g1, g2, dist) in contacts(&geom, &dist, self.robot.len())? {
-            if self.allowed[g1] || self.allowed[g2] || dist > 0.0 {
-                continue;
-            }
-            if self.robot[g1] != self.robot[g2] {
-                return Ok(Some(if self.robot[g1] { (g1, g2) } else { (g2, g1) }));
-            }
-        }
-        Ok(None)
+        Ok(self.first_forbidden(&contacts(&geom, &dist, self.robot.len())?))
+    }
+}
+
+impl PyFallCore {
+    /// The first touching contact between a robot geom and a world geom,
+    /// neither of them allowed: (robot geom, world geom).
+    fn first_forbidden(&self, contacts: &[(usize, usize, f64)]) -> Option<(usize, usize)> {
+        contacts.iter().find_map(|&(g1, g2, dist)| {
+            // Apart only when the distance says so (a NaN one counts as touching).
+            let apart = dist > 0.0;
+            let forbidden = !self.allowed[g1]
+                && !self.allowed[g2]
+                && !apart
+                && self.robot[g1] != self.robot[g2];
+            forbidden.then(|| if self.robot[g1] { (g1, g2) } else { (g2, g1) })
+        })
     }
 }
 
