@@ -547,18 +547,57 @@ class McapLogger:
         path: str | os.PathLike[str],
         joint_names: Sequence[str],
         start_time: float | None = None,
+        queue: int = 1024,
     ) -> Self:
         """Creates (or truncates) ``path`` for a controller of these joints (model
         order). Log times are ``start_time`` [s since the Unix epoch; the wall clock
         now when ``None``] plus the controller time, so Foxglove shows the run at the
-        date it ran. Raises ``OSError`` when the file cannot be created, ``ValueError``
-        for a negative or non-finite ``start_time``."""
+        date it ran. A thread of the logger's own encodes and writes the file; the
+        steps :meth:`log` hands it wait in a queue of at most ``queue`` jobs, beyond
+        which :meth:`log` waits for it. Raises ``OSError`` when the file cannot be
+        created, ``ValueError`` for a negative or non-finite ``start_time`` or a
+        ``queue`` of 0."""
 
     def log(self, ctrl: Controller, t: float | None = None) -> None:
-        """Writes the last step of ``ctrl`` at time ``t`` [s] (the step's own when
-        ``None``). The task layout is fixed at the first call. Raises ``ValueError``
-        before the controller's first accepted step, for another joint or task
-        layout, after ``close()``, or for a negative or non-finite time."""
+        """Hands the last step of ``ctrl`` at time ``t`` [s] (the step's own when
+        ``None``) to the writer thread and returns. The task layout is fixed at the
+        first call. Raises ``ValueError`` before the controller's first accepted
+        step, for another joint or task layout, after ``close()``, or for a negative
+        or non-finite time; ``OSError`` naming the file when the writer thread could
+        not write it (this step's data or an earlier one's)."""
+
+    def add_3d(
+        self,
+        model: Model,
+        joints: Sequence[tuple[str, str]],
+        frames: tuple[str, str, str],
+        sole: tuple[float, float],
+        tf: int,
+        scene: int,
+        world: str = "world",
+    ) -> None:
+        """Sets up Foxglove's 3D messages of :meth:`log_frames`, the bytes
+        :class:`wbc.sim.foxglove_log.FoxgloveLog` builds with the Foxglove SDK: ``/tf``
+        on channel ``tf`` (``world`` to the root ``frames[2]``, then each ``(parent,
+        child)`` of ``joints`` from ``model``'s kinematics) and ``/scene`` on channel
+        ``scene`` (CoM, ZMPs, the soles of ``sole`` (length, width) and the support
+        polygon in the right foot's frame ``frames[0]``; ``frames[1]`` is the left
+        foot). Raises ``ValueError`` for a frame ``model`` lacks."""
+
+    def log_frames(
+        self,
+        ctrl: Controller,
+        t: float,
+        q: npt.ArrayLike,
+        root_position: npt.ArrayLike,
+        root_rotation: npt.ArrayLike,
+    ) -> None:
+        """Hands ``/tf`` and ``/scene`` (see :meth:`add_3d`) at controller time ``t``
+        [s] to the writer thread: the robot at joint positions ``q`` (model order)
+        with its root at ``root_position`` (3,) and ``root_rotation`` (3, 3), the
+        scene of the last step of ``ctrl``. Raises ``ValueError`` before
+        :meth:`add_3d`, for a wrong shape, a non-finite entry or time, and as
+        :meth:`log` does."""
 
     def add_channel(
         self,
@@ -590,7 +629,8 @@ class McapLogger:
         """Log time of controller time 0 [ns since the Unix epoch], exact."""
 
     def flush(self) -> None:
-        """Hands the data written so far to the operating system."""
+        """Hands the data logged so far to the operating system, once the writer
+        thread has written it; raises the writer's ``OSError`` if it failed."""
 
     def close(self) -> None:
         """Finishes the file (summary, indexes) and syncs it. Idempotent."""

@@ -6,10 +6,13 @@ mod config;
 mod controller;
 mod convert;
 mod errors;
+mod frames3d;
+mod log_writer;
 mod logger;
 mod model;
 mod monitors;
 mod plant;
+mod proto;
 mod task;
 mod zmp;
 

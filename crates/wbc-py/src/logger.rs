@@ -3,25 +3,35 @@
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use wbc_core::log::{log_time, unix_now_ns, Encoding, McapLog, TelemetryLog};
+use wbc_core::log::{log_time, unix_now_ns, ChannelId, LogError, McapLog};
 
-use crate::controller::{task_names, PyController};
-use crate::convert::Real;
+use crate::controller::PyController;
+use crate::convert::{fixed, Real};
 use crate::errors::log_error;
+use crate::frames3d::{FrameInput, FrameNames, Frames3d};
+use crate::log_writer::{ChannelSpec, Failure, Job, StepRecord, Writer};
+use crate::model::PyModel;
 
-enum State {
-    /// File created, channels not yet opened: they need the controller's tasks.
-    Created(McapLog),
-    Open(TelemetryLog),
-    Closed,
+/// The logger's side of its writer thread.
+struct Front {
+    /// `None` once closed.
+    writer: Option<Writer>,
+    /// The stack the standard channels were opened with, at the first `log`.
+    tasks: Option<Vec<String>>,
+    /// Whether the 3D messages are set up (`add_3d`).
+    frames: bool,
 }
 
 /// An MCAP log of a controller run (Foxglove opens it), one message per channel
 /// per `log` call: `/joint_state` (q, command), `/com`, `/zmp`, `/stabilizer`,
 /// `/task_errors`, `/margins`. JSON messages with JSON schemas.
+///
+/// A thread of its own encodes, compresses and writes the file: `log` copies
+/// the step into a bounded queue and returns (waiting only when the queue is
+/// full). An error of that thread is raised by the next call, naming the file.
 ///
 /// `close()` (or leaving a `with` block, or dropping the logger) writes the
 /// summary. Data is flushed to the file in complete chunks every 100 ms of log
@@ -29,43 +39,184 @@ enum State {
 /// last flush.
 #[pyclass(name = "McapLogger", module = "wbc", frozen)]
 pub struct PyMcapLogger {
-    state: Mutex<State>,
+    state: Mutex<Front>,
     path: PathBuf,
     joint_names: Vec<String>,
     /// Log time of controller time 0, ns since the Unix epoch.
     time_origin_ns: u64,
 }
 
+fn raise(f: Failure) -> PyErr {
+    if f.os {
+        PyOSError::new_err(f.message)
+    } else if f.message.starts_with("internal error") {
+        PyRuntimeError::new_err(f.message)
+    } else {
+        PyValueError::new_err(f.message)
+    }
+}
+
+fn closed() -> PyErr {
+    PyValueError::new_err("the log is closed")
+}
+
 impl PyMcapLogger {
-    fn lock(&self) -> MutexGuard<'_, State> {
+    fn lock(&self) -> MutexGuard<'_, Front> {
         self.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Runs `f` on the underlying MCAP log, open or not yet opened.
-    fn with_log<T: Send>(
+    /// Runs `f` on the open writer, its earlier failure raised first.
+    fn with_writer<T: Send>(
         &self,
         py: Python<'_>,
-        f: impl FnOnce(&mut McapLog) -> Result<T, wbc_core::log::LogError> + Send,
+        f: impl FnOnce(&mut Front) -> PyResult<T> + Send,
     ) -> PyResult<T> {
-        py.detach(|| match &mut *self.lock() {
-            State::Created(log) => f(log).map_err(log_error),
-            State::Open(log) => f(log.log_mut()).map_err(log_error),
-            State::Closed => Err(PyValueError::new_err("the log is closed")),
+        py.detach(|| {
+            let mut front = self.lock();
+            match &front.writer {
+                None => return Err(closed()),
+                Some(w) => {
+                    if let Some(failure) = w.failure() {
+                        return Err(raise(failure));
+                    }
+                }
+            }
+            f(&mut front)
         })
+    }
+
+    /// A call answered by the writer thread.
+    fn call<T: Send>(
+        &self,
+        py: Python<'_>,
+        make: impl FnOnce(crate::log_writer::Reply<T>) -> Job + Send,
+    ) -> PyResult<T> {
+        self.with_writer(py, |front| match &front.writer {
+            Some(w) => w.call(make).map_err(raise),
+            None => Err(closed()),
+        })
+    }
+
+    /// Queues an asynchronous job, waiting when the queue is full (the callers
+    /// run without the GIL).
+    fn queue(front: &Front, job: Job) -> PyResult<()> {
+        let w = front.writer.as_ref().ok_or_else(closed)?;
+        if w.send(job) {
+            Ok(())
+        } else {
+            Err(w.failure().map_or_else(closed, raise))
+        }
     }
 
     fn do_close(&self, py: Python<'_>) -> PyResult<()> {
         py.detach(|| {
-            let mut state = self.lock();
-            let result = match &mut *state {
-                State::Created(log) => log.finish(),
-                State::Open(log) => log.finish(),
-                State::Closed => Ok(()),
-            };
-            *state = State::Closed;
-            result
+            let writer = self.lock().writer.take();
+            match writer {
+                Some(mut w) => w.finish().map_err(raise),
+                None => Ok(()),
+            }
         })
-        .map_err(log_error)
+    }
+
+    /// The controller's last accepted step, checked against this log.
+    fn step_record(
+        &self,
+        ctrl: &PyController,
+        t: Option<f64>,
+    ) -> PyResult<(StepRecord, Vec<String>)> {
+        let inner = ctrl.lock();
+        let c = &inner.ctrl;
+        let command = c.command();
+        if command.is_empty() {
+            return Err(PyValueError::new_err(
+                "the controller has not run an accepted step yet",
+            ));
+        }
+        let tel = *c.telemetry();
+        let t = t.unwrap_or(tel.t);
+        log_time("/joint_state", self.time_origin_ns, t).map_err(log_error)?;
+        let n = self.joint_names.len();
+        for (field, got) in [("position", inner.last_q.len()), ("command", command.len())] {
+            if got != n {
+                return Err(log_error(LogError::Length {
+                    topic: "/joint_state",
+                    field,
+                    expected: n,
+                    got,
+                }));
+            }
+        }
+        let names = c.stack().task_names().map(str::to_owned).collect();
+        let record = StepRecord {
+            t,
+            q: inner.last_q.clone(),
+            command: command.to_vec(),
+            tel,
+        };
+        Ok((record, names))
+    }
+
+    /// `log` of the controller's last step.
+    pub(crate) fn log_step(
+        &self,
+        py: Python<'_>,
+        ctrl: &PyController,
+        t: Option<f64>,
+    ) -> PyResult<()> {
+        self.with_writer(py, |front| {
+            let (record, current) = self.step_record(ctrl, t)?;
+            match &front.tasks {
+                Some(tasks) if *tasks != current => {
+                    return Err(PyValueError::new_err(format!(
+                        "the controller's stack {current:?} is not the one this log was opened with {tasks:?}"
+                    )))
+                }
+                Some(_) => {}
+                None => {
+                    let w = front.writer.as_ref().ok_or_else(closed)?;
+                    let opened = w.call(|r| {
+                        Job::Open(self.joint_names.clone(), current.clone(), self.time_origin_ns, r)
+                    });
+                    if let Err(f) = opened {
+                        if let Some(mut w) = front.writer.take() {
+                            let _ = w.finish();
+                        }
+                        return Err(raise(f));
+                    }
+                    front.tasks = Some(current);
+                }
+            }
+            Self::queue(front, Job::Step(Box::new(record)))
+        })
+    }
+
+    /// `log_frames` of joint positions `q` and the root's pose (p, r).
+    pub(crate) fn frame(
+        &self,
+        py: Python<'_>,
+        ctrl: &PyController,
+        t: f64,
+        q: Vec<f64>,
+        p: [f64; 3],
+        r: [f64; 9],
+    ) -> PyResult<()> {
+        let time_ns = log_time("McapLogger.write", self.time_origin_ns, t).map_err(log_error)?;
+        let stamp_ns = self.time_origin_ns + (t * 1e9).round_ties_even() as u64;
+        let tel = *ctrl.lock().ctrl.telemetry();
+        let input = FrameInput {
+            t,
+            time_ns,
+            stamp_ns,
+            q,
+            root: (p, r),
+            tel,
+        };
+        self.with_writer(py, move |front| {
+            if !front.frames {
+                return Err(PyValueError::new_err("no 3D messages set up (add_3d)"));
+            }
+            Self::queue(front, Job::Frame(Box::new(input)))
+        })
     }
 }
 
@@ -79,12 +230,13 @@ impl PyMcapLogger {
     /// creation when None) plus the controller time, so that Foxglove shows
     /// the run at the date it ran; messages keep the controller time in `t`.
     #[new]
-    #[pyo3(signature = (path, joint_names, start_time=None))]
+    #[pyo3(signature = (path, joint_names, start_time=None, queue=1024))]
     fn new(
         py: Python<'_>,
         path: PathBuf,
         joint_names: Vec<String>,
         start_time: Option<f64>,
+        queue: usize,
     ) -> PyResult<PyMcapLogger> {
         let time_origin_ns = match start_time {
             None => unix_now_ns(),
@@ -95,6 +247,9 @@ impl PyMcapLogger {
                 )))
             }
         };
+        if queue == 0 {
+            return Err(PyValueError::new_err("queue must be at least 1 job"));
+        }
         let mut seen = std::collections::HashSet::new();
         if let Some(d) = joint_names.iter().find(|n| !seen.insert(n.as_str())) {
             return Err(PyValueError::new_err(format!(
@@ -102,8 +257,15 @@ impl PyMcapLogger {
             )));
         }
         let log = py.detach(|| McapLog::create(&path)).map_err(log_error)?;
+        let writer = Writer::start(log, queue).map_err(|e| {
+            PyOSError::new_err(format!("log file {}: writer thread: {e}", path.display()))
+        })?;
         Ok(PyMcapLogger {
-            state: Mutex::new(State::Created(log)),
+            state: Mutex::new(Front {
+                writer: Some(writer),
+                tasks: None,
+                frames: false,
+            }),
             path,
             joint_names,
             time_origin_ns,
@@ -113,47 +275,81 @@ impl PyMcapLogger {
     /// Writes the last step of `ctrl` on every channel at time `t` [s] (the step's
     /// own time when None). Raises `ValueError` before the controller's first
     /// accepted step, for a controller of other joints, after `close()`, or for a
-    /// negative or non-finite time; `OSError` when the file cannot be written.
+    /// negative or non-finite time; `OSError` when the file could not be written
+    /// (by this step or an earlier one).
     #[pyo3(signature = (ctrl, t=None))]
     fn log(&self, py: Python<'_>, ctrl: PyRef<'_, PyController>, t: Option<Real>) -> PyResult<()> {
-        let t = t.map(|t| t.0);
-        let ctrl = &*ctrl;
-        py.detach(|| {
-            let inner = ctrl.lock();
-            let c = &inner.ctrl;
-            let command = c.command();
-            if command.is_empty() {
-                return Err(PyValueError::new_err(
-                    "the controller has not run an accepted step yet",
-                ));
-            }
-            let tel = *c.telemetry();
-            let t = t.unwrap_or(tel.t);
-            let mut state = self.lock();
-            if matches!(&*state, State::Created(_)) {
-                if let State::Created(log) = std::mem::replace(&mut *state, State::Closed) {
-                    let joints: Vec<&str> = self.joint_names.iter().map(String::as_str).collect();
-                    let names = task_names(c);
-                    let tasks: Vec<&str> = names.iter().map(String::as_str).collect();
-                    let mut log = TelemetryLog::open(log, &joints, &tasks).map_err(log_error)?;
-                    log.set_time_origin_ns(self.time_origin_ns);
-                    *state = State::Open(log);
-                }
-            }
-            let log = match &mut *state {
-                State::Open(log) => log,
-                _ => return Err(PyValueError::new_err("the log is closed")),
-            };
-            let tasks = &log.names().tasks;
-            let current = task_names(c);
-            if *tasks != current {
-                return Err(PyValueError::new_err(format!(
-                    "the controller's stack {current:?} is not the one this log was opened with {tasks:?}"
-                )));
-            }
-            log.controller_step(t, &inner.last_q, command, &tel)
-                .map_err(log_error)
-        })
+        self.log_step(py, &ctrl, t.map(|t| t.0))
+    }
+
+    /// Sets up Foxglove's 3D messages, written by `log_frames`: `/tf` on channel
+    /// `tf` (world to `frames[2]`, the root, then every `(parent, child)` of
+    /// `joints` from `model`'s kinematics) and `/scene` on channel `scene` (the
+    /// CoM, ZMPs, soles of `sole` (length, width) and support polygon in
+    /// `frames[0]`, the right foot; `frames[1]` is the left foot). Raises
+    /// `ValueError` for a frame the model lacks.
+    #[pyo3(signature = (model, joints, frames, sole, tf, scene, world="world"))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_3d(
+        &self,
+        py: Python<'_>,
+        model: PyRef<'_, PyModel>,
+        joints: Vec<(String, String)>,
+        frames: (String, String, String),
+        sole: (f64, f64),
+        tf: u16,
+        scene: u16,
+        world: &str,
+    ) -> PyResult<()> {
+        let model = model.shared();
+        let names = FrameNames {
+            world: world.to_owned(),
+            root: frames.2,
+            right: frames.0,
+            left: frames.1,
+            joints,
+        };
+        let builder = Frames3d::new(
+            model,
+            names,
+            sole,
+            (ChannelId::from_raw(tf), ChannelId::from_raw(scene)),
+        )
+        .map_err(PyValueError::new_err)?;
+        self.call(py, move |r| Job::Frames3d(Box::new(builder), r))?;
+        self.lock().frames = true;
+        Ok(())
+    }
+
+    /// Writes `/tf` and `/scene` (see `add_3d`) at controller time `t` [s]: the
+    /// robot at joint positions `q` (the model's order) with its root at
+    /// `root_position` (3) and `root_rotation` (3 x 3), the scene from the last
+    /// step of `ctrl`. Raises `ValueError` before `add_3d`, for a wrong shape or
+    /// a negative or non-finite time, and as `log` does.
+    fn log_frames(
+        &self,
+        py: Python<'_>,
+        ctrl: PyRef<'_, PyController>,
+        t: f64,
+        q: &Bound<'_, PyAny>,
+        root_position: &Bound<'_, PyAny>,
+        root_rotation: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let nq = self.joint_names.len();
+        let q = fixed(q, "q", &[nq])?;
+        let p = fixed(root_position, "root_position", &[3])?;
+        let r = match fixed(root_rotation, "root_rotation", &[3, 3]) {
+            Ok(r) => r,
+            Err(_) => fixed(root_rotation, "root_rotation", &[9])?,
+        };
+        self.frame(
+            py,
+            &ctrl,
+            t,
+            q,
+            std::array::from_fn(|k| p[k]),
+            std::array::from_fn(|k| r[k]),
+        )
     }
 
     /// Adds a channel of one's own, e.g. a Foxglove schema:
@@ -169,16 +365,14 @@ impl PyMcapLogger {
         schema: Vec<u8>,
         message_encoding: String,
     ) -> PyResult<u16> {
-        let encoding = Encoding {
-            schema_name: &schema_name,
-            schema_encoding: &schema_encoding,
-            schema: &schema,
-            message_encoding: &message_encoding,
+        let spec = ChannelSpec {
+            topic,
+            schema_name,
+            schema_encoding,
+            schema,
+            message_encoding,
         };
-        let id = self.with_log(py, |log| {
-            log.encoded_channel(&topic, encoding, &std::collections::BTreeMap::new())
-        })?;
-        Ok(id.raw())
+        self.call(py, |r| Job::Channel(spec, r))
     }
 
     /// Writes one message (already encoded) on a channel of `add_channel` at
@@ -186,9 +380,7 @@ impl PyMcapLogger {
     /// negative or non-finite time, or after `close()`.
     fn write(&self, py: Python<'_>, channel: u16, t: f64, data: Vec<u8>) -> PyResult<()> {
         let time = log_time("McapLogger.write", self.time_origin_ns, t).map_err(log_error)?;
-        self.with_log(py, |log| {
-            log.write(wbc_core::log::ChannelId::from_raw(channel), time, &data)
-        })
+        self.call(py, |r| Job::Write(channel, time, data, r))
     }
 
     /// Attaches a file to the log (e.g. the robot's URDF, `application/xml`),
@@ -201,7 +393,7 @@ impl PyMcapLogger {
         data: Vec<u8>,
     ) -> PyResult<()> {
         let time = self.time_origin_ns;
-        self.with_log(py, |log| log.attach(&name, &media_type, &data, time))
+        self.call(py, |r| Job::Attach(name, media_type, data, time, r))
     }
 
     /// Log time of controller time 0, in s since the Unix epoch.
@@ -216,14 +408,13 @@ impl PyMcapLogger {
         self.time_origin_ns
     }
 
-    /// Hands the data written so far to the operating system.
+    /// Hands the data logged so far to the operating system, once the writer
+    /// has written it. Does nothing after `close()`.
     fn flush(&self, py: Python<'_>) -> PyResult<()> {
-        py.detach(|| match &mut *self.lock() {
-            State::Created(log) => log.flush(),
-            State::Open(log) => log.flush(),
-            State::Closed => Ok(()),
-        })
-        .map_err(log_error)
+        if self.lock().writer.is_none() {
+            return Ok(());
+        }
+        self.call(py, Job::Flush)
     }
 
     /// Finishes the file (summary, indexes) and syncs it to the disk. Idempotent.
@@ -234,7 +425,7 @@ impl PyMcapLogger {
     /// Whether `close()` was called.
     #[getter]
     fn closed(&self) -> bool {
-        matches!(&*self.lock(), State::Closed)
+        self.lock().writer.is_none()
     }
 
     /// The file being written.

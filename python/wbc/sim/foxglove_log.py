@@ -142,6 +142,11 @@ class FoxgloveLog:
         )
         logger.attach(Path(urdf).name, "application/xml", text.encode())
         logger.write(robot, 0.0, json.dumps(self._description).encode())
+        # Without a live view the messages are built by the log's writer thread
+        # (wbc.McapLogger.add_3d: the same bytes); the live view needs them here.
+        self._compiled = live is None and hasattr(logger, "add_3d")
+        if self._compiled:
+            logger.add_3d(model, self.joints, frames, sole, self._tf, self._scene, world=WORLD)
 
     def _channel(self, topic: str, message: Any) -> int:
         schema = message.get_schema()
@@ -162,9 +167,13 @@ class FoxgloveLog:
         # Frames at k / rate: a fixed rate, not one that drifts to the next control step.
         while self._next <= t + 1e-9:
             self._next += 1.0 / self.rate
+        q = self.plant.q()
+        if self._compiled:
+            p, r = self.plant.frame_pose(self.root)
+            self.logger.log_frames(ctrl, t, q, p, r)
+            return
         ns = self.logger.start_time_ns + round(t * 1e9)
         stamp = self._fm.Timestamp(*divmod(ns, 10**9))
-        q = self.plant.q()
         tel = ctrl.telemetry()
         tf = self._transforms(q, stamp)
         scene = self._scene_update(q, tel, stamp)
