@@ -19,6 +19,7 @@ __all__ = [
     "McapLogger",
     "Model",
     "ModelError",
+    "MujocoLoop",
     "PlantFall",
     "ReducedPlant",
     "StepError",
@@ -852,3 +853,62 @@ def centre_of_pressure(forces: npt.ArrayLike, positions: npt.ArrayLike) -> _F64A
     [m]: their force-weighted mean in the positions' frame, ``None`` when no force acts.
     Negative or non-finite readings count as zero, as in the controller's estimate of
     each foot's ZMP. Raises ``ValueError`` for other shapes."""
+
+@final
+class MujocoLoop:
+    """The per-step work of ``wbc-sim``'s loop on a MuJoCo plant, in two calls
+    (:meth:`wbc.plant.Plant.compiled_loop` builds it, :mod:`wbc.sim.compiled_loop`
+    runs it): :meth:`control` before ``mj_step``, :meth:`after_step` after it. They do
+    what the Python loop does with the plant's, the log's and the trace's methods,
+    in the same order and with the same arithmetic.
+
+    ``data`` is the ``mujoco.MjData``; the joints are at ``qadr`` of ``qpos`` and
+    actuators ``act`` of ``ctrl`` (the controller's joint order), the FSRs at
+    ``fsr_adr`` of ``sensordata`` (left pads, then right); ``bodies`` are the right
+    foot, left foot and waist; ``foot`` and ``fall`` the monitors' cores with the fall
+    test's (ground height, minimum waist height, maximum tilt); ``joint_state`` as in
+    :func:`wbc.sim.run_experiment`, ``q0`` the first input in ``"command"`` mode.
+    ``logger`` and ``frames`` (rate, next due time, root body id) are the log and its
+    3D messages, ``trace`` whether to keep the trace's rows. Raises ``ValueError`` or
+    ``IndexError`` for what does not fit.
+    """
+
+    def __new__(
+        cls,
+        data: Any,
+        controller: Controller,
+        qadr: Sequence[int],
+        act: Sequence[int],
+        fsr_adr: Sequence[int],
+        bodies: tuple[int, int, int],
+        foot: FootEdgeCore,
+        fall: FallCore,
+        fall_limits: tuple[float, float, float],
+        joint_state: str,
+        q0: Sequence[float],
+        logger: McapLogger | None = None,
+        frames: tuple[float, float, int] | None = None,
+        trace: bool = True,
+    ) -> Self: ...
+    def control(self, t: float) -> None:
+        """The control half of the step at time ``t`` [s]: the controller's step on
+        the plant's joints and FSRs, the command into ``ctrl``, the log (and, when
+        due, its 3D messages), the trace's row. Raises what :meth:`Controller.step`
+        raises for a refused step (nothing else is then done) and what
+        :meth:`McapLogger.log` raises."""
+
+    def after_step(self) -> tuple[int, float, int, int] | None:
+        """The monitors after ``mj_step``: the foot-edge accounting, then the fall
+        test's hit as :meth:`FallCore.check` gives it, or ``None``."""
+
+    def rows(self) -> npt.NDArray[np.float64]:
+        """The trace's rows so far, shape (n, 29), as :meth:`Controller.trace_row`
+        writes them."""
+
+    def samples(self) -> npt.NDArray[np.float64]:
+        """The plant samples so far, shape (n, 18), as
+        :meth:`wbc.plant.Plant.right_foot_sample` gives them."""
+
+    @property
+    def next_frame(self) -> float | None:
+        """When the next 3D messages are due [s]; ``None`` without them."""

@@ -106,28 +106,38 @@ class FallDetector:
             data.xmat,
             contact.geom,
             contact.dist,
-            self.ground_height,
-            self.min_waist_height,
-            self.max_trunk_tilt,
+            *self.limits,
         )
-        if hit is None:
-            return None
+        return None if hit is None else self.event(hit, float(data.time))
+
+    @property
+    def core(self) -> FallCore:
+        """The compiled per-step test (for :class:`wbc._wbc.MujocoLoop`)."""
+        return self._core
+
+    @property
+    def limits(self) -> tuple[float, float, float]:
+        """Ground height, minimum waist height and maximum trunk tilt, as the test takes them."""
+        return (self.ground_height, self.min_waist_height, self.max_trunk_tilt)
+
+    def event(self, hit: tuple[int, float, int, int], time: float) -> FallEvent:
+        """The :class:`FallEvent` at ``time`` [s] of a hit of ``FallCore.check``."""
         kind, value, robot, world = hit
         if kind == 0:
-            return FallEvent(float(data.time), "simulation diverged (non-finite state)")
+            return FallEvent(time, "simulation diverged (non-finite state)")
         if kind == 1:
             return FallEvent(
-                float(data.time),
+                time,
                 f"waist height {value:.3f} m below {self.min_waist_height:.3f} m",
             )
         if kind == 2:
             return FallEvent(
-                float(data.time),
+                time,
                 f"trunk tilt {math.degrees(value):.1f} deg above "
                 f"{math.degrees(self.max_trunk_tilt):.1f} deg",
             )
         return FallEvent(
-            float(data.time),
+            time,
             f"contact of {self._geom_label(robot)} with {self._geom_label(world)}",
         )
 

@@ -124,6 +124,11 @@ class FootEdgeMonitor:
         self._core.reset()
 
     @property
+    def core(self) -> FootEdgeCore:
+        """The compiled per-step test and counts (for :class:`wbc._wbc.MujocoLoop`)."""
+        return self._core
+
+    @property
     def counts(self) -> FootEdgeCounts:
         """The events so far (a new :class:`FootEdgeCounts` each read)."""
         plate_contacts, edge_rotations, plate_time, edge_time = self._core.counts()

@@ -38,11 +38,12 @@ import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
 
+from ._wbc import MujocoLoop
 from .fall import FallDetector, FallEvent, tilt_of
 from .foot_events import FootEdgeMonitor
 from .robot import Robot, ServoGains, load
@@ -507,6 +508,51 @@ class Plant:
     def update_foot_events(self) -> None:
         """Feed :attr:`foot_events` the state after the last :meth:`step`."""
         self.foot_events.update(self.data, self.data.sensordata[self._fsr_adr])
+
+    def compiled_loop(
+        self,
+        ctrl: Any,
+        joint_state: str,
+        logger: Any = None,
+        frames: tuple[float, float, str] | None = None,
+        trace: bool = True,
+    ) -> MujocoLoop:
+        """The per-step work of the closed loop on this plant, compiled
+        (:class:`wbc._wbc.MujocoLoop`): ``control(t)`` before :meth:`step` does the
+        measurement, ``ctrl.step``, :meth:`set_command`, the log and the trace's row;
+        ``after_step()`` after it :meth:`update_foot_events` and the fall test.
+
+        Args:
+            ctrl: the :class:`wbc.Controller` (of this plant's joint order).
+            joint_state: ``"command"``, ``"measured"`` or ``"feedback"``.
+            logger: the :class:`wbc.McapLogger`, or ``None``.
+            frames: the 3D messages' rate [1/s], next due time [s] and root body.
+            trace: whether to keep the trace's rows.
+        """
+        right, left = self._feet_ids()
+        clock = None if frames is None else (frames[0], frames[1], self._body_id(frames[2]))
+        return MujocoLoop(
+            self.data,
+            ctrl,
+            [int(a) for a in self._qadr],
+            [int(a) for a in self._act],
+            [int(a) for a in self._fsr_adr.reshape(-1)],
+            (right, left, self._waist),
+            self.foot_events.core,
+            self.fall_detector.core,
+            self.fall_detector.limits,
+            joint_state,
+            self.q(),
+            logger,
+            clock,
+            trace,
+        )
+
+    def fall_of(self, hit: tuple[int, float, int, int]) -> FallEvent:
+        """The fall of a hit of ``MujocoLoop.after_step`` now, latched as :meth:`check_fall`'s."""
+        if self._fall is None:
+            self._fall = self.fall_detector.event(hit, self.time)
+        return self._fall
 
     def forward(self) -> None:
         """Recompute kinematics, contacts and sensors for the current state."""

@@ -55,6 +55,52 @@ impl PyController {
         (!c.is_empty()).then(|| vector(py, c).into_any())
     }
 
+    /// One step on values already checked: the command, or what `step` raises.
+    pub(crate) fn step_values(
+        &self,
+        py: Python<'_>,
+        q: &[f64],
+        measured: Option<&[f64]>,
+        f: &[f64],
+        t: f64,
+    ) -> PyResult<Vec<f64>> {
+        let result = py.detach(|| {
+            let mut inner = self.lock();
+            let inner = &mut *inner;
+            let m = measured.unwrap_or(q);
+            guarded(|| match inner.ctrl.step_with_measured(q, m, f, t) {
+                Ok(cmd) => {
+                    let cmd = cmd.to_vec();
+                    inner.last_q.clear();
+                    inner.last_q.extend_from_slice(q);
+                    let tel = *inner.ctrl.telemetry();
+                    match &mut inner.accepted {
+                        Some(kept) => **kept = tel,
+                        None => inner.accepted = Some(Box::new(tel)),
+                    }
+                    Ok(cmd)
+                }
+                Err(e) => Err(e.to_string()),
+            })
+        });
+        match result {
+            Ok(Ok(cmd)) => Ok(cmd),
+            Ok(Err(message)) => {
+                let inner = self.lock();
+                Err(step_error(py, message, Self::command_array(py, &inner)))
+            }
+            Err(panic) => {
+                let inner = self.lock();
+                Err(internal_error(py, panic, Self::command_array(py, &inner)))
+            }
+        }
+    }
+
+    /// How many joints the controller drives.
+    pub(crate) fn joint_count(&self) -> usize {
+        self.joint_names.len()
+    }
+
     fn set_reference(&self, request: ReferenceRequest) -> PyResult<()> {
         self.lock()
             .ctrl
@@ -169,13 +215,13 @@ fn telemetry_dict<'py>(
 }
 
 /// Entries of a trace row ([`trace_values`], `Controller.trace_row`).
-const TRACE_ROW_LEN: usize = 29;
+pub(crate) const TRACE_ROW_LEN: usize = 29;
 
 /// The fields the plots keep of `t`, flat, in this order: `t`, `com_desired`
 /// (3), `com` (3), `left_foot` (3), `left_foot_desired` (3), `zmp` (2),
 /// `zmp_measured` (2 x 2, row-major), `normal_force` (2), `in_contact` (2, 1.0
 /// or 0.0), `mx`, `my`, `support_margin`, `com_correction` (3).
-fn trace_values(t: &Telemetry) -> [f64; TRACE_ROW_LEN] {
+pub(crate) fn trace_values(t: &Telemetry) -> [f64; TRACE_ROW_LEN] {
     let m = &t.zmp_measured;
     let mut row = [0.0; TRACE_ROW_LEN];
     let values = std::iter::once(t.t)
@@ -338,33 +384,8 @@ impl PyController {
             }
             None => None,
         };
-        let result = py.detach(|| {
-            let mut inner = self.lock();
-            let inner = &mut *inner;
-            let m = measured.as_deref().unwrap_or(&q);
-            guarded(|| match inner.ctrl.step_with_measured(&q, m, &f, t) {
-                Ok(cmd) => {
-                    let cmd = cmd.to_vec();
-                    inner.last_q.clear();
-                    inner.last_q.extend_from_slice(&q);
-                    let tel = *inner.ctrl.telemetry();
-                    match &mut inner.accepted {
-                        Some(kept) => **kept = tel,
-                        None => inner.accepted = Some(Box::new(tel)),
-                    }
-                    Ok(cmd)
-                }
-                Err(e) => Err(e.to_string()),
-            })
-        });
-        match result {
-            Ok(Ok(cmd)) => Ok(PyArray1::from_vec(py, cmd)),
-            Ok(Err(message)) => Err(refuse(message)),
-            Err(panic) => {
-                let inner = self.lock();
-                Err(internal_error(py, panic, Self::command_array(py, &inner)))
-            }
-        }
+        self.step_values(py, &q, measured.as_deref(), &f, t)
+            .map(|cmd| PyArray1::from_vec(py, cmd))
     }
 
     /// The last safe command, shape `(nq,)`; None before the first accepted step.

@@ -11,6 +11,7 @@ mod log_writer;
 mod logger;
 mod model;
 mod monitors;
+mod mujoco_loop;
 mod plant;
 mod proto;
 mod task;
@@ -43,6 +44,7 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plant::PyPlantFall>()?;
     m.add_class::<monitors::PyFootEdgeCore>()?;
     m.add_class::<monitors::PyFallCore>()?;
+    m.add_class::<mujoco_loop::PyMujocoLoop>()?;
     m.add_function(wrap_pyfunction!(zmp::centre_of_pressure, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -5,6 +5,7 @@
 //! forbidden contacts). The Python classes hold the set-up and the API; the
 //! arithmetic here is theirs, in the same order, in f64.
 
+use numpy::ndarray::{ArrayView1, ArrayView2};
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
@@ -30,7 +31,7 @@ fn py_max(a: f64, b: f64) -> f64 {
 
 /// The active contacts' geom pairs and distances, checked against each other
 /// and against the number of geoms.
-fn contacts(
+pub(crate) fn contacts(
     geom: &PyReadonlyArray2<'_, i32>,
     dist: &PyReadonlyArray1<'_, f64>,
     ngeom: usize,
@@ -117,7 +118,7 @@ pub struct PyFootEdgeCore {
 }
 
 impl PyFootEdgeCore {
-    fn plates(&self, contacts: &[(usize, usize, f64)]) -> [bool; 2] {
+    pub(crate) fn plates(&self, contacts: &[(usize, usize, f64)]) -> [bool; 2] {
         let mut out = [false, false];
         for &(g1, g2, dist) in contacts {
             if dist > 0.0 {
@@ -149,29 +150,41 @@ impl PyFootEdgeCore {
                 f.shape()[1]
             )));
         }
+        let rows: Vec<Vec<f64>> = f.rows().into_iter().map(|r| r.to_vec()).collect();
+        Ok(self.edges_of([&rows[0], &rows[1]]))
+    }
+
+    /// The edge test of each foot's readings (one per pad).
+    pub(crate) fn edges_of(&self, loads: [&[f64]; 2]) -> [bool; 2] {
         let mut out = [false, false];
-        for (row, load) in f.rows().into_iter().enumerate() {
+        for (row, forces) in loads.into_iter().enumerate() {
             // The same rule as the robot's ZMP: negative or non-finite readings count as zero.
-            let positive: f64 = load.iter().filter(|&&x| x > 0.0).sum();
+            let positive: f64 = forces.iter().filter(|&&x| x > 0.0).sum();
             let loaded = positive >= self.min_load;
             if !loaded {
                 continue;
             }
-            let cop = match load.as_slice() {
-                Some(forces) => centre_of_pressure(forces, &self.pads[row]),
-                None => centre_of_pressure(&load.to_vec(), &self.pads[row]),
-            };
-            let Some([px, py]) = cop else {
+            let Some([px, py]) = centre_of_pressure(forces, &self.pads[row]) else {
                 continue;
             };
             let [lo_x, lo_y, hi_x, hi_y] = self.bounds[row];
             let m = py_min(py_min(py_min(px - lo_x, hi_x - px), py - lo_y), hi_y - py);
             out[row] = py_max(0.0, m) <= self.tolerance;
         }
-        Ok(out)
+        out
     }
 
-    fn account(&mut self, plates: [bool; 2], edges: [bool; 2]) {
+    /// The number of pads per foot.
+    pub(crate) fn pads_per_foot(&self) -> usize {
+        self.pads[0].len()
+    }
+
+    /// The number of geoms of the model.
+    pub(crate) fn ngeom(&self) -> usize {
+        self.robot.len()
+    }
+
+    pub(crate) fn account(&mut self, plates: [bool; 2], edges: [bool; 2]) {
         let (dt, debounce) = (self.dt, self.debounce);
         for row in 0..2 {
             let since = &mut self.since_off[row];
@@ -326,6 +339,55 @@ pub struct PyFallCore {
     allowed: Vec<bool>,
 }
 
+/// MuJoCo's qpos, qvel, xpos and xmat.
+pub(crate) type MjState<'a> = (
+    ArrayView1<'a, f64>,
+    ArrayView1<'a, f64>,
+    ArrayView2<'a, f64>,
+    ArrayView2<'a, f64>,
+);
+
+/// A fall test's hit: kind, value, robot geom, world geom (see `check`).
+pub(crate) type FallHit = (u8, f64, i64, i64);
+
+impl PyFallCore {
+    /// `check` on MuJoCo's arrays and (ground height, minimum waist height,
+    /// maximum tilt); the contacts are read only when the other tests pass.
+    pub(crate) fn test(
+        &self,
+        (qpos, qvel, xpos, xmat): MjState<'_>,
+        (ground_height, min_waist_height, max_trunk_tilt): (f64, f64, f64),
+        contacts: impl FnOnce() -> PyResult<Vec<(usize, usize, f64)>>,
+    ) -> PyResult<Option<FallHit>> {
+        let squares = qpos.iter().chain(qvel.iter()).fold(0.0, |s, v| s + v * v);
+        if !squares.is_finite() {
+            let sum = qpos.iter().sum::<f64>() + qvel.iter().sum::<f64>();
+            if !sum.is_finite() {
+                return Ok(Some((0, f64::NAN, -1, -1)));
+            }
+        }
+        let (Some(&z), Some(&zz)) = (xpos.get([self.waist, 2]), xmat.get([self.waist, 8])) else {
+            return Err(PyIndexError::new_err(format!(
+                "body {} out of xpos {:?} or xmat {:?}",
+                self.waist,
+                xpos.shape(),
+                xmat.shape()
+            )));
+        };
+        let height = z - ground_height;
+        if height < min_waist_height {
+            return Ok(Some((1, height, -1, -1)));
+        }
+        let tilt = py_min(1.0, py_max(-1.0, zz)).acos();
+        if tilt > max_trunk_tilt {
+            return Ok(Some((2, tilt, -1, -1)));
+        }
+        Ok(self
+            .first_forbidden(&contacts()?)
+            .map(|(r, w)| (3, f64::NAN, r as i64, w as i64)))
+    }
+}
+
 #[pymethods]
 impl PyFallCore {
     #[new]
@@ -357,35 +419,15 @@ impl PyFallCore {
         ground_height: f64,
         min_waist_height: f64,
         max_trunk_tilt: f64,
-    ) -> PyResult<Option<(u8, f64, i64, i64)>> {
-        let (qpos, qvel) = (qpos.as_array(), qvel.as_array());
-        let squares = qpos.iter().chain(qvel.iter()).fold(0.0, |s, v| s + v * v);
-        if !squares.is_finite() {
-            let sum = qpos.iter().sum::<f64>() + qvel.iter().sum::<f64>();
-            if !sum.is_finite() {
-                return Ok(Some((0, f64::NAN, -1, -1)));
-            }
-        }
-        let (xpos, xmat) = (xpos.as_array(), xmat.as_array());
-        let (Some(&z), Some(&zz)) = (xpos.get([self.waist, 2]), xmat.get([self.waist, 8])) else {
-            return Err(PyIndexError::new_err(format!(
-                "body {} out of xpos {:?} or xmat {:?}",
-                self.waist,
-                xpos.shape(),
-                xmat.shape()
-            )));
-        };
-        let height = z - ground_height;
-        if height < min_waist_height {
-            return Ok(Some((1, height, -1, -1)));
-        }
-        let tilt = py_min(1.0, py_max(-1.0, zz)).acos();
-        if tilt > max_trunk_tilt {
-            return Ok(Some((2, tilt, -1, -1)));
-        }
-        Ok(self
-            .first_forbidden(&contacts(&geom, &dist, self.robot.len())?)
-            .map(|(r, w)| (3, f64::NAN, r as i64, w as i64)))
+    ) -> PyResult<Option<FallHit>> {
+        let limits = (ground_height, min_waist_height, max_trunk_tilt);
+        let state = (
+            qpos.as_array(),
+            qvel.as_array(),
+            xpos.as_array(),
+            xmat.as_array(),
+        );
+        self.test(state, limits, || contacts(&geom, &dist, self.robot.len()))
     }
 
     /// The first active contact (robot geom, world geom) not allowed, or `None`.

@@ -17,6 +17,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..plants import FallReport, FootEdgeEvents, PlantProtocol
+from .compiled_loop import compiled_kernel, compiled_loop
 
 
 @dataclass
@@ -107,10 +108,14 @@ def closed_loop(
 ) -> LoopState:
     """Run up to ``n_steps`` periods, the reference starting at period ``n_settle``.
 
-    ``state`` is updated as the loop goes, so that an interrupted loop leaves it
+    A plant with compiled per-step work runs it (:mod:`wbc.sim.compiled_loop`)
+    when the run allows, with the same results. ``state`` is updated as the loop goes, so that an interrupted loop leaves it
     as far as it got; a ``KeyboardInterrupt`` sets ``state.interrupted`` and ends
     the loop. Returns ``state``.
     """
+    kernel = compiled_kernel(plant, ctrl, parts)
+    if kernel is not None:
+        return compiled_loop(plant, kernel, ctrl, parts, n_steps, n_settle, state)
     events = plant.update_foot_events if isinstance(plant, FootEdgeEvents) else None
     p = parts
     # What the loop calls, looked up once.

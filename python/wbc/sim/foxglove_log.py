@@ -182,6 +182,18 @@ class FoxgloveLog:
         if self.live is not None:
             self._publish(t, ns, tf, scene, tel)
 
+    def compiled_parts(self) -> tuple[Any, tuple[float, float, str]] | None:
+        """The :class:`wbc.McapLogger` and the 3D messages' clock (rate, next due
+        time, root body) for a compiled loop (``wbc._wbc.MujocoLoop``) to write them
+        as :meth:`log` does; ``None`` when they are built here (a live view)."""
+        if not self._compiled:
+            return None
+        return self.logger, (self.rate, self._next, self.root)
+
+    def set_next_frame(self, t: float) -> None:
+        """When the next 3D messages are due [s], after a compiled loop wrote some."""
+        self._next = float(t)
+
     def _publish(self, t: float, ns: int, tf: Any, scene: Any, tel: Any) -> None:
         live = self.live
         live.send(TF_TOPIC, tf.get_schema(), tf.encode(), ns)

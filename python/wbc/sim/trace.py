@@ -75,6 +75,8 @@ class Trace:
         # its row self._row.
         self._chunks: list[np.ndarray] = []
         self._row = self.CHUNK
+        # Filled by extend_rows: the chunks and samples are its blocks.
+        self._blocks = False
 
     def _plant(self, plant: PlantProtocol) -> None:
         """Keep the plant's fields of one step (see :meth:`append`)."""
@@ -118,8 +120,8 @@ class Trace:
         :meth:`append` of ``ctrl.telemetry()`` would. A trace is filled by one
         of the two methods only.
         """
-        if self._data["t"]:
-            raise ValueError("this trace is filled by append")
+        if self._data["t"] or self._blocks:
+            raise ValueError("this trace is filled by append or extend_rows")
         row = self._row
         if row == self.CHUNK:
             if not self._chunks:
@@ -130,9 +132,29 @@ class Trace:
         self._row = row + 1
         self._plant(plant)
 
+    def extend_rows(self, rows: np.ndarray, samples: np.ndarray, plant: PlantProtocol) -> None:
+        """Many steps of :meth:`append_from` at once: ``rows`` (n, 29) as
+        ``Controller.trace_row`` writes them, ``samples`` (n, 18) as the plant's
+        ``right_foot_sample`` gives them (``wbc._wbc.MujocoLoop``). A trace is
+        filled by this method or by one of the others."""
+        if self._data["t"] or (self._chunks and not self._blocks):
+            raise ValueError("this trace is filled by append or append_from")
+        rows = np.ascontiguousarray(rows, dtype=float).reshape(-1, self.ROW_LEN)
+        samples = np.ascontiguousarray(samples, dtype=float).reshape(-1, 18)
+        if len(rows) != len(samples):
+            raise ValueError(f"{len(rows)} rows but {len(samples)} samples")
+        if not self._blocks:
+            self._first(plant)
+            if self._views is None:
+                raise ValueError("the plant has no right_foot_sample and right_foot_views")
+            self._blocks = True
+        self._chunks.append(rows)
+        self._samples.append(samples)
+        self._row = len(rows)
+
     def __len__(self) -> int:
         if self._chunks:
-            return (len(self._chunks) - 1) * self.CHUNK + self._row
+            return sum(len(c) for c in self._chunks[:-1]) + self._row
         return len(self._data["t"])
 
     def arrays(self) -> dict[str, np.ndarray]:
@@ -148,6 +170,9 @@ class Trace:
                 out[k] = np.ascontiguousarray(field).reshape((n, *shape))
                 col += size
         if self._views is not None:
-            samples = np.array(self._samples, dtype=float).reshape(-1, 18)
+            if self._blocks:
+                samples = np.concatenate(self._samples or [np.empty((0, 18))])
+            else:
+                samples = np.array(self._samples, dtype=float).reshape(-1, 18)
             out["com_plant"], out["left_foot_plant"] = self._views(samples)
         return out
