@@ -56,6 +56,8 @@ pub(crate) enum Job {
     Attach(String, String, Vec<u8>, u64, Reply<()>),
     Flush(Reply<()>),
     Finish(Reply<()>),
+    /// Steps and frames queued together: one wake-up of the writer for many.
+    Batch(Vec<Job>),
     /// A job that panics, to test that no panic escapes the writer.
     #[cfg(test)]
     Panic,
@@ -178,30 +180,38 @@ fn run(mut log: Log, rx: &Receiver<Job>, failed: &AtomicBool, failure: &Mutex<Op
         }
         failed.store(true, Ordering::Release);
     };
+    let mut finished = false;
     while let Ok(job) = rx.recv() {
-        let finish = matches!(job, Job::Finish(_));
-        if failed.load(Ordering::Acquire) {
-            // Still answer, so that no caller waits forever.
-            let f = failure.lock().unwrap_or_else(|e| e.into_inner()).clone();
-            if let Some(f) = f {
-                reply_failure(job, f);
+        let jobs = match job {
+            Job::Batch(jobs) => jobs,
+            job => vec![job],
+        };
+        for job in jobs {
+            finished = matches!(job, Job::Finish(_));
+            if failed.load(Ordering::Acquire) {
+                // Still answer, so that no caller waits forever.
+                let f = failure.lock().unwrap_or_else(|e| e.into_inner()).clone();
+                if let Some(f) = f {
+                    reply_failure(job, f);
+                }
+                if finished {
+                    let _ = log.mcap().map(McapLog::finish);
+                }
+            } else {
+                match guarded(|| handle(&mut log, &mut frames, job)) {
+                    Ok(Ok(())) => {}
+                    Ok(Err(f)) => fail(f),
+                    Err(panic) => fail(Failure {
+                        message: panic,
+                        os: false,
+                    }),
+                }
             }
-            if finish {
-                let _ = log.mcap().map(McapLog::finish);
+            if finished {
                 break;
             }
-            continue;
         }
-        let outcome = guarded(|| handle(&mut log, &mut frames, job));
-        match outcome {
-            Ok(Ok(())) => {}
-            Ok(Err(f)) => fail(f),
-            Err(panic) => fail(Failure {
-                message: panic,
-                os: false,
-            }),
-        }
-        if finish {
+        if finished {
             break;
         }
     }
@@ -216,7 +226,7 @@ fn reply_failure(job: Job, f: Failure) {
         Job::Open(.., r) | Job::Frames3d(_, r) | Job::Write(.., r) => drop(r.send(Err(f))),
         Job::Attach(.., r) | Job::Flush(r) | Job::Finish(r) => drop(r.send(Err(f))),
         Job::Channel(_, r) => drop(r.send(Err(f))),
-        Job::Step(_) | Job::Frame(_) => {}
+        Job::Step(_) | Job::Frame(_) | Job::Batch(_) => {}
         #[cfg(test)]
         Job::Panic => {}
     }
@@ -285,6 +295,9 @@ fn handle(log: &mut Log, frames: &mut Option<Frames3d>, job: Job) -> Result<(), 
             let result = log.mcap().and_then(McapLog::flush);
             answer(reply, result.map_err(Failure::from))
         }
+        Job::Batch(jobs) => jobs
+            .into_iter()
+            .try_for_each(|job| handle(log, frames, job)),
         #[cfg(test)]
         Job::Panic => panic!("a test's panic"),
         Job::Finish(reply) => {

@@ -23,6 +23,23 @@ struct Front {
     tasks: Option<Vec<String>>,
     /// Whether the 3D messages are set up (`add_3d`).
     frames: bool,
+    /// Steps and frames not yet handed to the writer, sent `batch` at a time.
+    pending: Vec<Job>,
+    batch: usize,
+}
+
+impl Front {
+    /// Hands the pending steps and frames to the writer (waiting when its queue
+    /// is full; the callers run without the GIL); false when it is gone.
+    fn send_pending(&mut self) -> bool {
+        if self.pending.is_empty() {
+            return true;
+        }
+        let jobs = std::mem::replace(&mut self.pending, Vec::with_capacity(self.batch));
+        self.writer
+            .as_ref()
+            .is_some_and(|w| w.send(Job::Batch(jobs)))
+    }
 }
 
 /// An MCAP log of a controller run (Foxglove opens it), one message per channel
@@ -45,6 +62,9 @@ pub struct PyMcapLogger {
     /// Log time of controller time 0, ns since the Unix epoch.
     time_origin_ns: u64,
 }
+
+/// Steps handed to the writer thread at once.
+const BATCH: usize = 32;
 
 fn raise(f: Failure) -> PyErr {
     if f.os {
@@ -91,26 +111,32 @@ impl PyMcapLogger {
         py: Python<'_>,
         make: impl FnOnce(crate::log_writer::Reply<T>) -> Job + Send,
     ) -> PyResult<T> {
-        self.with_writer(py, |front| match &front.writer {
-            Some(w) => w.call(make).map_err(raise),
-            None => Err(closed()),
+        self.with_writer(py, |front| {
+            front.send_pending();
+            match &front.writer {
+                Some(w) => w.call(make).map_err(raise),
+                None => Err(closed()),
+            }
         })
     }
 
-    /// Queues an asynchronous job, waiting when the queue is full (the callers
-    /// run without the GIL).
-    fn queue(front: &Front, job: Job) -> PyResult<()> {
-        let w = front.writer.as_ref().ok_or_else(closed)?;
-        if w.send(job) {
-            Ok(())
-        } else {
-            Err(w.failure().map_or_else(closed, raise))
+    /// Queues an asynchronous job, handed over with the batch it completes.
+    fn queue(front: &mut Front, job: Job) -> PyResult<()> {
+        front.pending.push(job);
+        if front.pending.len() < front.batch || front.send_pending() {
+            return Ok(());
         }
+        let failure = front.writer.as_ref().and_then(Writer::failure);
+        Err(failure.map_or_else(closed, raise))
     }
 
     fn do_close(&self, py: Python<'_>) -> PyResult<()> {
         py.detach(|| {
-            let writer = self.lock().writer.take();
+            let writer = {
+                let mut front = self.lock();
+                front.send_pending();
+                front.writer.take()
+            };
             match writer {
                 Some(mut w) => w.finish().map_err(raise),
                 None => Ok(()),
@@ -118,12 +144,14 @@ impl PyMcapLogger {
         })
     }
 
-    /// The controller's last accepted step, checked against this log.
+    /// The controller's last accepted step, checked against this log and the
+    /// stack it was opened with; the stack's task names when it is not open yet.
     fn step_record(
         &self,
         ctrl: &PyController,
         t: Option<f64>,
-    ) -> PyResult<(StepRecord, Vec<String>)> {
+        opened: Option<&[String]>,
+    ) -> PyResult<(StepRecord, Option<Vec<String>>)> {
         let inner = ctrl.lock();
         let c = &inner.ctrl;
         let command = c.command();
@@ -146,7 +174,22 @@ impl PyMcapLogger {
                 }));
             }
         }
-        let names = c.stack().task_names().map(str::to_owned).collect();
+        let current = || {
+            c.stack()
+                .task_names()
+                .map(str::to_owned)
+                .collect::<Vec<_>>()
+        };
+        let names = match opened {
+            Some(tasks) if tasks.iter().map(String::as_str).eq(c.stack().task_names()) => None,
+            Some(tasks) => {
+                return Err(PyValueError::new_err(format!(
+                    "the controller's stack {:?} is not the one this log was opened with {tasks:?}",
+                    current()
+                )))
+            }
+            None => Some(current()),
+        };
         let record = StepRecord {
             t,
             q: inner.last_q.clone(),
@@ -164,18 +207,17 @@ impl PyMcapLogger {
         t: Option<f64>,
     ) -> PyResult<()> {
         self.with_writer(py, |front| {
-            let (record, current) = self.step_record(ctrl, t)?;
-            match &front.tasks {
-                Some(tasks) if *tasks != current => {
-                    return Err(PyValueError::new_err(format!(
-                        "the controller's stack {current:?} is not the one this log was opened with {tasks:?}"
-                    )))
-                }
-                Some(_) => {}
-                None => {
+            let (record, names) = self.step_record(ctrl, t, front.tasks.as_deref())?;
+            if let Some(current) = names {
+                {
                     let w = front.writer.as_ref().ok_or_else(closed)?;
                     let opened = w.call(|r| {
-                        Job::Open(self.joint_names.clone(), current.clone(), self.time_origin_ns, r)
+                        Job::Open(
+                            self.joint_names.clone(),
+                            current.clone(),
+                            self.time_origin_ns,
+                            r,
+                        )
                     });
                     if let Err(f) = opened {
                         if let Some(mut w) = front.writer.take() {
@@ -257,7 +299,9 @@ impl PyMcapLogger {
             )));
         }
         let log = py.detach(|| McapLog::create(&path)).map_err(log_error)?;
-        let writer = Writer::start(log, queue).map_err(|e| {
+        // Steps go to the writer in batches of up to BATCH, `queue` steps in all.
+        let batch = queue.min(BATCH);
+        let writer = Writer::start(log, queue / batch).map_err(|e| {
             PyOSError::new_err(format!("log file {}: writer thread: {e}", path.display()))
         })?;
         Ok(PyMcapLogger {
@@ -265,6 +309,8 @@ impl PyMcapLogger {
                 writer: Some(writer),
                 tasks: None,
                 frames: false,
+                pending: Vec::with_capacity(batch),
+                batch,
             }),
             path,
             joint_names,
