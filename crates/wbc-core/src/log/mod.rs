@@ -50,6 +50,7 @@
 mod controller_step;
 mod mcap_writer;
 mod messages;
+mod number;
 mod recover;
 pub mod schemas;
 

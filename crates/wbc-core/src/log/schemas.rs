@@ -23,6 +23,7 @@ use std::path::Path;
 use serde_json::{json, Value};
 
 use super::messages::{self, schema_of};
+use super::number::push_num;
 use super::{ChannelId, LogError, LogOptions, McapLog};
 
 /// Topic of the joint positions and commands.
@@ -119,17 +120,6 @@ fn push_json_string(s: &mut String, value: &str) {
         }
     }
     s.push('"');
-}
-
-/// Appends a number; `null` when it is not finite.
-fn push_num(s: &mut String, v: f64) {
-    if v.is_finite() {
-        // Debug prints the shortest representation that reads back exactly,
-        // with an exponent for very large or small values: valid JSON.
-        let _ = write!(s, "{v:?}");
-    } else {
-        s.push_str("null");
-    }
 }
 
 fn push_array(s: &mut String, values: &[f64]) {
