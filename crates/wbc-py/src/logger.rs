@@ -28,6 +28,14 @@ struct Front {
     batch: usize,
 }
 
+impl Drop for Front {
+    fn drop(&mut self) {
+        // A logger dropped without close: its writer (dropped next) finishes
+        // the file with every step.
+        self.send_pending();
+    }
+}
+
 impl Front {
     /// Hands the pending steps and frames to the writer (waiting when its queue
     /// is full; the callers run without the GIL); false when it is gone.
