@@ -554,8 +554,8 @@ class McapLogger:
         order). Log times are ``start_time`` [s since the Unix epoch; the wall clock
         now when ``None``] plus the controller time, so Foxglove shows the run at the
         date it ran. A thread of the logger's own encodes and writes the file; the
-        steps :meth:`log` hands it wait in a queue of at most ``queue`` jobs, beyond
-        which :meth:`log` waits for it. Raises ``OSError`` when the file cannot be
+        steps :meth:`log` hands it (32 at a time) wait in a queue of about ``queue``
+        steps at most, beyond which :meth:`log` waits for it. Raises ``OSError`` when the file cannot be
         created, ``ValueError`` for a negative or non-finite ``start_time`` or a
         ``queue`` of 0."""
 

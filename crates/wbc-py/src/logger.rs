@@ -55,8 +55,8 @@ impl Front {
 /// `/task_errors`, `/margins`. JSON messages with JSON schemas.
 ///
 /// A thread of its own encodes, compresses and writes the file: `log` copies
-/// the step into a bounded queue and returns (waiting only when the queue is
-/// full). An error of that thread is raised by the next call, naming the file.
+/// the step into a bounded queue (`queue` steps, handed over 32 at a time) and
+/// returns, waiting only when the queue is full. An error of that thread is raised by the next call, naming the file.
 ///
 /// `close()` (or leaving a `with` block, or dropping the logger) writes the
 /// summary. Data is flushed to the file in complete chunks every 100 ms of log
