@@ -176,10 +176,13 @@ impl Hierarchy {
         let lambda2 = self.damping * self.damping;
         let mut normal = Matrix6::identity();
         let mut rhs = Vector6::zeros();
+        // Symmetric (each product is the same either way round): one triangle.
         for a in 0..k {
-            for b in 0..k {
+            for b in a..k {
                 let v: f64 = (0..m).map(|l| coef[(l, a)] * coef[(l, b)]).sum();
-                normal[(a, b)] = v + if a == b { lambda2 } else { 0.0 };
+                let v = v + if a == b { lambda2 } else { 0.0 };
+                normal[(a, b)] = v;
+                normal[(b, a)] = v;
             }
             rhs[a] = (0..m).map(|l| coef[(l, a)] * res[l]).sum();
         }
