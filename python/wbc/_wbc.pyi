@@ -19,6 +19,7 @@ __all__ = [
     "McapLogger",
     "Model",
     "ModelError",
+    "MujocoLoop",
     "PlantFall",
     "ReducedPlant",
     "StepError",
@@ -547,18 +548,57 @@ class McapLogger:
         path: str | os.PathLike[str],
         joint_names: Sequence[str],
         start_time: float | None = None,
+        queue: int = 1024,
     ) -> Self:
         """Creates (or truncates) ``path`` for a controller of these joints (model
         order). Log times are ``start_time`` [s since the Unix epoch; the wall clock
         now when ``None``] plus the controller time, so Foxglove shows the run at the
-        date it ran. Raises ``OSError`` when the file cannot be created, ``ValueError``
-        for a negative or non-finite ``start_time``."""
+        date it ran. A thread of the logger's own encodes and writes the file; the
+        steps :meth:`log` hands it wait in a queue of at most ``queue`` jobs, beyond
+        which :meth:`log` waits for it. Raises ``OSError`` when the file cannot be
+        created, ``ValueError`` for a negative or non-finite ``start_time`` or a
+        ``queue`` of 0."""
 
     def log(self, ctrl: Controller, t: float | None = None) -> None:
-        """Writes the last step of ``ctrl`` at time ``t`` [s] (the step's own when
-        ``None``). The task layout is fixed at the first call. Raises ``ValueError``
-        before the controller's first accepted step, for another joint or task
-        layout, after ``close()``, or for a negative or non-finite time."""
+        """Hands the last step of ``ctrl`` at time ``t`` [s] (the step's own when
+        ``None``) to the writer thread and returns. The task layout is fixed at the
+        first call. Raises ``ValueError`` before the controller's first accepted
+        step, for another joint or task layout, after ``close()``, or for a negative
+        or non-finite time; ``OSError`` naming the file when the writer thread could
+        not write it (this step's data or an earlier one's)."""
+
+    def add_3d(
+        self,
+        model: Model,
+        joints: Sequence[tuple[str, str]],
+        frames: tuple[str, str, str],
+        sole: tuple[float, float],
+        tf: int,
+        scene: int,
+        world: str = "world",
+    ) -> None:
+        """Sets up Foxglove's 3D messages of :meth:`log_frames`, the bytes
+        :class:`wbc.sim.foxglove_log.FoxgloveLog` builds with the Foxglove SDK: ``/tf``
+        on channel ``tf`` (``world`` to the root ``frames[2]``, then each ``(parent,
+        child)`` of ``joints`` from ``model``'s kinematics) and ``/scene`` on channel
+        ``scene`` (CoM, ZMPs, the soles of ``sole`` (length, width) and the support
+        polygon in the right foot's frame ``frames[0]``; ``frames[1]`` is the left
+        foot). Raises ``ValueError`` for a frame ``model`` lacks."""
+
+    def log_frames(
+        self,
+        ctrl: Controller,
+        t: float,
+        q: npt.ArrayLike,
+        root_position: npt.ArrayLike,
+        root_rotation: npt.ArrayLike,
+    ) -> None:
+        """Hands ``/tf`` and ``/scene`` (see :meth:`add_3d`) at controller time ``t``
+        [s] to the writer thread: the robot at joint positions ``q`` (model order)
+        with its root at ``root_position`` (3,) and ``root_rotation`` (3, 3), the
+        scene of the last step of ``ctrl``. Raises ``ValueError`` before
+        :meth:`add_3d`, for a wrong shape, a non-finite entry or time, and as
+        :meth:`log` does."""
 
     def add_channel(
         self,
@@ -590,7 +630,8 @@ class McapLogger:
         """Log time of controller time 0 [ns since the Unix epoch], exact."""
 
     def flush(self) -> None:
-        """Hands the data written so far to the operating system."""
+        """Hands the data logged so far to the operating system, once the writer
+        thread has written it; raises the writer's ``OSError`` if it failed."""
 
     def close(self) -> None:
         """Finishes the file (summary, indexes) and syncs it. Idempotent."""
@@ -812,3 +853,62 @@ def centre_of_pressure(forces: npt.ArrayLike, positions: npt.ArrayLike) -> _F64A
     [m]: their force-weighted mean in the positions' frame, ``None`` when no force acts.
     Negative or non-finite readings count as zero, as in the controller's estimate of
     each foot's ZMP. Raises ``ValueError`` for other shapes."""
+
+@final
+class MujocoLoop:
+    """The per-step work of ``wbc-sim``'s loop on a MuJoCo plant, in two calls
+    (:meth:`wbc.plant.Plant.compiled_loop` builds it, :mod:`wbc.sim.compiled_loop`
+    runs it): :meth:`control` before ``mj_step``, :meth:`after_step` after it. They do
+    what the Python loop does with the plant's, the log's and the trace's methods,
+    in the same order and with the same arithmetic.
+
+    ``data`` is the ``mujoco.MjData``; the joints are at ``qadr`` of ``qpos`` and
+    actuators ``act`` of ``ctrl`` (the controller's joint order), the FSRs at
+    ``fsr_adr`` of ``sensordata`` (left pads, then right); ``bodies`` are the right
+    foot, left foot and waist; ``foot`` and ``fall`` the monitors' cores with the fall
+    test's (ground height, minimum waist height, maximum tilt); ``joint_state`` as in
+    :func:`wbc.sim.run_experiment`, ``q0`` the first input in ``"command"`` mode.
+    ``logger`` and ``frames`` (rate, next due time, root body id) are the log and its
+    3D messages, ``trace`` whether to keep the trace's rows. Raises ``ValueError`` or
+    ``IndexError`` for what does not fit.
+    """
+
+    def __new__(
+        cls,
+        data: Any,
+        controller: Controller,
+        qadr: Sequence[int],
+        act: Sequence[int],
+        fsr_adr: Sequence[int],
+        bodies: tuple[int, int, int],
+        foot: FootEdgeCore,
+        fall: FallCore,
+        fall_limits: tuple[float, float, float],
+        joint_state: str,
+        q0: Sequence[float],
+        logger: McapLogger | None = None,
+        frames: tuple[float, float, int] | None = None,
+        trace: bool = True,
+    ) -> Self: ...
+    def control(self, t: float) -> None:
+        """The control half of the step at time ``t`` [s]: the controller's step on
+        the plant's joints and FSRs, the command into ``ctrl``, the log (and, when
+        due, its 3D messages), the trace's row. Raises what :meth:`Controller.step`
+        raises for a refused step (nothing else is then done) and what
+        :meth:`McapLogger.log` raises."""
+
+    def after_step(self) -> tuple[int, float, int, int] | None:
+        """The monitors after ``mj_step``: the foot-edge accounting, then the fall
+        test's hit as :meth:`FallCore.check` gives it, or ``None``."""
+
+    def rows(self) -> npt.NDArray[np.float64]:
+        """The trace's rows so far, shape (n, 29), as :meth:`Controller.trace_row`
+        writes them."""
+
+    def samples(self) -> npt.NDArray[np.float64]:
+        """The plant samples so far, shape (n, 18), as
+        :meth:`wbc.plant.Plant.right_foot_sample` gives them."""
+
+    @property
+    def next_frame(self) -> float | None:
+        """When the next 3D messages are due [s]; ``None`` without them."""
