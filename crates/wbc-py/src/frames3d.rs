@@ -10,9 +10,14 @@ use std::sync::Arc;
 
 use wbc_core::kinematics::{forward_kinematics, frame_placement};
 use wbc_core::log::ChannelId;
-use wbc_core::{Data, FrameId, KinematicsError, Model, Telemetry};
+use wbc_core::{Data, FrameId, Model, Telemetry};
 
-use crate::proto::{boolean, double, doubles, message, string, uint};
+use foxglove::messages::{
+    line_primitive, Color, FrameTransform, FrameTransforms, LinePrimitive, Point3, Pose,
+    Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, Vector3,
+};
+use foxglove::Encode;
+use wbc_core::stabilizer::SupportPolygon;
 
 /// What the 3D messages of one log instant are made of.
 pub(crate) struct FrameInput {
@@ -91,112 +96,129 @@ impl Frames3d {
     }
 
     /// The encoded `foxglove.FrameTransforms` and `foxglove.SceneUpdate`.
-    pub(crate) fn encode(&mut self, x: &FrameInput) -> Result<(Vec<u8>, Vec<u8>), KinematicsError> {
-        forward_kinematics(&self.model, &mut self.data, &x.q)?;
-        let stamp = (x.stamp_ns / 1_000_000_000, x.stamp_ns % 1_000_000_000);
-        let mut tf = Vec::with_capacity(4096);
+    pub(crate) fn encode(&mut self, x: &FrameInput) -> Result<(Vec<u8>, Vec<u8>), String> {
+        forward_kinematics(&self.model, &mut self.data, &x.q).map_err(|e| e.to_string())?;
+        // Seconds as the schema's uint32 (it lasts until 2106).
+        let sec = u32::try_from(x.stamp_ns / 1_000_000_000).unwrap_or(u32::MAX);
+        let stamp = Timestamp::new(sec, (x.stamp_ns % 1_000_000_000) as u32);
         let (p, r) = &x.root;
-        transform(&mut tf, stamp, (&self.world, &self.root), p, r);
+        let mut transforms = vec![transform(stamp, (&self.world, &self.root), p, r)];
         for (parent, child, pi, ci) in &self.joints {
             let (p, r) = placement(&self.data, *ci, *pi);
-            transform(&mut tf, stamp, (parent, child), &p, &r);
+            transforms.push(transform(stamp, (parent, child), &p, &r));
         }
         let left = placement(&self.data, self.left, self.right.1);
         let scene = self.scene(stamp, left, &x.tel);
-        Ok((tf, scene))
+        Ok((encoded(&FrameTransforms { transforms })?, encoded(&scene)?))
     }
 
-    fn scene(&self, stamp: (u64, u64), left: ([f64; 3], [f64; 9]), tel: &Telemetry) -> Vec<u8> {
+    fn scene(&self, stamp: Timestamp, left: ([f64; 3], [f64; 9]), tel: &Telemetry) -> SceneUpdate {
         let (length, width) = self.sole;
         let identity = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
         let right = sole_corners(&[0.0; 3], &identity, length, width);
         let left = sole_corners(&left.0, &left.1, length, width);
         let [cl, cr] = tel.in_contact;
-        let mut lines: Vec<(Vec<[f64; 3]>, Rgba, f64)> = vec![
-            (left.to_vec(), if cl { ON } else { OFF }, 2.0),
-            (right.to_vec(), if cr { ON } else { OFF }, 2.0),
+        let mut lines = vec![
+            line(&left, if cl { ON } else { OFF }, 2.0),
+            line(&right, if cr { ON } else { OFF }, 2.0),
         ];
         let mut touching = Vec::new();
         for (corners, down) in [(&left, cl), (&right, cr)] {
             if down {
-                touching.extend(corners.iter().map(|c| (c[0], c[1])));
+                touching.extend(corners.iter().map(|c| nalgebra::Vector2::new(c[0], c[1])));
             }
         }
         if !touching.is_empty() {
-            let hull = convex_hull(touching);
-            lines.push((
-                hull.iter().map(|&(x, y)| [x, y, 0.0]).collect(),
-                SUPPORT,
-                3.0,
-            ));
+            let hull = SupportPolygon::from_points(&touching);
+            let points: Vec<[f64; 3]> = hull.vertices().iter().map(|v| [v.x, v.y, 0.0]).collect();
+            lines.push(line(&points, SUPPORT, 3.0));
         }
         let orange = |a| [1.0, 0.5, 0.0, a];
         let red = |a| [0.9, 0.1, 0.1, a];
         let com = tel.com;
         let mut spheres = vec![
-            (com, 0.02, orange(1.0)),
-            (tel.com_desired, 0.012, orange(0.4)),
-            ([com[0], com[1], 0.0], 0.008, orange(0.6)),
+            sphere(com, 0.02, orange(1.0)),
+            sphere(tel.com_desired, 0.012, orange(0.4)),
+            sphere([com[0], com[1], 0.0], 0.008, orange(0.6)),
         ];
         let zmp = [tel.zmp[0], tel.zmp[1], 0.0];
         if zmp.iter().all(|v| v.is_finite()) {
-            spheres.push((zmp, 0.01, red(1.0)));
+            spheres.push(sphere(zmp, 0.01, red(1.0)));
         }
         if let Some(d) = desired_zmp(tel) {
-            spheres.push((d, 0.01, red(0.4)));
+            spheres.push(sphere(d, 0.01, red(0.4)));
         }
-        let mut out = Vec::with_capacity(2048);
-        message(&mut out, 2, |e| {
-            timestamp(e, 1, stamp);
-            string(e, 2, &self.right.0);
-            string(e, 3, "balance");
-            boolean(e, 5, true);
-            for (p, size, color) in &spheres {
-                message(e, 9, |s| {
-                    message(s, 1, |pose| message(pose, 1, |v| doubles(v, p)));
-                    message(s, 2, |v| doubles(v, &[*size; 3]));
-                    message(s, 3, |c| doubles(c, color));
-                });
-            }
-            for (points, color, thickness) in &lines {
-                message(e, 11, |l| {
-                    uint(l, 1, 1); // LineLoop
-                    double(l, 3, *thickness);
-                    boolean(l, 4, true);
-                    for p in points {
-                        message(l, 5, |v| doubles(v, p));
-                    }
-                    message(l, 6, |c| doubles(c, color));
-                });
-            }
-        });
-        out
+        SceneUpdate {
+            deletions: Vec::new(),
+            entities: vec![SceneEntity {
+                timestamp: Some(stamp),
+                frame_id: self.right.0.clone(),
+                id: "balance".into(),
+                frame_locked: true,
+                spheres,
+                lines,
+                ..Default::default()
+            }],
+        }
     }
 }
 
-fn timestamp(buf: &mut Vec<u8>, field: u32, (sec, nsec): (u64, u64)) {
-    message(buf, field, |t| {
-        uint(t, 1, sec);
-        uint(t, 2, nsec);
-    });
+/// A message's protobuf bytes (the Foxglove SDK's own encoding).
+fn encoded(m: &impl Encode<Error = impl std::fmt::Display>) -> Result<Vec<u8>, String> {
+    let mut buf = Vec::with_capacity(m.encoded_len().unwrap_or(1024));
+    m.encode(&mut buf).map_err(|e| e.to_string())?;
+    Ok(buf)
 }
 
-/// One `FrameTransform` of a `FrameTransforms` (its field 1).
 fn transform(
-    buf: &mut Vec<u8>,
-    stamp: (u64, u64),
+    stamp: Timestamp,
     (parent, child): (&str, &str),
     p: &[f64; 3],
     r: &[f64; 9],
-) {
+) -> FrameTransform {
     let [w, x, y, z] = mat2quat(r);
-    message(buf, 1, |f| {
-        timestamp(f, 1, stamp);
-        string(f, 2, parent);
-        string(f, 3, child);
-        message(f, 4, |v| doubles(v, p));
-        message(f, 5, |v| doubles(v, &[x, y, z, w]));
-    });
+    FrameTransform {
+        timestamp: Some(stamp),
+        parent_frame_id: parent.into(),
+        child_frame_id: child.into(),
+        translation: Some(Vector3 {
+            x: p[0],
+            y: p[1],
+            z: p[2],
+        }),
+        rotation: Some(Quaternion { x, y, z, w }),
+    }
+}
+
+fn sphere(p: [f64; 3], size: f64, [r, g, b, a]: Rgba) -> SpherePrimitive {
+    SpherePrimitive {
+        pose: Some(Pose {
+            position: Some(Vector3 {
+                x: p[0],
+                y: p[1],
+                z: p[2],
+            }),
+            orientation: None,
+        }),
+        size: Some(Vector3 {
+            x: size,
+            y: size,
+            z: size,
+        }),
+        color: Some(Color { r, g, b, a }),
+    }
+}
+
+/// A closed line through `points`, its thickness in screen pixels.
+fn line(points: &[[f64; 3]], [r, g, b, a]: Rgba, thickness: f64) -> LinePrimitive {
+    LinePrimitive {
+        r#type: line_primitive::Type::LineLoop as i32,
+        thickness,
+        scale_invariant: true,
+        points: points.iter().map(|&[x, y, z]| Point3 { x, y, z }).collect(),
+        color: Some(Color { r, g, b, a }),
+        ..Default::default()
+    }
 }
 
 /// Placement of `frame` in `reference`: translation and rotation matrix
@@ -262,35 +284,6 @@ fn sole_corners(p: &[f64; 3], r: &[f64; 9], length: f64, width: f64) -> [[f64; 3
     })
 }
 
-/// The convex hull, counter-clockwise (Andrew's monotone chain), as
-/// `wbc.sim.foxglove_log.convex_hull` gives it: the distinct points sorted,
-/// all of them when fewer than three.
-fn convex_hull(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    pts.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let half = |seq: &mut dyn Iterator<Item = (f64, f64)>| {
-        let mut out: Vec<(f64, f64)> = Vec::new();
-        for p in seq {
-            while out.len() >= 2 {
-                let ((ax, ay), (bx, by)) = (out[out.len() - 2], out[out.len() - 1]);
-                if (bx - ax) * (p.1 - ay) - (by - ay) * (p.0 - ax) > 0.0 {
-                    break;
-                }
-                out.pop();
-            }
-            out.push(p);
-        }
-        out.pop();
-        out
-    };
-    let mut hull = half(&mut pts.iter().copied());
-    hull.extend(half(&mut pts.iter().rev().copied()));
-    hull
-}
-
 /// The desired ZMP of the whole robot: each foot's weighted by its normal force.
 fn desired_zmp(tel: &Telemetry) -> Option<[f64; 3]> {
     let [f0, f1] = tel.normal_force;
@@ -309,16 +302,6 @@ fn desired_zmp(tel: &Telemetry) -> Option<[f64; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_hull_of_a_square_and_of_fewer_than_three_points() {
-        let sq = vec![(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0), (0.5, 0.5)];
-        assert_eq!(
-            convex_hull(sq),
-            [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
-        );
-        assert_eq!(convex_hull(vec![(1.0, 0.0), (1.0, 0.0)]), [(1.0, 0.0)]);
-    }
 
     #[test]
     fn quaternions_of_the_identity_and_a_half_turn() {

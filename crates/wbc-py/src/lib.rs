@@ -13,7 +13,6 @@ mod model;
 mod monitors;
 mod mujoco_loop;
 mod plant;
-mod proto;
 mod task;
 mod zmp;
 
