@@ -17,7 +17,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..plants import FallReport, FootEdgeEvents, PlantProtocol
-from .compiled_loop import compiled_kernel, compiled_loop
+from .compiled_loop import compiled_kernel, compiled_period
 
 
 @dataclass
@@ -98,6 +98,25 @@ class LoopParts:
     progress: Callable[[float], None] = lambda t: None
 
 
+@dataclass
+class Period:
+    """The per-period work of a run, around the plant's ``step()``.
+
+    Attributes:
+        control: ``control(t)`` takes the measurement, steps the controller
+            (raising the controller's refusal), hands the plant the command and
+            feeds the log and the trace.
+        after: ``after(steps)``, after the plant stepped: the monitors and the
+            hook; returns the fall, if the plant fell.
+        finish: ``finish(stepped)``, once the loop ended (however it did):
+            completes the trace and the end state.
+    """
+
+    control: Callable[[float], None]
+    after: Callable[[int], FallReport | None]
+    finish: Callable[[bool], None]
+
+
 def closed_loop(
     plant: PlantProtocol,
     ctrl: Any,
@@ -115,15 +134,56 @@ def closed_loop(
     """
     kernel = compiled_kernel(plant, ctrl, parts)
     if kernel is not None:
-        return compiled_loop(plant, kernel, ctrl, parts, n_steps, n_settle, state)
+        period = compiled_period(plant, kernel, ctrl, parts, state)
+    else:
+        period = _python_period(plant, ctrl, parts, state)
+    p = parts
+    control, after, plant_step = period.control, period.after, plant.step
+    recorder, refused = p.recorder, p.refused
+    stepped = False
+    try:
+        for i in range(n_steps):
+            if i == n_settle:
+                p.start(ctrl)
+            t = plant.time
+            try:
+                control(t)
+            except refused as e:
+                state.error = f"controller refused the step: {e}"
+                break
+            stepped = True
+            if i == n_settle:
+                state.ref_start = t
+            if state.stance is None:
+                state.stance = ctrl.stance
+            plant_step()
+            state.steps += 1
+            if recorder is not None:
+                r0 = time.perf_counter()
+                recorder.capture()
+                state.render += time.perf_counter() - r0
+            state.fall = fall = after(state.steps)
+            if state.steps % 100 == 0:
+                p.progress(plant.time)
+            if fall is not None:
+                break
+    except KeyboardInterrupt:
+        state.interrupted = True
+    finally:
+        period.finish(stepped)
+    return state
+
+
+def _python_period(plant: PlantProtocol, ctrl: Any, parts: LoopParts, state: LoopState) -> Period:
+    """The period in Python, for any plant of the protocol and any controller."""
     events = plant.update_foot_events if isinstance(plant, FootEdgeEvents) else None
     p = parts
-    # What the loop calls, looked up once.
+    # What the period calls, looked up once.
     command, feedback = p.joint_state == "command", p.joint_state == "feedback"
-    fsr_filter, logger, trace, recorder, hook = p.fsr_filter, p.logger, p.trace, p.recorder, p.hook
+    fsr_filter, logger, trace, hook = p.fsr_filter, p.logger, p.trace, p.hook
     step, telemetry = ctrl.step, ctrl.telemetry
-    fsr_forces, set_command, plant_step = plant.fsr_forces, plant.set_command, plant.step
-    check_fall, q, refused = plant.check_fall, plant.q, p.refused
+    fsr_forces, set_command = plant.fsr_forces, plant.set_command
+    check_fall, q = plant.check_fall, plant.q
     asarray = np.asarray
     # The trace's rows written by the controller into the trace's array, and
     # the telemetry dict only for a hook (or a trace without rows): the end
@@ -133,60 +193,42 @@ def closed_loop(
     append_from = getattr(trace, "append_from", None) if hasattr(ctrl, "trace_row") else None
     accepted = getattr(ctrl, "accepted_telemetry", None)
     every_step = hook is not None or (trace is not None and append_from is None) or accepted is None
-    stepped = False
     q_cmd = q()
-    try:
-        for i in range(n_steps):
-            if i == n_settle:
-                p.start(ctrl)
-            t = plant.time
-            try:
-                q_in = q_cmd if command else q()
-                fsr = fsr_forces()
-                if fsr_filter is not None:
-                    fsr = fsr_filter(fsr, t)
-                if feedback:
-                    cmd = step(q_cmd, fsr, t, measured=q())
-                else:
-                    cmd = step(q_in, fsr, t)
-            except refused as e:
-                state.error = f"controller refused the step: {e}"
-                break
-            stepped = True
-            if i == n_settle:
-                state.ref_start = t
-            if state.stance is None:
-                state.stance = ctrl.stance
-            # A new array each step (the bindings return one): no copy needed.
-            q_cmd = asarray(cmd, dtype=float)
-            set_command(q_cmd)
-            if logger is not None:
-                logger.log(ctrl, t)
-            if every_step:
-                state.telemetry = tel = telemetry()
-            if append_from is not None:
-                append_from(ctrl, plant)
-            elif trace is not None:
-                trace.append(tel, plant)
-            plant_step()
-            if events is not None:
-                events()
-            state.steps += 1
-            if recorder is not None:
-                r0 = time.perf_counter()
-                recorder.capture()
-                state.render += time.perf_counter() - r0
-            if hook is not None:
-                hook(StepInfo(state.steps, plant.time, plant, ctrl, tel))
-            state.fall = fall = check_fall()
-            if state.steps % 100 == 0:
-                p.progress(plant.time)
-            if fall is not None:
-                break
-    except KeyboardInterrupt:
-        state.interrupted = True
-    if stepped and not every_step and accepted is not None:
-        last = accepted()
-        if last is not None:
-            state.telemetry = last
-    return state
+    tel: Mapping[str, Any] = {}
+
+    def control(t: float) -> None:
+        nonlocal q_cmd, tel
+        q_in = q_cmd if command else q()
+        fsr = fsr_forces()
+        if fsr_filter is not None:
+            fsr = fsr_filter(fsr, t)
+        if feedback:
+            cmd = step(q_cmd, fsr, t, measured=q())
+        else:
+            cmd = step(q_in, fsr, t)
+        # A new array each step (the bindings return one): no copy needed.
+        q_cmd = asarray(cmd, dtype=float)
+        set_command(q_cmd)
+        if logger is not None:
+            logger.log(ctrl, t)
+        if every_step:
+            state.telemetry = tel = telemetry()
+        if append_from is not None:
+            append_from(ctrl, plant)
+        elif trace is not None:
+            trace.append(tel, plant)
+
+    def after(steps: int) -> FallReport | None:
+        if events is not None:
+            events()
+        if hook is not None:
+            hook(StepInfo(steps, plant.time, plant, ctrl, tel))
+        return check_fall()
+
+    def finish(stepped: bool) -> None:
+        if stepped and not every_step and accepted is not None:
+            last = accepted()
+            if last is not None:
+                state.telemetry = last
+
+    return Period(control, after, finish)

@@ -4,23 +4,22 @@ A plant with ``compiled_loop`` (the MuJoCo :class:`wbc.plant.Plant`) hands the
 loop a :class:`wbc._wbc.MujocoLoop`, and each period is then three calls:
 ``control(t)`` (measurement, ``Controller.step``, command, log, trace row),
 the plant's ``step()`` and ``after_step()`` (foot-edge and fall monitors).
-:func:`compiled_loop` runs it when nothing of the period needs Python (no
-hook, no FSR filter, a :class:`wbc.Controller`, a :class:`wbc.McapLogger` or
-a Foxglove log that hands its 3D messages over, a trace with ``extend_rows``);
-otherwise :func:`wbc.sim.closed_loop.closed_loop` runs its own loop, with the
-same results.
+:func:`wbc.sim.closed_loop.closed_loop` takes it as its period
+(:func:`compiled_period`) when nothing of the period needs Python (no hook, no
+FSR filter, a :class:`wbc.Controller`, a :class:`wbc.McapLogger` or a Foxglove
+log that hands its 3D messages over, a trace with ``extend_rows``); otherwise
+it runs the period in Python, with the same results.
 """
 
 from __future__ import annotations
 
-import time
 from typing import TYPE_CHECKING, Any
 
 from .._wbc import Controller, McapLogger
 
 if TYPE_CHECKING:
     from ..plants import PlantProtocol
-    from .closed_loop import LoopParts, LoopState
+    from .closed_loop import LoopParts, LoopState, Period
 
 
 def compiled_kernel(plant: PlantProtocol, ctrl: Any, parts: LoopParts) -> Any:
@@ -46,57 +45,28 @@ def compiled_kernel(plant: PlantProtocol, ctrl: Any, parts: LoopParts) -> Any:
     return make(ctrl, parts.joint_state, logger, frames, trace is not None)
 
 
-def compiled_loop(
-    plant: Any,
-    kernel: Any,
-    ctrl: Any,
-    parts: LoopParts,
-    n_steps: int,
-    n_settle: int,
-    state: LoopState,
-) -> LoopState:
-    """:func:`wbc.sim.closed_loop.closed_loop` with ``kernel`` of
-    :func:`compiled_kernel` doing the period's work."""
-    p = parts
-    control, after_step, plant_step = kernel.control, kernel.after_step, plant.step
-    recorder, refused = p.recorder, p.refused
-    stepped = False
-    try:
-        for i in range(n_steps):
-            if i == n_settle:
-                p.start(ctrl)
-            t = plant.time
-            try:
-                control(t)
-            except refused as e:
-                state.error = f"controller refused the step: {e}"
-                break
-            stepped = True
-            if i == n_settle:
-                state.ref_start = t
-            if state.stance is None:
-                state.stance = ctrl.stance
-            plant_step()
-            state.steps += 1
-            if recorder is not None:
-                r0 = time.perf_counter()
-                recorder.capture()
-                state.render += time.perf_counter() - r0
-            hit = after_step()
-            state.fall = fall = None if hit is None else plant.fall_of(hit)
-            if state.steps % 100 == 0:
-                p.progress(plant.time)
-            if fall is not None:
-                break
-    except KeyboardInterrupt:
-        state.interrupted = True
-    finally:
-        if p.trace is not None:
-            p.trace.extend_rows(kernel.rows(), kernel.samples(), plant)
-        if kernel.next_frame is not None and hasattr(p.logger, "set_next_frame"):
-            p.logger.set_next_frame(kernel.next_frame)
-    if stepped:
-        last = ctrl.accepted_telemetry()
-        if last is not None:
-            state.telemetry = last
-    return state
+def compiled_period(
+    plant: Any, kernel: Any, ctrl: Any, parts: LoopParts, state: LoopState
+) -> Period:
+    """The period of :func:`wbc.sim.closed_loop.closed_loop` done by ``kernel`` of
+    :func:`compiled_kernel`: ``control(t)`` before the plant steps, the monitors'
+    ``after_step()`` after, the trace's rows handed over at the end."""
+    from .closed_loop import Period
+
+    after_step, fall_of = kernel.after_step, plant.fall_of
+
+    def after(steps: int) -> Any:
+        hit = after_step()
+        return None if hit is None else fall_of(hit)
+
+    def finish(stepped: bool) -> None:
+        if parts.trace is not None:
+            parts.trace.extend_rows(kernel.rows(), kernel.samples(), plant)
+        if kernel.next_frame is not None and hasattr(parts.logger, "set_next_frame"):
+            parts.logger.set_next_frame(kernel.next_frame)
+        if stepped:
+            last = ctrl.accepted_telemetry()
+            if last is not None:
+                state.telemetry = last
+
+    return Period(kernel.control, after, finish)
