@@ -2,9 +2,8 @@
 //! model's kinematics at the measured joints and the controller's telemetry.
 //!
 //! They are the bytes `wbc.sim.foxglove_log` builds with the Foxglove SDK: the
-//! same arithmetic in the same order (MuJoCo's `mju_mat2Quat`, numpy's
-//! fused multiply-adds of the sole corners), so a log does not depend on which
-//! of the two wrote it.
+//! same arithmetic in the same order (MuJoCo's `mju_mat2Quat`, the sole
+//! corners' scalar sums), so a log does not depend on which of the two wrote it.
 
 use std::sync::Arc;
 
@@ -266,22 +265,12 @@ pub(crate) fn mat2quat(m: &[f64; 9]) -> [f64; 4] {
     q
 }
 
-/// The four corners of a sole rectangle centred on a frame, as numpy's
-/// `local @ r.T + p` rounds them (one product, then two fused multiply-adds).
+/// The four corners of a sole rectangle centred on a frame: the sums of
+/// `wbc.sim.foxglove_log.sole_corners`, in its order (no fused multiply-add).
 fn sole_corners(p: &[f64; 3], r: &[f64; 9], length: f64, width: f64) -> [[f64; 3]; 4] {
     let (hx, hy) = (length / 2.0, width / 2.0);
-    let local = [
-        [hx, hy, 0.0],
-        [-hx, hy, 0.0],
-        [-hx, -hy, 0.0],
-        [hx, -hy, 0.0],
-    ];
-    local.map(|[a, b, c]| {
-        std::array::from_fn(|j| {
-            let row = &r[3 * j..3 * j + 3];
-            c.mul_add(row[2], b.mul_add(row[1], a * row[0])) + p[j]
-        })
-    })
+    [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]]
+        .map(|[a, b]| std::array::from_fn(|j| a * r[3 * j] + b * r[3 * j + 1] + p[j]))
 }
 
 /// The desired ZMP of the whole robot: each foot's weighted by its normal force.

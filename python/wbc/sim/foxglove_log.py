@@ -83,8 +83,12 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 def sole_corners(placement: np.ndarray, length: float, width: float) -> np.ndarray:
     """The four corners (4, 3) of a sole rectangle centred on a frame of 4x4 ``placement``."""
     hx, hy = length / 2, width / 2
-    local = np.array([[hx, hy, 0.0], [-hx, hy, 0.0], [-hx, -hy, 0.0], [hx, -hy, 0.0]])
-    return local @ placement[:3, :3].T + placement[:3, 3]
+    # Scalar sums in a fixed order, not a matrix product whose rounding depends
+    # on the machine's BLAS: the log's Rust writer gives the same bits anywhere.
+    r = [[float(v) for v in placement[j, :3]] for j in range(3)]
+    p = [float(v) for v in placement[:3, 3]]
+    local = ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))
+    return np.array([[a * r[j][0] + b * r[j][1] + p[j] for j in range(3)] for a, b in local])
 
 
 def _quaternion(r: np.ndarray) -> tuple[float, float, float, float]:
