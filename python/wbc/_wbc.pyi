@@ -556,8 +556,8 @@ class McapLogger:
         date it ran. A thread of the logger's own encodes and writes the file; the
         steps :meth:`log` hands it (32 at a time) wait in a queue of about ``queue``
         steps at most, beyond which :meth:`log` waits for it. Raises ``OSError`` when the file cannot be
-        created, ``ValueError`` for a negative or non-finite ``start_time`` or a
-        ``queue`` of 0."""
+        created, ``ValueError`` for a negative, non-finite or too late (past 2554)
+        ``start_time`` or a ``queue`` outside 1 to 2**20."""
 
     def log(self, ctrl: Controller, t: float | None = None) -> None:
         """Hands the last step of ``ctrl`` at time ``t`` [s] (the step's own when
@@ -583,7 +583,8 @@ class McapLogger:
         child)`` of ``joints`` from ``model``'s kinematics) and ``/scene`` on channel
         ``scene`` (CoM, ZMPs, the soles of ``sole`` (length, width) and the support
         polygon in the right foot's frame ``frames[0]``; ``frames[1]`` is the left
-        foot). Raises ``ValueError`` for a frame ``model`` lacks."""
+        foot). Raises ``ValueError`` for a frame ``model`` lacks, a channel not
+        given by :meth:`add_channel`, or a sole that is not positive and finite."""
 
     def log_frames(
         self,

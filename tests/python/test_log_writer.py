@@ -243,3 +243,59 @@ def test_mujoco_loop_steps_as_the_plants_methods(ctrl: wbc.Controller) -> None:
     np.testing.assert_array_equal(r1, r2)
     np.testing.assert_array_equal(s1, s2)
     assert c1 == c2
+
+
+def test_a_queue_or_start_time_out_of_range_is_a_value_error(tmp_path: Path) -> None:
+    """The queue's slots are allocated at creation: a huge one is refused rather
+    than a panic of the allocator; a start time past what nanoseconds hold too."""
+    names = ["a"]
+    for queue in (-1, 2**20 + 1, 2**62):
+        with pytest.raises(ValueError, match=f"queue must be 1 to 1048576 steps, got {queue}"):
+            wbc.McapLogger(tmp_path / "q.mcap", names, queue=queue)
+    wbc.McapLogger(tmp_path / "ok.mcap", names, queue=2**20).close()
+    with pytest.raises(ValueError, match="past the year 2554"):
+        wbc.McapLogger(tmp_path / "t.mcap", names, start_time=1e30)
+
+
+def test_add_3d_refuses_unknown_channels_and_bad_soles(
+    tmp_path: Path, ctrl: wbc.Controller
+) -> None:
+    """Refused at ``add_3d``, not at the first frame's write (which lost the frames
+    and failed the log at ``close``); a good setup still writes its frames."""
+    path = tmp_path / "f.mcap"
+    logger = wbc.McapLogger(path, ctrl.joint_names)
+    model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
+    frames = ("R_FOOT", "L_FOOT", "WAIST")
+    with pytest.raises(ValueError, match="channel 7 is not one of this log's"):
+        logger.add_3d(model, [], frames, (0.1, 0.06), 7, 8)
+    tf = logger.add_channel("/tf", "foxglove.FrameTransforms", "protobuf", b"", "protobuf")
+    scene = logger.add_channel("/scene", "foxglove.SceneUpdate", "protobuf", b"", "protobuf")
+    for sole in [(float("nan"), 0.06), (0.1, -0.06), (0.0, 0.06)]:
+        with pytest.raises(ValueError, match="sole"):
+            logger.add_3d(model, [], frames, sole, tf, scene)
+    with pytest.raises(ValueError, match="add_3d"):
+        logger.log_frames(ctrl, 0.0, np.zeros(ctrl.nq), np.zeros(3), np.eye(3))
+    logger.add_3d(model, [("WAIST", "R_FOOT")], frames, (0.1, 0.06), tf, scene)
+    logger.log_frames(ctrl, 0.0, np.zeros(ctrl.nq), np.zeros(3), np.eye(3))
+    logger.close()
+    with path.open("rb") as f:
+        topics = [ch.topic for _, ch, _ in make_reader(f).iter_messages()]
+    assert topics == ["/tf", "/scene"]
+
+
+def test_log_frames_of_a_controller_that_never_stepped_is_refused(
+    tmp_path: Path, ctrl: wbc.Controller
+) -> None:
+    """As ``log``: no scene is drawn from a controller without an accepted step."""
+    fresh = wbc.Controller(
+        ctrl.model, wbc.ControllerConfig.from_toml(REPO / "models" / "hoap3.toml")
+    )
+    logger = wbc.McapLogger(tmp_path / "n.mcap", ctrl.joint_names)
+    model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
+    tf = logger.add_channel("/tf", "foxglove.FrameTransforms", "protobuf", b"", "protobuf")
+    scene = logger.add_channel("/scene", "foxglove.SceneUpdate", "protobuf", b"", "protobuf")
+    logger.add_3d(model, [], ("R_FOOT", "L_FOOT", "WAIST"), (0.1, 0.06), tf, scene)
+    with pytest.raises(ValueError, match="has not run an accepted step"):
+        logger.log_frames(fresh, 0.0, np.zeros(ctrl.nq), np.zeros(3), np.eye(3))
+    logger.close()
+    assert _count(tmp_path / "n.mcap") == 0

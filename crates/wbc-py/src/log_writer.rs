@@ -263,8 +263,26 @@ fn handle(log: &mut Log, frames: &mut Option<Frames3d>, job: Job) -> Result<(), 
             answer(reply, result)
         }
         Job::Frames3d(builder, reply) => {
-            let result = log.mcap().map(|_| *frames = Some(*builder));
-            answer(reply, result.map_err(Failure::from))
+            let result = log.mcap().map_err(Failure::from).and_then(|l| {
+                // An unknown channel is refused here, not at the first frame's write.
+                match [builder.tf, builder.scene]
+                    .into_iter()
+                    .find(|&c| !l.has_channel(c))
+                {
+                    Some(c) => Err(Failure {
+                        message: format!(
+                            "add_3d: channel {} is not one of this log's (add_channel gives them)",
+                            c.raw()
+                        ),
+                        os: false,
+                    }),
+                    None => Ok(()),
+                }
+            });
+            if result.is_ok() {
+                *frames = Some(*builder);
+            }
+            answer(reply, result)
         }
         Job::Channel(c, reply) => {
             let encoding = Encoding {

@@ -74,6 +74,9 @@ pub struct PyMcapLogger {
 /// Steps handed to the writer thread at once.
 const BATCH: usize = 32;
 
+/// The largest queue, in steps: its slots are allocated when the logger is made.
+const MAX_QUEUE: usize = 1 << 20;
+
 fn raise(f: Failure) -> PyErr {
     if f.os {
         PyOSError::new_err(f.message)
@@ -251,8 +254,19 @@ impl PyMcapLogger {
         r: [f64; 9],
     ) -> PyResult<()> {
         let time_ns = log_time("McapLogger.write", self.time_origin_ns, t).map_err(log_error)?;
-        let stamp_ns = self.time_origin_ns + (t * 1e9).round_ties_even() as u64;
-        let tel = *ctrl.lock().ctrl.telemetry();
+        let stamp_ns = self
+            .time_origin_ns
+            .saturating_add((t * 1e9).round_ties_even() as u64);
+        let tel = {
+            let inner = ctrl.lock();
+            // As `log`: a controller that never stepped has no scene to draw.
+            if inner.ctrl.command().is_empty() {
+                return Err(PyValueError::new_err(
+                    "the controller has not run an accepted step yet",
+                ));
+            }
+            *inner.ctrl.telemetry()
+        };
         let input = FrameInput {
             t,
             time_ns,
@@ -279,6 +293,7 @@ impl PyMcapLogger {
     /// Log times are `start_time` (s since the Unix epoch; the wall clock at
     /// creation when None) plus the controller time, so that Foxglove shows
     /// the run at the date it ran; messages keep the controller time in `t`.
+    /// `queue` (1 to 2**20 steps) bounds the steps waiting for the writer thread.
     #[new]
     #[pyo3(signature = (path, joint_names, start_time=None, queue=1024))]
     fn new(
@@ -286,20 +301,26 @@ impl PyMcapLogger {
         path: PathBuf,
         joint_names: Vec<String>,
         start_time: Option<f64>,
-        queue: usize,
+        queue: i64,
     ) -> PyResult<PyMcapLogger> {
         let time_origin_ns = match start_time {
             None => unix_now_ns(),
-            Some(s) if s.is_finite() && s >= 0.0 => (s * 1e9).round() as u64,
+            // Nanoseconds in a u64: up to the year 2554.
+            Some(s) if s.is_finite() && s >= 0.0 && s * 1e9 < u64::MAX as f64 => {
+                (s * 1e9).round() as u64
+            }
             Some(s) => {
                 return Err(PyValueError::new_err(format!(
-                    "start_time {s} is negative or not finite"
+                    "start_time {s} is negative, not finite or past the year 2554"
                 )))
             }
         };
-        if queue == 0 {
-            return Err(PyValueError::new_err("queue must be at least 1 job"));
+        if !(1..=MAX_QUEUE as i64).contains(&queue) {
+            return Err(PyValueError::new_err(format!(
+                "queue must be 1 to {MAX_QUEUE} steps, got {queue}"
+            )));
         }
+        let queue = queue as usize;
         let mut seen = std::collections::HashSet::new();
         if let Some(d) = joint_names.iter().find(|n| !seen.insert(n.as_str())) {
             return Err(PyValueError::new_err(format!(
@@ -341,7 +362,8 @@ impl PyMcapLogger {
     /// `joints` from `model`'s kinematics) and `/scene` on channel `scene` (the
     /// CoM, ZMPs, soles of `sole` (length, width) and support polygon in
     /// `frames[0]`, the right foot; `frames[1]` is the left foot). Raises
-    /// `ValueError` for a frame the model lacks.
+    /// `ValueError` for a frame the model lacks, a channel not of `add_channel`
+    /// or a sole that is not positive.
     #[pyo3(signature = (model, joints, frames, sole, tf, scene, world="world"))]
     #[allow(clippy::too_many_arguments)]
     fn add_3d(
@@ -355,6 +377,11 @@ impl PyMcapLogger {
         scene: u16,
         world: &str,
     ) -> PyResult<()> {
+        if !(sole.0.is_finite() && sole.1.is_finite() && sole.0 > 0.0 && sole.1 > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "sole (length, width) must be positive and finite, got {sole:?}"
+            )));
+        }
         let model = model.shared();
         let names = FrameNames {
             world: world.to_owned(),

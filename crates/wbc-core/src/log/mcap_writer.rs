@@ -360,6 +360,11 @@ impl McapLog {
         file.sync_all().map_err(io_err)
     }
 
+    /// Whether `channel` was given out by this log (so that [`McapLog::write`] takes it).
+    pub fn has_channel(&self, channel: ChannelId) -> bool {
+        usize::from(channel.0) < self.sequences.len()
+    }
+
     /// Whether [`McapLog::finish`] has been called.
     pub fn is_finished(&self) -> bool {
         self.writer.is_none()
