@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -299,3 +300,46 @@ def test_log_frames_of_a_controller_that_never_stepped_is_refused(
         logger.log_frames(fresh, 0.0, np.zeros(ctrl.nq), np.zeros(3), np.eye(3))
     logger.close()
     assert _count(tmp_path / "n.mcap") == 0
+
+
+def test_mujoco_loop_refuses_arrays_of_the_wrong_shape_and_bad_frame_clocks(
+    ctrl: wbc.Controller,
+) -> None:
+    """The poses are indexed on every step: a data whose ``xmat`` or ``subtree_com``
+    does not have one row of 9 (3) per body was a panic at ``control``; a frame rate
+    of 0, negative or too fine was a clock that never advanced (a hang)."""
+    plant = Hoap3Plant(REPO / "models" / "hoap3.urdf", FlatScene())
+    plant.set_joint_order(ctrl.joint_names)
+    plant.reset(plant.start_posture())
+    d = plant.data
+    right, left = plant._feet_ids()
+    args = (
+        ctrl, [int(a) for a in plant._qadr], [int(a) for a in plant._act],
+        [int(a) for a in plant._fsr_adr.reshape(-1)], (right, left, plant._waist),
+        plant.foot_events.core, plant.fall_detector.core, plant.fall_detector.limits,
+        "command", plant.q(),
+    )  # fmt: skip
+    arrays = {
+        k: getattr(d, k)
+        for k in ("qpos", "qvel", "sensordata", "ctrl", "xpos", "xmat", "subtree_com")
+    }
+    nbody = d.xpos.shape[0]
+    for key, bad in [
+        ("xmat", d.xmat[:, :3].copy()),
+        ("subtree_com", d.subtree_com[:1].copy()),
+        ("xpos", np.zeros((nbody, 2))),
+    ]:
+        fake = SimpleNamespace(**{**arrays, key: bad})
+        with pytest.raises(ValueError, match=f"data.{key} has shape"):
+            _wbc.MujocoLoop(fake, *args)
+    for rate, nxt in [
+        (0.0, 0.0),
+        (-10.0, 0.0),
+        (float("nan"), 0.0),
+        (1e12, 0.0),
+        (10.0, float("inf")),
+    ]:
+        with pytest.raises(ValueError, match="frames need a rate"):
+            _wbc.MujocoLoop(d, *args, frames=(rate, nxt, 1))
+    kernel = _wbc.MujocoLoop(d, *args, frames=(1e9, 0.0, 1))
+    assert kernel.next_frame == 0.0

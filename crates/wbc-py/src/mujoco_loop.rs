@@ -152,6 +152,29 @@ impl PyMujocoLoop {
         let mut bodies_used = bodies.to_vec();
         bodies_used.extend(frames.map(|f| f.2));
         check("body", &bodies_used, xpos.shape()[0])?;
+        let nbody = xpos.shape()[0];
+        let xmat: Bound<'_, PyArray2<f64>> = array(data, "xmat")?;
+        let subtree_com: Bound<'_, PyArray2<f64>> = array(data, "subtree_com")?;
+        // The poses are read by index on every step: their shapes are checked once here.
+        for (name, got, width) in [
+            ("xpos", xpos.shape(), 3),
+            ("xmat", xmat.shape(), 9),
+            ("subtree_com", subtree_com.shape(), 3),
+        ] {
+            if got != [nbody, width] {
+                return Err(PyValueError::new_err(format!(
+                    "data.{name} has shape {got:?}, not ({nbody}, {width})"
+                )));
+            }
+        }
+        if let Some((rate, next, _)) = frames {
+            // A rate of at most 1 GHz (the log's nanoseconds) keeps the clock advancing.
+            if !(rate.is_finite() && rate > 0.0 && rate <= 1e9 && next.is_finite()) {
+                return Err(PyValueError::new_err(format!(
+                    "frames need a rate in (0, 1e9] per s and a finite next time, got {rate} and {next}"
+                )));
+            }
+        }
         Ok(Self {
             data: data.clone().unbind(),
             qpos: qpos.unbind(),
@@ -159,8 +182,8 @@ impl PyMujocoLoop {
             sensordata: sensordata.unbind(),
             ctrl: ctrl.unbind(),
             xpos: xpos.unbind(),
-            xmat: array::<numpy::Ix2>(data, "xmat")?.unbind(),
-            subtree_com: array::<numpy::Ix2>(data, "subtree_com")?.unbind(),
+            xmat: xmat.unbind(),
+            subtree_com: subtree_com.unbind(),
             controller,
             qadr,
             act,
@@ -221,7 +244,13 @@ impl PyMujocoLoop {
                 }
                 // Frames at k / rate: a fixed rate, not one that drifts to the next step.
                 while clock.next <= t + 1e-9 {
-                    clock.next += 1.0 / clock.rate;
+                    let next = clock.next + 1.0 / clock.rate;
+                    if next <= clock.next {
+                        // Too fine a period for this time: the next frame one period past t.
+                        clock.next = t + 1e-9 + 1.0 / clock.rate;
+                        break;
+                    }
+                    clock.next = next;
                 }
                 Some(clock.root)
             });
