@@ -343,3 +343,37 @@ def test_mujoco_loop_refuses_arrays_of_the_wrong_shape_and_bad_frame_clocks(
             _wbc.MujocoLoop(d, *args, frames=(rate, nxt, 1))
     kernel = _wbc.MujocoLoop(d, *args, frames=(1e9, 0.0, 1))
     assert kernel.next_frame == 0.0
+
+
+def test_mujoco_loop_refuses_a_read_only_ctrl_before_the_controller_steps(
+    ctrl: wbc.Controller,
+) -> None:
+    """The command could not be written, so the step is not taken: the controller
+    keeps no accepted step and runs on once ``ctrl`` is writeable again."""
+    plant = Hoap3Plant(REPO / "models" / "hoap3.urdf", FlatScene())
+    plant.set_joint_order(ctrl.joint_names)
+    plant.reset(plant.start_posture())
+    d = plant.data
+    names = ("qpos", "qvel", "sensordata", "xpos", "xmat", "subtree_com", "contact")
+    data = SimpleNamespace(**{k: getattr(d, k) for k in names}, ctrl=np.zeros_like(d.ctrl))
+    fresh = wbc.Controller(
+        ctrl.model, wbc.ControllerConfig.from_toml(REPO / "models" / "hoap3.toml")
+    )
+    fresh.set_reference_stance()
+    right, left = plant._feet_ids()
+    kernel = _wbc.MujocoLoop(
+        data, fresh, [int(a) for a in plant._qadr], [int(a) for a in plant._act],
+        [int(a) for a in plant._fsr_adr.reshape(-1)], (right, left, plant._waist),
+        plant.foot_events.core, plant.fall_detector.core, plant.fall_detector.limits,
+        "measured", plant.q(),
+    )  # fmt: skip
+    data.ctrl.flags.writeable = False
+    with pytest.raises(TypeError, match="not writeable"):
+        kernel.control(0.0)
+    assert fresh.accepted_telemetry() is None
+    assert kernel.rows().shape == (0, 29)
+    data.ctrl.flags.writeable = True
+    kernel.control(0.0)
+    assert fresh.accepted_telemetry() is not None
+    assert kernel.rows().shape == (1, 29)
+    assert np.any(data.ctrl != 0.0)

@@ -216,6 +216,8 @@ impl PyMujocoLoop {
             let forces: Vec<f64> = self.fsr_adr.iter().map(|&a| sensors[a]).collect();
             (measured, forces)
         };
+        // A ctrl that cannot take the command is refused before the controller steps.
+        drop(self.ctrl.bind(py).try_readwrite()?);
         let controller = self.controller.get();
         let (q_in, extra) = match self.mode {
             JointState::Command => (&self.q_cmd, None),
