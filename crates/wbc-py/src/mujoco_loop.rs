@@ -216,8 +216,10 @@ impl PyMujocoLoop {
             let forces: Vec<f64> = self.fsr_adr.iter().map(|&a| sensors[a]).collect();
             (measured, forces)
         };
-        // A ctrl that cannot take the command is refused before the controller steps.
-        drop(self.ctrl.bind(py).try_readwrite()?);
+        // A ctrl that cannot take the command is refused before the controller
+        // steps; the borrow is held until the command is in it.
+        let ctrl = self.ctrl.bind(py).clone();
+        let mut ctrl = ctrl.try_readwrite()?;
         let controller = self.controller.get();
         let (q_in, extra) = match self.mode {
             JointState::Command => (&self.q_cmd, None),
@@ -228,14 +230,11 @@ impl PyMujocoLoop {
         if !cmd.iter().all(|v| v.is_finite()) {
             return Err(PyValueError::new_err("q_cmd must be finite"));
         }
-        {
-            let ctrl = self.ctrl.bind(py);
-            let mut ctrl = ctrl.try_readwrite()?;
-            let ctrl = ctrl.as_slice_mut()?;
-            for (&a, &v) in self.act.iter().zip(&cmd) {
-                ctrl[a] = v;
-            }
+        let out = ctrl.as_slice_mut()?;
+        for (&a, &v) in self.act.iter().zip(&cmd) {
+            out[a] = v;
         }
+        drop(ctrl);
         self.q_cmd = cmd;
         if let Some(logger) = &self.logger {
             let logger = logger.get();
