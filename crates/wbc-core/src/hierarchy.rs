@@ -84,7 +84,28 @@ impl Hierarchy {
 
     /// Adds an operational level (at most [`MAX_TASK_DIM`] rows) with error `e`
     /// already scaled by its gain: eq. (21), (22) and (24).
+    ///
+    /// On an x86-64 CPU with AVX the same code runs compiled for it (four
+    /// lanes instead of two): the same operations in the same order, without
+    /// fused multiply-adds, so the same bits on every machine.
     pub fn push(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: `push_avx` needs AVX only, which this CPU has (just checked).
+            return unsafe { self.push_avx(j, e) };
+        }
+        self.push_level(j, e)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn push_avx(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
+        self.push_level(j, e)
+    }
+
+    /// The body of [`Hierarchy::push`], inlined into each of its compilations.
+    #[inline(always)]
+    fn push_level(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
         let n = self.free;
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let first = self.rank;
@@ -250,6 +271,7 @@ impl Hierarchy {
 }
 
 /// Four independent sums, so the products pipeline (a single running sum cannot be reordered).
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -267,6 +289,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
+#[inline(always)]
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
     y.iter_mut().zip(x).for_each(|(y, x)| *y += alpha * x);
 }
@@ -311,6 +334,36 @@ mod tests {
                 let diff = (j * &full - j * &partial[k]).amax();
                 assert!(diff < 1e-9, "level {k}: {diff}");
             }
+        }
+    }
+
+    #[test]
+    fn the_dispatched_and_portable_builds_give_the_same_bits() {
+        // `push` runs the AVX build where the CPU has it; `push_level` is the
+        // portable one. Same operations in the same order: the same bits.
+        let n = 21;
+        let mut s = 3u64;
+        for _ in 0..50 {
+            let (mut a, mut b) = (
+                Hierarchy::new(n, 1e-3, 1e-10),
+                Hierarchy::new(n, 1e-3, 1e-10),
+            );
+            let mut controlled = [true; 21];
+            controlled[(lcg(&mut s).abs() * 20.0) as usize] = false;
+            a.reset(&controlled);
+            b.reset(&controlled);
+            for m in [6, 3, 3, 6] {
+                let j = random(m, n, &mut s);
+                let e: Vec<f64> = (0..m).map(|_| lcg(&mut s)).collect();
+                let (ra, rb) = (a.push(j.as_view(), &e), b.push_level(j.as_view(), &e));
+                assert_eq!(ra.rank, rb.rank);
+                assert_eq!(
+                    ra.min_singular_value.to_bits(),
+                    rb.min_singular_value.to_bits()
+                );
+            }
+            let bits = |h: &Hierarchy| h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b));
         }
     }
 
