@@ -10,6 +10,7 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Vector6};
 
+use crate::lanes::{axpy, axpy_dot, dot, Lanes, Portable};
 use crate::task::MAX_TASK_DIM;
 
 /// What one level of the stack did.
@@ -94,18 +95,18 @@ impl Hierarchy {
             // SAFETY: `push_avx` needs AVX only, which this CPU has (just checked).
             return unsafe { self.push_avx(j, e) };
         }
-        self.push_level(j, e)
+        self.push_level::<Portable>(j, e)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn push_avx(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        self.push_level(j, e)
+        self.push_level::<crate::lanes::Avx>(j, e)
     }
 
     /// The body of [`Hierarchy::push`], inlined into each of its compilations.
     #[inline(always)]
-    fn push_level(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
+    fn push_level<L: Lanes>(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
         let n = self.free;
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let first = self.rank;
@@ -127,28 +128,44 @@ impl Hierarchy {
             for (r, &c) in row.iter_mut().zip(cols) {
                 *r = j[(i, c)];
             }
-            res[i] = e[i] - dot(row, dq);
+            res[i] = e[i] - dot::<L>(row, dq);
         }
         // Direction by direction across the rows: each row sees the directions in
-        // the same order, but the rows' dependency chains interleave.
+        // the same order, but the rows' dependency chains interleave. Each pass
+        // removes one direction and takes the next one's product (or, after the
+        // last, the row's squared norm) with the updated row, in the same sums
+        // as separate passes would: one pass over the row instead of two.
+        let mut norms = [0.0; MAX_TASK_DIM];
+        let mut d = [0.0; MAX_TASK_DIM];
+        if first > 0 {
+            for (i, row) in rows[..m * n].chunks_exact(n).enumerate() {
+                d[i] = dot::<L>(&qs[..n], row);
+            }
+        }
         for t in 0..first {
             let qt = &qs[t * n..(t + 1) * n];
-            for row in rows[..m * n].chunks_exact_mut(n) {
-                let d = dot(qt, row);
-                axpy(-d, qt, row);
+            let next = (t + 1 < first).then(|| &qs[(t + 1) * n..(t + 2) * n]);
+            for (i, row) in rows[..m * n].chunks_exact_mut(n).enumerate() {
+                match next {
+                    Some(qn) => d[i] = axpy_dot::<L, false>(-d[i], qt, row, qn),
+                    None => norms[i] = axpy_dot::<L, true>(-d[i], qt, row, qt),
+                }
             }
         }
         // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
         // A remainder below the tolerance is a rank-deficient direction. The
         // remainders' squared norms are downdated to choose each pivot, and the
-        // pivot's own recomputed; a row taken is done with (its remainder is 0).
+        // pivot's own taken afresh (in the pass that last changed it); a row
+        // taken is done with (its remainder is 0).
         let mut coef = Matrix6::zeros();
         let mut used = [false; MAX_TASK_DIM];
-        let mut norms = [0.0; MAX_TASK_DIM];
-        for (i, nn) in norms.iter_mut().enumerate().take(m) {
-            let row = &rows[i * n..(i + 1) * n];
-            *nn = dot(row, row);
+        if first == 0 {
+            for (i, nn) in norms.iter_mut().enumerate().take(m) {
+                let row = &rows[i * n..(i + 1) * n];
+                *nn = dot::<L>(row, row);
+            }
         }
+        let mut fresh_norms = norms;
         for k in 0..m {
             let mut best = (usize::MAX, 0.0);
             for i in 0..m {
@@ -162,7 +179,7 @@ impl Hierarchy {
                 break;
             }
             let row = &rows[pivot * n..(pivot + 1) * n];
-            let nn = dot(row, row);
+            let nn = fresh_norms[pivot];
             if nn <= self.rank_tolerance {
                 break;
             }
@@ -180,9 +197,9 @@ impl Hierarchy {
                     continue;
                 }
                 let row = &mut rows[l * n..(l + 1) * n];
-                let d = dot(qc, row);
+                let d = dot::<L>(qc, row);
                 coef[(l, k)] = d;
-                axpy(-d, qc, row);
+                fresh_norms[l] = axpy_dot::<L, true>(-d, qc, row, qc);
                 norms[l] -= d * d;
             }
             report.min_singular_value = report.min_singular_value.min(norm);
@@ -214,7 +231,7 @@ impl Hierarchy {
         let c = chol.solve(&rhs);
         for t in 0..k {
             let qt = &qs[(first + t) * n..(first + t + 1) * n];
-            axpy(c[t], qt, dq);
+            axpy::<L>(c[t], qt, dq);
         }
         self.scatter();
         report
@@ -222,6 +239,22 @@ impl Hierarchy {
 
     /// Closes the stack with a joint-space level, eq. (26): P^+ = P for a projector.
     pub fn push_joint_space(&mut self, e: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: as in `push`.
+            return unsafe { self.push_joint_space_avx(e) };
+        }
+        self.push_joint_space_level::<Portable>(e)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn push_joint_space_avx(&mut self, e: &[f64]) {
+        self.push_joint_space_level::<crate::lanes::Avx>(e)
+    }
+
+    #[inline(always)]
+    fn push_joint_space_level<L: Lanes>(&mut self, e: &[f64]) {
         let n = self.free;
         let (tmp, dq) = (&mut self.tmp[..n], &mut self.dq_free[..n]);
         for ((t, &c), d) in tmp.iter_mut().zip(&self.cols[..n]).zip(dq.iter()) {
@@ -229,10 +262,10 @@ impl Hierarchy {
         }
         for t in 0..self.rank {
             let qt = &self.q[t * n..(t + 1) * n];
-            let d = dot(qt, tmp);
-            axpy(-d, qt, dq);
+            let d = dot::<L>(qt, tmp);
+            axpy::<L>(-d, qt, dq);
         }
-        axpy(1.0, tmp, dq);
+        axpy::<L>(1.0, tmp, dq);
         self.scatter();
     }
 
@@ -268,30 +301,6 @@ impl Hierarchy {
         }
         &self.p
     }
-}
-
-/// Four independent sums, so the products pipeline (a single running sum cannot be reordered).
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
-#[inline(always)]
-fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
-    y.iter_mut().zip(x).for_each(|(y, x)| *y += alpha * x);
 }
 
 #[cfg(test)]
@@ -355,7 +364,10 @@ mod tests {
             for m in [6, 3, 3, 6] {
                 let j = random(m, n, &mut s);
                 let e: Vec<f64> = (0..m).map(|_| lcg(&mut s)).collect();
-                let (ra, rb) = (a.push(j.as_view(), &e), b.push_level(j.as_view(), &e));
+                let (ra, rb) = (
+                    a.push(j.as_view(), &e),
+                    b.push_level::<Portable>(j.as_view(), &e),
+                );
                 assert_eq!(ra.rank, rb.rank);
                 assert_eq!(
                     ra.min_singular_value.to_bits(),

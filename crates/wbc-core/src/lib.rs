@@ -15,6 +15,7 @@ mod extra_frames;
 pub mod hierarchy;
 pub mod jacobian;
 pub mod kinematics;
+mod lanes;
 pub mod limit;
 pub mod log;
 pub mod margins;

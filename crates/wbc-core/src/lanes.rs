@@ -1,0 +1,242 @@
+//! The hierarchy's vector kernels (dot products and updates of rows of J P),
+//! written once over four f64 lanes and compiled twice: portable, and for AVX
+//! where the CPU has it (chosen at run time).
+//!
+//! Every lane does the same IEEE operations in the same order in both builds,
+//! and neither fuses a multiply with an add: the results are the same bits on
+//! every machine. Lane k of a dot product sums the products of entries k, k+4,
+//! k+8...; the four sums are added as (s0 + s1) + (s2 + s3), then the tail.
+
+/// Four f64 lanes.
+pub(crate) trait Lanes: Copy {
+    fn zero() -> Self;
+    fn splat(v: f64) -> Self;
+    /// The first four entries of `s`.
+    fn load(s: &[f64]) -> Self;
+    fn store(self, s: &mut [f64]);
+    fn add(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    /// (l0 + l1) + (l2 + l3).
+    fn sum(self) -> f64;
+}
+
+/// The portable lanes: four scalars the compiler may pack as it sees fit.
+pub(crate) type Portable = [f64; 4];
+
+impl Lanes for Portable {
+    #[inline(always)]
+    fn zero() -> Self {
+        [0.0; 4]
+    }
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        [v; 4]
+    }
+    #[inline(always)]
+    fn load(s: &[f64]) -> Self {
+        [s[0], s[1], s[2], s[3]]
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        s[..4].copy_from_slice(&self);
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        std::array::from_fn(|k| self[k] + o[k])
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        std::array::from_fn(|k| self[k] * o[k])
+    }
+    #[inline(always)]
+    fn sum(self) -> f64 {
+        (self[0] + self[1]) + (self[2] + self[3])
+    }
+}
+
+/// The AVX lanes: one 256-bit register. Only made inside code compiled for
+/// AVX and run after the CPU was found to have it (`Hierarchy::push`).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct Avx(std::arch::x86_64::__m256d);
+
+#[cfg(target_arch = "x86_64")]
+impl Lanes for Avx {
+    // SAFETY (every method): AVX is the only feature these intrinsics need, and
+    // an `Avx` value exists only where the CPU has it (see the type); loads
+    // and stores go through slices of four entries, checked.
+    #[inline(always)]
+    fn zero() -> Self {
+        Avx(unsafe { std::arch::x86_64::_mm256_setzero_pd() })
+    }
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Avx(unsafe { std::arch::x86_64::_mm256_set1_pd(v) })
+    }
+    #[inline(always)]
+    fn load(s: &[f64]) -> Self {
+        let s = &s[..4];
+        Avx(unsafe { std::arch::x86_64::_mm256_loadu_pd(s.as_ptr()) })
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        let s = &mut s[..4];
+        unsafe { std::arch::x86_64::_mm256_storeu_pd(s.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Avx(unsafe { std::arch::x86_64::_mm256_add_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Avx(unsafe { std::arch::x86_64::_mm256_mul_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn sum(self) -> f64 {
+        let mut out = [0.0; 4];
+        self.store(&mut out);
+        (out[0] + out[1]) + (out[2] + out[3])
+    }
+}
+
+/// Sum of a_i b_i over the entries past the last whole group of four, in order.
+#[inline(always)]
+fn tail_dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// a . b, four independent sums so that the products pipeline.
+#[inline(always)]
+pub(crate) fn dot<L: Lanes>(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let split = n - n % 4;
+    let mut acc = L::zero();
+    for (x, y) in a[..split].chunks_exact(4).zip(b[..split].chunks_exact(4)) {
+        acc = acc.add(L::load(x).mul(L::load(y)));
+    }
+    acc.sum() + tail_dot(&a[split..n], &b[split..n])
+}
+
+/// y += alpha x.
+#[inline(always)]
+pub(crate) fn axpy<L: Lanes>(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let n = x.len().min(y.len());
+    let split = n - n % 4;
+    let a = L::splat(alpha);
+    for (yc, xc) in y[..split]
+        .chunks_exact_mut(4)
+        .zip(x[..split].chunks_exact(4))
+    {
+        L::load(yc).add(a.mul(L::load(xc))).store(yc);
+    }
+    for (y, x) in y[split..n].iter_mut().zip(&x[split..n]) {
+        *y += alpha * x;
+    }
+}
+
+/// [`axpy`], then [`dot`] of `z` with the updated `y` (of `y` with itself
+/// when `NORM`, `z` unused) in the same pass: the same bits as the two calls.
+#[inline(always)]
+pub(crate) fn axpy_dot<L: Lanes, const NORM: bool>(
+    alpha: f64,
+    x: &[f64],
+    y: &mut [f64],
+    z: &[f64],
+) -> f64 {
+    let n = x.len().min(y.len()).min(z.len());
+    let split = n - n % 4;
+    let a = L::splat(alpha);
+    let mut acc = L::zero();
+    for ((yc, xc), zc) in y[..split]
+        .chunks_exact_mut(4)
+        .zip(x[..split].chunks_exact(4))
+        .zip(z[..split].chunks_exact(4))
+    {
+        let v = L::load(yc).add(a.mul(L::load(xc)));
+        v.store(yc);
+        acc = acc.add(if NORM { v.mul(v) } else { L::load(zc).mul(v) });
+    }
+    let tail = &mut y[split..n];
+    for (y, x) in tail.iter_mut().zip(&x[split..n]) {
+        *y += alpha * x;
+    }
+    let other = if NORM { &*tail } else { &z[split..n] };
+    acc.sum() + tail_dot(other, tail)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn values(n: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+            })
+            .collect()
+    }
+
+    /// The kernels against their definitions, written out with a running sum per lane.
+    #[test]
+    fn kernels_are_their_definitions_bit_for_bit() {
+        for n in 0..27 {
+            let (a, b, z) = (values(n, 1), values(n, 2), values(n, 3));
+            let mut lane = [0.0; 4];
+            let split = n - n % 4;
+            for i in 0..split {
+                lane[i % 4] += a[i] * b[i];
+            }
+            let mut want = (lane[0] + lane[1]) + (lane[2] + lane[3]);
+            let mut tail = -0.0;
+            for i in split..n {
+                tail += a[i] * b[i];
+            }
+            want += tail;
+            assert_eq!(dot::<Portable>(&a, &b).to_bits(), want.to_bits(), "n {n}");
+            let mut y = b.clone();
+            let mut y2 = b.clone();
+            axpy::<Portable>(-0.3, &a, &mut y);
+            for (y, x) in y2.iter_mut().zip(&a) {
+                *y += -0.3 * x;
+            }
+            assert_eq!(y, y2);
+            for norm in [false, true] {
+                let mut y3 = b.clone();
+                let got = if norm {
+                    axpy_dot::<Portable, true>(-0.3, &a, &mut y3, &z)
+                } else {
+                    axpy_dot::<Portable, false>(-0.3, &a, &mut y3, &z)
+                };
+                assert_eq!(y3, y2);
+                let other = if norm { &y2 } else { &z };
+                assert_eq!(got.to_bits(), dot::<Portable>(other, &y2).to_bits());
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx_build_gives_the_portable_bits() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            return;
+        }
+        for n in 0..27 {
+            let (a, b, z) = (values(n, 4), values(n, 5), values(n, 6));
+            let (mut ya, mut yp) = (b.clone(), b.clone());
+            assert_eq!(
+                dot::<Avx>(&a, &b).to_bits(),
+                dot::<Portable>(&a, &b).to_bits()
+            );
+            axpy::<Avx>(0.7, &a, &mut ya);
+            axpy::<Portable>(0.7, &a, &mut yp);
+            assert_eq!(ya, yp);
+            let got = axpy_dot::<Avx, false>(-1.1, &z, &mut ya, &a);
+            let want = axpy_dot::<Portable, false>(-1.1, &z, &mut yp, &a);
+            assert_eq!((ya, got.to_bits()), (yp, want.to_bits()));
+        }
+    }
+}
