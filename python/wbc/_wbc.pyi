@@ -15,6 +15,7 @@ __all__ = [
     "Error",
     "FallCore",
     "FootEdgeCore",
+    "FrameClock",
     "InternalError",
     "McapLogger",
     "Model",
@@ -856,6 +857,26 @@ def centre_of_pressure(forces: npt.ArrayLike, positions: npt.ArrayLike) -> _F64A
     each foot's ZMP. Raises ``ValueError`` for other shapes."""
 
 @final
+class FrameClock:
+    """When a fixed-rate output (3D messages, a viewer's redraws) is due in
+    simulated time: frames at k / ``rate`` from ``next``, due at the first time
+    t with t + 1 ns at or past the next instant. One clock is shared by the
+    Python loop and the compiled one, so both emit at the same instants.
+    Raises ``ValueError`` unless ``rate`` is in (0, 1e9] per second and ``next``
+    is finite."""
+
+    def __new__(cls, rate: float, next: float = 0.0) -> Self: ...
+    @property
+    def rate(self) -> float:
+        """Frames per simulated second."""
+    @property
+    def next(self) -> float:
+        """When the next frame is due [s]."""
+    def due(self, t: float) -> bool:
+        """Whether a frame is due at ``t`` [s]; if so, the clock moves to the next
+        instant past ``t``. Raises ``ValueError`` for a time that is not finite."""
+
+@final
 class MujocoLoop:
     """The per-step work of ``wbc-sim``'s loop on a MuJoCo plant, in two calls
     (:meth:`wbc.plant.Plant.compiled_loop` builds it, :mod:`wbc.sim.compiled_loop`
@@ -869,8 +890,8 @@ class MujocoLoop:
     foot, left foot and waist; ``foot`` and ``fall`` the monitors' cores with the fall
     test's (ground height, minimum waist height, maximum tilt); ``joint_state`` as in
     :func:`wbc.sim.run_experiment`, ``q0`` the first input in ``"command"`` mode.
-    ``logger`` and ``frames`` (rate, next due time, root body id) are the log and its
-    3D messages, ``trace`` whether to keep the trace's rows. Raises ``ValueError`` or
+    ``logger`` and ``frames`` (a :class:`FrameClock` and the root body id) are the log
+    and its 3D messages, ``trace`` whether to keep the trace's rows. Raises ``ValueError`` or
     ``IndexError`` for what does not fit.
     """
 
@@ -888,7 +909,7 @@ class MujocoLoop:
         joint_state: str,
         q0: Sequence[float],
         logger: McapLogger | None = None,
-        frames: tuple[float, float, int] | None = None,
+        frames: tuple[FrameClock, int] | None = None,
         trace: bool = True,
     ) -> Self: ...
     def control(self, t: float) -> None:
@@ -909,7 +930,3 @@ class MujocoLoop:
     def samples(self) -> npt.NDArray[np.float64]:
         """The plant samples so far, shape (n, 18), as
         :meth:`wbc.plant.Plant.right_foot_sample` gives them."""
-
-    @property
-    def next_frame(self) -> float | None:
-        """When the next 3D messages are due [s]; ``None`` without them."""

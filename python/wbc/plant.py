@@ -43,7 +43,7 @@ from typing import Any, Literal
 import mujoco
 import numpy as np
 
-from ._wbc import MujocoLoop
+from ._wbc import FrameClock, MujocoLoop
 from .fall import FallDetector, FallEvent, tilt_of
 from .foot_events import FootEdgeMonitor
 from .robot import Robot, ServoGains, load
@@ -514,7 +514,7 @@ class Plant:
         ctrl: Any,
         joint_state: str,
         logger: Any = None,
-        frames: tuple[float, float, str] | None = None,
+        frames: tuple[FrameClock, str] | None = None,
         trace: bool = True,
     ) -> MujocoLoop:
         """The per-step work of the closed loop on this plant, compiled
@@ -526,11 +526,12 @@ class Plant:
             ctrl: the :class:`wbc.Controller` (of this plant's joint order).
             joint_state: ``"command"``, ``"measured"`` or ``"feedback"``.
             logger: the :class:`wbc.McapLogger`, or ``None``.
-            frames: the 3D messages' rate [1/s], next due time [s] and root body.
+            frames: the 3D messages' clock (shared with the log that hands it
+                over) and root body.
             trace: whether to keep the trace's rows.
         """
         right, left = self._feet_ids()
-        clock = None if frames is None else (frames[0], frames[1], self._body_id(frames[2]))
+        clock = None if frames is None else (frames[0], self._body_id(frames[1]))
         return MujocoLoop(
             self.data,
             ctrl,

@@ -180,7 +180,6 @@ def test_mujoco_loop_refuses_what_does_not_fit(ctrl: wbc.Controller) -> None:
     with pytest.raises(ValueError, match="joint_state"):
         plant.compiled_loop(ctrl, "sideways")
     kernel = plant.compiled_loop(ctrl, "command")
-    assert kernel.next_frame is None
     assert kernel.rows().shape == (0, 29) and kernel.samples().shape == (0, 18)
     fall = plant.fall_detector
     good: dict[str, Any] = {
@@ -339,10 +338,27 @@ def test_mujoco_loop_refuses_arrays_of_the_wrong_shape_and_bad_frame_clocks(
         (1e12, 0.0),
         (10.0, float("inf")),
     ]:
-        with pytest.raises(ValueError, match="frames need a rate"):
-            _wbc.MujocoLoop(d, *args, frames=(rate, nxt, 1))
-    kernel = _wbc.MujocoLoop(d, *args, frames=(1e9, 0.0, 1))
-    assert kernel.next_frame == 0.0
+        with pytest.raises(ValueError, match="a frame clock needs a rate"):
+            wbc.FrameClock(rate, nxt)
+    with pytest.raises(ValueError, match="tuple of length 2"):
+        _wbc.MujocoLoop(d, *args, frames=(1e9, 0.0, 1))
+    with pytest.raises(IndexError, match="body index"):
+        _wbc.MujocoLoop(d, *args, frames=(wbc.FrameClock(10.0), nbody))
+    _wbc.MujocoLoop(d, *args, frames=(wbc.FrameClock(1e9), 1))
+
+
+def test_frame_clock_is_due_at_k_over_rate_and_always_advances() -> None:
+    """Due at 0, 0.1, 0.2... for 10 per second on 1 ms steps, whatever the float
+    sums; a period below the time's precision does not hang the clock."""
+    clock = wbc.FrameClock(10.0)
+    due = [k for k in range(2001) if clock.due(k * 0.001)]
+    assert due == list(range(0, 2001, 100))
+    assert clock.next == pytest.approx(2.1)
+    fine = wbc.FrameClock(1e9, next=1e9)
+    assert fine.due(1e9) and fine.next >= 1e9
+    assert fine.due(2e9) and fine.next >= 2e9
+    with pytest.raises(ValueError, match="t must be finite"):
+        clock.due(float("nan"))
 
 
 def test_mujoco_loop_refuses_a_read_only_ctrl_before_the_controller_steps(

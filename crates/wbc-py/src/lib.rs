@@ -6,6 +6,7 @@ mod config;
 mod controller;
 mod convert;
 mod errors;
+mod frame_clock;
 mod frames3d;
 mod log_writer;
 mod logger;
@@ -44,6 +45,7 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<monitors::PyFootEdgeCore>()?;
     m.add_class::<monitors::PyFallCore>()?;
     m.add_class::<mujoco_loop::PyMujocoLoop>()?;
+    m.add_class::<frame_clock::PyFrameClock>()?;
     m.add_function(wrap_pyfunction!(zmp::centre_of_pressure, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -13,6 +13,7 @@ use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::controller::{trace_values, PyController, TRACE_ROW_LEN};
+use crate::frame_clock::PyFrameClock;
 use crate::logger::PyMcapLogger;
 use crate::monitors::{contacts, FallHit, PyFallCore, PyFootEdgeCore};
 
@@ -24,13 +25,6 @@ enum JointState {
     Command,
     Measured,
     Feedback,
-}
-
-/// The 3D messages' clock: `FoxgloveLog`'s rate and next due time, and the root body.
-struct FrameClock {
-    rate: f64,
-    next: f64,
-    root: usize,
 }
 
 /// The MuJoCo closed loop's per-step work; see the module documentation.
@@ -56,7 +50,8 @@ pub struct PyMujocoLoop {
     fall: Py<PyFallCore>,
     fall_limits: (f64, f64, f64),
     logger: Option<Py<PyMcapLogger>>,
-    frames: Option<FrameClock>,
+    /// The 3D messages' clock and the root body.
+    frames: Option<(Py<PyFrameClock>, usize)>,
     trace: bool,
     rows: Vec<[f64; TRACE_ROW_LEN]>,
     samples: Vec<[f64; SAMPLE_LEN]>,
@@ -88,7 +83,7 @@ impl PyMujocoLoop {
     /// foot, left foot and waist; `foot` and `fall` the monitors' cores with
     /// the fall test's (ground height, minimum waist height, maximum tilt);
     /// `joint_state` as in `wbc.sim.run_experiment`, `q0` the first command
-    /// mode's input. `logger` and `frames` (rate, next due time, root body)
+    /// mode's input. `logger` and `frames` (a `FrameClock` and the root body)
     /// the log and its 3D messages; `trace` whether to keep the trace's rows.
     /// Raises `ValueError` or `IndexError` for what does not fit.
     #[new]
@@ -107,7 +102,7 @@ impl PyMujocoLoop {
         joint_state: &str,
         q0: Vec<f64>,
         logger: Option<Py<PyMcapLogger>>,
-        frames: Option<(f64, f64, usize)>,
+        frames: Option<(Py<PyFrameClock>, usize)>,
         trace: bool,
     ) -> PyResult<Self> {
         let py = data.py();
@@ -150,7 +145,7 @@ impl PyMujocoLoop {
             PyUntypedArrayMethods::len(&sensordata),
         )?;
         let mut bodies_used = bodies.to_vec();
-        bodies_used.extend(frames.map(|f| f.2));
+        bodies_used.extend(frames.as_ref().map(|f| f.1));
         check("body", &bodies_used, xpos.shape()[0])?;
         let nbody = xpos.shape()[0];
         let xmat: Bound<'_, PyArray2<f64>> = array(data, "xmat")?;
@@ -164,14 +159,6 @@ impl PyMujocoLoop {
             if got != [nbody, width] {
                 return Err(PyValueError::new_err(format!(
                     "data.{name} has shape {got:?}, not ({nbody}, {width})"
-                )));
-            }
-        }
-        if let Some((rate, next, _)) = frames {
-            // A rate of at most 1 GHz (the log's nanoseconds) keeps the clock advancing.
-            if !(rate.is_finite() && rate > 0.0 && rate <= 1e9 && next.is_finite()) {
-                return Err(PyValueError::new_err(format!(
-                    "frames need a rate in (0, 1e9] per s and a finite next time, got {rate} and {next}"
                 )));
             }
         }
@@ -195,7 +182,7 @@ impl PyMujocoLoop {
             fall,
             fall_limits,
             logger,
-            frames: frames.map(|(rate, next, root)| FrameClock { rate, next, root }),
+            frames,
             trace,
             rows: Vec::new(),
             samples: Vec::new(),
@@ -239,22 +226,10 @@ impl PyMujocoLoop {
         if let Some(logger) = &self.logger {
             let logger = logger.get();
             logger.log_step(py, controller, Some(t))?;
-            let due = self.frames.as_mut().and_then(|clock| {
-                if t + 1e-9 < clock.next {
-                    return None;
-                }
-                // Frames at k / rate: a fixed rate, not one that drifts to the next step.
-                while clock.next <= t + 1e-9 {
-                    let next = clock.next + 1.0 / clock.rate;
-                    if next <= clock.next {
-                        // Too fine a period for this time: the next frame one period past t.
-                        clock.next = t + 1e-9 + 1.0 / clock.rate;
-                        break;
-                    }
-                    clock.next = next;
-                }
-                Some(clock.root)
-            });
+            let due = match &self.frames {
+                Some((clock, root)) => clock.try_borrow_mut(py)?.due(t).then_some(*root),
+                None => None,
+            };
             if let Some(root) = due {
                 let (p, r) = self.pose(py, root)?;
                 logger.frame(py, controller, t, measured, p, r)?;
@@ -309,12 +284,6 @@ impl PyMujocoLoop {
     fn samples<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows: Vec<Vec<f64>> = self.samples.iter().map(|r| r.to_vec()).collect();
         rows_array(py, &rows, SAMPLE_LEN)
-    }
-
-    /// When the next 3D messages are due [s]; None without them.
-    #[getter]
-    fn next_frame(&self) -> Option<f64> {
-        self.frames.as_ref().map(|c| c.next)
     }
 }
 

@@ -62,8 +62,6 @@ def compiled_period(
     def finish(stepped: bool) -> None:
         if parts.trace is not None:
             parts.trace.extend_rows(kernel.rows(), kernel.samples(), plant)
-        if kernel.next_frame is not None and hasattr(parts.logger, "set_next_frame"):
-            parts.logger.set_next_frame(kernel.next_frame)
         if stepped:
             last = ctrl.accepted_telemetry()
             if last is not None:

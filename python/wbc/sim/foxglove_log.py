@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from .._wbc import FrameClock
+
 TF_TOPIC = "/tf"
 SCENE_TOPIC = "/scene"
 ROBOT_DESCRIPTION_TOPIC = "/robot_description"
@@ -132,10 +134,10 @@ class FoxgloveLog:
         self.plant = plant
         self.sole = sole
         self.right, self.left, self.root = frames
-        self.rate = rate
+        self.clock = FrameClock(rate)
+        """When the 3D messages are due (shared with a compiled loop that writes them)."""
         self.live = live
         self._fm = fm
-        self._next = 0.0
         text = Path(urdf).read_text()
         self._description = {"data": text}
         self.joints = urdf_joints(text)
@@ -166,11 +168,8 @@ class FoxgloveLog:
     def log(self, ctrl: Any, t: float) -> None:
         """wbc's channels for the last step of ``ctrl``, then the 3D ones if due."""
         self.logger.log(ctrl, t)
-        if t + 1e-9 < self._next:
+        if not self.clock.due(t):
             return
-        # Frames at k / rate: a fixed rate, not one that drifts to the next control step.
-        while self._next <= t + 1e-9:
-            self._next += 1.0 / self.rate
         q = self.plant.q()
         if self._compiled:
             p, r = self.plant.frame_pose(self.root)
@@ -186,17 +185,18 @@ class FoxgloveLog:
         if self.live is not None:
             self._publish(t, ns, tf, scene, tel)
 
-    def compiled_parts(self) -> tuple[Any, tuple[float, float, str]] | None:
-        """The :class:`wbc.McapLogger` and the 3D messages' clock (rate, next due
-        time, root body) for a compiled loop (``wbc._wbc.MujocoLoop``) to write them
-        as :meth:`log` does; ``None`` when they are built here (a live view)."""
+    @property
+    def rate(self) -> float:
+        """3D messages per simulated second."""
+        return float(self.clock.rate)
+
+    def compiled_parts(self) -> tuple[Any, tuple[FrameClock, str]] | None:
+        """The :class:`wbc.McapLogger`, the 3D messages' clock and the root body,
+        for a compiled loop (``wbc._wbc.MujocoLoop``) to write them as :meth:`log`
+        does, on the same clock; ``None`` when they are built here (a live view)."""
         if not self._compiled:
             return None
-        return self.logger, (self.rate, self._next, self.root)
-
-    def set_next_frame(self, t: float) -> None:
-        """When the next 3D messages are due [s], after a compiled loop wrote some."""
-        self._next = float(t)
+        return self.logger, (self.clock, self.root)
 
     def _publish(self, t: float, ns: int, tf: Any, scene: Any, tel: Any) -> None:
         live = self.live

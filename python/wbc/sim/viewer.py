@@ -13,6 +13,7 @@ import sys
 import time
 from typing import Any, Callable
 
+from .._wbc import FrameClock
 from .closed_loop import StepInfo
 
 Launch = Callable[[Any, Any], Any]
@@ -51,7 +52,7 @@ class Viewer:
         self._launch = launch
         self._handle: Any = None
         self._start: tuple[float, float] = (0.0, 0.0)
-        self._next_frame = 0.0
+        self._clock = FrameClock(fps)
         self.frames = 0
         """Redraws so far."""
 
@@ -61,10 +62,8 @@ class Viewer:
             self._open(info)
         if not self._handle.is_running():
             raise KeyboardInterrupt
-        if info.t + 1e-9 < self._next_frame:
+        if not self._clock.due(info.t):  # frames at k / fps, no drift
             return
-        while self._next_frame <= info.t + 1e-9:  # frames at k / fps, no drift
-            self._next_frame += 1.0 / self.fps
         self._handle.sync()
         self.frames += 1
         if self.realtime:
