@@ -64,13 +64,30 @@ impl PyController {
         f: &[f64],
         t: f64,
     ) -> PyResult<Vec<f64>> {
+        let mut cmd = Vec::with_capacity(q.len());
+        self.step_into(py, q, measured, f, t, &mut cmd)?;
+        Ok(cmd)
+    }
+
+    /// [`Self::step_values`] writing the command into `cmd` (left as it was
+    /// when the step is refused), so that a loop reuses one buffer.
+    pub(crate) fn step_into(
+        &self,
+        py: Python<'_>,
+        q: &[f64],
+        measured: Option<&[f64]>,
+        f: &[f64],
+        t: f64,
+        cmd: &mut Vec<f64>,
+    ) -> PyResult<()> {
         let result = py.detach(|| {
             let mut inner = self.lock();
             let inner = &mut *inner;
             let m = measured.unwrap_or(q);
             guarded(|| match inner.ctrl.step_with_measured(q, m, f, t) {
-                Ok(cmd) => {
-                    let cmd = cmd.to_vec();
+                Ok(out) => {
+                    cmd.clear();
+                    cmd.extend_from_slice(out);
                     inner.last_q.clear();
                     inner.last_q.extend_from_slice(q);
                     let tel = *inner.ctrl.telemetry();
@@ -78,13 +95,13 @@ impl PyController {
                         Some(kept) => **kept = tel,
                         None => inner.accepted = Some(Box::new(tel)),
                     }
-                    Ok(cmd)
+                    Ok(())
                 }
                 Err(e) => Err(e.to_string()),
             })
         });
         match result {
-            Ok(Ok(cmd)) => Ok(cmd),
+            Ok(Ok(())) => Ok(()),
             Ok(Err(message)) => {
                 let inner = self.lock();
                 Err(step_error(py, message, Self::command_array(py, &inner)))

@@ -46,6 +46,10 @@ pub struct PyMujocoLoop {
     bodies: [usize; 3],
     mode: JointState,
     q_cmd: Vec<f64>,
+    /// The period's joint readings, FSR readings and command, reused.
+    measured: Vec<f64>,
+    forces: Vec<f64>,
+    cmd: Vec<f64>,
     foot: Py<PyFootEdgeCore>,
     fall: Py<PyFallCore>,
     fall_limits: (f64, f64, f64),
@@ -177,6 +181,9 @@ impl PyMujocoLoop {
             fsr_adr,
             bodies,
             mode,
+            measured: Vec::with_capacity(nq),
+            forces: Vec::with_capacity(2 * pads),
+            cmd: Vec::with_capacity(nq),
             q_cmd: q0,
             foot,
             fall,
@@ -194,35 +201,37 @@ impl PyMujocoLoop {
     /// Raises what `Controller.step` raises for a refused step (nothing else
     /// is then done), and what `McapLogger.log` raises.
     fn control(&mut self, py: Python<'_>, t: f64) -> PyResult<()> {
-        let (measured, forces) = {
+        {
             let qpos = self.qpos.bind(py).try_readonly()?;
             let qpos = qpos.as_slice()?;
             let sensors = self.sensordata.bind(py).try_readonly()?;
             let sensors = sensors.as_slice()?;
-            let measured: Vec<f64> = self.qadr.iter().map(|&a| qpos[a]).collect();
-            let forces: Vec<f64> = self.fsr_adr.iter().map(|&a| sensors[a]).collect();
-            (measured, forces)
-        };
+            self.measured.clear();
+            self.measured.extend(self.qadr.iter().map(|&a| qpos[a]));
+            self.forces.clear();
+            self.forces.extend(self.fsr_adr.iter().map(|&a| sensors[a]));
+        }
         // A ctrl that cannot take the command is refused before the controller
         // steps; the borrow is held until the command is in it.
         let ctrl = self.ctrl.bind(py).clone();
         let mut ctrl = ctrl.try_readwrite()?;
         let controller = self.controller.get();
+        let (measured, q_cmd) = (&self.measured, &self.q_cmd);
         let (q_in, extra) = match self.mode {
-            JointState::Command => (&self.q_cmd, None),
-            JointState::Measured => (&measured, None),
-            JointState::Feedback => (&self.q_cmd, Some(measured.as_slice())),
+            JointState::Command => (q_cmd, None),
+            JointState::Measured => (measured, None),
+            JointState::Feedback => (q_cmd, Some(measured.as_slice())),
         };
-        let cmd = controller.step_values(py, q_in, extra, &forces, t)?;
-        if !cmd.iter().all(|v| v.is_finite()) {
+        controller.step_into(py, q_in, extra, &self.forces, t, &mut self.cmd)?;
+        if !self.cmd.iter().all(|v| v.is_finite()) {
             return Err(PyValueError::new_err("q_cmd must be finite"));
         }
         let out = ctrl.as_slice_mut()?;
-        for (&a, &v) in self.act.iter().zip(&cmd) {
+        for (&a, &v) in self.act.iter().zip(&self.cmd) {
             out[a] = v;
         }
         drop(ctrl);
-        self.q_cmd = cmd;
+        std::mem::swap(&mut self.q_cmd, &mut self.cmd);
         if let Some(logger) = &self.logger {
             let logger = logger.get();
             logger.log_step(py, controller, Some(t))?;
@@ -232,7 +241,7 @@ impl PyMujocoLoop {
             };
             if let Some(root) = due {
                 let (p, r) = self.pose(py, root)?;
-                logger.frame(py, controller, t, measured, p, r)?;
+                logger.frame(py, controller, t, self.measured.clone(), p, r)?;
             }
         }
         if self.trace {
