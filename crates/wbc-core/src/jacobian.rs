@@ -59,7 +59,7 @@ fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
 ) -> Result<(), KinematicsError> {
     let a = if LINEAR { 3 } else { 0 };
     check_shape(out, a + 3, model.nq())?;
-    out.fill(0.0);
+    zero(out);
     let p = data.placements[frame.0].translation.vector;
     add_chain::<LINEAR, R, C, S>(model, data, frame.0, &p, 1.0, out);
     if let Some(r) = reference {
@@ -87,6 +87,17 @@ fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
         }
     }
     Ok(())
+}
+
+/// Zeroes `out` element by element, column by column: the same stores as
+/// `Matrix::fill`, without its strided iterator's bookkeeping per element.
+pub(crate) fn zero<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(out: &mut Matrix<f64, R, C, S>) {
+    let (rows, cols) = out.shape();
+    for j in 0..cols {
+        for i in 0..rows {
+            out[(i, j)] = 0.0;
+        }
+    }
 }
 
 /// Adds `sign` x the twist each joint on the chain of `link` gives the point
