@@ -8,11 +8,10 @@ use crate::telemetry::Telemetry;
 
 use super::StepError;
 
-/// The command and the buffer it is built in.
+/// The last safe command; a step builds the next one in place once the
+/// solution is known finite.
 #[derive(Debug, Clone)]
 pub(crate) struct CommandShaper {
-    /// The command being built; copied to `command` once known finite.
-    candidate: Vec<f64>,
     command: Vec<f64>,
     has_command: bool,
 }
@@ -20,7 +19,6 @@ pub(crate) struct CommandShaper {
 impl CommandShaper {
     pub(crate) fn new(nq: usize) -> Self {
         CommandShaper {
-            candidate: vec![0.0; nq],
             command: vec![0.0; nq],
             has_command: false,
         }
@@ -57,18 +55,20 @@ impl CommandShaper {
         let mut clamped = scale < 1.0 || locked.iter().any(|&l| l);
         let mut max_joint_step: f64 = 0.0;
         let mut outside = 0;
-        let (lower, upper) = (model.lower_limits(), model.upper_limits());
-        for (i, &qi) in q.iter().enumerate() {
-            let want = qi + dq[i] * scale;
+        let limits = model.lower_limits().iter().zip(model.upper_limits());
+        // Every slice has nq entries (check_inputs checked q's length).
+        let joints = q.iter().zip(dq).zip(ranges).zip(limits);
+        for ((((&qi, &dqi), &(lo, hi)), (&lower, &upper)), out) in
+            joints.zip(self.command.iter_mut())
+        {
+            let want = qi + dqi * scale;
             // lo <= hi, both inside the limits: Controller::new checked the ranges.
-            let (lo, hi) = ranges[i];
             let c = want.max(lo).min(hi);
             clamped |= c != want;
-            outside += usize::from(!(lower[i]..=upper[i]).contains(&qi));
+            outside += usize::from(!(lower..=upper).contains(&qi));
             max_joint_step = max_joint_step.max((c - qi).abs());
-            self.candidate[i] = c;
+            *out = c;
         }
-        self.command.copy_from_slice(&self.candidate);
         self.has_command = true;
         tel.clamped = clamped;
         tel.q_outside_limits = outside;
