@@ -45,6 +45,12 @@ pub const MAX_ABS_FORCE: f64 = 1e6;
 /// Largest |t| a step accepts, s.
 pub const MAX_ABS_TIME: f64 = 1e9;
 
+/// Whether every entry is within ±`max` (so finite: NaN fails the
+/// comparison); without an early exit, so that the loop vectorises.
+fn within(x: &[f64], max: f64) -> bool {
+    x.iter().fold(true, |ok, v| ok & (v.abs() <= max))
+}
+
 /// Refuses a step whose inputs would make no sense, before anything changes.
 pub(crate) fn check_inputs(
     model: &Model,
@@ -53,6 +59,16 @@ pub(crate) fn check_inputs(
     t: f64,
 ) -> Result<(), StepError> {
     let nq = model.nq();
+    // Every input fine, the usual case, in one pass; otherwise the checks
+    // below, in their order, name the first input refused.
+    let fine = q.len() == nq
+        && forces.len() == 8
+        && within(q, MAX_ABS_Q)
+        && within(forces, MAX_ABS_FORCE)
+        && t.abs() <= MAX_ABS_TIME;
+    if fine {
+        return Ok(());
+    }
     if q.len() != nq {
         return Err(StepError::ConfigurationLength {
             expected: nq,
