@@ -32,14 +32,19 @@ pub fn com_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     check_shape(out, 3, model.nq())?;
     let total = data.subtree_mass[0];
     let inv = if total > 0.0 { 1.0 / total } else { 0.0 };
-    for (j, &l) in model.joint_link.iter().enumerate() {
-        let Some((_, kind, axis, origin)) = joint_axis(model, data, l) else {
+    // Link by link (each movable one fills the column of its joint), the
+    // link's quantities read side by side.
+    let per_link = (model.links.iter().zip(&data.axes))
+        .zip(data.placements.iter().zip(&data.subtree_mass))
+        .zip(&data.subtree_mc);
+    for (((link, axis), (placement, &m)), mc) in per_link {
+        let Some(j) = link.q_index else {
             continue;
         };
-        let m = data.subtree_mass[l];
-        let v = match kind {
+        let origin = placement.translation.vector;
+        let v = match link.kind {
             JointKind::Prismatic => axis * (m * inv),
-            _ => axis.cross(&(data.subtree_mc[l] - origin * m)) * inv,
+            _ => axis.cross(&(mc - origin * m)) * inv,
         };
         out[(0, j)] = v.x;
         out[(1, j)] = v.y;
@@ -61,11 +66,11 @@ pub fn com_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
             cur = model.links[l].parent;
         }
         let rt = data.placements[r.0].rotation.inverse().to_rotation_matrix();
-        for mut col in out.column_iter_mut() {
-            let v = rt * Vector3::new(col[0], col[1], col[2]);
-            col[0] = v.x;
-            col[1] = v.y;
-            col[2] = v.z;
+        for j in 0..out.ncols() {
+            let v = rt * Vector3::new(out[(0, j)], out[(1, j)], out[(2, j)]);
+            out[(0, j)] = v.x;
+            out[(1, j)] = v.y;
+            out[(2, j)] = v.z;
         }
     }
     Ok(())
