@@ -176,14 +176,14 @@ impl Controller {
         let r = self.contact.frames().right;
         let com = crate::com::com(&self.data, Some(r));
         let left =
-            crate::kinematics::frame_placement(&self.data, self.contact.frames().left, Some(r));
+            crate::kinematics::frame_position(&self.data, self.contact.frames().left, Some(r));
         let tel = &mut self.telemetry;
         tel.t = t;
         tel.steps += 1;
         tel.com_desired = sample.com.into();
         tel.com = com.into();
         tel.left_foot_desired = sample.left_in_right.translation.vector.into();
-        tel.left_foot = left.translation.vector.into();
+        tel.left_foot = left.into();
         self.balance.record(out, tel);
     }
 

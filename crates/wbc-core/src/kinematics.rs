@@ -87,6 +87,20 @@ pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) 
     }
 }
 
+/// Origin of `frame` in `reference` (the root when `None`): the translation
+/// of [`frame_placement`], the same figures, without composing the rotations.
+pub fn frame_position(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Vector3<f64> {
+    let of = data.placements[frame.0].translation.vector;
+    match reference {
+        Some(r) => {
+            data.placements[r.0]
+                .inverse_transform_point(&of.into())
+                .coords
+        }
+        None => of,
+    }
+}
+
 /// World axis and origin of the joint that moves `link`, when it is movable.
 pub(crate) fn joint_axis(
     model: &Model,

@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Point3, Vector2, Vector3};
 use super::{foot_zmp, FootZmp, SupportPolygon};
 use crate::config::FeetConfig;
 use crate::data::Data;
-use crate::kinematics::frame_placement;
+use crate::kinematics::{frame_placement, frame_position};
 use crate::model::FrameId;
 
 /// The feet's frames: the soles (the right one is the reference of every
@@ -124,7 +124,7 @@ impl ContactEstimator {
                 .transform_point(&Point3::new(z.x, z.y, 0.0))
                 .coords
         };
-        let left_centre = frame_placement(data, f.left, Some(r)).translation.vector;
+        let left_centre = frame_position(data, f.left, Some(r));
         let pl = in_right(&sensors_in_right[0], zl.zmp);
         let pr = in_right(&sensors_in_right[1], zr.zmp);
         // Margins (section 2.2.3) are deviations from each sole centre, along that sole's axes.
