@@ -28,6 +28,27 @@ fn cross(o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
     (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
 }
 
+/// `a` before `b` in (x, y) order, for finite points.
+fn lexicographic_lt(a: &Vector2<f64>, b: &Vector2<f64>) -> bool {
+    a.x < b.x || (a.x == b.x && a.y < b.y)
+}
+
+/// The length of the chain `hull[..k]` once its last points that would not
+/// turn left on the way to `p` are dropped, keeping at least `floor - 1`.
+fn keep_left_turns(hull: &[Vector2<f64>], mut k: usize, floor: usize, p: &Vector2<f64>) -> usize {
+    while k >= floor {
+        let [.., o, a] = &hull[..k] else {
+            break;
+        };
+        if cross(o, a, p) <= 0.0 {
+            k -= 1;
+        } else {
+            break;
+        }
+    }
+    k
+}
+
 /// Nearest point to `p` on the segment `a`-`b`.
 fn nearest_on_segment(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
     let d = b - a;
@@ -43,37 +64,32 @@ impl SupportPolygon {
     /// Convex hull of `points` (Andrew's monotone chain); points past the
     /// first [`MAX_VERTICES`] and non-finite ones are ignored.
     pub fn from_points(points: &[Vector2<f64>]) -> Self {
-        let mut pts = [Vector2::zeros(); MAX_VERTICES];
+        let mut buffer = [Vector2::zeros(); MAX_VERTICES];
         let mut m = 0;
-        for p in points.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
-            if m == MAX_VERTICES {
-                break;
-            }
-            pts[m] = *p;
+        let finite = points.iter().filter(|p| p.x.is_finite() && p.y.is_finite());
+        for (slot, p) in buffer.iter_mut().zip(finite) {
+            *slot = *p;
             m += 1;
         }
+        let pts = &mut buffer[..m];
         // Insertion sort by (x, y): at most 8 points.
-        for i in 1..m {
+        for i in 1..pts.len() {
             let mut j = i;
-            while j > 0 && (pts[j].x, pts[j].y) < (pts[j - 1].x, pts[j - 1].y) {
+            while j > 0 && lexicographic_lt(&pts[j], &pts[j - 1]) {
                 pts.swap(j, j - 1);
                 j -= 1;
             }
         }
         let mut hull = [Vector2::zeros(); 2 * MAX_VERTICES];
         let mut k = 0;
-        for p in &pts[..m] {
-            while k >= 2 && cross(&hull[k - 2], &hull[k - 1], p) <= 0.0 {
-                k -= 1;
-            }
+        for p in pts.iter() {
+            k = keep_left_turns(&hull, k, 2, p);
             hull[k] = *p;
             k += 1;
         }
         let lower = k + 1;
         for p in pts[..m.saturating_sub(1)].iter().rev() {
-            while k >= lower && cross(&hull[k - 2], &hull[k - 1], p) <= 0.0 {
-                k -= 1;
-            }
+            k = keep_left_turns(&hull, k, lower, p);
             hull[k] = *p;
             k += 1;
         }
