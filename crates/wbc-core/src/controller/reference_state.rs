@@ -21,7 +21,15 @@ pub(crate) struct ReferenceState {
     /// CoM height above the feet at the first step.
     pub(crate) h_com: f64,
     t0: Option<f64>,
+    /// The last period's samples by the time they were taken at: a period
+    /// asks again for the instants of the one before (its `prev` is the
+    /// last `now`, its `now` the last `next`, when the clock's rounding
+    /// gives the same bits), and the pattern is a function of time alone.
+    recent: Recent,
 }
+
+/// Samples keyed by the exact bits of their time; empty slots are `None`.
+type Recent = [Option<(u64, ReferenceSample)>; 3];
 
 /// The reference this period (`now`), the one before (`prev`, only for the
 /// desired ZMP's acceleration) and the one after (`next`, for the desired
@@ -41,6 +49,7 @@ impl ReferenceState {
             stance: None,
             h_com: 0.0,
             t0: None,
+            recent: [None; 3],
         }
     }
 
@@ -64,6 +73,7 @@ impl ReferenceState {
         self.request = request;
         self.reference = built;
         self.t0 = None;
+        self.recent = [None; 3];
         Ok(())
     }
 
@@ -91,13 +101,23 @@ impl ReferenceState {
         let ahead = feedforward || from_reference;
         let (prev, now, next) = match &self.reference {
             Some(r) => {
-                let s = r.sample(t - t0);
+                let last = &self.recent;
+                let mut taken: Recent = [None; 3];
+                let mut at = |slot: usize, time: f64| {
+                    let bits = time.to_bits();
+                    let known = last.iter().flatten().find(|(b, _)| *b == bits);
+                    let sample = known.map_or_else(|| r.sample(time), |(_, s)| *s);
+                    taken[slot] = Some((bits, sample));
+                    sample
+                };
+                let s = at(1, t - t0);
                 let prev = if from_reference {
-                    r.sample(t - t0 - dt)
+                    at(0, t - t0 - dt)
                 } else {
                     s
                 };
-                let next = if ahead { r.sample(t - t0 + dt) } else { s };
+                let next = if ahead { at(2, t - t0 + dt) } else { s };
+                self.recent = taken;
                 (prev, s, next)
             }
             None => (stance, stance, stance),
