@@ -429,14 +429,17 @@ impl Stack {
         let mut level = usize::MAX;
         let mut row = 0;
         for (k, entry) in self.tasks.iter_mut().enumerate() {
+            let joint_space = entry.task.is_joint_space();
             if entry.level != level {
                 level = entry.level;
                 row = 0;
-                out.joint_space[level] = entry.task.is_joint_space();
+                out.joint_space[level] = joint_space;
             }
             let m = entry.task.dim();
             tel.task_levels[k] = level;
-            if entry.task.is_joint_space() {
+            // Read once: the loops below write through other references.
+            let (gain, weight) = (entry.gain, entry.weight);
+            if joint_space {
                 let e = &mut self.scratch[..m];
                 let mut j = out.jacobians[level].view_mut((0, 0), (0, nq));
                 entry.task.compute(ctx, e, &mut j);
@@ -444,9 +447,9 @@ impl Stack {
                 tel.task_rows[k] = 0;
                 let dst = &mut out.errors[level][..m];
                 for (d, x) in dst.iter_mut().zip(e.iter()) {
-                    let mut v = x * entry.gain;
-                    if entry.weight != 1.0 {
-                        v *= entry.weight;
+                    let mut v = x * gain;
+                    if weight != 1.0 {
+                        v *= weight;
                     }
                     // The level's first task is copied, so that one task alone is exact.
                     *d = if row == 0 { v } else { *d + v };
@@ -467,15 +470,15 @@ impl Stack {
                 tel.task_errors[k][..m].copy_from_slice(e);
                 tel.task_rows[k] = m;
                 tel.task_error_norms[k] = norm(e);
-                e.iter_mut().for_each(|x| *x *= entry.gain);
+                e.iter_mut().for_each(|x| *x *= gain);
                 if feedforward {
                     let ff = &mut self.feedforward[..m];
                     entry.task.feedforward(ctx.targets, next, ff);
                     e.iter_mut().zip(ff.iter()).for_each(|(x, f)| *x += f);
                 }
-                if entry.weight != 1.0 {
-                    e.iter_mut().for_each(|x| *x *= entry.weight);
-                    j.iter_mut().for_each(|x| *x *= entry.weight);
+                if weight != 1.0 {
+                    e.iter_mut().for_each(|x| *x *= weight);
+                    j.iter_mut().for_each(|x| *x *= weight);
                 }
                 row += m;
             }
