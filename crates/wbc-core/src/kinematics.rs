@@ -79,6 +79,7 @@ pub fn forward_kinematics(
 }
 
 /// Placement of `frame` in `reference` (the root when `None`).
+#[inline]
 pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Isometry3<f64> {
     let of = data.placements[frame.0];
     match reference {
