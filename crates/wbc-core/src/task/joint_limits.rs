@@ -60,8 +60,9 @@ impl Task for JointLimitsTask {
         error: &mut [f64],
         _jacobian: &mut DMatrixViewMut<f64>,
     ) {
-        for (i, e) in error.iter_mut().enumerate() {
-            *e = self.scale[i] * (self.comfort[i] - ctx.q[i]);
+        let per_joint = self.scale.iter().zip(&self.comfort).zip(ctx.q);
+        for (e, ((s, c), q)) in error.iter_mut().zip(per_joint) {
+            *e = s * (c - q);
         }
     }
 }
