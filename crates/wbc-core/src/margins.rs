@@ -29,6 +29,9 @@ pub struct StabilityMargins {
     min_d: Vector2<f64>,
     max_d: Vector2<f64>,
     samples: u64,
+    /// `Mx` and `My` as of the last sample (meaningful once there is one).
+    mx: f64,
+    my: f64,
     mx_min: Option<f64>,
     my_min: Option<f64>,
 }
@@ -44,6 +47,8 @@ impl StabilityMargins {
             min_d: Vector2::zeros(),
             max_d: Vector2::zeros(),
             samples: 0,
+            mx: 0.0,
+            my: 0.0,
             mx_min: None,
             my_min: None,
         }
@@ -87,9 +92,9 @@ impl StabilityMargins {
             self.max_d = self.max_d.sup(&dzmp);
         }
         self.samples += 1;
-        let (mx, my) = (self.margin_x(), self.margin_y());
-        self.mx_min = min_opt(self.mx_min, mx);
-        self.my_min = min_opt(self.my_min, my);
+        (self.mx, self.my) = (self.margin_x(), self.margin_y());
+        self.mx_min = min_opt(self.mx_min, self.mx);
+        self.my_min = min_opt(self.my_min, self.my);
     }
 
     fn margin_x(&self) -> f64 {
@@ -106,12 +111,12 @@ impl StabilityMargins {
 
     /// `Mx` over the current interval; `None` before its first sample.
     pub fn mx(&self) -> Option<f64> {
-        (self.samples > 0).then(|| self.margin_x())
+        (self.samples > 0).then_some(self.mx)
     }
 
     /// `My` over the current interval; `None` before its first sample.
     pub fn my(&self) -> Option<f64> {
-        (self.samples > 0).then(|| self.margin_y())
+        (self.samples > 0).then_some(self.my)
     }
 
     /// Smallest `Mx` over every interval since the last [`Self::reset_run`].
