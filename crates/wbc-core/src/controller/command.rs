@@ -45,14 +45,19 @@ impl CommandShaper {
         tel: &mut Telemetry,
     ) -> Result<&[f64], StepError> {
         let (dq, locked, ranges) = (solution.dq(), solution.locked(), solution.ranges());
-        if let Some(index) = dq.iter().position(|x| !x.is_finite()) {
-            return Err(StepError::NonFiniteSolution {
-                index,
-                joint: model.joint_names()[index].clone(),
-            });
+        // Whole-slice tests without an early exit, so that they vectorise;
+        // the first non-finite entry is looked for only when there is one.
+        let finite = dq.iter().fold(true, |ok, x| ok & x.is_finite());
+        if !finite {
+            if let Some(index) = dq.iter().position(|x| !x.is_finite()) {
+                return Err(StepError::NonFiniteSolution {
+                    index,
+                    joint: model.joint_names()[index].clone(),
+                });
+            }
         }
         let scale = limits.speed.scale(dq);
-        let mut clamped = scale < 1.0 || locked.iter().any(|&l| l);
+        let mut clamped = scale < 1.0 || locked.iter().fold(false, |any, &l| any | l);
         let mut max_joint_step: f64 = 0.0;
         let mut outside = 0;
         let limits = model.lower_limits().iter().zip(model.upper_limits());
