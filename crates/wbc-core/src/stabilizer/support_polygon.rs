@@ -72,13 +72,16 @@ impl SupportPolygon {
             m += 1;
         }
         let pts = &mut buffer[..m];
-        // Insertion sort by (x, y): at most 8 points.
+        // Insertion sort by (x, y): at most 8 points, each moved down past
+        // the ones after it.
         for i in 1..pts.len() {
+            let key = pts[i];
             let mut j = i;
-            while j > 0 && lexicographic_lt(&pts[j], &pts[j - 1]) {
-                pts.swap(j, j - 1);
+            while j > 0 && lexicographic_lt(&key, &pts[j - 1]) {
+                pts[j] = pts[j - 1];
                 j -= 1;
             }
+            pts[j] = key;
         }
         let mut hull = [Vector2::zeros(); 2 * MAX_VERTICES];
         let mut k = 0;
