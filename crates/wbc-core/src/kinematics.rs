@@ -79,10 +79,25 @@ pub fn forward_kinematics(
 }
 
 /// Placement of `frame` in `reference` (the root when `None`).
+#[inline]
 pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Isometry3<f64> {
     let of = data.placements[frame.0];
     match reference {
         Some(r) => data.placements[r.0].inv_mul(&of),
+        None => of,
+    }
+}
+
+/// Origin of `frame` in `reference` (the root when `None`): the translation
+/// of [`frame_placement`], the same figures, without composing the rotations.
+pub fn frame_position(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Vector3<f64> {
+    let of = data.placements[frame.0].translation.vector;
+    match reference {
+        Some(r) => {
+            data.placements[r.0]
+                .inverse_transform_point(&of.into())
+                .coords
+        }
         None => of,
     }
 }
