@@ -55,22 +55,9 @@ impl PyController {
         (!c.is_empty()).then(|| vector(py, c).into_any())
     }
 
-    /// One step on values already checked: the command, or what `step` raises.
-    pub(crate) fn step_values(
-        &self,
-        py: Python<'_>,
-        q: &[f64],
-        measured: Option<&[f64]>,
-        f: &[f64],
-        t: f64,
-    ) -> PyResult<Vec<f64>> {
-        let mut cmd = Vec::with_capacity(q.len());
-        self.step_into(py, q, measured, f, t, &mut cmd)?;
-        Ok(cmd)
-    }
-
-    /// [`Self::step_values`] writing the command into `cmd` (left as it was
-    /// when the step is refused), so that a loop reuses one buffer.
+    /// One step on values already checked: the command written into `cmd`
+    /// (left as it was when the step is refused, so that a loop reuses one
+    /// buffer), or what `step` raises.
     pub(crate) fn step_into(
         &self,
         py: Python<'_>,
@@ -401,8 +388,9 @@ impl PyController {
             }
             None => None,
         };
-        self.step_values(py, &q, measured.as_deref(), &f, t)
-            .map(|cmd| PyArray1::from_vec(py, cmd))
+        let mut cmd = Vec::with_capacity(nq);
+        self.step_into(py, &q, measured.as_deref(), &f, t, &mut cmd)?;
+        Ok(PyArray1::from_vec(py, cmd))
     }
 
     /// The last safe command, shape `(nq,)`; None before the first accepted step.
