@@ -9,6 +9,7 @@ nav:
   - Bring your own robot: own-robot.md
   - Configuration reference: configuration.md
   - Design notes: design.md
+  - Speed, run by run: benchmarks.md
   - The stabilizer: stabilizer.md
   - Scenarios: scenarios.md
   - Plants: plants.md
