@@ -86,9 +86,9 @@ impl Hierarchy {
     /// Adds an operational level (at most [`MAX_TASK_DIM`] rows) with error `e`
     /// already scaled by its gain: eq. (21), (22) and (24).
     ///
-    /// On an x86-64 CPU with AVX the same code runs compiled for it (four
-    /// lanes instead of two): the same operations in the same order, without
-    /// fused multiply-adds, so the same bits on every machine.
+    /// On an x86-64 CPU with AVX the kernels run in its 256-bit registers
+    /// (`lanes.rs`): the same operations in the same order, without fused
+    /// multiply-adds, so the same bits on every machine.
     pub fn push(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {
