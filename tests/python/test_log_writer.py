@@ -349,11 +349,14 @@ def test_mujoco_loop_refuses_arrays_of_the_wrong_shape_and_bad_frame_clocks(
 
 def test_frame_clock_is_due_at_k_over_rate_and_always_advances() -> None:
     """Due at 0, 0.1, 0.2... for 10 per second on 1 ms steps, whatever the float
-    sums; a period below the time's precision does not hang the clock."""
+    sums; a late call or a period below the time's precision does not hang it."""
     clock = wbc.FrameClock(10.0)
     due = [k for k in range(2001) if clock.due(k * 0.001)]
     assert due == list(range(0, 2001, 100))
     assert clock.next == pytest.approx(2.1)
+    late = wbc.FrameClock(30.0)
+    assert late.due(1e12) and 1e12 < late.next <= 1e12 + 1.0 / 30.0 + 1e-3
+    assert not late.due(1e12)
     fine = wbc.FrameClock(1e9, next=1e9)
     assert fine.due(1e9) and fine.next >= 1e9
     assert fine.due(2e9) and fine.next >= 2e9

@@ -24,15 +24,19 @@ impl PyFrameClock {
             return false;
         }
         let period = 1.0 / self.rate;
-        while self.next <= t + SLACK {
-            let next = self.next + period;
-            if next <= self.next {
+        let mut next = self.next + period;
+        if next <= t + SLACK {
+            // More than one period behind (a late first call, or frames faster
+            // than the steps): straight to the first instant past t, not one
+            // period at a time (which would take t / period additions).
+            let behind = ((t + SLACK - self.next) / period).floor() + 1.0;
+            next = self.next + behind * period;
+            if next <= t + SLACK {
                 // A period too fine to advance at this time: one period past t.
-                self.next = t + SLACK + period;
-                break;
+                next = t + SLACK + period;
             }
-            self.next = next;
         }
+        self.next = next;
         true
     }
 }
