@@ -6,11 +6,12 @@
 //! projector a rank-truncated one, so a lower task never moves a higher one.
 //! P is kept as P_0 - Q Q^T with Q the orthonormal directions the levels so
 //! far have taken: cheaper than the n x n matrix, and exactly a projector.
-//! Everything runs on the joints P_0 frees, gathered once per resolution.
+//! Everything runs on the joints P_0 frees, gathered once per resolution, in
+//! rows of whole blocks of four (zero-padded) so the kernels have no remainder.
 
 use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Vector6};
 
-use crate::lanes::{axpy, axpy_dot, dot, Lanes, Portable};
+use crate::lanes::{axpy, axpy_dot, blocks, dot, Block, Lanes, Portable};
 use crate::task::MAX_TASK_DIM;
 
 /// What one level of the stack did.
@@ -38,32 +39,36 @@ pub struct Hierarchy {
     /// The joints P_0 frees, in order; the first `free` are used.
     cols: Vec<usize>,
     free: usize,
-    /// Orthonormal directions taken by the levels so far, `free` entries each,
-    /// one after the other; the first `rank` are used.
-    q: Vec<f64>,
+    /// Blocks of four per row: `free` entries, then zeros.
+    width: usize,
+    /// Orthonormal directions taken by the levels so far, `width` blocks
+    /// each, one after the other; the first `rank` are used.
+    q: Vec<Block>,
     rank: usize,
-    /// dq on the free joints, and scattered over all of them.
-    dq_free: Vec<f64>,
+    /// dq on the free joints (`width` blocks), and scattered over all of them.
+    dq_free: Vec<Block>,
     dq: DVector<f64>,
-    /// Rows of J P on the free joints, one after the other.
-    jp: Vec<f64>,
-    tmp: Vec<f64>,
+    /// Rows of J P on the free joints, `width` blocks each, one after the other.
+    jp: Vec<Block>,
+    tmp: Vec<Block>,
     p: DMatrix<f64>,
 }
 
 impl Hierarchy {
     pub fn new(nq: usize, damping: f64, rank_tolerance: f64) -> Self {
+        let w = blocks(nq);
         Hierarchy {
             damping,
             rank_tolerance,
             cols: (0..nq).collect(),
             free: nq,
-            q: vec![0.0; nq * nq],
+            width: w,
+            q: vec![[0.0; 4]; nq * w],
             rank: 0,
-            dq_free: vec![0.0; nq],
+            dq_free: vec![[0.0; 4]; w],
             dq: DVector::zeros(nq),
-            jp: vec![0.0; nq * MAX_TASK_DIM],
-            tmp: vec![0.0; nq],
+            jp: vec![[0.0; 4]; w * MAX_TASK_DIM],
+            tmp: vec![[0.0; 4]; w],
             p: DMatrix::zeros(nq, nq),
         }
     }
@@ -73,14 +78,16 @@ impl Hierarchy {
     pub fn reset(&mut self, controlled: &[bool]) {
         self.dq.fill(0.0);
         self.rank = 0;
-        self.free = 0;
-        for i in 0..self.dq.len() {
-            if controlled.get(i).copied().unwrap_or(false) {
-                self.cols[self.free] = i;
-                self.free += 1;
+        let mut free = 0;
+        for (i, &c) in controlled.iter().enumerate().take(self.cols.len()) {
+            if c {
+                self.cols[free] = i;
+                free += 1;
             }
         }
-        self.dq_free[..self.free].fill(0.0);
+        self.free = free;
+        self.width = blocks(self.free);
+        self.dq_free[..self.width].fill([0.0; 4]);
     }
 
     /// Adds an operational level (at most [`MAX_TASK_DIM`] rows) with error `e`
@@ -107,7 +114,7 @@ impl Hierarchy {
     /// The body of [`Hierarchy::push`], inlined into each of its compilations.
     #[inline(always)]
     fn push_level<L: Lanes>(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        let n = self.free;
+        let (n, w) = (self.free, self.width);
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let first = self.rank;
         let mut report = LevelReport {
@@ -118,16 +125,18 @@ impl Hierarchy {
         let (qs, rows, dq) = (
             self.q.as_mut_slice(),
             self.jp.as_mut_slice(),
-            &mut self.dq_free[..n],
+            &mut self.dq_free[..w],
         );
         // Residual e - J dq_{k-1}, and each row of J P = J P_0 - (J Q) Q^T, kept
         // contiguous: J's free columns gathered, then the directions taken removed.
         let mut res = Vector6::zeros();
         for i in 0..m {
-            let row = &mut rows[i * n..(i + 1) * n];
-            for (r, &c) in row.iter_mut().zip(cols) {
+            let row = &mut rows[i * w..(i + 1) * w];
+            let flat = row.as_flattened_mut();
+            for (r, &c) in flat.iter_mut().zip(cols) {
                 *r = j[(i, c)];
             }
+            flat[n..].fill(0.0);
             res[i] = e[i] - dot::<L>(row, dq);
         }
         // Direction by direction across the rows: each row sees the directions in
@@ -138,14 +147,14 @@ impl Hierarchy {
         let mut norms = [0.0; MAX_TASK_DIM];
         let mut d = [0.0; MAX_TASK_DIM];
         if first > 0 {
-            for (i, row) in rows[..m * n].chunks_exact(n).enumerate() {
-                d[i] = dot::<L>(&qs[..n], row);
+            for (i, row) in rows[..m * w].chunks_exact(w).enumerate() {
+                d[i] = dot::<L>(&qs[..w], row);
             }
         }
         for t in 0..first {
-            let qt = &qs[t * n..(t + 1) * n];
-            let next = (t + 1 < first).then(|| &qs[(t + 1) * n..(t + 2) * n]);
-            for (i, row) in rows[..m * n].chunks_exact_mut(n).enumerate() {
+            let qt = &qs[t * w..(t + 1) * w];
+            let next = (t + 1 < first).then(|| &qs[(t + 1) * w..(t + 2) * w]);
+            for (i, row) in rows[..m * w].chunks_exact_mut(w).enumerate() {
                 match next {
                     Some(qn) => d[i] = axpy_dot::<L, false>(-d[i], qt, row, qn),
                     None => norms[i] = axpy_dot::<L, true>(-d[i], qt, row, qt),
@@ -161,7 +170,7 @@ impl Hierarchy {
         let mut used = [false; MAX_TASK_DIM];
         if first == 0 {
             for (i, nn) in norms.iter_mut().enumerate().take(m) {
-                let row = &rows[i * n..(i + 1) * n];
+                let row = &rows[i * w..(i + 1) * w];
                 *nn = dot::<L>(row, row);
             }
         }
@@ -178,7 +187,7 @@ impl Hierarchy {
             if pivot == usize::MAX || col >= n {
                 break;
             }
-            let row = &rows[pivot * n..(pivot + 1) * n];
+            let row = &rows[pivot * w..(pivot + 1) * w];
             let nn = fresh_norms[pivot];
             if nn <= self.rank_tolerance {
                 break;
@@ -186,17 +195,17 @@ impl Hierarchy {
             used[pivot] = true;
             let norm = nn.sqrt();
             let inv = 1.0 / norm;
-            let (_, fresh) = qs.split_at_mut(col * n);
-            let qc = &mut fresh[..n];
+            let (_, fresh) = qs.split_at_mut(col * w);
+            let qc = &mut fresh[..w];
             for (q, r) in qc.iter_mut().zip(row) {
-                *q = r * inv;
+                *q = r.map(|x| x * inv);
             }
             coef[(pivot, k)] = norm;
             for l in 0..m {
                 if used[l] {
                     continue;
                 }
-                let row = &mut rows[l * n..(l + 1) * n];
+                let row = &mut rows[l * w..(l + 1) * w];
                 let d = dot::<L>(qc, row);
                 coef[(l, k)] = d;
                 fresh_norms[l] = axpy_dot::<L, true>(-d, qc, row, qc);
@@ -230,7 +239,7 @@ impl Hierarchy {
         };
         let c = chol.solve(&rhs);
         for t in 0..k {
-            let qt = &qs[(first + t) * n..(first + t + 1) * n];
+            let qt = &qs[(first + t) * w..(first + t + 1) * w];
             axpy::<L>(c[t], qt, dq);
         }
         self.scatter();
@@ -255,13 +264,15 @@ impl Hierarchy {
 
     #[inline(always)]
     fn push_joint_space_level<L: Lanes>(&mut self, e: &[f64]) {
-        let n = self.free;
-        let (tmp, dq) = (&mut self.tmp[..n], &mut self.dq_free[..n]);
-        for ((t, &c), d) in tmp.iter_mut().zip(&self.cols[..n]).zip(dq.iter()) {
+        let (n, w) = (self.free, self.width);
+        let (tmp, dq) = (&mut self.tmp[..w], &mut self.dq_free[..w]);
+        let (flat, dq_flat) = (tmp.as_flattened_mut(), dq.as_flattened());
+        for ((t, &c), d) in flat.iter_mut().zip(&self.cols[..n]).zip(dq_flat) {
             *t = e.get(c).copied().unwrap_or(0.0) - d;
         }
+        flat[n..].fill(0.0);
         for t in 0..self.rank {
-            let qt = &self.q[t * n..(t + 1) * n];
+            let qt = &self.q[t * w..(t + 1) * w];
             let d = dot::<L>(qt, tmp);
             axpy::<L>(-d, qt, dq);
         }
@@ -271,7 +282,8 @@ impl Hierarchy {
 
     /// Copies dq on the free joints into the full-length dq.
     fn scatter(&mut self) {
-        for (&c, &d) in self.cols[..self.free].iter().zip(&self.dq_free) {
+        let dq = self.dq_free.as_flattened();
+        for (&c, &d) in self.cols[..self.free].iter().zip(dq) {
             self.dq[c] = d;
         }
     }
@@ -288,13 +300,14 @@ impl Hierarchy {
 
     /// The projector onto what the levels so far leave free, P_0 - Q Q^T.
     pub fn projector(&mut self) -> &DMatrix<f64> {
-        let n = self.free;
+        let (n, w) = (self.free, self.width);
+        let q = self.q.as_flattened();
         self.p.fill(0.0);
         for b in 0..n {
             for a in 0..n {
                 let mut v = if a == b { 1.0 } else { 0.0 };
                 for t in 0..self.rank {
-                    v -= self.q[t * n + a] * self.q[t * n + b];
+                    v -= q[t * 4 * w + a] * q[t * 4 * w + b];
                 }
                 self.p[(self.cols[a], self.cols[b])] = v;
             }
@@ -343,6 +356,59 @@ mod tests {
                 let diff = (j * &full - j * &partial[k]).amax();
                 assert!(diff < 1e-9, "level {k}: {diff}");
             }
+        }
+    }
+
+    /// The recursion written out on dense matrices: each level's projected
+    /// Jacobian by its SVD, the damped pseudo-inverse on its row space, the
+    /// projector updated with the right singular vectors.
+    fn dense_recursion(
+        js: &[DMatrix<f64>],
+        es: &[Vec<f64>],
+        ej: &[f64],
+        damping: f64,
+    ) -> DVector<f64> {
+        let n = ej.len();
+        let mut p = DMatrix::<f64>::identity(n, n);
+        let mut dq = DVector::zeros(n);
+        for (j, e) in js.iter().zip(es) {
+            let a = j * &p;
+            let res = DVector::from_column_slice(e) - j * &dq;
+            let svd = a.clone().svd(true, true);
+            let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
+            for (k, &sv) in svd.singular_values.iter().enumerate() {
+                if sv * sv <= 1e-10 {
+                    continue;
+                }
+                let v = vt.row(k).transpose();
+                dq += &v * (sv / (sv * sv + damping * damping) * u.column(k).dot(&res));
+                p -= &v * v.transpose();
+            }
+        }
+        let ej = DVector::from_column_slice(ej);
+        &dq + &p * (ej - &dq)
+    }
+
+    #[test]
+    fn the_recursion_is_the_dense_one() {
+        let n = 21;
+        let mut s = 17u64;
+        for _ in 0..30 {
+            let js: Vec<DMatrix<f64>> = [6, 3, 3].iter().map(|&m| random(m, n, &mut s)).collect();
+            let es: Vec<Vec<f64>> = [6, 3, 3]
+                .iter()
+                .map(|&m| (0..m).map(|_| lcg(&mut s)).collect())
+                .collect();
+            let ej: Vec<f64> = (0..n).map(|_| lcg(&mut s)).collect();
+            let mut h = Hierarchy::new(n, 0.05, 1e-10);
+            h.reset(&[true; 21]);
+            for (j, e) in js.iter().zip(&es) {
+                assert_eq!(h.push(j.as_view(), e).rank, j.nrows());
+            }
+            h.push_joint_space(&ej);
+            let want = dense_recursion(&js, &es, &ej, 0.05);
+            let diff = (h.dq() - &want).amax();
+            assert!(diff < 1e-10, "{diff}");
         }
     }
 

@@ -2,18 +2,28 @@
 //! written once over four f64 lanes and compiled twice: portable, and for AVX
 //! where the CPU has it (chosen at run time).
 //!
+//! Rows are stored as whole blocks of four entries, the last one padded with
+//! zeros: every kernel is one loop over blocks with no remainder, and the
+//! padding stays zero (0 + a * 0 = 0 for finite a) through every update.
 //! Every lane does the same IEEE operations in the same order in both builds,
 //! and neither fuses a multiply with an add: the results are the same bits on
 //! every machine. Lane k of a dot product sums the products of entries k, k+4,
-//! k+8...; the four sums are added as (s0 + s1) + (s2 + s3), then the tail.
+//! k+8...; the four sums are added as (s0 + s1) + (s2 + s3).
+
+/// Four consecutive entries of a row.
+pub(crate) type Block = [f64; 4];
+
+/// Blocks holding `n` entries.
+pub(crate) const fn blocks(n: usize) -> usize {
+    n.div_ceil(4)
+}
 
 /// Four f64 lanes.
 pub(crate) trait Lanes: Copy {
     fn zero() -> Self;
     fn splat(v: f64) -> Self;
-    /// The first four entries of `s`.
-    fn load(s: &[f64]) -> Self;
-    fn store(self, s: &mut [f64]);
+    fn load(s: &Block) -> Self;
+    fn store(self, s: &mut Block);
     fn add(self, o: Self) -> Self;
     fn mul(self, o: Self) -> Self;
     /// (l0 + l1) + (l2 + l3).
@@ -33,12 +43,12 @@ impl Lanes for Portable {
         [v; 4]
     }
     #[inline(always)]
-    fn load(s: &[f64]) -> Self {
-        [s[0], s[1], s[2], s[3]]
+    fn load(s: &Block) -> Self {
+        *s
     }
     #[inline(always)]
-    fn store(self, s: &mut [f64]) {
-        s[..4].copy_from_slice(&self);
+    fn store(self, s: &mut Block) {
+        *s = self;
     }
     #[inline(always)]
     fn add(self, o: Self) -> Self {
@@ -64,7 +74,7 @@ pub(crate) struct Avx(std::arch::x86_64::__m256d);
 impl Lanes for Avx {
     // SAFETY (every method): AVX is the only feature these intrinsics need, and
     // an `Avx` value exists only where the CPU has it (see the type); loads
-    // and stores go through slices of four entries, checked.
+    // and stores go through blocks of four entries.
     #[inline(always)]
     fn zero() -> Self {
         Avx(unsafe { std::arch::x86_64::_mm256_setzero_pd() })
@@ -74,13 +84,11 @@ impl Lanes for Avx {
         Avx(unsafe { std::arch::x86_64::_mm256_set1_pd(v) })
     }
     #[inline(always)]
-    fn load(s: &[f64]) -> Self {
-        let s = &s[..4];
+    fn load(s: &Block) -> Self {
         Avx(unsafe { std::arch::x86_64::_mm256_loadu_pd(s.as_ptr()) })
     }
     #[inline(always)]
-    fn store(self, s: &mut [f64]) {
-        let s = &mut s[..4];
+    fn store(self, s: &mut Block) {
         unsafe { std::arch::x86_64::_mm256_storeu_pd(s.as_mut_ptr(), self.0) }
     }
     #[inline(always)]
@@ -99,38 +107,22 @@ impl Lanes for Avx {
     }
 }
 
-/// Sum of a_i b_i over the entries past the last whole group of four, in order.
-#[inline(always)]
-fn tail_dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 /// a . b, four independent sums so that the products pipeline.
 #[inline(always)]
-pub(crate) fn dot<L: Lanes>(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let split = n - n % 4;
+pub(crate) fn dot<L: Lanes>(a: &[Block], b: &[Block]) -> f64 {
     let mut acc = L::zero();
-    for (x, y) in a[..split].chunks_exact(4).zip(b[..split].chunks_exact(4)) {
+    for (x, y) in a.iter().zip(b) {
         acc = acc.add(L::load(x).mul(L::load(y)));
     }
-    acc.sum() + tail_dot(&a[split..n], &b[split..n])
+    acc.sum()
 }
 
 /// y += alpha x.
 #[inline(always)]
-pub(crate) fn axpy<L: Lanes>(alpha: f64, x: &[f64], y: &mut [f64]) {
-    let n = x.len().min(y.len());
-    let split = n - n % 4;
+pub(crate) fn axpy<L: Lanes>(alpha: f64, x: &[Block], y: &mut [Block]) {
     let a = L::splat(alpha);
-    for (yc, xc) in y[..split]
-        .chunks_exact_mut(4)
-        .zip(x[..split].chunks_exact(4))
-    {
+    for (yc, xc) in y.iter_mut().zip(x) {
         L::load(yc).add(a.mul(L::load(xc))).store(yc);
-    }
-    for (y, x) in y[split..n].iter_mut().zip(&x[split..n]) {
-        *y += alpha * x;
     }
 }
 
@@ -139,71 +131,59 @@ pub(crate) fn axpy<L: Lanes>(alpha: f64, x: &[f64], y: &mut [f64]) {
 #[inline(always)]
 pub(crate) fn axpy_dot<L: Lanes, const NORM: bool>(
     alpha: f64,
-    x: &[f64],
-    y: &mut [f64],
-    z: &[f64],
+    x: &[Block],
+    y: &mut [Block],
+    z: &[Block],
 ) -> f64 {
-    let n = x.len().min(y.len()).min(z.len());
-    let split = n - n % 4;
     let a = L::splat(alpha);
     let mut acc = L::zero();
-    for ((yc, xc), zc) in y[..split]
-        .chunks_exact_mut(4)
-        .zip(x[..split].chunks_exact(4))
-        .zip(z[..split].chunks_exact(4))
-    {
+    for ((yc, xc), zc) in y.iter_mut().zip(x).zip(z) {
         let v = L::load(yc).add(a.mul(L::load(xc)));
         v.store(yc);
         acc = acc.add(if NORM { v.mul(v) } else { L::load(zc).mul(v) });
     }
-    let tail = &mut y[split..n];
-    for (y, x) in tail.iter_mut().zip(&x[split..n]) {
-        *y += alpha * x;
-    }
-    let other = if NORM { &*tail } else { &z[split..n] };
-    acc.sum() + tail_dot(other, tail)
+    acc.sum()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn values(n: usize, seed: u64) -> Vec<f64> {
+    /// `n` pseudo-random entries in whole blocks, the padding zero.
+    fn values(n: usize, seed: u64) -> Vec<Block> {
         let mut s = seed;
-        (0..n)
-            .map(|_| {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-            })
-            .collect()
+        let mut out = vec![[0.0; 4]; blocks(n)];
+        for v in out.as_flattened_mut().iter_mut().take(n) {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            *v = ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
+        }
+        out
     }
 
-    /// The kernels against their definitions, written out with a running sum per lane.
+    /// The kernels against their definitions, written out with a running sum
+    /// per lane; the padding stays zero.
     #[test]
     fn kernels_are_their_definitions_bit_for_bit() {
         for n in 0..27 {
             let (a, b, z) = (values(n, 1), values(n, 2), values(n, 3));
-            let mut lane = [0.0; 4];
-            let split = n - n % 4;
-            for i in 0..split {
-                lane[i % 4] += a[i] * b[i];
-            }
-            let mut want = (lane[0] + lane[1]) + (lane[2] + lane[3]);
-            let mut tail = -0.0;
-            for i in split..n {
-                tail += a[i] * b[i];
-            }
-            want += tail;
-            assert_eq!(dot::<Portable>(&a, &b).to_bits(), want.to_bits(), "n {n}");
+            let lanes = |x: &[Block], y: &[Block]| {
+                let mut lane = [0.0; 4];
+                for (i, (p, q)) in x.as_flattened().iter().zip(y.as_flattened()).enumerate() {
+                    lane[i % 4] += p * q;
+                }
+                (lane[0] + lane[1]) + (lane[2] + lane[3])
+            };
+            assert_eq!(dot::<Portable>(&a, &b).to_bits(), lanes(&a, &b).to_bits());
             let mut y = b.clone();
             let mut y2 = b.clone();
             axpy::<Portable>(-0.3, &a, &mut y);
-            for (y, x) in y2.iter_mut().zip(&a) {
+            for (y, x) in y2.as_flattened_mut().iter_mut().zip(a.as_flattened()) {
                 *y += -0.3 * x;
             }
             assert_eq!(y, y2);
+            assert!(y.as_flattened()[n..].iter().all(|v| v.to_bits() == 0));
             for norm in [false, true] {
                 let mut y3 = b.clone();
                 let got = if norm {
@@ -213,7 +193,7 @@ mod tests {
                 };
                 assert_eq!(y3, y2);
                 let other = if norm { &y2 } else { &z };
-                assert_eq!(got.to_bits(), dot::<Portable>(other, &y2).to_bits());
+                assert_eq!(got.to_bits(), lanes(other, &y2).to_bits());
             }
         }
     }

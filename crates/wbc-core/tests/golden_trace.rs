@@ -12,12 +12,12 @@ use wbc_core::reference::WalkParams;
 use wbc_core::{Controller, ReferenceRequest};
 
 /// FNV-1a over the bits of every command and of the telemetry's task errors.
-const GOLDEN: u64 = 0x542f_1748_08a5_cda0;
+const GOLDEN: u64 = 0x5f4a_c141_83ee_e41b;
 
 /// The same with the active set started cold every period
 /// (`solver.active_set_refresh = 1`): the trace before the warm start, which
 /// must not change it.
-const GOLDEN_COLD: u64 = 0x8c3b_8bb3_b1b2_1686;
+const GOLDEN_COLD: u64 = 0x8598_a59b_983d_bbd1;
 
 struct Fnv(u64);
 
