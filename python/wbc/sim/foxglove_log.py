@@ -310,13 +310,17 @@ class FoxgloveLog:
 
     @staticmethod
     def _desired_zmp(tel: Any) -> np.ndarray | None:
-        """The desired ZMP of the whole robot: each foot's weighted by its normal force."""
-        forces = np.asarray(tel["normal_force"], dtype=float)
-        total = float(forces.sum())
+        """The desired ZMP of the whole robot: each foot's weighted by its normal force.
+
+        Written out in scalars, in the compiled writer's order: a matrix product
+        may fuse a multiply with an add and round differently in the last bit.
+        """
+        f0, f1 = (float(f) for f in tel["normal_force"])
+        total = f0 + f1
         if total <= 0:
             return None
-        xy = forces @ np.asarray(tel["zmp_desired"], dtype=float) / total
-        return np.r_[xy, 0.0]
+        (x0, y0), (x1, y1) = tel["zmp_desired"]
+        return np.array([(f0 * x0 + f1 * x1) / total, (f0 * y0 + f1 * y1) / total, 0.0])
 
 
 def _finite(x: Any) -> float | None:
