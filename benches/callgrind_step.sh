@@ -65,7 +65,7 @@ stages = [
     ("active-set solve (hierarchy and limits)", r"ActiveSet::solve$"),
     ("  hierarchy: operational levels", r"Hierarchy::push$"),
     ("  hierarchy: joint-space level", r"Hierarchy::push_joint_space$"),
-    ("  joint intervals", r"Limits::range$"),
+    ("  joint intervals", r"Limits::ranges?$"),
     ("task: relative feet pose", r"RelativeFramePoseTask as .*Task>::compute$"),
     ("task: CoM", r"ComTask as .*Task>::compute$"),
     ("task: body orientation", r"OrientationTask as .*Task>::compute$"),

@@ -101,9 +101,7 @@ impl ActiveSet {
         self.since_cold = (self.since_cold + 1) % self.refresh;
         self.dq_locked.fill(0.0);
         // The intervals depend on q alone: once per step, for every pass.
-        for (r, (i, &qi)) in self.range.iter_mut().zip(q.iter().enumerate()) {
-            *r = limits.range(i, qi);
-        }
+        limits.ranges(q, &mut self.range);
         for (i, &qi) in q.iter().enumerate() {
             self.locked[i] = !cold && self.held[i];
             if self.locked[i] {

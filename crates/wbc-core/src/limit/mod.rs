@@ -43,12 +43,17 @@ impl Limits {
     }
 
     /// The interval of joint `i`'s command at `qi`: never empty, inside the limits.
+    #[inline]
     pub fn range(&self, i: usize, qi: f64) -> (f64, f64) {
         let q = qi.max(self.lower[i]).min(self.upper[i]);
-        let all: [&dyn Limit; 2] = [&self.speed, &self.damper];
-        all.iter()
-            .fold((f64::NEG_INFINITY, f64::INFINITY), |iv, l| {
-                l.narrow(i, q, iv)
-            })
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        self.damper.narrow(i, q, self.speed.narrow(i, q, all))
+    }
+
+    /// [`Limits::range`] of every joint at `q`, into `out`.
+    pub fn ranges(&self, q: &[f64], out: &mut [(f64, f64)]) {
+        for (i, (r, &qi)) in out.iter_mut().zip(q).enumerate() {
+            *r = self.range(i, qi);
+        }
     }
 }
