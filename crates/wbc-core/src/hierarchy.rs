@@ -76,7 +76,8 @@ impl Hierarchy {
     /// Starts a new resolution: dq = 0 and P_0 = diag(controlled), so joints left
     /// out of the controller never move.
     pub fn reset(&mut self, controlled: &[bool]) {
-        self.dq.fill(0.0);
+        // The slice's fill (a plain loop): `Matrix::fill` iterates by strides.
+        self.dq.as_mut_slice().fill(0.0);
         self.rank = 0;
         let mut free = 0;
         for (i, &c) in controlled.iter().enumerate().take(self.cols.len()) {
