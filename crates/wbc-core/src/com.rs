@@ -65,7 +65,7 @@ pub fn com_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
             }
             cur = model.links[l].parent;
         }
-        let rt = data.placements[r.0].rotation.inverse().to_rotation_matrix();
+        let rt = data.placements[r.0].rotation.inverse();
         for j in 0..out.ncols() {
             let v = rt * Vector3::new(out[(0, j)], out[(1, j)], out[(2, j)]);
             out[(0, j)] = v.x;

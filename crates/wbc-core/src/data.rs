@@ -1,14 +1,14 @@
 //! The workspace of the kinematic algorithms: every buffer sized once from the model.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{IsometryMatrix3, Vector3};
 
 use crate::model::Model;
 
 /// Results of [`crate::kinematics::forward_kinematics`] for one configuration.
 #[derive(Debug, Clone)]
 pub struct Data {
-    /// Placement of every link frame in the root frame.
-    pub(crate) placements: Vec<Isometry3<f64>>,
+    /// Placement of every link frame in the root frame, its rotation a matrix.
+    pub(crate) placements: Vec<IsometryMatrix3<f64>>,
     /// Each link's joint axis in the root frame (zero for a fixed joint),
     /// turned once per configuration rather than once per Jacobian column.
     pub(crate) axes: Vec<Vector3<f64>>,
@@ -32,7 +32,7 @@ impl Data {
             }
         }
         Data {
-            placements: vec![Isometry3::identity(); n],
+            placements: vec![IsometryMatrix3::identity(); n],
             axes: vec![Vector3::zeros(); n],
             subtree_mass,
             subtree_mc: vec![Vector3::zeros(); n],
@@ -42,7 +42,7 @@ impl Data {
     }
 
     /// Placements of all frames in the root frame, after forward kinematics.
-    pub fn placements(&self) -> &[Isometry3<f64>] {
+    pub fn placements(&self) -> &[IsometryMatrix3<f64>] {
         &self.placements
     }
 }

@@ -34,6 +34,8 @@ impl Model {
             com: Vector3::zeros(),
             inertia: Matrix3::zeros(),
         });
+        self.local
+            .push(crate::model::LocalFrame::of(&self.links[index]));
         self.by_name.insert(name.to_string(), index);
         Ok(FrameId(index))
     }

@@ -66,7 +66,7 @@ fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
         add_chain::<LINEAR, R, C, S>(model, data, r.0, &p, -1.0, out);
         // Only the columns of the two chains are non-zero: only they turn (a
         // common joint's column cancelled exactly to zero, and turns harmlessly twice).
-        let rt = data.placements[r.0].rotation.inverse().to_rotation_matrix();
+        let rt = data.placements[r.0].rotation.inverse();
         for link in [frame.0, r.0] {
             let mut cur = Some(link);
             while let Some(l) = cur {

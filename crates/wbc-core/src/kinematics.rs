@@ -1,6 +1,6 @@
 //! Forward kinematics: every link placement and the mass distribution, in one pass.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::data::Data;
 use crate::model::{FrameId, JointKind, Model};
@@ -39,23 +39,36 @@ pub fn forward_kinematics(
             joint: model.joint_names[index].clone(),
         });
     }
-    for (i, link) in model.links.iter().enumerate() {
-        let local = match (link.kind, link.q_index) {
-            (JointKind::Revolute, Some(j)) => {
-                link.placement * UnitQuaternion::from_axis_angle(&link.axis, q[j])
+    for (i, (link, local)) in model.links.iter().zip(&model.local).enumerate() {
+        // The parent's rotation and origin, then the joint origin's.
+        let (pr, pt) = match link.parent {
+            Some(p) => {
+                let parent = &data.placements[p];
+                (*parent.rotation.matrix(), parent.translation.vector)
             }
-            (JointKind::Prismatic, Some(j)) => {
-                link.placement * Translation3::from(link.axis.into_inner() * q[j])
-            }
-            _ => link.placement,
+            None => (Matrix3::identity(), Vector3::zeros()),
         };
-        data.placements[i] = match link.parent {
-            Some(p) => data.placements[p] * local,
-            None => local,
+        let mut r = match &local.rotation {
+            Some(o) => pr * o,
+            None => pr,
         };
-        if link.q_index.is_some() {
-            data.axes[i] = data.placements[i].rotation * link.axis.into_inner();
+        let mut t = pr * local.translation + pt;
+        match (link.kind, link.q_index) {
+            (JointKind::Revolute, Some(j)) => match local.principal {
+                Some((k, sign)) => turn_about(&mut r, k, sign, q[j]),
+                None => r *= Rotation3::from_axis_angle(&link.axis, q[j]).matrix(),
+            },
+            (JointKind::Prismatic, Some(j)) => t += r * (link.axis.into_inner() * q[j]),
+            _ => {}
         }
+        if link.q_index.is_some() {
+            data.axes[i] = match local.principal {
+                Some((k, sign)) => r.column(k) * sign,
+                None => r * link.axis.into_inner(),
+            };
+        }
+        data.placements[i] =
+            IsometryMatrix3::from_parts(t.into(), Rotation3::from_matrix_unchecked(r));
     }
     // Mass-weighted CoMs, summed from the leaves up (parents precede children).
     for (i, link) in model.links.iter().enumerate() {
@@ -78,14 +91,30 @@ pub fn forward_kinematics(
     Ok(())
 }
 
+/// `r` (columns: the frame's axes) turned by `angle` about its own axis
+/// `k` (times `sign`): two columns change, as in Pinocchio's revolute joints.
+#[inline(always)]
+fn turn_about(r: &mut Matrix3<f64>, k: usize, sign: f64, angle: f64) {
+    let (s, c) = angle.sin_cos();
+    let s = sign * s;
+    let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+    let (ca, cb) = (r.column(a).into_owned(), r.column(b).into_owned());
+    r.set_column(a, &(ca * c + cb * s));
+    r.set_column(b, &(cb * c - ca * s));
+}
+
 /// Placement of `frame` in `reference` (the root when `None`).
 #[inline]
 pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Isometry3<f64> {
     let of = data.placements[frame.0];
-    match reference {
+    let rel = match reference {
         Some(r) => data.placements[r.0].inv_mul(&of),
         None => of,
-    }
+    };
+    Isometry3::from_parts(
+        rel.translation,
+        UnitQuaternion::from_rotation_matrix(&rel.rotation),
+    )
 }
 
 /// Origin of `frame` in `reference` (the root when `None`): the translation

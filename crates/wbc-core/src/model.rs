@@ -55,6 +55,38 @@ pub struct Model {
     pub(crate) upper: Vec<f64>,
     pub(crate) total_mass: f64,
     pub(crate) by_name: HashMap<String, usize>,
+    /// Each link's joint origin as a rotation matrix (as Pinocchio keeps
+    /// it), with its joint axis when that is a coordinate axis: what the
+    /// forward kinematics composes.
+    pub(crate) local: Vec<LocalFrame>,
+}
+
+/// A link's joint origin in its parent, in the form the forward kinematics uses.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LocalFrame {
+    /// The origin's rotation; `None` for the identity (most URDF joints).
+    pub(crate) rotation: Option<Matrix3<f64>>,
+    pub(crate) translation: Vector3<f64>,
+    /// The joint axis as (index, sign) when it is +-x, +-y or +-z.
+    pub(crate) principal: Option<(usize, f64)>,
+}
+
+impl LocalFrame {
+    pub(crate) fn of(link: &Link) -> Self {
+        let r = link.placement.rotation.to_rotation_matrix().into_inner();
+        let a = link.axis.into_inner();
+        let principal = match (a.x == 0.0, a.y == 0.0, a.z == 0.0) {
+            (false, true, true) => Some((0, a.x)),
+            (true, false, true) => Some((1, a.y)),
+            (true, true, false) => Some((2, a.z)),
+            _ => None,
+        };
+        LocalFrame {
+            rotation: (r != Matrix3::identity()).then_some(r),
+            translation: link.placement.translation.vector,
+            principal,
+        }
+    }
 }
 
 impl Model {
@@ -146,6 +178,7 @@ impl Model {
             .map(|(i, l)| (l.name.clone(), i))
             .collect();
         let total_mass = links.iter().map(|l| l.mass).sum();
+        let links_local = links.iter().map(LocalFrame::of).collect();
         Model {
             name,
             lower: vec![f64::NEG_INFINITY; joint_names.len()],
@@ -155,6 +188,7 @@ impl Model {
             joint_link,
             total_mass,
             by_name,
+            local: links_local,
         }
     }
 }

@@ -12,12 +12,12 @@ use wbc_core::reference::WalkParams;
 use wbc_core::{Controller, ReferenceRequest};
 
 /// FNV-1a over the bits of every command and of the telemetry's task errors.
-const GOLDEN: u64 = 0x5f4a_c141_83ee_e41b;
+const GOLDEN: u64 = 0xcb5f_29fe_f1a9_5e17;
 
 /// The same with the active set started cold every period
 /// (`solver.active_set_refresh = 1`): the trace before the warm start, which
 /// must not change it.
-const GOLDEN_COLD: u64 = 0x8598_a59b_983d_bbd1;
+const GOLDEN_COLD: u64 = 0x149e_d55b_ccb9_b32e;
 
 struct Fnv(u64);
 
