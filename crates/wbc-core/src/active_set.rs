@@ -99,23 +99,38 @@ impl ActiveSet {
         let nq = q.len();
         let cold = self.since_cold == 0;
         self.since_cold = (self.since_cold + 1) % self.refresh;
-        self.dq_locked.fill(0.0);
         // The intervals depend on q alone: once per step, for every pass.
         limits.ranges(q, &mut self.range);
-        for (i, &qi) in q.iter().enumerate() {
-            self.locked[i] = !cold && self.held[i];
-            if self.locked[i] {
-                let (lo, hi) = self.range[i];
-                self.dq_locked[i] = if self.side[i] < 0 { lo } else { hi } - qi;
-            }
+        // Zipped rather than indexed, here and below: the loops run over every
+        // joint in every pass, and the bounds checks cost more than the work.
+        for ((((locked, dq_locked), &held), &side), (&(lo, hi), &qi)) in self
+            .locked
+            .iter_mut()
+            .zip(self.dq_locked.iter_mut())
+            .zip(&self.held)
+            .zip(&self.side)
+            .zip(self.range.iter().zip(q))
+        {
+            *locked = !cold && held;
+            *dq_locked = if *locked {
+                (if side < 0 { lo } else { hi }) - qi
+            } else {
+                0.0
+            };
         }
         tel.resolutions = 0;
         for _ in 0..LIMIT_PASSES {
             tel.resolutions += 1;
             self.locked_list.clear();
-            for i in 0..nq {
-                self.free[i] = self.controlled[i] && !self.locked[i];
-                if self.locked[i] {
+            for (i, ((free, &controlled), &locked)) in self
+                .free
+                .iter_mut()
+                .zip(&self.controlled)
+                .zip(&self.locked)
+                .enumerate()
+            {
+                *free = controlled & !locked;
+                if locked {
                     self.locked_list.push(i);
                 }
             }
@@ -141,17 +156,27 @@ impl ActiveSet {
             // Only the joint furthest beyond its bound is locked per pass: the
             // others' excess may be the first one's doing (an active-set step).
             let mut worst: Option<(usize, f64)> = None;
-            let dq = self.hierarchy.dq();
-            for i in 0..nq {
-                if self.locked[i] {
-                    self.dq[i] = self.dq_locked[i];
+            let solved = self.hierarchy.dq().as_slice();
+            for (i, ((out, (&locked, &dq_locked)), ((&dq, &qi), (&(lo, hi), &controlled)))) in
+                self.dq
+                    .iter_mut()
+                    .zip(self.locked.iter().zip(&self.dq_locked))
+                    .zip(
+                        solved
+                            .iter()
+                            .zip(q)
+                            .zip(self.range.iter().zip(&self.controlled)),
+                    )
+                    .enumerate()
+            {
+                if locked {
+                    *out = dq_locked;
                     continue;
                 }
-                self.dq[i] = dq[i];
-                let want = q[i] + dq[i];
-                let (lo, hi) = self.range[i];
+                *out = dq;
+                let want = qi + dq;
                 let excess = (lo - want).max(want - hi);
-                if self.controlled[i] && excess > 0.0 && worst.is_none_or(|(_, w)| excess > w) {
+                if controlled && excess > 0.0 && worst.is_none_or(|(_, w)| excess > w) {
                     worst = Some((i, excess));
                 }
             }
@@ -166,7 +191,7 @@ impl ActiveSet {
             self.dq[i] = self.dq_locked[i];
         }
         for ((held, &locked), dq) in self.held.iter_mut().zip(&self.locked).zip(&self.dq_locked) {
-            *held = locked && dq.abs() <= HELD;
+            *held = locked & (dq.abs() <= HELD);
         }
     }
 }
