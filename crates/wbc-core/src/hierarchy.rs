@@ -9,7 +9,11 @@
 //! Everything runs on the joints P_0 frees, gathered once per resolution, in
 //! rows of whole blocks of four (zero-padded) so the kernels have no remainder.
 
-use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Vector6};
+use nalgebra::allocator::Allocator;
+use nalgebra::{
+    DMatrix, DMatrixView, DVector, DefaultAllocator, DimName, Matrix6, OMatrix, OVector, Vector6,
+    U3, U6,
+};
 
 use crate::lanes::{axpy, axpy_dot, blocks, dot, Block, Lanes, Portable};
 use crate::task::MAX_TASK_DIM;
@@ -198,8 +202,9 @@ impl Hierarchy {
             let inv = 1.0 / norm;
             let (_, fresh) = qs.split_at_mut(col * w);
             let qc = &mut fresh[..w];
+            let inv = L::splat(inv);
             for (q, r) in qc.iter_mut().zip(row) {
-                *q = r.map(|x| x * inv);
+                L::load(r).mul(inv).store(q);
             }
             coef[(pivot, k)] = norm;
             for l in 0..m {
@@ -220,25 +225,16 @@ impl Hierarchy {
         if k == 0 {
             return report;
         }
-        // Damped least squares in that row space: c = (R^T R + lambda^2 I)^-1 R^T res.
         let lambda2 = self.damping * self.damping;
-        let mut normal = Matrix6::identity();
-        let mut rhs = Vector6::zeros();
-        // Symmetric (each product is the same either way round): one triangle.
-        for a in 0..k {
-            for b in a..k {
-                let v: f64 = (0..m).map(|l| coef[(l, a)] * coef[(l, b)]).sum();
-                let v = v + if a == b { lambda2 } else { 0.0 };
-                normal[(a, b)] = v;
-                normal[(b, a)] = v;
-            }
-            rhs[a] = (0..m).map(|l| coef[(l, a)] * res[l]).sum();
-        }
-        let Some(chol) = normal.cholesky() else {
+        let solved = if k <= 3 {
+            damped_least_squares::<U3>(&coef, &res, m, k, lambda2)
+        } else {
+            damped_least_squares::<U6>(&coef, &res, m, k, lambda2)
+        };
+        let Some(c) = solved else {
             report.skipped = true;
             return report;
         };
-        let c = chol.solve(&rhs);
         for t in 0..k {
             let qt = &qs[(first + t) * w..(first + t + 1) * w];
             axpy::<L>(c[t], qt, dq);
@@ -315,6 +311,40 @@ impl Hierarchy {
         }
         &self.p
     }
+}
+
+/// Damped least squares in a level's row space, eq. (22) on its k directions:
+/// c = (R^T R + lambda^2 I)^-1 R^T res, factorised at size `D` >= k with the
+/// identity beyond k (a three-row level's is 3 x 3, not 6 x 6; the padding
+/// changes no value). `None` if the damped normal matrix is not positive.
+fn damped_least_squares<D: DimName>(
+    coef: &Matrix6<f64>,
+    res: &Vector6<f64>,
+    m: usize,
+    k: usize,
+    lambda2: f64,
+) -> Option<Vector6<f64>>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let mut normal = OMatrix::<f64, D, D>::identity();
+    let mut rhs = OVector::<f64, D>::zeros();
+    // Symmetric (each product is the same either way round): one triangle.
+    for a in 0..k {
+        for b in a..k {
+            let v: f64 = (0..m).map(|l| coef[(l, a)] * coef[(l, b)]).sum();
+            let v = v + if a == b { lambda2 } else { 0.0 };
+            normal[(a, b)] = v;
+            normal[(b, a)] = v;
+        }
+        rhs[a] = (0..m).map(|l| coef[(l, a)] * res[l]).sum();
+    }
+    let c = normal.cholesky()?.solve(&rhs);
+    let mut out = Vector6::zeros();
+    for (o, &v) in out.iter_mut().zip(c.iter()).take(k) {
+        *o = v;
+    }
+    Some(out)
 }
 
 #[cfg(test)]
