@@ -157,17 +157,17 @@ impl ActiveSet {
             // others' excess may be the first one's doing (an active-set step).
             let mut worst: Option<(usize, f64)> = None;
             let solved = self.hierarchy.dq().as_slice();
-            for (i, ((out, (&locked, &dq_locked)), ((&dq, &qi), (&(lo, hi), &controlled)))) in
-                self.dq
-                    .iter_mut()
-                    .zip(self.locked.iter().zip(&self.dq_locked))
-                    .zip(
-                        solved
-                            .iter()
-                            .zip(q)
-                            .zip(self.range.iter().zip(&self.controlled)),
-                    )
-                    .enumerate()
+            for (i, ((out, (&locked, &dq_locked)), ((&dq, &qi), (&(lo, hi), &controlled)))) in self
+                .dq
+                .iter_mut()
+                .zip(self.locked.iter().zip(&self.dq_locked))
+                .zip(
+                    solved
+                        .iter()
+                        .zip(q)
+                        .zip(self.range.iter().zip(&self.controlled)),
+                )
+                .enumerate()
             {
                 if locked {
                     *out = dq_locked;

@@ -107,19 +107,43 @@ impl Hierarchy {
             // SAFETY: `push_avx` needs AVX only, which this CPU has (just checked).
             return unsafe { self.push_avx(j, e) };
         }
-        self.push_level::<Portable>(j, e)
+        self.push_widths::<Portable>(j, e)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn push_avx(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        self.push_level::<crate::lanes::Avx>(j, e)
+        self.push_widths::<crate::lanes::Avx>(j, e)
     }
 
-    /// The body of [`Hierarchy::push`], inlined into each of its compilations.
+    /// The common widths compiled apart (up to 32 free joints): with the row
+    /// length a constant, every kernel is unrolled whole, where its loop cost
+    /// more than its arithmetic. Wider stacks run the loops.
     #[inline(always)]
-    fn push_level<L: Lanes>(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        let (n, w) = (self.free, self.width);
+    fn push_widths<L: Lanes>(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
+        match self.width {
+            1 => self.push_level::<L, 1>(j, e),
+            2 => self.push_level::<L, 2>(j, e),
+            3 => self.push_level::<L, 3>(j, e),
+            4 => self.push_level::<L, 4>(j, e),
+            5 => self.push_level::<L, 5>(j, e),
+            6 => self.push_level::<L, 6>(j, e),
+            7 => self.push_level::<L, 7>(j, e),
+            8 => self.push_level::<L, 8>(j, e),
+            _ => self.push_level::<L, 0>(j, e),
+        }
+    }
+
+    /// The body of [`Hierarchy::push`], inlined into each of its compilations;
+    /// `W` is the width in blocks, or 0 for `self.width` read at run time.
+    #[inline(always)]
+    fn push_level<L: Lanes, const W: usize>(
+        &mut self,
+        j: DMatrixView<f64>,
+        e: &[f64],
+    ) -> LevelReport {
+        let n = self.free;
+        let w = if W == 0 { self.width } else { W };
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let first = self.rank;
         let mut report = LevelReport {
@@ -250,18 +274,35 @@ impl Hierarchy {
             // SAFETY: as in `push`.
             return unsafe { self.push_joint_space_avx(e) };
         }
-        self.push_joint_space_level::<Portable>(e)
+        self.push_joint_space_widths::<Portable>(e)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn push_joint_space_avx(&mut self, e: &[f64]) {
-        self.push_joint_space_level::<crate::lanes::Avx>(e)
+        self.push_joint_space_widths::<crate::lanes::Avx>(e)
+    }
+
+    /// As [`Hierarchy::push_widths`].
+    #[inline(always)]
+    fn push_joint_space_widths<L: Lanes>(&mut self, e: &[f64]) {
+        match self.width {
+            1 => self.push_joint_space_level::<L, 1>(e),
+            2 => self.push_joint_space_level::<L, 2>(e),
+            3 => self.push_joint_space_level::<L, 3>(e),
+            4 => self.push_joint_space_level::<L, 4>(e),
+            5 => self.push_joint_space_level::<L, 5>(e),
+            6 => self.push_joint_space_level::<L, 6>(e),
+            7 => self.push_joint_space_level::<L, 7>(e),
+            8 => self.push_joint_space_level::<L, 8>(e),
+            _ => self.push_joint_space_level::<L, 0>(e),
+        }
     }
 
     #[inline(always)]
-    fn push_joint_space_level<L: Lanes>(&mut self, e: &[f64]) {
-        let (n, w) = (self.free, self.width);
+    fn push_joint_space_level<L: Lanes, const W: usize>(&mut self, e: &[f64]) {
+        let n = self.free;
+        let w = if W == 0 { self.width } else { W };
         let (tmp, dq) = (&mut self.tmp[..w], &mut self.dq_free[..w]);
         let (flat, dq_flat) = (tmp.as_flattened_mut(), dq.as_flattened());
         for ((t, &c), d) in flat.iter_mut().zip(&self.cols[..n]).zip(dq_flat) {
@@ -445,34 +486,47 @@ mod tests {
 
     #[test]
     fn the_dispatched_and_portable_builds_give_the_same_bits() {
-        // `push` runs the AVX build where the CPU has it; `push_level` is the
-        // portable one. Same operations in the same order: the same bits.
-        let n = 21;
+        // `push` runs the AVX build where the CPU has it, compiled apart for
+        // the common widths; `push_level::<Portable, 0>` is the portable one
+        // with the width read at run time. Same operations in the same
+        // order: the same bits, at every width (1 to 10 blocks), as the
+        // portable build compiled apart for the width (`c`).
         let mut s = 3u64;
-        for _ in 0..50 {
-            let (mut a, mut b) = (
-                Hierarchy::new(n, 1e-3, 1e-10),
-                Hierarchy::new(n, 1e-3, 1e-10),
-            );
-            let mut controlled = [true; 21];
-            controlled[(lcg(&mut s).abs() * 20.0) as usize] = false;
-            a.reset(&controlled);
-            b.reset(&controlled);
-            for m in [6, 3, 3, 6] {
-                let j = random(m, n, &mut s);
-                let e: Vec<f64> = (0..m).map(|_| lcg(&mut s)).collect();
-                let (ra, rb) = (
-                    a.push(j.as_view(), &e),
-                    b.push_level::<Portable>(j.as_view(), &e),
-                );
-                assert_eq!(ra.rank, rb.rank);
-                assert_eq!(
-                    ra.min_singular_value.to_bits(),
-                    rb.min_singular_value.to_bits()
-                );
+        for n in [2, 5, 9, 13, 20, 21, 26, 30, 37] {
+            for _ in 0..10 {
+                let mut a = Hierarchy::new(n, 1e-3, 1e-10);
+                let (mut b, mut c) = (a.clone(), a.clone());
+                let mut controlled = vec![true; n];
+                controlled[(lcg(&mut s).abs() * (n - 1) as f64) as usize] = false;
+                for h in [&mut a, &mut b, &mut c] {
+                    h.reset(&controlled);
+                }
+                for m in [6, 3, 3, 6] {
+                    let j = random(m, n, &mut s);
+                    let e: Vec<f64> = (0..m).map(|_| lcg(&mut s)).collect();
+                    let (ra, rb) = (
+                        a.push(j.as_view(), &e),
+                        b.push_level::<Portable, 0>(j.as_view(), &e),
+                    );
+                    let rc = c.push_widths::<Portable>(j.as_view(), &e);
+                    assert_eq!((ra.rank, rc.rank), (rb.rank, rb.rank));
+                    assert_eq!(
+                        rc.min_singular_value.to_bits(),
+                        rb.min_singular_value.to_bits()
+                    );
+                    assert_eq!(
+                        ra.min_singular_value.to_bits(),
+                        rb.min_singular_value.to_bits()
+                    );
+                }
+                let ej: Vec<f64> = (0..n).map(|_| lcg(&mut s)).collect();
+                a.push_joint_space(&ej);
+                b.push_joint_space_level::<Portable, 0>(&ej);
+                c.push_joint_space_widths::<Portable>(&ej);
+                let bits = |h: &Hierarchy| h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&b), "{n} joints");
+                assert_eq!(bits(&c), bits(&b), "{n} joints");
             }
-            let bits = |h: &Hierarchy| h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&a), bits(&b));
         }
     }
 

@@ -148,7 +148,11 @@ pub(crate) fn axpy_dot<L: Lanes, const NORM: bool>(
     for i in 0..n {
         let v = L::load(&y[i]).add(a.mul(L::load(&x[i])));
         v.store(&mut y[i]);
-        acc = acc.add(if NORM { v.mul(v) } else { L::load(&z[i]).mul(v) });
+        acc = acc.add(if NORM {
+            v.mul(v)
+        } else {
+            L::load(&z[i]).mul(v)
+        });
     }
     acc.sum()
 }
