@@ -97,7 +97,12 @@ pub fn forward_kinematics(
 fn turn_about(r: &mut Matrix3<f64>, k: usize, sign: f64, angle: f64) {
     let (s, c) = angle.sin_cos();
     let s = sign * s;
-    let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+    // The next two axes in turn (a table: two divisions cost more than the turn).
+    let (a, b) = match k {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
     let (ca, cb) = (r.column(a).into_owned(), r.column(b).into_owned());
     r.set_column(a, &(ca * c + cb * s));
     r.set_column(b, &(cb * c - ca * s));
