@@ -250,10 +250,13 @@ impl Hierarchy {
             return report;
         }
         let lambda2 = self.damping * self.damping;
-        let solved = if k <= 3 {
-            damped_least_squares::<U3>(&coef, &res, m, k, lambda2)
-        } else {
-            damped_least_squares::<U6>(&coef, &res, m, k, lambda2)
+        // A full-rank level of three or six rows (the usual ones) with its
+        // sizes as constants, so its sums are unrolled.
+        let solved = match (m, k) {
+            (3, 3) => damped_least_squares::<U3, 3, 3>(&coef, &res, m, k, lambda2),
+            (6, 6) => damped_least_squares::<U6, 6, 6>(&coef, &res, m, k, lambda2),
+            _ if k <= 3 => damped_least_squares::<U3, 0, 0>(&coef, &res, m, k, lambda2),
+            _ => damped_least_squares::<U6, 0, 0>(&coef, &res, m, k, lambda2),
         };
         let Some(c) = solved else {
             report.skipped = true;
@@ -357,8 +360,10 @@ impl Hierarchy {
 /// Damped least squares in a level's row space, eq. (22) on its k directions:
 /// c = (R^T R + lambda^2 I)^-1 R^T res, factorised at size `D` >= k with the
 /// identity beyond k (a three-row level's is 3 x 3, not 6 x 6; the padding
-/// changes no value). `None` if the damped normal matrix is not positive.
-fn damped_least_squares<D: DimName>(
+/// changes no value). `M` and `K`, when not 0, are m and k as constants.
+/// `None` if the damped normal matrix is not positive.
+#[inline(always)]
+fn damped_least_squares<D: DimName, const M: usize, const K: usize>(
     coef: &Matrix6<f64>,
     res: &Vector6<f64>,
     m: usize,
@@ -368,6 +373,7 @@ fn damped_least_squares<D: DimName>(
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
+    let (m, k) = if M == 0 { (m, k) } else { (M, K) };
     let mut normal = OMatrix::<f64, D, D>::identity();
     let mut rhs = OVector::<f64, D>::zeros();
     // Symmetric (each product is the same either way round): one triangle.
