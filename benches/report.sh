@@ -63,7 +63,7 @@ if part bench; then
 fi
 
 if part python; then
-    taskset -c 1 "$py" benches/python_overhead.py | tee "$out/python_overhead.txt" \
+    taskset -c 1 "$py" benches/python_overhead.py 50000 5 | tee "$out/python_overhead.txt" \
         | tail -3 | tee -a "$out/report.txt"
 fi
 
