@@ -110,13 +110,9 @@ impl Lanes for Avx {
 /// a . b, four independent sums so that the products pipeline.
 #[inline(always)]
 pub(crate) fn dot<L: Lanes>(a: &[Block], b: &[Block]) -> f64 {
-    // Indexed over slices cut to one length: no bounds checks, one counter
-    // (the zipped iterators cost more than the arithmetic).
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
     let mut acc = L::zero();
-    for i in 0..n {
-        acc = acc.add(L::load(&a[i]).mul(L::load(&b[i])));
+    for (x, y) in a.iter().zip(b) {
+        acc = acc.add(L::load(x).mul(L::load(y)));
     }
     acc.sum()
 }
@@ -124,11 +120,9 @@ pub(crate) fn dot<L: Lanes>(a: &[Block], b: &[Block]) -> f64 {
 /// y += alpha x.
 #[inline(always)]
 pub(crate) fn axpy<L: Lanes>(alpha: f64, x: &[Block], y: &mut [Block]) {
-    let n = x.len().min(y.len());
-    let (x, y) = (&x[..n], &mut y[..n]);
     let a = L::splat(alpha);
-    for i in 0..n {
-        L::load(&y[i]).add(a.mul(L::load(&x[i]))).store(&mut y[i]);
+    for (yc, xc) in y.iter_mut().zip(x) {
+        L::load(yc).add(a.mul(L::load(xc))).store(yc);
     }
 }
 
@@ -141,18 +135,12 @@ pub(crate) fn axpy_dot<L: Lanes, const NORM: bool>(
     y: &mut [Block],
     z: &[Block],
 ) -> f64 {
-    let n = x.len().min(y.len()).min(z.len());
-    let (x, y, z) = (&x[..n], &mut y[..n], &z[..n]);
     let a = L::splat(alpha);
     let mut acc = L::zero();
-    for i in 0..n {
-        let v = L::load(&y[i]).add(a.mul(L::load(&x[i])));
-        v.store(&mut y[i]);
-        acc = acc.add(if NORM {
-            v.mul(v)
-        } else {
-            L::load(&z[i]).mul(v)
-        });
+    for ((yc, xc), zc) in y.iter_mut().zip(x).zip(z) {
+        let v = L::load(yc).add(a.mul(L::load(xc)));
+        v.store(yc);
+        acc = acc.add(if NORM { v.mul(v) } else { L::load(zc).mul(v) });
     }
     acc.sum()
 }
