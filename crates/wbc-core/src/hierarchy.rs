@@ -18,6 +18,51 @@ use nalgebra::{
 use crate::lanes::{axpy, axpy_dot, blocks, dot, Block, Lanes, Portable};
 use crate::task::MAX_TASK_DIM;
 
+/// `$call` with `$W` a constant: the width in blocks when it is 1 to 8, else
+/// 0 (read at run time). One `match` for every level kind.
+macro_rules! by_width {
+    ($width:expr, $W:ident => $call:expr) => {
+        match $width {
+            1 => {
+                const $W: usize = 1;
+                $call
+            }
+            2 => {
+                const $W: usize = 2;
+                $call
+            }
+            3 => {
+                const $W: usize = 3;
+                $call
+            }
+            4 => {
+                const $W: usize = 4;
+                $call
+            }
+            5 => {
+                const $W: usize = 5;
+                $call
+            }
+            6 => {
+                const $W: usize = 6;
+                $call
+            }
+            7 => {
+                const $W: usize = 7;
+                $call
+            }
+            8 => {
+                const $W: usize = 8;
+                $call
+            }
+            _ => {
+                const $W: usize = 0;
+                $call
+            }
+        }
+    };
+}
+
 /// What one level of the stack did.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LevelReport {
@@ -121,17 +166,7 @@ impl Hierarchy {
     /// more than its arithmetic. Wider stacks run the loops.
     #[inline(always)]
     fn push_widths<L: Lanes>(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        match self.width {
-            1 => self.push_level::<L, 1>(j, e),
-            2 => self.push_level::<L, 2>(j, e),
-            3 => self.push_level::<L, 3>(j, e),
-            4 => self.push_level::<L, 4>(j, e),
-            5 => self.push_level::<L, 5>(j, e),
-            6 => self.push_level::<L, 6>(j, e),
-            7 => self.push_level::<L, 7>(j, e),
-            8 => self.push_level::<L, 8>(j, e),
-            _ => self.push_level::<L, 0>(j, e),
-        }
+        by_width!(self.width, W => self.push_level::<L, W>(j, e))
     }
 
     /// The body of [`Hierarchy::push`], inlined into each of its compilations;
@@ -289,17 +324,7 @@ impl Hierarchy {
     /// As [`Hierarchy::push_widths`].
     #[inline(always)]
     fn push_joint_space_widths<L: Lanes>(&mut self, e: &[f64]) {
-        match self.width {
-            1 => self.push_joint_space_level::<L, 1>(e),
-            2 => self.push_joint_space_level::<L, 2>(e),
-            3 => self.push_joint_space_level::<L, 3>(e),
-            4 => self.push_joint_space_level::<L, 4>(e),
-            5 => self.push_joint_space_level::<L, 5>(e),
-            6 => self.push_joint_space_level::<L, 6>(e),
-            7 => self.push_joint_space_level::<L, 7>(e),
-            8 => self.push_joint_space_level::<L, 8>(e),
-            _ => self.push_joint_space_level::<L, 0>(e),
-        }
+        by_width!(self.width, W => self.push_joint_space_level::<L, W>(e))
     }
 
     #[inline(always)]
