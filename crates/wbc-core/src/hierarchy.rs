@@ -22,39 +22,14 @@ use crate::task::MAX_TASK_DIM;
 /// 0 (read at run time). One `match` for every level kind.
 macro_rules! by_width {
     ($width:expr, $W:ident => $call:expr) => {
+        by_width!(@arms $width, $W, $call, 1 2 3 4 5 6 7 8)
+    };
+    (@arms $width:expr, $W:ident, $call:expr, $($n:literal)*) => {
         match $width {
-            1 => {
-                const $W: usize = 1;
+            $($n => {
+                const $W: usize = $n;
                 $call
-            }
-            2 => {
-                const $W: usize = 2;
-                $call
-            }
-            3 => {
-                const $W: usize = 3;
-                $call
-            }
-            4 => {
-                const $W: usize = 4;
-                $call
-            }
-            5 => {
-                const $W: usize = 5;
-                $call
-            }
-            6 => {
-                const $W: usize = 6;
-                $call
-            }
-            7 => {
-                const $W: usize = 7;
-                $call
-            }
-            8 => {
-                const $W: usize = 8;
-                $call
-            }
+            })*
             _ => {
                 const $W: usize = 0;
                 $call
