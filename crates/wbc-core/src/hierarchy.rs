@@ -160,6 +160,12 @@ impl Hierarchy {
             min_singular_value: f64::INFINITY,
             ..Default::default()
         };
+        // Every gathered column must exist (`reset` keeps `cols` below the
+        // hierarchy's joint count): a narrower J is refused, not read past.
+        if j.ncols() < self.cols.len() {
+            report.skipped = true;
+            return report;
+        }
         let cols = &self.cols[..n];
         let (qs, rows, dq) = (
             self.q.as_mut_slice(),
@@ -173,7 +179,9 @@ impl Hierarchy {
             let row = &mut rows[i * w..(i + 1) * w];
             let flat = row.as_flattened_mut();
             for (r, &c) in flat.iter_mut().zip(cols) {
-                *r = j[(i, c)];
+                // SAFETY: i < m <= j.nrows(), and c < self.cols.len() <=
+                // j.ncols() (checked above).
+                *r = unsafe { *j.get_unchecked((i, c)) };
             }
             flat[n..].fill(0.0);
             res[i] = e[i] - dot::<L>(row, dq);
@@ -563,6 +571,17 @@ mod tests {
         // Three controlled joints and three rows: the joint level has no freedom left.
         let e = &j * h.dq();
         assert!((e - nalgebra::Vector3::new(0.1, -0.2, 0.3)).amax() < 1e-5);
+    }
+
+    #[test]
+    fn a_jacobian_narrower_than_the_robot_is_refused() {
+        let mut h = Hierarchy::new(4, 1e-6, 1e-12);
+        h.reset(&[true; 4]);
+        let j = DMatrix::from_element(2, 3, 1.0);
+        let r = h.push(j.as_view(), &[0.1, 0.2]);
+        assert!(r.skipped);
+        assert_eq!((r.rank, h.rank()), (0, 0));
+        assert!(h.dq().iter().all(|&x| x == 0.0));
     }
 
     #[test]
