@@ -71,12 +71,22 @@ pub fn forward_kinematics(
             IsometryMatrix3::from_parts(t.into(), Rotation3::from_matrix_unchecked(r));
     }
     // Mass-weighted CoMs, summed from the leaves up (parents precede children).
-    for (i, link) in model.links.iter().enumerate() {
-        data.subtree_mc[i] =
-            data.placements[i].transform_point(&link.com.into()).coords * link.mass;
+    // A massless link (a sole, a sensor, a frame) adds nothing: its term is
+    // zero, not a product by zero.
+    for ((mc, link), placement) in data
+        .subtree_mc
+        .iter_mut()
+        .zip(&model.links)
+        .zip(&data.placements)
+    {
+        *mc = if link.mass != 0.0 {
+            placement.transform_point(&link.com.into()).coords * link.mass
+        } else {
+            Vector3::zeros()
+        };
     }
     for i in (1..model.links.len()).rev() {
-        if let Some(p) = model.links[i].parent {
+        if let (Some(p), true) = (model.links[i].parent, data.subtree_mass[i] != 0.0) {
             let child = data.subtree_mc[i];
             data.subtree_mc[p] += child;
         }
