@@ -118,14 +118,26 @@ fn turn_about(r: &mut Matrix3<f64>, k: usize, sign: f64, angle: f64) {
     r.set_column(b, &(cb * c - ca * s));
 }
 
-/// Placement of `frame` in `reference` (the root when `None`).
+/// Placement of `frame` in `reference` (the root when `None`), its rotation
+/// as a matrix: the form the kinematics compute, with no conversion.
 #[inline]
-pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Isometry3<f64> {
+pub fn frame_transform(
+    data: &Data,
+    frame: FrameId,
+    reference: Option<FrameId>,
+) -> IsometryMatrix3<f64> {
     let of = data.placements[frame.0];
-    let rel = match reference {
+    match reference {
         Some(r) => data.placements[r.0].inv_mul(&of),
         None => of,
-    };
+    }
+}
+
+/// Placement of `frame` in `reference` (the root when `None`), its rotation
+/// as a unit quaternion ([`frame_transform`] converted).
+#[inline]
+pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Isometry3<f64> {
+    let rel = frame_transform(data, frame, reference);
     Isometry3::from_parts(
         rel.translation,
         UnitQuaternion::from_rotation_matrix(&rel.rotation),

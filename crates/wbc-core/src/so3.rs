@@ -1,6 +1,6 @@
 //! SO(3) exponential and logarithm, used by every orientation error (eq. 3, 7).
 
-use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3, Vector3};
 
 /// Rotation of angle |w| about w (Rodrigues).
 pub fn exp(w: &Vector3<f64>) -> Rotation3<f64> {
@@ -47,16 +47,19 @@ pub fn orientation_error(desired: &Rotation3<f64>, current: &Rotation3<f64>) -> 
 
 /// Pose error driving `current` towards `desired`: the translation difference
 /// and the [`orientation_error`], both in the frame the two poses are expressed in.
+/// `current` as the kinematics give it (a rotation matrix).
 pub fn pose_error(
     desired: &Isometry3<f64>,
-    current: &Isometry3<f64>,
+    current: &IsometryMatrix3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
     let dp = desired.translation.vector - current.translation.vector;
-    let dr = orientation_error(
-        &desired.rotation.to_rotation_matrix(),
-        &current.rotation.to_rotation_matrix(),
-    );
+    let dr = orientation_error(&desired.rotation.to_rotation_matrix(), &current.rotation);
     (dp, dr)
+}
+
+/// `pose` with its rotation as a matrix.
+pub fn matrix_form(pose: &Isometry3<f64>) -> IsometryMatrix3<f64> {
+    IsometryMatrix3::from_parts(pose.translation, pose.rotation.to_rotation_matrix())
 }
 
 /// Skew-symmetric matrix `[v]x`, with `[v]x u = v x u`.

@@ -2,12 +2,12 @@
 //! (eq. 11-12, [`foot_zmp`]), placed in the right-foot frame and in its own
 //! sole frame, and the support polygon of the feet in contact.
 
-use nalgebra::{Isometry3, Point3, Vector2, Vector3};
+use nalgebra::{IsometryMatrix3, Point3, Vector2, Vector3};
 
 use super::{foot_zmp, FootZmp, SupportPolygon};
 use crate::config::FeetConfig;
 use crate::data::Data;
-use crate::kinematics::{frame_placement, frame_position};
+use crate::kinematics::{frame_position, frame_transform};
 use crate::model::FrameId;
 
 /// The feet's frames: the soles (the right one is the reference of every
@@ -35,7 +35,7 @@ pub struct ContactEstimate {
     /// Each foot's ZMP about its own sole centre (for the margins, section 2.2.3).
     pub in_sole: [FootZmp; 2],
     /// The sensor frames in the right-foot frame.
-    pub sensors_in_right: [Isometry3<f64>; 2],
+    pub sensors_in_right: [IsometryMatrix3<f64>; 2],
     /// The left sole centre in the right-foot frame.
     pub left_centre: Vector3<f64>,
     pub pads: [Pads; 2],
@@ -115,11 +115,11 @@ impl ContactEstimator {
         let yielding = read.map(|z| z.counted_from(self.yield_force));
         let r = f.right;
         let sensors_in_right = [
-            frame_placement(data, f.left_sensors, Some(r)),
-            frame_placement(data, f.right_sensors, Some(r)),
+            frame_transform(data, f.left_sensors, Some(r)),
+            frame_transform(data, f.right_sensors, Some(r)),
         ];
         // Sensor-frame ZMP -> point in the right-foot frame.
-        let in_right = |placement: &Isometry3<f64>, z: Vector2<f64>| {
+        let in_right = |placement: &IsometryMatrix3<f64>, z: Vector2<f64>| {
             placement
                 .transform_point(&Point3::new(z.x, z.y, 0.0))
                 .coords
@@ -129,7 +129,7 @@ impl ContactEstimator {
         let pr = in_right(&sensors_in_right[1], zr.zmp);
         // Margins (section 2.2.3) are deviations from each sole centre, along that sole's axes.
         let in_foot = |foot: FrameId, sensors: FrameId, z: &FootZmp| {
-            let p = frame_placement(data, sensors, Some(foot))
+            let p = frame_transform(data, sensors, Some(foot))
                 .transform_point(&Point3::new(z.zmp.x, z.zmp.y, 0.0));
             FootZmp {
                 zmp: p.coords.xy(),

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DMatrixViewMut, Isometry3};
 
 use super::{Task, TaskContext};
 use crate::jacobian::frame_jacobian;
-use crate::kinematics::frame_placement;
+use crate::kinematics::frame_transform;
 use crate::model::FrameId;
 use crate::so3;
 
@@ -51,7 +51,7 @@ impl Task for FrameTask {
         error: &mut [f64],
         jacobian: &mut DMatrixViewMut<f64>,
     ) {
-        let current = frame_placement(ctx.data, self.frame, Some(ctx.reference));
+        let current = frame_transform(ctx.data, self.frame, Some(ctx.reference));
         let (dp, dr) = so3::pose_error(&self.target, &current);
         if frame_jacobian(
             ctx.model,

@@ -5,7 +5,7 @@ use nalgebra::{DMatrixViewMut, UnitQuaternion};
 
 use super::{Targets, Task, TaskContext};
 use crate::jacobian::frame_angular_jacobian;
-use crate::kinematics::frame_placement;
+use crate::kinematics::frame_transform;
 use crate::model::FrameId;
 use crate::so3;
 
@@ -40,8 +40,7 @@ impl Task for OrientationTask {
         error: &mut [f64],
         jacobian: &mut DMatrixViewMut<f64>,
     ) {
-        let current = frame_placement(ctx.data, self.frame, Some(ctx.reference));
-        let current = current.rotation.to_rotation_matrix();
+        let current = frame_transform(ctx.data, self.frame, Some(ctx.reference)).rotation;
         let e = match &self.target {
             Some(t) => so3::orientation_error(&t.to_rotation_matrix(), &current),
             None => {

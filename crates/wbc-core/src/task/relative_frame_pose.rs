@@ -5,7 +5,7 @@ use nalgebra::{DMatrixViewMut, Isometry3};
 
 use super::{Targets, Task, TaskContext};
 use crate::jacobian::frame_jacobian;
-use crate::kinematics::frame_placement;
+use crate::kinematics::frame_transform;
 use crate::model::FrameId;
 use crate::so3;
 
@@ -42,7 +42,7 @@ impl Task for RelativeFramePoseTask {
         error: &mut [f64],
         jacobian: &mut DMatrixViewMut<f64>,
     ) {
-        let current = frame_placement(ctx.data, self.frame, Some(ctx.reference));
+        let current = frame_transform(ctx.data, self.frame, Some(ctx.reference));
         let target = self.target.as_ref().unwrap_or(&ctx.targets.left_in_right);
         let (dp, dr) = so3::pose_error(target, &current);
         error[..3].copy_from_slice(dp.as_slice());
@@ -63,7 +63,7 @@ impl Task for RelativeFramePoseTask {
             out.fill(0.0);
             return;
         }
-        let (dp, dr) = so3::pose_error(&next.left_in_right, &now.left_in_right);
+        let (dp, dr) = so3::pose_error(&next.left_in_right, &so3::matrix_form(&now.left_in_right));
         out[..3].copy_from_slice(dp.as_slice());
         out[3..6].copy_from_slice(dr.as_slice());
     }
