@@ -29,6 +29,29 @@ pub fn com_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     reference: Option<FrameId>,
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
+    fill(model, data, reference, true, out)
+}
+
+/// [`com_jacobian`] with its rows left in the root's axes rather than turned
+/// into `reference`'s (R_ref times it is [`com_jacobian`]), as
+/// [`crate::jacobian::frame_jacobian_in_root_axes`].
+pub fn com_jacobian_in_root_axes<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    reference: Option<FrameId>,
+    out: &mut Matrix<f64, R, C, S>,
+) -> Result<(), KinematicsError> {
+    fill(model, data, reference, false, out)
+}
+
+/// The CoM Jacobian, turned into `reference`'s axes when `turn`.
+fn fill<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    reference: Option<FrameId>,
+    turn: bool,
+    out: &mut Matrix<f64, R, C, S>,
+) -> Result<(), KinematicsError> {
     check_shape(out, 3, model.nq())?;
     let total = data.subtree_mass[0];
     let inv = if total > 0.0 { 1.0 / total } else { 0.0 };
@@ -64,6 +87,9 @@ pub fn com_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
                 }
             }
             cur = model.links[l].parent;
+        }
+        if !turn {
+            return Ok(());
         }
         let rt = data.placements[r.0].rotation.inverse();
         for j in 0..out.ncols() {

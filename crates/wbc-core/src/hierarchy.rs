@@ -573,6 +573,41 @@ mod tests {
         assert!((e - nalgebra::Vector3::new(0.1, -0.2, 0.3)).amax() < 1e-5);
     }
 
+    /// What `Task::jacobian_in_root_axes` relies on: a level's rows and error
+    /// turned by a rotation (three rows at a time) give the same solution.
+    #[test]
+    fn turning_a_levels_rows_leaves_the_solution() {
+        let n = 21;
+        let mut s = 23u64;
+        for _ in 0..30 {
+            let (j1, j2) = (random(6, n, &mut s), random(3, n, &mut s));
+            let e1: Vec<f64> = (0..6).map(|_| lcg(&mut s)).collect();
+            let e2: Vec<f64> = (0..3).map(|_| lcg(&mut s)).collect();
+            let axis = nalgebra::Vector3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s));
+            let r = *nalgebra::Rotation3::from_scaled_axis(axis * 2.0).matrix();
+            let (mut t1, mut f1) = (j1.clone(), e1.clone());
+            for b in [0, 3] {
+                let rows = r * j1.rows(b, 3);
+                t1.rows_mut(b, 3).copy_from(&rows);
+                let v = r * nalgebra::Vector3::from_column_slice(&e1[b..b + 3]);
+                f1[b..b + 3].copy_from_slice(v.as_slice());
+            }
+            let t2 = DMatrix::from_fn(3, n, |i, c| (r * j2.column(c))[i]);
+            let f2 = r * nalgebra::Vector3::from_column_slice(&e2);
+            let solve = |ja: &DMatrix<f64>, ea: &[f64], jb: &DMatrix<f64>, eb: &[f64]| {
+                let mut h = Hierarchy::new(n, 0.05, 1e-10);
+                h.reset(&[true; 21]);
+                h.push(ja.as_view(), ea);
+                h.push(jb.as_view(), eb);
+                h.dq().clone()
+            };
+            let plain = solve(&j1, &e1, &j2, &e2);
+            let turned = solve(&t1, &f1, &t2, f2.as_slice());
+            let diff = (plain - turned).amax();
+            assert!(diff < 1e-12, "{diff}");
+        }
+    }
+
     #[test]
     fn a_jacobian_narrower_than_the_robot_is_refused() {
         let mut h = Hierarchy::new(4, 1e-6, 1e-12);

@@ -34,7 +34,21 @@ pub fn frame_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     reference: Option<FrameId>,
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
-    fill::<true, R, C, S>(model, data, frame, reference, out)
+    fill::<true, R, C, S>(model, data, frame, reference, true, out)
+}
+
+/// [`frame_jacobian`] with its rows left in the root's axes rather than
+/// turned into `reference`'s (R_ref times it is [`frame_jacobian`]): for a
+/// task whose error the stack turns instead ([`crate::task::Task::jacobian_in_root_axes`]),
+/// three products per row of error rather than per column.
+pub fn frame_jacobian_in_root_axes<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+    reference: Option<FrameId>,
+    out: &mut Matrix<f64, R, C, S>,
+) -> Result<(), KinematicsError> {
+    fill::<true, R, C, S>(model, data, frame, reference, false, out)
 }
 
 /// Writes the 3 x nq angular rows of [`frame_jacobian`] (its rows 3-5, the
@@ -46,15 +60,28 @@ pub fn frame_angular_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     reference: Option<FrameId>,
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
-    fill::<false, R, C, S>(model, data, frame, reference, out)
+    fill::<false, R, C, S>(model, data, frame, reference, true, out)
 }
 
-/// Both Jacobians, `out` checked first: the linear rows when `LINEAR`, then the angular ones.
+/// [`frame_angular_jacobian`] in the root's axes, as [`frame_jacobian_in_root_axes`].
+pub fn frame_angular_jacobian_in_root_axes<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+    reference: Option<FrameId>,
+    out: &mut Matrix<f64, R, C, S>,
+) -> Result<(), KinematicsError> {
+    fill::<false, R, C, S>(model, data, frame, reference, false, out)
+}
+
+/// Both Jacobians, `out` checked first: the linear rows when `LINEAR`, then
+/// the angular ones; turned into `reference`'s axes when `turn`.
 fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     model: &Model,
     data: &Data,
     frame: FrameId,
     reference: Option<FrameId>,
+    turn: bool,
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
     let a = if LINEAR { 3 } else { 0 };
@@ -64,6 +91,9 @@ fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     add_chain::<LINEAR, R, C, S>(model, data, frame.0, &p, 1.0, out);
     if let Some(r) = reference {
         add_chain::<LINEAR, R, C, S>(model, data, r.0, &p, -1.0, out);
+        if !turn {
+            return Ok(());
+        }
         // Only the columns of the two chains are non-zero: only they turn (a
         // common joint's column cancelled exactly to zero, and turns harmlessly twice).
         let rt = data.placements[r.0].rotation.inverse();

@@ -9,7 +9,7 @@
 
 use std::marker::PhantomData;
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
 
 use crate::config::stack::task_name;
 use crate::config::{ConfigError, ControllerConfig, LevelConfig};
@@ -359,6 +359,9 @@ impl Stack {
         if !joint_space && !(1..=MAX_TASK_DIM).contains(&task.dim()) {
             return bad(format!("an operational task has 1 to {MAX_TASK_DIM} rows"));
         }
+        if !joint_space && task.jacobian_in_root_axes() && task.dim() % 3 != 0 {
+            return bad("a task with its Jacobian in the root's axes has 3 or 6 rows".into());
+        }
         let new_level = !joint_space || closing.is_none();
         if self.tasks.len() >= MAX_STACK || (new_level && self.levels.len() >= MAX_STACK) {
             return bad("the stack is full".into());
@@ -479,6 +482,14 @@ impl Stack {
                 if weight != 1.0 {
                     e.iter_mut().for_each(|x| *x *= weight);
                     j.iter_mut().for_each(|x| *x *= weight);
+                }
+                if entry.task.jacobian_in_root_axes() {
+                    // Into the Jacobian's axes (Task::jacobian_in_root_axes).
+                    let turn = ctx.data.placements[ctx.reference.0].rotation;
+                    for v in e.chunks_exact_mut(3) {
+                        let w = turn * Vector3::new(v[0], v[1], v[2]);
+                        v.copy_from_slice(w.as_slice());
+                    }
                 }
                 row += m;
             }

@@ -31,7 +31,8 @@ fn targets_at(model: &Model, q: &[f64]) -> Targets {
     }
 }
 
-/// The task's error and Jacobian at `q`.
+/// The task's error and Jacobian at `q`, the Jacobian in the error's axes
+/// (turned back from the root's when the task leaves it there).
 fn evaluate(
     task: &mut dyn Task,
     model: &Model,
@@ -53,6 +54,13 @@ fn evaluate(
         model.nq(),
     );
     task.compute(&ctx, &mut e, &mut j.as_view_mut());
+    if task.jacobian_in_root_axes() {
+        let back = data.placements()[ctx.reference.0].rotation.inverse();
+        for r in (0..j.nrows()).step_by(3) {
+            let rows = back.matrix() * j.rows(r, 3);
+            j.rows_mut(r, 3).copy_from(&rows);
+        }
+    }
     (e, j)
 }
 

@@ -30,10 +30,19 @@ impl Task for ComTask {
             None => ctx.targets.com - c + ctx.targets.com_correction,
         };
         error[..3].copy_from_slice(e.as_slice());
-        let _ = crate::com::com_jacobian(ctx.model, ctx.data, Some(ctx.reference), jacobian);
+        let _ = crate::com::com_jacobian_in_root_axes(
+            ctx.model,
+            ctx.data,
+            Some(ctx.reference),
+            jacobian,
+        );
     }
 
     /// The stabilizer's correction is feedback: only the reference moves ahead.
+    fn jacobian_in_root_axes(&self) -> bool {
+        true
+    }
+
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
         if self.target.is_some() {
             out.fill(0.0);

@@ -96,6 +96,16 @@ pub trait Task: AsAny + Send + std::fmt::Debug {
     /// for an operational task, the `dim x nq` Jacobian: the error and the
     /// Jacobian share the frame placements, so one call computes both.
     fn compute(&mut self, ctx: &TaskContext, error: &mut [f64], jacobian: &mut DMatrixViewMut<f64>);
+    /// Whether `compute` leaves the Jacobian's rows in the root's axes while
+    /// the error is in the reference frame's, three rows at a time (`dim` a
+    /// multiple of 3). The stack then turns each three rows of the error
+    /// (after its gain and feedforward) by the reference's rotation R, and
+    /// the level's solution is the same: (R J P)^+ R e = (J P)^+ e for a
+    /// rotation, damped or not. Three products per row of error instead of
+    /// per column of the Jacobian.
+    fn jacobian_in_root_axes(&self) -> bool {
+        false
+    }
     /// The target's own displacement from `now` to `next` (one period later), in
     /// the error's coordinates: the feedforward of closed-loop IK, added to the
     /// gain-scaled error so that a moving reference is tracked without lag.

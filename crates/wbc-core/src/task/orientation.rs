@@ -4,7 +4,7 @@
 use nalgebra::{DMatrixViewMut, UnitQuaternion};
 
 use super::{Targets, Task, TaskContext};
-use crate::jacobian::frame_angular_jacobian;
+use crate::jacobian::frame_angular_jacobian_in_root_axes;
 use crate::kinematics::frame_transform;
 use crate::model::FrameId;
 use crate::so3;
@@ -50,7 +50,7 @@ impl Task for OrientationTask {
         };
         error[..3].copy_from_slice(e.as_slice());
         // Shape fixed at construction: cannot fail.
-        let _ = frame_angular_jacobian(
+        let _ = frame_angular_jacobian_in_root_axes(
             ctx.model,
             ctx.data,
             self.frame,
@@ -60,6 +60,10 @@ impl Task for OrientationTask {
     }
 
     /// The tilt of eq. (20) is feedback: only the reference moves ahead.
+    fn jacobian_in_root_axes(&self) -> bool {
+        true
+    }
+
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
         if self.target.is_some() {
             out.fill(0.0);

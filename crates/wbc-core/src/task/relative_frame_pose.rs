@@ -4,7 +4,7 @@
 use nalgebra::{DMatrixViewMut, Isometry3};
 
 use super::{Targets, Task, TaskContext};
-use crate::jacobian::frame_jacobian;
+use crate::jacobian::frame_jacobian_in_root_axes;
 use crate::kinematics::frame_transform;
 use crate::model::FrameId;
 use crate::so3;
@@ -48,7 +48,7 @@ impl Task for RelativeFramePoseTask {
         error[..3].copy_from_slice(dp.as_slice());
         error[3..6].copy_from_slice(dr.as_slice());
         // Shape fixed at construction: cannot fail.
-        let _ = frame_jacobian(
+        let _ = frame_jacobian_in_root_axes(
             ctx.model,
             ctx.data,
             self.frame,
@@ -58,6 +58,10 @@ impl Task for RelativeFramePoseTask {
     }
 
     /// Same coordinates as the error: translation, then log(R_next R_now^T).
+    fn jacobian_in_root_axes(&self) -> bool {
+        true
+    }
+
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
         if self.target.is_some() {
             out.fill(0.0);
