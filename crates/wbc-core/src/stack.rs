@@ -359,7 +359,7 @@ impl Stack {
         if !joint_space && !(1..=MAX_TASK_DIM).contains(&task.dim()) {
             return bad(format!("an operational task has 1 to {MAX_TASK_DIM} rows"));
         }
-        if !joint_space && task.jacobian_in_root_axes() && task.dim() % 3 != 0 {
+        if !joint_space && task.jacobian_in_root_axes() && !task.dim().is_multiple_of(3) {
             return bad("a task with its Jacobian in the root's axes has 3 or 6 rows".into());
         }
         let new_level = !joint_space || closing.is_none();
