@@ -38,11 +38,12 @@ impl Task for ComTask {
         );
     }
 
-    /// The stabilizer's correction is feedback: only the reference moves ahead.
+    /// The error in the reference frame, the Jacobian left in the root's axes.
     fn jacobian_in_root_axes(&self) -> bool {
         true
     }
 
+    /// The stabilizer's correction is feedback: only the reference moves ahead.
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
         if self.target.is_some() {
             out.fill(0.0);

@@ -57,11 +57,12 @@ impl Task for RelativeFramePoseTask {
         );
     }
 
-    /// Same coordinates as the error: translation, then log(R_next R_now^T).
+    /// The error in the reference frame, the Jacobian left in the root's axes.
     fn jacobian_in_root_axes(&self) -> bool {
         true
     }
 
+    /// Same coordinates as the error: translation, then log(R_next R_now^T).
     fn feedforward(&self, now: &Targets, next: &Targets, out: &mut [f64]) {
         if self.target.is_some() {
             out.fill(0.0);
