@@ -170,3 +170,41 @@ fn the_height_jacobian_matches_finite_differences() {
         }
     }
 }
+
+/// A one-row task that claims its Jacobian is in the root's axes: the stack
+/// turns errors three rows at a time, so it refuses the task.
+#[derive(Debug)]
+struct OneRowInRootAxes;
+
+impl Task for OneRowInRootAxes {
+    fn dim(&self) -> usize {
+        1
+    }
+
+    fn compute(&mut self, _: &TaskContext, error: &mut [f64], _: &mut DMatrixViewMut<f64>) {
+        error[0] = 0.0;
+    }
+
+    fn jacobian_in_root_axes(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn a_task_in_the_root_axes_needs_rows_in_threes() {
+    let (model, cfg) = common::hoap3();
+    let mut ctrl = Controller::new(model, cfg).expect("controller");
+    let err = ctrl
+        .insert_task(1, "odd", OneRowInRootAxes, 0.1)
+        .expect_err("a one-row task in the root's axes");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("root's axes") && msg.contains("3 or 6 rows"),
+        "{msg}"
+    );
+    assert_eq!(
+        ctrl.stack_mut().task_names().count(),
+        4,
+        "the stack is as it was"
+    );
+}
