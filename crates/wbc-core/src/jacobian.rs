@@ -37,20 +37,6 @@ pub fn frame_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     fill::<true, R, C, S>(model, data, frame, reference, true, out)
 }
 
-/// [`frame_jacobian`] with its rows left in the root's axes rather than
-/// turned into `reference`'s (R_ref times it is [`frame_jacobian`]): for a
-/// task whose error the stack turns instead ([`crate::task::Task::jacobian_in_root_axes`]),
-/// three products per row of error rather than per column.
-pub fn frame_jacobian_in_root_axes<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
-    model: &Model,
-    data: &Data,
-    frame: FrameId,
-    reference: Option<FrameId>,
-    out: &mut Matrix<f64, R, C, S>,
-) -> Result<(), KinematicsError> {
-    fill::<true, R, C, S>(model, data, frame, reference, false, out)
-}
-
 /// Writes the 3 x nq angular rows of [`frame_jacobian`] (its rows 3-5, the
 /// same figures), for an orientation task that needs no linear rows (eq. 8).
 pub fn frame_angular_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
@@ -63,15 +49,23 @@ pub fn frame_angular_jacobian<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     fill::<false, R, C, S>(model, data, frame, reference, true, out)
 }
 
-/// [`frame_angular_jacobian`] in the root's axes, as [`frame_jacobian_in_root_axes`].
-pub fn frame_angular_jacobian_in_root_axes<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+/// The rows of [`frame_jacobian`] (or, when `angular_only`, of
+/// [`frame_angular_jacobian`]) left in the root's axes rather than turned
+/// into `reference`'s: R_ref times them are those. For a task whose error
+/// the stack turns instead ([`crate::task::Task::jacobian_in_root_axes`]),
+/// three products per row of error rather than per column.
+pub fn frame_jacobian_in_root_axes<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     model: &Model,
     data: &Data,
     frame: FrameId,
     reference: Option<FrameId>,
+    angular_only: bool,
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
-    fill::<false, R, C, S>(model, data, frame, reference, false, out)
+    match angular_only {
+        false => fill::<true, R, C, S>(model, data, frame, reference, false, out),
+        true => fill::<false, R, C, S>(model, data, frame, reference, false, out),
+    }
 }
 
 /// Both Jacobians, `out` checked first: the linear rows when `LINEAR`, then

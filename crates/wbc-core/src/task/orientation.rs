@@ -4,7 +4,7 @@
 use nalgebra::{DMatrixViewMut, UnitQuaternion};
 
 use super::{Targets, Task, TaskContext};
-use crate::jacobian::frame_angular_jacobian_in_root_axes;
+use crate::jacobian::frame_jacobian_in_root_axes;
 use crate::kinematics::frame_transform;
 use crate::model::FrameId;
 use crate::so3;
@@ -50,11 +50,12 @@ impl Task for OrientationTask {
         };
         error[..3].copy_from_slice(e.as_slice());
         // Shape fixed at construction: cannot fail.
-        let _ = frame_angular_jacobian_in_root_axes(
+        let _ = frame_jacobian_in_root_axes(
             ctx.model,
             ctx.data,
             self.frame,
             Some(ctx.reference),
+            true,
             jacobian,
         );
     }

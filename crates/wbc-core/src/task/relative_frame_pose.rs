@@ -53,6 +53,7 @@ impl Task for RelativeFramePoseTask {
             ctx.data,
             self.frame,
             Some(ctx.reference),
+            false,
             jacobian,
         );
     }
