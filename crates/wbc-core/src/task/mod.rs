@@ -1,5 +1,7 @@
 //! Tasks: each knows its error and its Jacobian, written into workspace buffers
-//! (as in mink and pink). All are expressed in the reference (right-foot) frame.
+//! (as in mink and pink). Every error is expressed in the reference
+//! (right-foot) frame; a Jacobian in it too, or in the root's axes
+//! ([`Task::jacobian_in_root_axes`]).
 //!
 //! A task has no name, gain or place in the stack: the configuration's
 //! `[[stack]]` gives those (crate::stack), so one kind serves at any level.
