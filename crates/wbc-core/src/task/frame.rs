@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DMatrixViewMut, Isometry3};
 
 use super::{Task, TaskContext};
-use crate::jacobian::frame_jacobian;
+use crate::jacobian::frame_jacobian_in_root_axes;
 use crate::kinematics::frame_transform;
 use crate::model::FrameId;
 use crate::so3;
@@ -53,11 +53,12 @@ impl Task for FrameTask {
     ) {
         let current = frame_transform(ctx.data, self.frame, Some(ctx.reference));
         let (dp, dr) = so3::pose_error(&self.target, &current);
-        if frame_jacobian(
+        if frame_jacobian_in_root_axes(
             ctx.model,
             ctx.data,
             self.frame,
             Some(ctx.reference),
+            false,
             &mut self.scratch,
         )
         .is_err()
@@ -79,5 +80,10 @@ impl Task for FrameTask {
                 jacobian.copy_from(&self.scratch.rows(3, 3));
             }
         }
+    }
+
+    /// The error in the reference frame, the Jacobian left in the root's axes.
+    fn jacobian_in_root_axes(&self) -> bool {
+        true
     }
 }
