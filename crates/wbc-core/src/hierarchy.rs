@@ -45,7 +45,8 @@ pub struct LevelReport {
     pub rank: usize,
     /// Smallest pivot of the projected Jacobian's row space (a singular-value estimate).
     pub min_singular_value: f64,
-    /// The damped normal matrix could not be factorised; the level was skipped.
+    /// The level was skipped: its damped normal matrix could not be
+    /// factorised, or its Jacobian is narrower than the robot.
     pub skipped: bool,
 }
 

@@ -224,6 +224,9 @@ impl Stack {
             if joint > 0 && tasks().any(|t| t.task.dim() != nq) {
                 return Err((l, format!("a joint-space task has {nq} rows")));
             }
+            if let Some(t) = tasks().find(|t| !turns_in_threes(t.task.as_ref())) {
+                return Err((l, format!("task '{}': {ROOT_AXES_ROWS}", t.name)));
+            }
             if joint == 0 && !(1..=MAX_TASK_DIM).contains(&rows) {
                 return Err((
                     l,
@@ -359,8 +362,8 @@ impl Stack {
         if !joint_space && !(1..=MAX_TASK_DIM).contains(&task.dim()) {
             return bad(format!("an operational task has 1 to {MAX_TASK_DIM} rows"));
         }
-        if !joint_space && task.jacobian_in_root_axes() && !task.dim().is_multiple_of(3) {
-            return bad("a task with its Jacobian in the root's axes has 3 or 6 rows".into());
+        if !turns_in_threes(task.as_ref()) {
+            return bad(ROOT_AXES_ROWS.into());
         }
         let new_level = !joint_space || closing.is_none();
         if self.tasks.len() >= MAX_STACK || (new_level && self.levels.len() >= MAX_STACK) {
@@ -500,6 +503,15 @@ impl Stack {
     }
 }
 
+/// Why a task fails [`turns_in_threes`].
+const ROOT_AXES_ROWS: &str = "a task with its Jacobian in the root's axes has 3 or 6 rows";
+
+/// The stack turns a root-axes task's error three rows at a time
+/// (`Task::jacobian_in_root_axes`): such an operational task has 3 or 6 rows.
+fn turns_in_threes(task: &dyn Task) -> bool {
+    task.is_joint_space() || !task.jacobian_in_root_axes() || task.dim().is_multiple_of(3)
+}
+
 fn norm(e: &[f64]) -> f64 {
     e.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
@@ -555,6 +567,107 @@ mod tests {
             })
         });
         assert!(e.contains("used twice"), "{e}");
+    }
+
+    /// The levels the stack hands the solver: each root-axes task's Jacobian
+    /// and error are its reference-frame ones turned by the right sole's
+    /// rotation (the error after its gain and feedforward), the telemetry
+    /// stays in the reference frame, and the hierarchy solves both alike.
+    #[test]
+    fn the_levels_are_the_reference_frames_turned_into_the_roots_axes() {
+        use crate::com::com_jacobian;
+        use crate::hierarchy::Hierarchy;
+        use crate::jacobian::{frame_angular_jacobian, frame_jacobian};
+        use crate::kinematics::forward_kinematics;
+        use nalgebra::{Isometry3, UnitQuaternion, Vector3 as V3};
+
+        let (model, cfg) = hoap3();
+        let mut stack = Stack::build(&model, &cfg, &TaskRegistry::builtin()).expect("stack");
+        let mut data = crate::Data::new(&model);
+        // Hips turned and rolled: the right sole far from the root's axes.
+        let mut q = vec![0.0; model.nq()];
+        for (name, v) in [
+            ("WAIST_R_LR_joint", 0.5),
+            ("R_LR_R_LAA_joint", -0.3),
+            ("WAIST_L_LR_joint", -0.2),
+            ("R_LAA_R_LFE_joint", -0.4),
+        ] {
+            q[model.joint_index(name).expect(name)] = v;
+        }
+        forward_kinematics(&model, &mut data, &q).expect("fk");
+        let rf = model.frame("R_FOOT").unwrap();
+        let targets = Targets {
+            left_in_right: Isometry3::new(V3::new(0.01, 0.1, 0.0), V3::new(0.0, 0.0, 0.1)),
+            com: V3::new(0.01, 0.02, 0.2),
+            body: UnitQuaternion::from_euler_angles(0.05, -0.02, 0.1),
+            com_correction: V3::new(1e-3, -2e-3, 0.0),
+            tilt: V3::new(0.0, 1e-3, 0.0),
+        };
+        let next = Targets {
+            com: targets.com + V3::new(1e-4, 0.0, 0.0),
+            ..targets
+        };
+        let ctx = TaskContext {
+            model: &model,
+            data: &data,
+            q: &q,
+            reference: rf,
+            targets: &targets,
+        };
+        let mut out = LevelBuffers::new(model.nq());
+        let mut tel = Telemetry::default();
+        stack.evaluate(&ctx, &next, true, &mut out, &mut tel);
+        let turn = *data.placements()[rf.0].rotation.matrix();
+        let nq = model.nq();
+        let mut jr = DMatrix::zeros(6, nq);
+        let mut jc = DMatrix::zeros(3, nq);
+        let mut jo = DMatrix::zeros(3, nq);
+        let body = model.frame("WAIST").unwrap();
+        frame_jacobian(
+            &model,
+            &data,
+            model.frame("L_FOOT").unwrap(),
+            Some(rf),
+            &mut jr,
+        )
+        .unwrap();
+        com_jacobian(&model, &data, Some(rf), &mut jc).unwrap();
+        frame_angular_jacobian(&model, &data, body, Some(rf), &mut jo).unwrap();
+        let mut h_root = Hierarchy::new(nq, 0.01, 1e-10);
+        let mut h_ref = h_root.clone();
+        h_root.reset(&vec![true; nq]);
+        h_ref.reset(&vec![true; nq]);
+        for (k, j_ref) in [jr, jc, jo].iter().enumerate() {
+            let t = &stack.tasks()[k];
+            let m = j_ref.nrows();
+            let mut ff = [0.0; MAX_TASK_DIM];
+            t.task().feedforward(&targets, &next, &mut ff[..m]);
+            // The telemetry's error, gain-scaled, plus the feedforward: the
+            // level's error in the reference frame.
+            let e_ref: Vec<f64> = (0..m)
+                .map(|i| tel.task_errors[k][i] * t.gain() + ff[i])
+                .collect();
+            for b in (0..m).step_by(3) {
+                let want_j = turn * j_ref.rows(b, 3);
+                let got_j = out.jacobians[k].rows(b, 3);
+                assert!(
+                    (got_j - &want_j).amax() < 1e-12,
+                    "level {k} Jacobian rows {b}.."
+                );
+                let want_e = turn * V3::from_column_slice(&e_ref[b..b + 3]);
+                let got_e = V3::from_column_slice(&out.errors[k][b..b + 3]);
+                assert!(
+                    (got_e - want_e).amax() < 1e-15,
+                    "level {k} error rows {b}.."
+                );
+            }
+            h_root.push(out.jacobians[k].rows(0, m), &out.errors[k][..m]);
+            h_ref.push(j_ref.as_view(), &e_ref);
+        }
+        assert!(tel.com_error.iter().any(|&x| x != 0.0));
+        let diff = (h_root.dq() - h_ref.dq()).amax();
+        assert!(diff < 1e-12, "{diff}");
+        assert!(h_ref.dq().amax() > 1e-4, "a displacement worth comparing");
     }
 
     #[test]

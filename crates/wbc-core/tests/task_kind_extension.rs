@@ -192,6 +192,19 @@ impl Task for OneRowInRootAxes {
 
 #[test]
 fn a_task_in_the_root_axes_needs_rows_in_threes() {
+    // From the configuration: a registered kind in `[[stack]]`.
+    let (model, _) = common::hoap3();
+    let mut registry = TaskRegistry::builtin();
+    registry.register("height", |_| Ok(Box::new(OneRowInRootAxes)));
+    let refused = Controller::with_registry(model, config_with_height(0.2), &registry)
+        .err()
+        .expect("a one-row task in the root's axes, from the file");
+    let msg = refused.to_string();
+    assert!(
+        msg.contains("waist_height") && msg.contains("3 or 6 rows"),
+        "{msg}"
+    );
+    // Inserted at run time.
     let (model, cfg) = common::hoap3();
     let mut ctrl = Controller::new(model, cfg).expect("controller");
     let err = ctrl

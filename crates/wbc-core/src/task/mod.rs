@@ -103,8 +103,9 @@ pub trait Task: AsAny + Send + std::fmt::Debug {
     /// multiple of 3). The stack then turns each three rows of the error
     /// (after its gain and feedforward) by the reference's rotation R, and
     /// the level's solution is the same: (R J P)^+ R e = (J P)^+ e for a
-    /// rotation, damped or not. Three products per row of error instead of
-    /// per column of the Jacobian.
+    /// rotation, damped or not, for a level of full rank (one within the
+    /// rank tolerance of singular may keep another number of directions).
+    /// Three products per row of error instead of per column of the Jacobian.
     fn jacobian_in_root_axes(&self) -> bool {
         false
     }
