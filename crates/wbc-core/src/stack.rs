@@ -62,6 +62,9 @@ pub struct StackTask {
     gain: f64,
     weight: f64,
     role: Option<Role>,
+    /// `Task::jacobian_in_root_axes`, read once when the task joins the
+    /// stack: the value checked is the one the step uses.
+    root_axes: bool,
 }
 
 impl StackTask {
@@ -176,6 +179,7 @@ impl Stack {
                     id,
                     name: task_name(level, t),
                     level: l,
+                    root_axes: task.jacobian_in_root_axes(),
                     task,
                     gain,
                     weight: spec.weight,
@@ -224,7 +228,7 @@ impl Stack {
             if joint > 0 && tasks().any(|t| t.task.dim() != nq) {
                 return Err((l, format!("a joint-space task has {nq} rows")));
             }
-            if let Some(t) = tasks().find(|t| !turns_in_threes(t.task.as_ref())) {
+            if let Some(t) = tasks().find(|t| !turns_in_threes(t.root_axes, t.task.as_ref())) {
                 return Err((l, format!("task '{}': {ROOT_AXES_ROWS}", t.name)));
             }
             if joint == 0 && !(1..=MAX_TASK_DIM).contains(&rows) {
@@ -362,7 +366,8 @@ impl Stack {
         if !joint_space && !(1..=MAX_TASK_DIM).contains(&task.dim()) {
             return bad(format!("an operational task has 1 to {MAX_TASK_DIM} rows"));
         }
-        if !turns_in_threes(task.as_ref()) {
+        let root_axes = task.jacobian_in_root_axes();
+        if !turns_in_threes(root_axes, task.as_ref()) {
             return bad(ROOT_AXES_ROWS.into());
         }
         let new_level = !joint_space || closing.is_none();
@@ -393,6 +398,7 @@ impl Stack {
                 id,
                 name: name.to_string(),
                 level: at,
+                root_axes,
                 task,
                 gain,
                 weight,
@@ -486,7 +492,7 @@ impl Stack {
                     e.iter_mut().for_each(|x| *x *= weight);
                     j.iter_mut().for_each(|x| *x *= weight);
                 }
-                if entry.task.jacobian_in_root_axes() {
+                if entry.root_axes {
                     // Into the Jacobian's axes (Task::jacobian_in_root_axes).
                     let turn = ctx.data.placements[ctx.reference.0].rotation;
                     for v in e.chunks_exact_mut(3) {
@@ -508,8 +514,8 @@ const ROOT_AXES_ROWS: &str = "a task with its Jacobian in the root's axes has 3 
 
 /// The stack turns a root-axes task's error three rows at a time
 /// (`Task::jacobian_in_root_axes`): such an operational task has 3 or 6 rows.
-fn turns_in_threes(task: &dyn Task) -> bool {
-    task.is_joint_space() || !task.jacobian_in_root_axes() || task.dim().is_multiple_of(3)
+fn turns_in_threes(root_axes: bool, task: &dyn Task) -> bool {
+    task.is_joint_space() || !root_axes || task.dim().is_multiple_of(3)
 }
 
 fn norm(e: &[f64]) -> f64 {

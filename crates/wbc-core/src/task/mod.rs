@@ -106,6 +106,7 @@ pub trait Task: AsAny + Send + std::fmt::Debug {
     /// rotation, damped or not, for a level of full rank (one within the
     /// rank tolerance of singular may keep another number of directions).
     /// Three products per row of error instead of per column of the Jacobian.
+    /// The stack reads it once, when the task joins it.
     fn jacobian_in_root_axes(&self) -> bool {
         false
     }
