@@ -70,9 +70,11 @@ pub struct Hierarchy {
     /// each, one after the other; the first `rank` are used.
     q: Vec<Block>,
     rank: usize,
-    /// dq on the free joints (`width` blocks), and scattered over all of them.
+    /// dq on the free joints (`width` blocks), and scattered over all of
+    /// them when read (`scattered`: whether `dq` is up to date).
     dq_free: Vec<Block>,
     dq: DVector<f64>,
+    scattered: bool,
     /// Rows of J P on the free joints, `width` blocks each, one after the other.
     jp: Vec<Block>,
     tmp: Vec<Block>,
@@ -92,6 +94,7 @@ impl Hierarchy {
             rank: 0,
             dq_free: vec![[0.0; 4]; w],
             dq: DVector::zeros(nq),
+            scattered: true,
             jp: vec![[0.0; 4]; w * MAX_TASK_DIM],
             tmp: vec![[0.0; 4]; w],
             p: DMatrix::zeros(nq, nq),
@@ -103,6 +106,7 @@ impl Hierarchy {
     pub fn reset(&mut self, controlled: &[bool]) {
         // The slice's fill (a plain loop): `Matrix::fill` iterates by strides.
         self.dq.as_mut_slice().fill(0.0);
+        self.scattered = true;
         self.rank = 0;
         let mut free = 0;
         for (i, &c) in controlled.iter().enumerate().take(self.cols.len()) {
@@ -185,7 +189,12 @@ impl Hierarchy {
                 *r = unsafe { *j.get_unchecked((i, c)) };
             }
             flat[n..].fill(0.0);
-            res[i] = e[i] - dot::<L>(row, dq);
+            // No direction taken yet: dq is still zero, and so is J dq.
+            res[i] = if first == 0 {
+                e[i]
+            } else {
+                e[i] - dot::<L>(row, dq)
+            };
         }
         // Direction by direction across the rows: each row sees the directions in
         // the same order, but the rows' dependency chains interleave. Each pass
@@ -285,7 +294,7 @@ impl Hierarchy {
             let qt = &qs[(first + t) * w..(first + t + 1) * w];
             axpy::<L>(c[t], qt, dq);
         }
-        self.scatter();
+        self.scattered = false;
         report
     }
 
@@ -327,19 +336,19 @@ impl Hierarchy {
             axpy::<L>(-d, qt, dq);
         }
         axpy::<L>(1.0, tmp, dq);
-        self.scatter();
+        self.scattered = false;
     }
 
-    /// Copies dq on the free joints into the full-length dq.
-    fn scatter(&mut self) {
-        let dq = self.dq_free.as_flattened();
-        for (&c, &d) in self.cols[..self.free].iter().zip(dq) {
-            self.dq[c] = d;
+    /// The joint displacement of the stack so far: dq on the free joints
+    /// copied into the full-length one once per read, not once per level.
+    pub fn dq(&mut self) -> &DVector<f64> {
+        if !self.scattered {
+            let dq = self.dq_free.as_flattened();
+            for (&c, &d) in self.cols[..self.free].iter().zip(dq) {
+                self.dq[c] = d;
+            }
+            self.scattered = true;
         }
-    }
-
-    /// The joint displacement of the stack so far.
-    pub fn dq(&self) -> &DVector<f64> {
         &self.dq
     }
 
@@ -538,9 +547,10 @@ mod tests {
                 a.push_joint_space(&ej);
                 b.push_joint_space_level::<Portable, 0>(&ej);
                 c.push_joint_space_widths::<Portable>(&ej);
-                let bits = |h: &Hierarchy| h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&a), bits(&b), "{n} joints");
-                assert_eq!(bits(&c), bits(&b), "{n} joints");
+                let bits =
+                    |h: &mut Hierarchy| h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&mut a), bits(&mut b), "{n} joints");
+                assert_eq!(bits(&mut c), bits(&mut b), "{n} joints");
             }
         }
     }
