@@ -108,12 +108,19 @@ impl SupportPolygon {
         &self.vertices[..self.n]
     }
 
+    /// Each edge as (start, end), the last closing on the first vertex: the
+    /// next vertex without a division per edge.
+    fn edges(&self) -> impl Iterator<Item = (&Vector2<f64>, &Vector2<f64>)> {
+        let v = self.vertices();
+        v.iter().zip(v.iter().skip(1).chain(v.first()))
+    }
+
     /// Whether `p` is inside or on the boundary.
     pub fn contains(&self, p: &Vector2<f64>) -> bool {
         match self.n {
             0 => false,
             1 | 2 => (self.project(p) - p).norm() <= 1e-12,
-            n => (0..n).all(|i| cross(&self.vertices[i], &self.vertices[(i + 1) % n], p) >= 0.0),
+            _ => self.edges().all(|(a, b)| cross(a, b, p) >= 0.0),
         }
     }
 
@@ -129,8 +136,8 @@ impl SupportPolygon {
         }
         let mut best = self.vertices[0];
         let mut best_d = (best - p).norm_squared();
-        for i in 0..n {
-            let q = nearest_on_segment(p, &self.vertices[i], &self.vertices[(i + 1) % n]);
+        for (a, b) in self.edges() {
+            let q = nearest_on_segment(p, a, b);
             let d = (q - p).norm_squared();
             if d < best_d {
                 best = q;
@@ -147,8 +154,8 @@ impl SupportPolygon {
             return None;
         }
         let mut d = f64::INFINITY;
-        for i in 0..self.n {
-            let q = nearest_on_segment(p, &self.vertices[i], &self.vertices[(i + 1) % self.n]);
+        for (a, b) in self.edges() {
+            let q = nearest_on_segment(p, a, b);
             d = d.min((q - p).norm());
         }
         Some(if self.n >= 3 && self.contains(p) {
