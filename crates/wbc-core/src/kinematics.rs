@@ -104,7 +104,10 @@ pub fn forward_kinematics(
 /// `k` (times `sign`): two columns change, as in Pinocchio's revolute joints.
 #[inline(always)]
 fn turn_about(r: &mut Matrix3<f64>, k: usize, sign: f64, angle: f64) {
-    let (s, c) = angle.sin_cos();
+    // The `libm` crate's (musl's, in Rust), not the platform's: the forward
+    // kinematics about a fifth faster than with glibc's, and the same bits
+    // whatever the system's libm or the CPU glibc would pick a variant for.
+    let (s, c) = libm::sincos(angle);
     let s = sign * s;
     // The next two axes in turn (a table: two divisions cost more than the turn).
     let (a, b) = match k {

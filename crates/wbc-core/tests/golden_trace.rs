@@ -12,12 +12,12 @@ use wbc_core::reference::WalkParams;
 use wbc_core::{Controller, ReferenceRequest};
 
 /// FNV-1a over the bits of every command and of the telemetry's task errors.
-const GOLDEN: u64 = 0x3930_1352_c3a1_4e69;
+const GOLDEN: u64 = 0xd4de_311d_bd85_eef8;
 
 /// The same with the active set started cold every period
 /// (`solver.active_set_refresh = 1`): the trace before the warm start, which
 /// must not change it.
-const GOLDEN_COLD: u64 = 0x58ce_c007_d23f_6455;
+const GOLDEN_COLD: u64 = 0x8de1_39a3_a102_22f2;
 
 struct Fnv(u64);
 
