@@ -153,11 +153,15 @@ impl SupportPolygon {
         if self.n == 0 {
             return None;
         }
-        let mut d = f64::INFINITY;
+        // The nearest edge by squared distance, one root at the end: the root
+        // is monotonic and correctly rounded, so the same figure as the
+        // smallest of the roots.
+        let mut d2 = f64::INFINITY;
         for (a, b) in self.edges() {
             let q = nearest_on_segment(p, a, b);
-            d = d.min((q - p).norm());
+            d2 = d2.min((q - p).norm_squared());
         }
+        let d = d2.sqrt();
         Some(if self.n >= 3 && self.contains(p) {
             d
         } else {
