@@ -144,6 +144,11 @@ impl NpidParams {
 pub fn nonlinear_gain(k: f64, x: f64, alpha: f64, delta: f64) -> f64 {
     let base = x.abs().max(delta);
     if base > 0.0 {
+        // A term switched off (k = 0, as HOAP-3's k_d) is k times a finite
+        // positive power: k itself, without the power's cost.
+        if k == 0.0 && base.is_finite() {
+            return k;
+        }
         k * base.powf(alpha - 1.0)
     } else if alpha == 1.0 {
         k
@@ -187,6 +192,11 @@ pub struct Npid {
     /// Low-passed error seen by the proportional term.
     filtered_error: f64,
     output: f64,
+    /// The period the filters' shares (derivative, proportional) were
+    /// computed for: the same period every step, so two divisions each
+    /// computed once, not every step.
+    filter_dt: f64,
+    shares: (f64, f64),
 }
 
 impl Default for Npid {
@@ -211,6 +221,8 @@ impl Npid {
             filtered_derivative: 0.0,
             filtered_error: 0.0,
             output: 0.0,
+            filter_dt: f64::NAN,
+            shares: (1.0, 1.0),
         }
     }
 
@@ -225,6 +237,8 @@ impl Npid {
         params.validate()?;
         self.integral = saturate(self.integral, params.integral_limit);
         self.params = params;
+        // The filters' shares follow the new cut-offs from the next step.
+        self.filter_dt = f64::NAN;
         Ok(())
     }
 
@@ -279,9 +293,15 @@ impl Npid {
         } else {
             0.0
         };
-        let a = low_pass_share(p.derivative_filter_hz, dt);
+        if dt.to_bits() != self.filter_dt.to_bits() {
+            self.filter_dt = dt;
+            self.shares = (
+                low_pass_share(p.derivative_filter_hz, dt),
+                low_pass_share(p.proportional_filter_hz, dt),
+            );
+        }
+        let (a, b) = self.shares;
         let d_filt = self.filtered_derivative + a * (raw_derivative - self.filtered_derivative);
-        let b = low_pass_share(p.proportional_filter_hz, dt);
         let e_filt = self.filtered_error + b * (error - self.filtered_error);
 
         let sign = p.fast_sign.factor();
@@ -494,6 +514,47 @@ mod tests {
         // Closed form of the same recursion: 1 - (1 - a)^20.
         assert!((c.filtered_derivative() - (1.0 - (1.0 - a).powi(20))).abs() < 1e-12);
         assert!((c.output() - c.filtered_derivative()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_filters_follow_a_new_period_and_new_cut_offs() {
+        // The shares are kept between steps of the same period: a change of
+        // period or of the cut-off (set_params) must still be seen at once.
+        let mut params = linear(0.0, 1.0, 0.0);
+        params.derivative_filter_hz = 10.0;
+        let share = |hz: f64, dt: f64| dt / (dt + 1.0 / (2.0 * std::f64::consts::PI * hz));
+        let mut c = Npid::new(params.clone()).expect("valid");
+        c.update(0.0, 0.01);
+        c.update(0.01, 0.01);
+        assert_eq!(c.filtered_derivative(), share(10.0, 0.01));
+        // Another period: the ramp's derivative is 1 again (to rounding), the share another.
+        let before = c.filtered_derivative();
+        c.update(0.03, 0.02);
+        let a = share(10.0, 0.02);
+        let ramp = (0.03 - 0.01) / 0.02;
+        assert_eq!(c.filtered_derivative(), before + a * (ramp - before));
+        // New cut-off, same period.
+        params.derivative_filter_hz = 2.0;
+        c.set_params(params).expect("valid");
+        let before = c.filtered_derivative();
+        c.update(0.05, 0.02);
+        let b = share(2.0, 0.02);
+        let ramp = (0.05 - 0.03) / 0.02;
+        assert_eq!(c.filtered_derivative(), before + b * (ramp - before));
+    }
+
+    #[test]
+    fn a_zero_gain_is_zero_at_every_error() {
+        for x in [0.0, 1e-9, 0.003, 0.2, 7.0, 1e300, f64::NAN] {
+            assert_eq!(
+                nonlinear_gain(0.0, x, 0.75, 0.005).to_bits(),
+                0.0f64.to_bits()
+            );
+            assert_eq!(
+                nonlinear_gain(0.0, x, 1.25, 0.05).to_bits(),
+                0.0f64.to_bits()
+            );
+        }
     }
 
     #[test]
