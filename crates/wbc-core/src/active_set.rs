@@ -89,6 +89,8 @@ impl ActiveSet {
     /// through its interval is locked at its bound and the stack solved again
     /// without it (at most [`LIMIT_PASSES`] times). Warm, the joints held in
     /// the last period start locked at the same bound.
+    // A stage of its own in the instruction profile (benches/callgrind_step.sh).
+    #[inline(never)]
     pub fn solve(
         &mut self,
         q: &[f64],

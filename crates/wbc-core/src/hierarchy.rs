@@ -299,6 +299,8 @@ impl Hierarchy {
     }
 
     /// Closes the stack with a joint-space level, eq. (26): P^+ = P for a projector.
+    // A stage of its own in the instruction profile (benches/callgrind_step.sh).
+    #[inline(never)]
     pub fn push_joint_space(&mut self, e: &[f64]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {

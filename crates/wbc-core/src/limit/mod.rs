@@ -51,6 +51,8 @@ impl Limits {
     }
 
     /// [`Limits::range`] of every joint at `q`, into `out`.
+    // A stage of its own in the instruction profile (benches/callgrind_step.sh).
+    #[inline(never)]
     pub fn ranges(&self, q: &[f64], out: &mut [(f64, f64)]) {
         for (i, (r, &qi)) in out.iter_mut().zip(q).enumerate() {
             *r = self.range(i, qi);

@@ -101,6 +101,8 @@ impl ContactEstimator {
     }
 
     /// `forces`: the 8 normal forces, left sole channels 0-3, then right 0-3.
+    // A stage of its own in the instruction profile (benches/callgrind_step.sh).
+    #[inline(never)]
     pub fn estimate(&self, data: &Data, forces: &[f64]) -> ContactEstimate {
         let f = &self.frames;
         let fl = [forces[0], forces[1], forces[2], forces[3]];

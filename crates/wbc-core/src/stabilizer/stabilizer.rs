@@ -231,6 +231,8 @@ impl Stabilizer {
     /// (N); `h_com`: CoM height, the sphere radius of eq. (18) (m); `dt` (s).
     /// A foot below `min_force` does not count. A non-positive or non-finite
     /// `dt` returns the previous output unchanged.
+    // A stage of its own in the instruction profile (benches/callgrind_step.sh).
+    #[inline(never)]
     pub fn update(
         &mut self,
         dz_left: Vector2<f64>,
