@@ -75,6 +75,8 @@ pub struct Hierarchy {
     dq_free: Vec<Block>,
     dq: DVector<f64>,
     scattered: bool,
+    /// Whether any level has moved dq since the reset (else it is zero).
+    moved: bool,
     /// Rows of J P on the free joints, `width` blocks each, one after the other.
     jp: Vec<Block>,
     tmp: Vec<Block>,
@@ -95,6 +97,7 @@ impl Hierarchy {
             dq_free: vec![[0.0; 4]; w],
             dq: DVector::zeros(nq),
             scattered: true,
+            moved: false,
             jp: vec![[0.0; 4]; w * MAX_TASK_DIM],
             tmp: vec![[0.0; 4]; w],
             p: DMatrix::zeros(nq, nq),
@@ -107,6 +110,7 @@ impl Hierarchy {
         // The slice's fill (a plain loop): `Matrix::fill` iterates by strides.
         self.dq.as_mut_slice().fill(0.0);
         self.scattered = true;
+        self.moved = false;
         self.rank = 0;
         let mut free = 0;
         for (i, &c) in controlled.iter().enumerate().take(self.cols.len()) {
@@ -161,6 +165,7 @@ impl Hierarchy {
         let w = if W == 0 { self.width } else { W };
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let first = self.rank;
+        let moved = self.moved;
         let mut report = LevelReport {
             min_singular_value: f64::INFINITY,
             ..Default::default()
@@ -189,8 +194,8 @@ impl Hierarchy {
                 *r = unsafe { *j.get_unchecked((i, c)) };
             }
             flat[n..].fill(0.0);
-            // No direction taken yet: dq is still zero, and so is J dq.
-            res[i] = if first == 0 {
+            // No level has moved dq yet: it is still zero, and so is J dq.
+            res[i] = if !moved {
                 e[i]
             } else {
                 e[i] - dot::<L>(row, dq)
@@ -295,6 +300,7 @@ impl Hierarchy {
             axpy::<L>(c[t], qt, dq);
         }
         self.scattered = false;
+        self.moved = true;
         report
     }
 
@@ -339,6 +345,7 @@ impl Hierarchy {
         }
         axpy::<L>(1.0, tmp, dq);
         self.scattered = false;
+        self.moved = true;
     }
 
     /// The joint displacement of the stack so far: dq on the free joints
@@ -618,6 +625,25 @@ mod tests {
             let turned = solve(&t1, &f1, &t2, f2.as_slice());
             let diff = (plain - turned).amax();
             assert!(diff < 1e-12, "{diff}");
+        }
+    }
+
+    #[test]
+    fn a_level_after_the_joint_space_level_sees_its_displacement() {
+        // Not the controller's order (the joint-space level closes the
+        // stack), but the hierarchy's public one: without damping a
+        // full-rank level then meets its error exactly, whatever dq was.
+        let mut s = 7u64;
+        let j = random(3, 5, &mut s);
+        let mut h = Hierarchy::new(5, 0.0, 1e-12);
+        h.reset(&[true; 5]);
+        h.push_joint_space(&[0.3, -0.1, 0.2, 0.05, -0.4]);
+        assert!(h.dq().amax() > 0.1);
+        let e = [0.1, -0.2, 0.05];
+        assert_eq!(h.push(j.as_view(), &e).rank, 3);
+        let reached = &j * h.dq();
+        for (r, want) in reached.iter().zip(e) {
+            assert!((r - want).abs() < 1e-12, "{reached}");
         }
     }
 

@@ -106,7 +106,8 @@ pub fn forward_kinematics(
 fn turn_about(r: &mut Matrix3<f64>, k: usize, sign: f64, angle: f64) {
     // The `libm` crate's (musl's, in Rust), not the platform's: the forward
     // kinematics about a fifth faster than with glibc's, and the same bits
-    // whatever the system's libm or the CPU glibc would pick a variant for.
+    // whatever the system's libm or the CPU glibc would pick a variant for
+    // (a joint about another axis goes through nalgebra's, the platform's).
     let (s, c) = libm::sincos(angle);
     let s = sign * s;
     // The next two axes in turn (a table: two divisions cost more than the turn).

@@ -144,9 +144,11 @@ impl NpidParams {
 pub fn nonlinear_gain(k: f64, x: f64, alpha: f64, delta: f64) -> f64 {
     let base = x.abs().max(delta);
     if base > 0.0 {
-        // A term switched off (k = 0, as HOAP-3's k_d) is k times a finite
-        // positive power: k itself, without the power's cost.
-        if k == 0.0 && base.is_finite() {
+        // A term switched off (k = 0, as HOAP-3's k_d) is k itself, without
+        // the power's cost, where the power cannot overflow (an exponent in
+        // [-1, 1] of a finite normal base): k times a finite power.
+        let e = alpha - 1.0;
+        if k == 0.0 && base.is_finite() && base >= f64::MIN_POSITIVE && (-1.0..=1.0).contains(&e) {
             return k;
         }
         k * base.powf(alpha - 1.0)
@@ -541,20 +543,71 @@ mod tests {
         let b = share(2.0, 0.02);
         let ramp = (0.05 - 0.03) / 0.02;
         assert_eq!(c.filtered_derivative(), before + b * (ramp - before));
+        // The proportional share likewise (linear P: the output is the
+        // low-passed error).
+        let mut params = linear(1.0, 0.0, 0.0);
+        params.proportional_filter_hz = 5.0;
+        let mut c = Npid::new(params.clone()).expect("valid");
+        c.update(0.01, 0.01);
+        let first = share(5.0, 0.01) * 0.01;
+        assert_eq!(c.output(), first);
+        params.proportional_filter_hz = 1.0;
+        c.set_params(params).expect("valid");
+        c.update(0.01, 0.01);
+        assert_eq!(c.output(), first + share(1.0, 0.01) * (0.01 - first));
     }
 
     #[test]
-    fn a_zero_gain_is_zero_at_every_error() {
-        for x in [0.0, 1e-9, 0.003, 0.2, 7.0, 1e300, f64::NAN] {
-            assert_eq!(
-                nonlinear_gain(0.0, x, 0.75, 0.005).to_bits(),
-                0.0f64.to_bits()
-            );
-            assert_eq!(
-                nonlinear_gain(0.0, x, 1.25, 0.05).to_bits(),
-                0.0f64.to_bits()
-            );
+    fn a_zero_gain_is_its_product_bit_for_bit() {
+        // The shortcut for k = 0 must give what k * base^(alpha - 1) gives,
+        // signed zeros and overflows (0 * inf = NaN) included.
+        let product = |k: f64, x: f64, alpha: f64, delta: f64| {
+            let base = x.abs().max(delta);
+            if base > 0.0 {
+                k * base.powf(alpha - 1.0)
+            } else if alpha == 1.0 {
+                k
+            } else {
+                0.0
+            }
+        };
+        let xs = [
+            0.0,
+            1e-9,
+            0.003,
+            0.2,
+            7.0,
+            1e10,
+            1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let shapes = [
+            (0.75, 0.005),
+            (1.25, 0.05),
+            (1.0, 0.0),
+            (2.0, 1e-3),
+            (0.01, 5e-324),
+            (40.0, 0.05),
+        ];
+        for k in [0.0, -0.0, 0.13] {
+            for (alpha, delta) in shapes {
+                for x in xs {
+                    let (got, want) = (
+                        nonlinear_gain(k, x, alpha, delta),
+                        product(k, x, alpha, delta),
+                    );
+                    assert_eq!(
+                        got.to_bits(),
+                        want.to_bits(),
+                        "k {k} x {x} alpha {alpha} delta {delta}"
+                    );
+                }
+            }
         }
+        // The overflowing cases are there: 0 * inf.
+        assert!(nonlinear_gain(0.0, 1e10, 40.0, 0.05).is_nan());
+        assert!(nonlinear_gain(0.0, 0.0, 0.01, 5e-324).is_nan());
     }
 
     #[test]
