@@ -11,7 +11,9 @@ pub fn exp(w: &Vector3<f64>) -> Rotation3<f64> {
 pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
     let m = r.matrix();
     let cos = ((m.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let angle = cos.acos();
+    // `libm`'s functions (as the kinematics' sines): compiled with the step,
+    // the same bits on every platform.
+    let angle = libm::acos(cos);
     let v = Vector3::new(
         m[(2, 1)] - m[(1, 2)],
         m[(0, 2)] - m[(2, 0)],
@@ -35,7 +37,7 @@ pub fn log(r: &Rotation3<f64>) -> Vector3<f64> {
         }
         return axis * angle;
     }
-    v * (angle / (2.0 * angle.sin()))
+    v * (angle / (2.0 * libm::sin(angle)))
 }
 
 /// Orientation error driving `current` towards `desired`, as a rotation vector in

@@ -12,12 +12,12 @@ use wbc_core::reference::WalkParams;
 use wbc_core::{Controller, ReferenceRequest};
 
 /// FNV-1a over the bits of every command and of the telemetry's task errors.
-const GOLDEN: u64 = 0xd4de_311d_bd85_eef8;
+const GOLDEN: u64 = 0x037d_7b8b_2368_8f7a;
 
 /// The same with the active set started cold every period
 /// (`solver.active_set_refresh = 1`): the trace before the warm start, which
 /// must not change it.
-const GOLDEN_COLD: u64 = 0x8de1_39a3_a102_22f2;
+const GOLDEN_COLD: u64 = 0x38b6_b412_10f1_d880;
 
 struct Fnv(u64);
 

@@ -36,8 +36,9 @@ pub fn spherical_projection(u: Vector2<f64>, h: f64) -> Vector3<f64> {
     let Some(u) = clamped(u, h) else {
         return Vector3::zeros();
     };
-    let sx = (u.x / h).sin();
-    let sy = (u.y / h).sin();
+    // `libm`'s sines (as the kinematics'): the same bits on every platform.
+    let sx = libm::sin(u.x / h);
+    let sy = libm::sin(u.y / h);
     let cz = (1.0 - sx * sx - sy * sy).max(0.0).sqrt();
     Vector3::new(h * sx, h * sy, h * (cz - 1.0))
 }
@@ -56,7 +57,8 @@ pub fn tilt_compensation(u: Vector2<f64>, h: f64) -> Vector3<f64> {
     let Some(u) = clamped(u, h) else {
         return Vector3::zeros();
     };
-    Vector3::new(-u.y.atan2(h), u.x.atan2(h), 0.0)
+    // `libm`'s, as in `spherical_projection`.
+    Vector3::new(-libm::atan2(u.y, h), libm::atan2(u.x, h), 0.0)
 }
 
 #[cfg(test)]
