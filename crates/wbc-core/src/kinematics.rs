@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::data::Data;
-use crate::model::{AxisForm, FrameId, JointKind, Model, Motion};
+use crate::model::{FrameId, JointKind, Model};
 
 /// Why a kinematic query was refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -39,9 +39,9 @@ pub fn forward_kinematics(
             joint: model.joint_names[index].clone(),
         });
     }
-    for (i, local) in model.local.iter().enumerate() {
+    for (i, (link, local)) in model.links.iter().zip(&model.local).enumerate() {
         // The parent's rotation and origin, then the joint origin's.
-        let (pr, pt) = match local.parent {
+        let (pr, pt) = match link.parent {
             Some(p) => {
                 let parent = &data.placements[p];
                 (*parent.rotation.matrix(), parent.translation.vector)
@@ -53,18 +53,19 @@ pub fn forward_kinematics(
             None => pr,
         };
         let mut t = pr * local.translation + pt;
-        match local.motion {
-            Motion::Turn { q: j, k, sign } => turn_about(&mut r, k, sign, q[j]),
-            Motion::Rotate { q: j, axis } => {
-                r *= Rotation3::from_axis_angle(&axis, q[j]).matrix();
-            }
-            Motion::Slide { q: j, axis } => t += r * (axis * q[j]),
-            Motion::None => {}
+        match (link.kind, link.q_index) {
+            (JointKind::Revolute, Some(j)) => match local.principal {
+                Some((k, sign)) => turn_about(&mut r, k, sign, q[j]),
+                None => r *= Rotation3::from_axis_angle(&link.axis, q[j]).matrix(),
+            },
+            (JointKind::Prismatic, Some(j)) => t += r * (link.axis.into_inner() * q[j]),
+            _ => {}
         }
-        match local.axis {
-            AxisForm::Column { k, sign } => data.axes[i] = r.column(k) * sign,
-            AxisForm::Turned(a) => data.axes[i] = r * a,
-            AxisForm::None => {}
+        if link.q_index.is_some() {
+            data.axes[i] = match local.principal {
+                Some((k, sign)) => r.column(k) * sign,
+                None => r * link.axis.into_inner(),
+            };
         }
         data.placements[i] =
             IsometryMatrix3::from_parts(t.into(), Rotation3::from_matrix_unchecked(r));
@@ -72,20 +73,20 @@ pub fn forward_kinematics(
     // Mass-weighted CoMs, summed from the leaves up (parents precede children).
     // A massless link (a sole, a sensor, a frame) adds nothing: its term is
     // zero, not a product by zero.
-    for ((mc, local), placement) in data
+    for ((mc, link), placement) in data
         .subtree_mc
         .iter_mut()
-        .zip(&model.local)
+        .zip(&model.links)
         .zip(&data.placements)
     {
-        *mc = if local.mass != 0.0 {
-            placement.transform_point(&local.com.into()).coords * local.mass
+        *mc = if link.mass != 0.0 {
+            placement.transform_point(&link.com.into()).coords * link.mass
         } else {
             Vector3::zeros()
         };
     }
-    for i in (1..model.local.len()).rev() {
-        if let (Some(p), true) = (model.local[i].parent, data.subtree_mass[i] != 0.0) {
+    for i in (1..model.links.len()).rev() {
+        if let (Some(p), true) = (model.links[i].parent, data.subtree_mass[i] != 0.0) {
             let child = data.subtree_mc[i];
             data.subtree_mc[p] += child;
         }

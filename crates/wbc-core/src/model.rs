@@ -61,55 +61,14 @@ pub struct Model {
     pub(crate) local: Vec<LocalFrame>,
 }
 
-/// A link's joint origin in its parent, its motion and its mass, in the form
-/// the forward kinematics uses: one compact entry per link, read in one pass,
-/// instead of the whole [`Link`] (names, inertia) and its kind matched again.
+/// A link's joint origin in its parent, in the form the forward kinematics uses.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LocalFrame {
-    pub(crate) parent: Option<usize>,
     /// The origin's rotation; `None` for the identity (most URDF joints).
     pub(crate) rotation: Option<Matrix3<f64>>,
     pub(crate) translation: Vector3<f64>,
-    pub(crate) motion: Motion,
-    /// How the joint's axis in the root frame is read, for a joint of q.
-    pub(crate) axis: AxisForm,
-    pub(crate) mass: f64,
-    pub(crate) com: Vector3<f64>,
-}
-
-/// What q does to a link's frame.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Motion {
-    None,
-    /// Revolute about its own coordinate axis `k` (times `sign`): two columns turn.
-    Turn {
-        q: usize,
-        k: usize,
-        sign: f64,
-    },
-    /// Revolute about any other axis.
-    Rotate {
-        q: usize,
-        axis: Unit<Vector3<f64>>,
-    },
-    /// Prismatic along `axis`.
-    Slide {
-        q: usize,
-        axis: Vector3<f64>,
-    },
-}
-
-/// A joint's axis in the root frame: a column of the link's rotation (a
-/// coordinate axis, times its sign), or the rotation applied to the axis.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum AxisForm {
-    /// Not a joint of q.
-    None,
-    Column {
-        k: usize,
-        sign: f64,
-    },
-    Turned(Vector3<f64>),
+    /// The joint axis as (index, sign) when it is +-x, +-y or +-z.
+    pub(crate) principal: Option<(usize, f64)>,
 }
 
 impl LocalFrame {
@@ -122,25 +81,10 @@ impl LocalFrame {
             (true, true, false) => Some((2, a.z)),
             _ => None,
         };
-        let motion = match (link.kind, link.q_index, principal) {
-            (JointKind::Revolute, Some(q), Some((k, sign))) => Motion::Turn { q, k, sign },
-            (JointKind::Revolute, Some(q), None) => Motion::Rotate { q, axis: link.axis },
-            (JointKind::Prismatic, Some(q), _) => Motion::Slide { q, axis: a },
-            _ => Motion::None,
-        };
-        let axis = match (link.q_index, principal) {
-            (None, _) => AxisForm::None,
-            (Some(_), Some((k, sign))) => AxisForm::Column { k, sign },
-            (Some(_), None) => AxisForm::Turned(a),
-        };
         LocalFrame {
-            parent: link.parent,
             rotation: (r != Matrix3::identity()).then_some(r),
             translation: link.placement.translation.vector,
-            motion,
-            axis,
-            mass: link.mass,
-            com: link.com,
+            principal,
         }
     }
 }

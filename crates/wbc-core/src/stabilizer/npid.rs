@@ -151,7 +151,7 @@ pub fn nonlinear_gain(k: f64, x: f64, alpha: f64, delta: f64) -> f64 {
         if k == 0.0 && base.is_finite() && base >= f64::MIN_POSITIVE && (-1.0..=1.0).contains(&e) {
             return k;
         }
-        k * base.powf(alpha - 1.0)
+        k * base.powf(e)
     } else if alpha == 1.0 {
         k
     } else {
