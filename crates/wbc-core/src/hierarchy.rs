@@ -8,6 +8,10 @@
 //! far have taken: cheaper than the n x n matrix, and exactly a projector.
 //! Everything runs on the joints P_0 frees, gathered once per resolution, in
 //! rows of whole blocks of four (zero-padded) so the kernels have no remainder.
+//! A level's rows, and so the directions it takes, are zero outside a span of
+//! blocks (a foot's task outside its legs' joints): each kernel runs on the
+//! blocks where its operands are not both zero, which for finite rows skips
+//! exact zeros only and leaves every sum the same bits.
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{
@@ -18,21 +22,29 @@ use nalgebra::{
 use crate::lanes::{axpy, axpy_dot, blocks, dot, Block, Lanes, Portable};
 use crate::task::MAX_TASK_DIM;
 
-/// `$call` with `$W` a constant: the width in blocks when it is 1 to 8, else
-/// 0 (read at run time). One `match` for every level kind.
-macro_rules! by_width {
-    ($width:expr, $W:ident => $call:expr) => {
-        by_width!(@arms $width, $W, $call, 1 2 3 4 5 6 7 8)
-    };
-    (@arms $width:expr, $W:ident, $call:expr, $($n:literal)*) => {
+/// Blocks `[lo, hi)` of a row or direction outside which it is zero.
+type Span = (usize, usize);
+
+/// `$body` with `$len` the width of `$span` (blocks `[$a, $a + $len)`), a
+/// constant when it is 1 to 8 blocks (read at run time beyond): with the
+/// kernels' lengths constants, each is unrolled whole, where its loop cost
+/// more than its arithmetic. One `match` per pass.
+macro_rules! spanned {
+    ($span:expr, $a:ident, $len:ident => $body:expr) => {{
+        let ($a, hi): (usize, usize) = $span;
+        let width = hi - $a;
+        spanned!(@arms width, $len, $body, 1 2 3 4 5 6 7 8)
+    }};
+    (@arms $width:ident, $len:ident, $body:expr, $($n:literal)*) => {
         match $width {
             $($n => {
-                const $W: usize = $n;
-                $call
+                #[allow(non_upper_case_globals)]
+                const $len: usize = $n;
+                $body
             })*
             _ => {
-                const $W: usize = 0;
-                $call
+                let $len = $width;
+                $body
             }
         }
     };
@@ -70,6 +82,8 @@ pub struct Hierarchy {
     /// each, one after the other; the first `rank` are used.
     q: Vec<Block>,
     rank: usize,
+    /// Per direction: the blocks outside which it is zero, `[lo, hi)`.
+    spans: Vec<Span>,
     /// dq on the free joints (`width` blocks), and scattered over all of
     /// them when read (`scattered`: whether `dq` is up to date).
     dq_free: Vec<Block>,
@@ -94,6 +108,7 @@ impl Hierarchy {
             width: w,
             q: vec![[0.0; 4]; nq * w],
             rank: 0,
+            spans: vec![(0, w); nq],
             dq_free: vec![[0.0; 4]; w],
             dq: DVector::zeros(nq),
             scattered: true,
@@ -136,33 +151,27 @@ impl Hierarchy {
             // SAFETY: `push_avx` needs AVX only, which this CPU has (just checked).
             return unsafe { self.push_avx(j, e) };
         }
-        self.push_widths::<Portable>(j, e)
+        self.push_level::<Portable, true>(j, e)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn push_avx(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        self.push_widths::<crate::lanes::Avx>(j, e)
+        self.push_level::<crate::lanes::Avx, true>(j, e)
     }
 
-    /// The common widths compiled apart (up to 32 free joints): with the row
-    /// length a constant, every kernel is unrolled whole, where its loop cost
-    /// more than its arithmetic. Wider stacks run the loops.
+    /// The body of [`Hierarchy::push`], inlined into each of its
+    /// compilations. `SPARSE`: the kernels skip the blocks where the level's
+    /// rows and the directions are zero (always, but in the test that
+    /// compares the two).
     #[inline(always)]
-    fn push_widths<L: Lanes>(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        by_width!(self.width, W => self.push_level::<L, W>(j, e))
-    }
-
-    /// The body of [`Hierarchy::push`], inlined into each of its compilations;
-    /// `W` is the width in blocks, or 0 for `self.width` read at run time.
-    #[inline(always)]
-    fn push_level<L: Lanes, const W: usize>(
+    fn push_level<L: Lanes, const SPARSE: bool>(
         &mut self,
         j: DMatrixView<f64>,
         e: &[f64],
     ) -> LevelReport {
         let n = self.free;
-        let w = if W == 0 { self.width } else { W };
+        let w = self.width;
         let m = j.nrows().min(MAX_TASK_DIM).min(e.len());
         let first = self.rank;
         let moved = self.moved;
@@ -177,29 +186,42 @@ impl Hierarchy {
             return report;
         }
         let cols = &self.cols[..n];
-        let (qs, rows, dq) = (
+        let (qs, rows, dq, spans) = (
             self.q.as_mut_slice(),
             self.jp.as_mut_slice(),
             &mut self.dq_free[..w],
+            &mut self.spans,
         );
-        // Residual e - J dq_{k-1}, and each row of J P = J P_0 - (J Q) Q^T, kept
-        // contiguous: J's free columns gathered, then the directions taken removed.
-        let mut res = Vector6::zeros();
+        // Each row of J P = J P_0 - (J Q) Q^T, kept contiguous: J's free
+        // columns gathered, then the directions taken removed.
         for i in 0..m {
-            let row = &mut rows[i * w..(i + 1) * w];
-            let flat = row.as_flattened_mut();
+            let flat = rows[i * w..(i + 1) * w].as_flattened_mut();
             for (r, &c) in flat.iter_mut().zip(cols) {
                 // SAFETY: i < m <= j.nrows(), and c < self.cols.len() <=
                 // j.ncols() (checked above).
                 *r = unsafe { *j.get_unchecked((i, c)) };
             }
             flat[n..].fill(0.0);
-            // No level has moved dq yet: it is still zero, and so is J dq.
-            res[i] = if !moved {
-                e[i]
-            } else {
-                e[i] - dot::<L>(row, dq)
-            };
+        }
+        // The blocks the level's rows touch (a foot's task: its leg's
+        // joints). Every kernel below runs on the blocks where its operands
+        // are not both zero: it skips exact zeros only, so its sums are the
+        // same bits, for a fraction of the work.
+        let mut span = if SPARSE {
+            support(&rows[..m * w], w)
+        } else {
+            (0, w)
+        };
+        // Residual e - J dq_{k-1}; while no level has moved dq, it is zero
+        // and so is J dq.
+        let mut res = Vector6::zeros();
+        res.as_mut_slice()[..m].copy_from_slice(&e[..m]);
+        if moved {
+            spanned!(span, a, len => {
+                for (i, row) in rows[..m * w].chunks_exact(w).enumerate() {
+                    res[i] = e[i] - dot::<L>(&row[a..a + len], &dq[a..a + len]);
+                }
+            });
         }
         // Direction by direction across the rows: each row sees the directions in
         // the same order, but the rows' dependency chains interleave. Each pass
@@ -209,74 +231,96 @@ impl Hierarchy {
         let mut norms = [0.0; MAX_TASK_DIM];
         let mut d = [0.0; MAX_TASK_DIM];
         if first > 0 {
-            for (i, row) in rows[..m * w].chunks_exact(w).enumerate() {
-                d[i] = dot::<L>(&qs[..w], row);
-            }
+            spanned!(spans[0], a, len => {
+                for (i, row) in rows[..m * w].chunks_exact(w).enumerate() {
+                    d[i] = dot::<L>(&qs[a..a + len], &row[a..a + len]);
+                }
+            });
         }
         for t in 0..first {
             let qt = &qs[t * w..(t + 1) * w];
             let next = (t + 1 < first).then(|| &qs[(t + 1) * w..(t + 2) * w]);
-            for (i, row) in rows[..m * w].chunks_exact_mut(w).enumerate() {
-                match next {
-                    Some(qn) => d[i] = axpy_dot::<L, false>(-d[i], qt, row, qn),
-                    None => norms[i] = axpy_dot::<L, true>(-d[i], qt, row, qt),
+            // Removing direction t spreads the rows over its blocks; the pass
+            // covers them and the next direction's (after the last, the rows').
+            span = hull(span, spans[t]);
+            let pass = match next {
+                Some(_) => hull(spans[t], spans[t + 1]),
+                None => span,
+            };
+            spanned!(pass, a, len => {
+                let qt = &qt[a..a + len];
+                for (i, row) in rows[..m * w].chunks_exact_mut(w).enumerate() {
+                    let row = &mut row[a..a + len];
+                    match next {
+                        Some(qn) => {
+                            d[i] = axpy_dot::<L, false>(-d[i], qt, row, &qn[a..a + len])
+                        }
+                        None => norms[i] = axpy_dot::<L, true>(-d[i], qt, row, qt),
+                    }
                 }
-            }
+            });
         }
         // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
         // A remainder below the tolerance is a rank-deficient direction. The
         // remainders' squared norms are downdated to choose each pivot, and the
         // pivot's own taken afresh (in the pass that last changed it); a row
-        // taken is done with (its remainder is 0).
+        // taken is done with (its remainder is 0). The new directions are
+        // zero outside the rows' span.
         let mut coef = Matrix6::zeros();
-        let mut used = [false; MAX_TASK_DIM];
-        if first == 0 {
-            for (i, nn) in norms.iter_mut().enumerate().take(m) {
-                let row = &rows[i * w..(i + 1) * w];
-                *nn = dot::<L>(row, row);
-            }
-        }
-        let mut fresh_norms = norms;
-        for k in 0..m {
-            let mut best = (usize::MAX, 0.0);
-            for i in 0..m {
-                if !used[i] && norms[i] > best.1 {
-                    best = (i, norms[i]);
+        spanned!(span, a, len => {
+            let mut used = [false; MAX_TASK_DIM];
+            if first == 0 {
+                for (i, nn) in norms.iter_mut().enumerate().take(m) {
+                    let row = &rows[i * w + a..i * w + a + len];
+                    *nn = dot::<L>(row, row);
                 }
             }
-            let pivot = best.0;
-            let col = first + k;
-            if pivot == usize::MAX || col >= n {
-                break;
-            }
-            let row = &rows[pivot * w..(pivot + 1) * w];
-            let nn = fresh_norms[pivot];
-            if nn <= self.rank_tolerance {
-                break;
-            }
-            used[pivot] = true;
-            let norm = nn.sqrt();
-            let inv = 1.0 / norm;
-            let (_, fresh) = qs.split_at_mut(col * w);
-            let qc = &mut fresh[..w];
-            let inv = L::splat(inv);
-            for (q, r) in qc.iter_mut().zip(row) {
-                L::load(r).mul(inv).store(q);
-            }
-            coef[(pivot, k)] = norm;
-            for l in 0..m {
-                if used[l] {
-                    continue;
+            let mut fresh_norms = norms;
+            for k in 0..m {
+                let mut best = (usize::MAX, 0.0);
+                for i in 0..m {
+                    if !used[i] && norms[i] > best.1 {
+                        best = (i, norms[i]);
+                    }
                 }
-                let row = &mut rows[l * w..(l + 1) * w];
-                let d = dot::<L>(qc, row);
-                coef[(l, k)] = d;
-                fresh_norms[l] = axpy_dot::<L, true>(-d, qc, row, qc);
-                norms[l] -= d * d;
+                let pivot = best.0;
+                let col = first + k;
+                if pivot == usize::MAX || col >= n {
+                    break;
+                }
+                let row = &rows[pivot * w + a..pivot * w + a + len];
+                let nn = fresh_norms[pivot];
+                if nn <= self.rank_tolerance {
+                    break;
+                }
+                used[pivot] = true;
+                let norm = nn.sqrt();
+                let inv = 1.0 / norm;
+                let (_, fresh) = qs.split_at_mut(col * w);
+                let qc = &mut fresh[..w];
+                qc[..a].fill([0.0; 4]);
+                qc[a + len..].fill([0.0; 4]);
+                let qc = &mut qc[a..a + len];
+                let inv = L::splat(inv);
+                for (q, r) in qc.iter_mut().zip(row) {
+                    L::load(r).mul(inv).store(q);
+                }
+                spans[col] = span;
+                coef[(pivot, k)] = norm;
+                for l in 0..m {
+                    if used[l] {
+                        continue;
+                    }
+                    let row = &mut rows[l * w + a..l * w + a + len];
+                    let d = dot::<L>(qc, row);
+                    coef[(l, k)] = d;
+                    fresh_norms[l] = axpy_dot::<L, true>(-d, qc, row, qc);
+                    norms[l] -= d * d;
+                }
+                report.min_singular_value = report.min_singular_value.min(norm);
+                report.rank += 1;
             }
-            report.min_singular_value = report.min_singular_value.min(norm);
-            report.rank += 1;
-        }
+        });
         let k = report.rank;
         self.rank += k;
         if k == 0 {
@@ -295,10 +339,12 @@ impl Hierarchy {
             report.skipped = true;
             return report;
         };
-        for t in 0..k {
-            let qt = &qs[(first + t) * w..(first + t + 1) * w];
-            axpy::<L>(c[t], qt, dq);
-        }
+        spanned!(span, a, len => {
+            for (t, &ct) in c.iter().enumerate().take(k) {
+                let qt = &qs[(first + t) * w + a..(first + t) * w + a + len];
+                axpy::<L>(ct, qt, &mut dq[a..a + len]);
+            }
+        });
         self.scattered = false;
         self.moved = true;
         report
@@ -313,25 +359,21 @@ impl Hierarchy {
             // SAFETY: as in `push`.
             return unsafe { self.push_joint_space_avx(e) };
         }
-        self.push_joint_space_widths::<Portable>(e)
+        self.push_joint_space_level::<Portable>(e)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn push_joint_space_avx(&mut self, e: &[f64]) {
-        self.push_joint_space_widths::<crate::lanes::Avx>(e)
+        self.push_joint_space_level::<crate::lanes::Avx>(e)
     }
 
-    /// As [`Hierarchy::push_widths`].
+    /// The body of [`Hierarchy::push_joint_space`]: dq += P (e - dq), each
+    /// direction's product on its span.
     #[inline(always)]
-    fn push_joint_space_widths<L: Lanes>(&mut self, e: &[f64]) {
-        by_width!(self.width, W => self.push_joint_space_level::<L, W>(e))
-    }
-
-    #[inline(always)]
-    fn push_joint_space_level<L: Lanes, const W: usize>(&mut self, e: &[f64]) {
+    fn push_joint_space_level<L: Lanes>(&mut self, e: &[f64]) {
         let n = self.free;
-        let w = if W == 0 { self.width } else { W };
+        let w = self.width;
         let (tmp, dq) = (&mut self.tmp[..w], &mut self.dq_free[..w]);
         let (flat, dq_flat) = (tmp.as_flattened_mut(), dq.as_flattened());
         for ((t, &c), d) in flat.iter_mut().zip(&self.cols[..n]).zip(dq_flat) {
@@ -339,11 +381,14 @@ impl Hierarchy {
         }
         flat[n..].fill(0.0);
         for t in 0..self.rank {
-            let qt = &self.q[t * w..(t + 1) * w];
-            let d = dot::<L>(qt, tmp);
-            axpy::<L>(-d, qt, dq);
+            let q = &self.q[t * w..(t + 1) * w];
+            spanned!(self.spans[t], a, len => {
+                let qt = &q[a..a + len];
+                let d = dot::<L>(qt, &tmp[a..a + len]);
+                axpy::<L>(-d, qt, &mut dq[a..a + len]);
+            });
         }
-        axpy::<L>(1.0, tmp, dq);
+        spanned!((0, w), a, len => axpy::<L>(1.0, &tmp[a..a + len], &mut dq[a..a + len]));
         self.scattered = false;
         self.moved = true;
     }
@@ -382,6 +427,26 @@ impl Hierarchy {
         }
         &self.p
     }
+}
+
+/// Blocks `[lo, hi)` of the free joints outside which all `rows` (`w` blocks
+/// each) are zero; `(w, w)` when they are all zero.
+fn support(rows: &[Block], w: usize) -> Span {
+    let zero = |b: usize| rows.chunks_exact(w).all(|row| row[b] == [0.0; 4]);
+    let mut lo = 0;
+    while lo < w && zero(lo) {
+        lo += 1;
+    }
+    let mut hi = w;
+    while hi > lo && zero(hi - 1) {
+        hi -= 1;
+    }
+    (lo, hi)
+}
+
+/// The smallest span holding both.
+fn hull(a: Span, b: Span) -> Span {
+    (a.0.min(b.0), a.1.max(b.1))
 }
 
 /// Damped least squares in a level's row space, eq. (22) on its k directions:
@@ -518,12 +583,14 @@ mod tests {
     }
 
     #[test]
-    fn the_dispatched_and_portable_builds_give_the_same_bits() {
-        // `push` runs the AVX build where the CPU has it, compiled apart for
-        // the common widths; `push_level::<Portable, 0>` is the portable one
-        // with the width read at run time. Same operations in the same
-        // order: the same bits, at every width (1 to 10 blocks), as the
-        // portable build compiled apart for the width (`c`).
+    fn the_dispatched_sparse_and_dense_builds_give_the_same_bits() {
+        // `push` runs the AVX build where the CPU has it, on the blocks the
+        // rows and directions touch; `push_level::<Portable, false>` is the
+        // portable build on every block, `c` the portable one on the blocks
+        // touched. Each level's Jacobian is zero outside a random range of
+        // joints (a leg's task), different from level to level, and some
+        // levels are all zero: skipping exact zeros must leave every bit, at
+        // every width (1 to 10 blocks).
         let mut s = 3u64;
         for n in [2, 5, 9, 13, 20, 21, 26, 30, 37] {
             for _ in 0..10 {
@@ -535,27 +602,35 @@ mod tests {
                     h.reset(&controlled);
                 }
                 for m in [6, 3, 3, 6] {
-                    let j = random(m, n, &mut s);
+                    let mut j = random(m, n, &mut s);
+                    let pick = |s: &mut u64| (lcg(s).abs() * n as f64) as usize;
+                    let (x, y) = (pick(&mut s), pick(&mut s));
+                    let (lo, hi) = (x.min(y), x.max(y));
+                    for col in (0..lo).chain(hi..n) {
+                        j.column_mut(col).fill(0.0);
+                    }
                     let e: Vec<f64> = (0..m).map(|_| lcg(&mut s)).collect();
-                    let (ra, rb) = (
+                    let (ra, rb, rc) = (
                         a.push(j.as_view(), &e),
-                        b.push_level::<Portable, 0>(j.as_view(), &e),
+                        b.push_level::<Portable, false>(j.as_view(), &e),
+                        c.push_level::<Portable, true>(j.as_view(), &e),
                     );
-                    let rc = c.push_widths::<Portable>(j.as_view(), &e);
                     assert_eq!((ra.rank, rc.rank), (rb.rank, rb.rank));
-                    assert_eq!(
-                        rc.min_singular_value.to_bits(),
-                        rb.min_singular_value.to_bits()
-                    );
-                    assert_eq!(
-                        ra.min_singular_value.to_bits(),
-                        rb.min_singular_value.to_bits()
-                    );
+                    for r in [ra, rc] {
+                        assert_eq!(
+                            r.min_singular_value.to_bits(),
+                            rb.min_singular_value.to_bits()
+                        );
+                    }
+                    let bits =
+                        |h: &mut Hierarchy| h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&mut a), bits(&mut b), "{n} joints, level of {m}");
+                    assert_eq!(bits(&mut c), bits(&mut b), "{n} joints, level of {m}");
                 }
                 let ej: Vec<f64> = (0..n).map(|_| lcg(&mut s)).collect();
                 a.push_joint_space(&ej);
-                b.push_joint_space_level::<Portable, 0>(&ej);
-                c.push_joint_space_widths::<Portable>(&ej);
+                b.push_joint_space_level::<Portable>(&ej);
+                c.push_joint_space_level::<Portable>(&ej);
                 let bits =
                     |h: &mut Hierarchy| h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&mut a), bits(&mut b), "{n} joints");
