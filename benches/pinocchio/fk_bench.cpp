@@ -2,12 +2,16 @@
 // forward kinematics, frame placements, the Jacobians of L_FOOT, R_FOOT and
 // WAIST (LOCAL_WORLD_ALIGNED) and the Jacobian of the centre of mass.
 //
-// Two ways are timed and both reported:
+// Three ways are timed and all reported:
 //   separate: forwardKinematics + updateFramePlacements + computeFrameJacobian
 //             x3 + jacobianCenterOfMass(q)  (each call on its own)
 //   shared:   computeJointJacobians + updateFramePlacements + getFrameJacobian
 //             x3 + jacobianCenterOfMass(data)  (one pass, then read-outs)
-// The figure to compare with is the faster of the two. Both are timed on the
+//   lean:     computeJointJacobians + updateFramePlacement of the three frames
+//             only + getFrameJacobian x3 + jacobianCenterOfMass(data): what a
+//             controller that reads those three frames needs (getFrameJacobian
+//             takes the joint placements, not the frames')
+// The figure to compare with is the fastest of the three. Both are timed on the
 // fixed-base model (as wbc's) and on the free-flyer model (a floating root
 // joint, Pinocchio's usual humanoid model), reported side by side.
 //
@@ -61,8 +65,8 @@ double median_ns(F&& f, int batches, int per_batch) {
 // The timings of one model: the faster of `separate` and `shared`, and FK alone.
 struct Timings {
   int nq = 0;
-  double separate = 0.0, shared = 0.0, fk = 0.0;
-  double best() const { return std::min(separate, shared); }
+  double separate = 0.0, shared = 0.0, lean = 0.0, fk = 0.0;
+  double best() const { return std::min({separate, shared, lean}); }
 };
 
 Timings time_model(const pin::Model& model, int batches, int per_batch,
@@ -112,6 +116,18 @@ Timings time_model(const pin::Model& model, int batches, int per_batch,
     const auto& jc = pin::jacobianCenterOfMass(model, data, false);
     sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
   };
+  const auto lean = [&](int i) {
+    qi[k] = q[k] + 1e-9 * (i & 7);
+    pin::computeJointJacobians(model, data, qi);
+    pin::updateFramePlacement(model, data, lf);
+    pin::updateFramePlacement(model, data, rf);
+    pin::updateFramePlacement(model, data, waist);
+    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::getFrameJacobian(model, data, waist, pin::LOCAL_WORLD_ALIGNED, jw);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
+    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0) + data.oMf[lf].translation()[0];
+  };
   const auto fk_only = [&](int i) {
     qi[k] = q[k] + 1e-9 * (i & 7);
     pin::forwardKinematics(model, data, qi);
@@ -122,10 +138,12 @@ Timings time_model(const pin::Model& model, int batches, int per_batch,
   // Warm up, then time.
   median_ns(separate, 100, per_batch);
   median_ns(shared, 100, per_batch);
+  median_ns(lean, 100, per_batch);
   Timings t;
   t.nq = model.nq;
   t.separate = median_ns(separate, batches, per_batch);
   t.shared = median_ns(shared, batches, per_batch);
+  t.lean = median_ns(lean, batches, per_batch);
   t.fk = median_ns(fk_only, batches, per_batch);
   return t;
 }
@@ -177,13 +195,14 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"library\":\"pinocchio %s\",\"nq\":%d,\"iterations\":%ld,"
       "\"fk_frames_ns\":%.1f,\"kinematics_separate_ns\":%.1f,"
-      "\"kinematics_shared_ns\":%.1f,\"kinematics_ns\":%.1f,"
+      "\"kinematics_shared_ns\":%.1f,\"kinematics_lean_ns\":%.1f,"
+      "\"kinematics_ns\":%.1f,"
       "\"free_flyer\":{\"nq\":%d,\"fk_frames_ns\":%.1f,"
       "\"kinematics_separate_ns\":%.1f,\"kinematics_shared_ns\":%.1f,"
-      "\"kinematics_ns\":%.1f},"
+      "\"kinematics_lean_ns\":%.1f,\"kinematics_ns\":%.1f},"
       "\"mass\":%.6f,\"com\":[%.9f,%.9f,%.9f],\"sink\":%g}\n",
       PINOCCHIO_VERSION, f.nq, static_cast<long>(batches) * per_batch, f.fk,
-      f.separate, f.shared, f.best(), ff.nq, ff.fk, ff.separate, ff.shared,
-      ff.best(), pin::computeTotalMass(fixed), c[0], c[1], c[2], sink * 0.0);
+      f.separate, f.shared, f.lean, f.best(), ff.nq, ff.fk, ff.separate,
+      ff.shared, ff.lean, ff.best(), pin::computeTotalMass(fixed), c[0], c[1], c[2], sink * 0.0);
   return 0;
 }

@@ -2,7 +2,9 @@
 # Side-by-side kinematics timing of wbc and Pinocchio on models/hoap3.urdf.
 #
 # Pinocchio is timed on the fixed-base model (as wbc's) and on the free-flyer
-# model, both built with -O3 -march=native.
+# model, both built with -O3 -march=native, three ways (fk_bench.cpp); its
+# figure is the fastest, which places only the three frames the Jacobians are
+# of (a controller reading those frames needs no other).
 #
 # Installs Pinocchio's wheel and the header-only packages it needs into the
 # virtual environment (VENV, default: .venv of the repository), builds
@@ -86,10 +88,10 @@ pfk = fig(lambda p, w: p["fk_frames_ns"])
 wfk = fig(lambda p, w: w["fk_ns"])
 w = rounds[-1][1]
 print(f"{len(rounds)} rounds, one after the other; medians over them, (range)")
-print(f"pinocchio kinematics (FK + frames + 3 Jacobians + CoM Jacobian): {pk[0]:9.1f} ns fixed base ({pk[1]:.0f}-{pk[2]:.0f}), {pf[0]:.1f} ns free flyer ({pf[1]:.0f}-{pf[2]:.0f})")
+print(f"pinocchio kinematics (FK, 3 frames, their Jacobians, CoM Jacobian): {pk[0]:9.1f} ns fixed base ({pk[1]:.0f}-{pk[2]:.0f}), {pf[0]:.1f} ns free flyer ({pf[1]:.0f}-{pf[2]:.0f})")
 print(f"wbc kinematics (FK + 3 Jacobians + CoM Jacobian in R_FOOT):       {wk[0]:9.1f} ns ({wk[1]:.0f}-{wk[2]:.0f})")
 print(f"wbc whole step (walking, stabilizer on):                          {ws[0]:9.1f} ns ({ws[1]:.0f}-{ws[2]:.0f})")
-print(f"forward kinematics alone: pinocchio {pfk[0]:.1f} ns, wbc {wfk[0]:.1f} ns")
+print(f"forward kinematics, every frame placed: pinocchio {pfk[0]:.1f} ns, wbc {wfk[0]:.1f} ns")
 print(f"ratio wbc kinematics / pinocchio kinematics: {rk[0]:.2f} ({rk[1]:.2f}-{rk[2]:.2f})")
 print(f"ratio wbc step / pinocchio kinematics:       {rs[0]:.2f} fixed base ({rs[1]:.2f}-{rs[2]:.2f}), {rf[0]:.2f} free flyer ({rf[1]:.2f}-{rf[2]:.2f})")
 print(f"stack resolutions per step over a 10 s walk: mean {w['resolutions_mean']:.4f}, max {w['resolutions_max']}")

@@ -3,11 +3,12 @@
 // line: forward kinematics, frame placements, the Jacobians of the two feet
 // and of the body (LOCAL_WORLD_ALIGNED) and the Jacobian of the centre of mass.
 //
-// As benches/pinocchio/fk_bench.cpp, two ways are timed and the faster is the
-// figure: each call on its own (forwardKinematics + updateFramePlacements +
-// computeFrameJacobian x3 + jacobianCenterOfMass(q)), or one pass
+// As benches/pinocchio/fk_bench.cpp, three ways are timed and the fastest is
+// the figure: each call on its own (forwardKinematics + updateFramePlacements
+// + computeFrameJacobian x3 + jacobianCenterOfMass(q)), one pass
 // (computeJointJacobians + updateFramePlacements + getFrameJacobian x3 +
-// jacobianCenterOfMass(data)). The median is over batches of calls (the mean
+// jacobianCenterOfMass(data)), or the same pass with only the three frames
+// placed (updateFramePlacement of each instead of every frame's). The median is over batches of calls (the mean
 // of each; up to 100 calls, fewer for the larger models, so that a batch lasts
 // about 20 us and is seldom cut by the scheduler on a loaded machine, as in
 // `wbc bench-scale`); the p99 over single calls of the faster way, each timed
@@ -92,8 +93,8 @@ int per_batch(double call_ns) {
 
 struct Timings {
   int nq = 0, nv = 0, batch = 0;
-  double separate = 0.0, shared = 0.0, p99 = 0.0;
-  double best() const { return std::min(separate, shared); }
+  double separate = 0.0, shared = 0.0, lean = 0.0, p99 = 0.0;
+  double best() const { return std::min({separate, shared, lean}); }
 };
 
 Timings time_model(const pin::Model& model, const char* const names[3],
@@ -136,27 +137,44 @@ Timings time_model(const pin::Model& model, const char* const names[3],
     const auto& jc = pin::jacobianCenterOfMass(model, data, false);
     sink += jl(0, 0) + jr(1, 0) + jb(2, 0) + jc(0, 0);
   };
+  const auto lean = [&](int i) {
+    if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
+    pin::computeJointJacobians(model, data, qi);
+    pin::updateFramePlacement(model, data, lf);
+    pin::updateFramePlacement(model, data, rf);
+    pin::updateFramePlacement(model, data, body);
+    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
+    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
+    pin::getFrameJacobian(model, data, body, pin::LOCAL_WORLD_ALIGNED, jb);
+    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
+    sink += jl(0, 0) + jr(1, 0) + jb(2, 0) + jc(0, 0) + data.oMf[lf].translation()[0];
+  };
 
   const long warm = std::min(calls, 10000L);
-  const int batch = per_batch(std::min(median(single_calls_ns(separate, warm)),
-                                       median(single_calls_ns(shared, warm))));
+  const int batch = per_batch(std::min({median(single_calls_ns(separate, warm)),
+                                        median(single_calls_ns(shared, warm)),
+                                        median(single_calls_ns(lean, warm))}));
   Timings t;
   t.nq = model.nq;
   t.nv = model.nv;
   t.batch = batch;
   t.separate = batch_median_ns(separate, calls, batch);
   t.shared = batch_median_ns(shared, calls, batch);
-  t.p99 = t.separate <= t.shared ? p99(single_calls_ns(separate, calls))
-                                 : p99(single_calls_ns(shared, calls));
+  t.lean = batch_median_ns(lean, calls, batch);
+  const double best = t.best();
+  t.p99 = best == t.lean     ? p99(single_calls_ns(lean, calls))
+          : best == t.shared ? p99(single_calls_ns(shared, calls))
+                             : p99(single_calls_ns(separate, calls));
   return t;
 }
 
 void print_timings(const char* key, const Timings& t) {
   std::printf(
       "\"%s\":{\"nq\":%d,\"nv\":%d,\"kinematics_separate_ns\":%.1f,"
-      "\"kinematics_shared_ns\":%.1f,\"kinematics_ns\":%.1f,"
-      "\"kinematics_p99_ns\":%.1f,\"kinematics_batch\":%d}",
-      key, t.nq, t.nv, t.separate, t.shared, t.best(), t.p99, t.batch);
+      "\"kinematics_shared_ns\":%.1f,\"kinematics_lean_ns\":%.1f,"
+      "\"kinematics_ns\":%.1f,\"kinematics_p99_ns\":%.1f,"
+      "\"kinematics_batch\":%d}",
+      key, t.nq, t.nv, t.separate, t.shared, t.lean, t.best(), t.p99, t.batch);
 }
 
 }  // namespace
