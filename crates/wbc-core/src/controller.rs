@@ -4,6 +4,7 @@
 
 mod balance;
 pub(crate) mod command;
+mod placed_links;
 mod reference_state;
 mod step_error;
 
@@ -12,7 +13,7 @@ use std::sync::Arc;
 use crate::active_set::{controlled_joints, ActiveSet};
 use crate::config::{ConfigError, ControllerConfig};
 use crate::data::Data;
-use crate::kinematics::forward_kinematics;
+use crate::kinematics::forward_kinematics_of;
 use crate::limit::{check_ranges, Limits};
 use crate::model::Model;
 pub use crate::reference::request::ReferenceRequest;
@@ -25,6 +26,7 @@ use crate::telemetry::Telemetry;
 pub use crate::active_set::LIMIT_PASSES;
 use balance::Balance;
 use command::CommandShaper;
+use placed_links::PlacedLinks;
 use reference_state::ReferenceState;
 pub(crate) use step_error::check_inputs;
 pub use step_error::{StepError, MAX_ABS_FORCE, MAX_ABS_Q, MAX_ABS_TIME};
@@ -34,6 +36,7 @@ pub struct Controller {
     model: Arc<Model>,
     config: ControllerConfig,
     data: Data,
+    placed: PlacedLinks,
     reference: ReferenceState,
     contact: ContactEstimator,
     balance: Balance,
@@ -90,6 +93,7 @@ impl Controller {
         let s = &config.solver;
         Ok(Controller {
             data: Data::new(&model),
+            placed: PlacedLinks::new(&model),
             reference: ReferenceState::new(),
             contact: ContactEstimator::new(
                 frames,
@@ -138,8 +142,12 @@ impl Controller {
             check_inputs(&self.model, measured, forces, t)?;
         }
         let cfg = &self.config;
-        // Kinematics at the measured joints (inputs checked: it cannot fail).
-        let _ = forward_kinematics(&self.model, &mut self.data, measured);
+        // Kinematics at the measured joints (inputs checked: it cannot fail),
+        // of the links the step reads.
+        let placed = self
+            .placed
+            .update(&self.model, self.contact.frames(), &self.stack);
+        let _ = forward_kinematics_of(&self.model, &mut self.data, measured, placed);
         // The reference this period, and the ones before and after.
         let from_reference = cfg.stabilizer.desired_zmp == DesiredZmp::Reference;
         let ff = cfg.solver.feedforward;

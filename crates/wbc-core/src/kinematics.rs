@@ -25,6 +25,29 @@ pub fn forward_kinematics(
     data: &mut Data,
     q: &[f64],
 ) -> Result<(), KinematicsError> {
+    kinematics_pass(model, data, q, None)
+}
+
+/// [`forward_kinematics`] placing only the links `placed` marks (the others
+/// keep their last placement): the controller's, which marks the frames its
+/// step reads, the links with mass, and their ancestors, so that the
+/// placements it reads and the CoM are the same bits as the full pass gives.
+pub(crate) fn forward_kinematics_of(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    placed: &[bool],
+) -> Result<(), KinematicsError> {
+    kinematics_pass(model, data, q, Some(placed))
+}
+
+#[inline(always)]
+fn kinematics_pass(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    placed: Option<&[bool]>,
+) -> Result<(), KinematicsError> {
     if q.len() != model.nq() {
         data.valid = false;
         return Err(KinematicsError::ConfigurationLength {
@@ -40,6 +63,9 @@ pub fn forward_kinematics(
         });
     }
     for (i, (link, local)) in model.links.iter().zip(&model.local).enumerate() {
+        if placed.is_some_and(|p| !p.get(i).copied().unwrap_or(true)) {
+            continue;
+        }
         // The parent's rotation and origin, then the joint origin's.
         let (pr, pt) = match link.parent {
             Some(p) => {

@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, Vector3};
 
 use crate::config::stack::task_name;
 use crate::config::{ConfigError, ControllerConfig, LevelConfig};
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use crate::task::{BuildContext, Targets, Task, TaskContext, TaskRegistry, MAX_TASK_DIM};
 use crate::telemetry::{Telemetry, MAX_STACK};
 
@@ -123,6 +123,9 @@ pub struct Stack {
     /// Ordered by level; a level's tasks are contiguous.
     tasks: Vec<StackTask>,
     next_id: u32,
+    /// Counts the changes that may change the frames the tasks read (a task
+    /// inserted, removed or handed out to be changed).
+    changes: u64,
     /// A joint-space task's error before it is added to its level's.
     scratch: Vec<f64>,
     feedforward: [f64; MAX_TASK_DIM],
@@ -146,6 +149,7 @@ impl Stack {
             levels: Vec::new(),
             tasks: Vec::new(),
             next_id: 0,
+            changes: 0,
             scratch: vec![0.0; model.nq()],
             feedforward: [0.0; MAX_TASK_DIM],
         };
@@ -284,6 +288,7 @@ impl Stack {
 
     /// The task of `handle`, to change its target.
     pub fn task_mut<T: Task>(&mut self, handle: TaskHandle<T>) -> Option<&mut T> {
+        self.changes += 1;
         self.entry_mut(handle.id)?
             .task
             .as_mut()
@@ -392,6 +397,7 @@ impl Stack {
             .iter()
             .position(|t| t.level > at)
             .unwrap_or(self.tasks.len());
+        self.changes += 1;
         self.tasks.insert(
             pos,
             StackTask {
@@ -414,6 +420,7 @@ impl Stack {
         let Some(pos) = self.tasks.iter().position(|t| t.id == id) else {
             return false;
         };
+        self.changes += 1;
         let level = self.tasks.remove(pos).level;
         if !self.tasks.iter().any(|t| t.level == level) {
             self.levels.remove(level);
@@ -422,6 +429,24 @@ impl Stack {
             }
         }
         true
+    }
+
+    /// Changes so far that may have changed the frames the tasks read.
+    pub(crate) fn changes(&self) -> u64 {
+        self.changes
+    }
+
+    /// Calls `mark` with every frame a task reads ([`Task::frames`]); false
+    /// when a task may read any frame.
+    pub(crate) fn frames_read(&self, mut mark: impl FnMut(FrameId)) -> bool {
+        let mut known = true;
+        for t in &self.tasks {
+            match t.task.frames() {
+                Some(frames) => frames.iter().copied().for_each(&mut mark),
+                None => known = false,
+            }
+        }
+        known
     }
 
     /// Every task's error and Jacobian at this step into `out`, level by

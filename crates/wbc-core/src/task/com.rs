@@ -2,6 +2,8 @@
 
 use nalgebra::{DMatrixViewMut, Vector3};
 
+use crate::model::FrameId;
+
 use super::{Targets, Task, TaskContext};
 
 /// Tracks `Targets::com + Targets::com_correction` (or `target` when set),
@@ -15,6 +17,10 @@ pub struct ComTask {
 impl Task for ComTask {
     fn dim(&self) -> usize {
         3
+    }
+    /// Reads no frame but the reference and the mass distribution.
+    fn frames(&self) -> Option<&[FrameId]> {
+        Some(&[])
     }
 
     /// Eq. (19): e = (CoM_d - CoM) + e_SP.

@@ -44,6 +44,9 @@ impl Task for FrameTask {
             _ => 3,
         }
     }
+    fn frames(&self) -> Option<&[FrameId]> {
+        Some(std::slice::from_ref(&self.frame))
+    }
 
     fn compute(
         &mut self,

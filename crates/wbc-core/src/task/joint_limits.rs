@@ -2,6 +2,8 @@
 
 use nalgebra::DMatrixViewMut;
 
+use crate::model::FrameId;
+
 use super::{Task, TaskContext};
 
 /// Pulls each joint towards its comfort value, scaled by its range (eq. 10).
@@ -46,6 +48,10 @@ impl JointLimitsTask {
 impl Task for JointLimitsTask {
     fn dim(&self) -> usize {
         self.comfort.len()
+    }
+    /// Reads no frame but the reference and the mass distribution.
+    fn frames(&self) -> Option<&[FrameId]> {
+        Some(&[])
     }
 
     fn is_joint_space(&self) -> bool {

@@ -94,6 +94,14 @@ pub trait Task: AsAny + Send + std::fmt::Debug {
     fn is_joint_space(&self) -> bool {
         false
     }
+    /// The frames whose placement or Jacobian `compute` reads, besides the
+    /// reference frame and the mass distribution (the CoM's): the controller
+    /// places only those, the feet's and the links with mass (and their
+    /// ancestors), as Pinocchio places only the frames asked for. `None`, the
+    /// default, for a task that may read any frame: every frame is placed.
+    fn frames(&self) -> Option<&[FrameId]> {
+        None
+    }
     /// Writes the error (desired minus current, so that J dq = e closes it) and,
     /// for an operational task, the `dim x nq` Jacobian: the error and the
     /// Jacobian share the frame placements, so one call computes both.

@@ -31,6 +31,9 @@ impl Task for OrientationTask {
     fn dim(&self) -> usize {
         3
     }
+    fn frames(&self) -> Option<&[FrameId]> {
+        Some(std::slice::from_ref(&self.frame))
+    }
 
     /// Eq. (7) as log(R_d R^T) in the right-foot frame (docs/design.md, "Orientation errors"),
     /// plus the tilt of eq. (20) so the body follows the sphere's radius.

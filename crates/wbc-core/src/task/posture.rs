@@ -4,6 +4,8 @@
 
 use nalgebra::DMatrixViewMut;
 
+use crate::model::FrameId;
+
 use super::{Task, TaskContext, MAX_TASK_DIM};
 
 /// Drives joints `joints` to `target` (rad or m, in that order).
@@ -45,6 +47,10 @@ impl PostureTask {
 impl Task for PostureTask {
     fn dim(&self) -> usize {
         self.joints.len()
+    }
+    /// Reads no frame but the reference and the mass distribution.
+    fn frames(&self) -> Option<&[FrameId]> {
+        Some(&[])
     }
 
     fn is_joint_space(&self) -> bool {

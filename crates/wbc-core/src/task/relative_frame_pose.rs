@@ -33,6 +33,9 @@ impl Task for RelativeFramePoseTask {
     fn dim(&self) -> usize {
         6
     }
+    fn frames(&self) -> Option<&[FrameId]> {
+        Some(std::slice::from_ref(&self.frame))
+    }
 
     /// Eq. (2) for the position; eq. (3) replaced by log(R_d R^T) in the right-foot
     /// frame, the frame of the Jacobian's angular rows (docs/design.md, "Orientation errors").

@@ -1,0 +1,225 @@
+//! The links a step places: the frames it reads (the feet's, the sensors',
+//! the tasks'), the links with mass (the CoM's), and their ancestors. The
+//! others (a hand's tip, a camera, a wrist with nothing heavy beyond it) are
+//! left out of the forward kinematics, as Pinocchio places only the frames it
+//! is asked for.
+
+use crate::model::Model;
+use crate::stabilizer::FootFrames;
+use crate::stack::Stack;
+
+/// Which links the step places, marked again whenever the stack changes.
+#[derive(Debug, Clone)]
+pub(crate) struct PlacedLinks {
+    placed: Vec<bool>,
+    /// The stack's change count the marks were made for.
+    marked_for: Option<u64>,
+}
+
+impl PlacedLinks {
+    pub(crate) fn new(model: &Model) -> Self {
+        PlacedLinks {
+            placed: vec![true; model.links.len()],
+            marked_for: None,
+        }
+    }
+
+    /// The marks for `stack` as it is now (no allocation: the marks are
+    /// rewritten in place, and only after the stack changed).
+    pub(crate) fn update(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) -> &[bool] {
+        if self.marked_for != Some(stack.changes()) {
+            self.mark(model, feet, stack);
+            self.marked_for = Some(stack.changes());
+        }
+        &self.placed
+    }
+
+    fn mark(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) {
+        let placed = &mut self.placed;
+        placed.fill(false);
+        let mut set = |i: usize| {
+            if let Some(p) = placed.get_mut(i) {
+                *p = true;
+            }
+        };
+        if !stack.frames_read(|f| set(f.0)) {
+            placed.fill(true);
+            return;
+        }
+        for f in [feet.right, feet.left, feet.right_sensors, feet.left_sensors] {
+            set(f.0);
+        }
+        for (p, link) in placed.iter_mut().zip(&model.links) {
+            *p |= link.mass != 0.0;
+        }
+        // Parents precede their children: one pass from the leaves up.
+        for i in (1..placed.len()).rev() {
+            if let (true, Some(parent)) = (placed[i], model.links[i].parent) {
+                placed[parent] = true;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::DMatrixViewMut;
+
+    use crate::controller::Controller;
+    use crate::model::{FrameId, Model};
+    use crate::task::{FrameTask, FrameTaskKind, Task, TaskContext};
+    use crate::ControllerConfig;
+
+    fn hoap3() -> Controller {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+        let model = Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model");
+        let cfg = ControllerConfig::from_toml_file(dir.join("hoap3.toml")).expect("config");
+        Controller::new(model, cfg).expect("controller")
+    }
+
+    fn hand_task(c: &Controller, frame: FrameId) -> FrameTask {
+        let target = nalgebra::Isometry3::identity();
+        FrameTask::new(frame, FrameTaskKind::Position, target, c.model.nq())
+    }
+
+    fn left_out(c: &mut Controller) -> Vec<String> {
+        let placed = c
+            .placed
+            .update(&c.model, c.contact.frames(), &c.stack)
+            .to_vec();
+        let names: Vec<&str> = c.model.frame_names().collect();
+        let mut out: Vec<String> = placed
+            .iter()
+            .zip(&names)
+            .filter(|(p, _)| !**p)
+            .map(|(_, n)| n.to_string())
+            .collect();
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn hoap3_leaves_out_the_links_its_step_never_reads() {
+        let mut c = hoap3();
+        // The head's and hands' frames, the IMU, and the wrists: no task
+        // reads them and no mass hangs beyond them.
+        let want = [
+            "EYE",
+            "HEAD",
+            "IMU",
+            "LEYE",
+            "L_GRIP",
+            "L_HAND",
+            "L_HAND_TIP",
+            "L_WR",
+            "REYE",
+            "R_GRIP",
+            "R_HAND",
+            "R_HAND_TIP",
+            "R_WR",
+        ];
+        assert_eq!(left_out(&mut c), want);
+        // A hand task places its frame and the wrist it hangs from; taken out
+        // again, they are left out again.
+        let tip = c.model.frame("R_HAND_TIP").expect("frame");
+        let h = c
+            .insert_task(3, "hand", hand_task(&c, tip), 0.01)
+            .expect("inserted");
+        let out = left_out(&mut c);
+        assert!(!out.iter().any(|n| n == "R_HAND_TIP"), "{out:?}");
+        assert_eq!(out.len(), want.len() - 1);
+        assert!(c.stack_mut().remove(h.id()));
+        assert_eq!(left_out(&mut c), want);
+    }
+
+    /// A task of a kind that does not say which frames it reads.
+    #[derive(Debug)]
+    struct AnyFrame;
+
+    impl Task for AnyFrame {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn compute(&mut self, _: &TaskContext, e: &mut [f64], j: &mut DMatrixViewMut<f64>) {
+            e.fill(0.0);
+            j.fill(0.0);
+        }
+    }
+
+    #[test]
+    fn a_task_that_may_read_any_frame_places_them_all() {
+        let mut c = hoap3();
+        c.insert_task(3, "any", AnyFrame, 0.01).expect("inserted");
+        assert_eq!(left_out(&mut c), Vec::<String>::new());
+    }
+
+    #[test]
+    fn a_frame_changed_through_task_mut_is_placed() {
+        let mut c = hoap3();
+        let tip = c.model.frame("R_HAND_TIP").expect("frame");
+        let h = c
+            .insert_task(3, "hand", hand_task(&c, tip), 0.01)
+            .expect("inserted");
+        let eye = c.model.frame("LEYE").expect("frame");
+        assert!(left_out(&mut c).iter().any(|n| n == "LEYE"));
+        c.task_mut(h).expect("task").frame = eye;
+        let out = left_out(&mut c);
+        assert!(!out.iter().any(|n| n == "LEYE"), "{out:?}");
+    }
+
+    /// Records the placement of its frame that the step hands it.
+    #[derive(Debug)]
+    struct Recorder {
+        frame: FrameId,
+        seen: Option<nalgebra::IsometryMatrix3<f64>>,
+    }
+
+    impl Task for Recorder {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn frames(&self) -> Option<&[FrameId]> {
+            Some(std::slice::from_ref(&self.frame))
+        }
+        fn compute(&mut self, ctx: &TaskContext, e: &mut [f64], j: &mut DMatrixViewMut<f64>) {
+            self.seen = Some(crate::kinematics::frame_transform(
+                ctx.data, self.frame, None,
+            ));
+            e.fill(0.0);
+            j.fill(0.0);
+        }
+    }
+
+    #[test]
+    fn a_task_reads_its_frame_placed_at_this_step() {
+        let mut c = hoap3();
+        let model = c.model.clone();
+        let eye = model.frame("LEYE").expect("frame");
+        let tip = model.frame("R_HAND_TIP").expect("frame");
+        let h = c
+            .insert_task(
+                3,
+                "rec",
+                Recorder {
+                    frame: eye,
+                    seen: None,
+                },
+                0.01,
+            )
+            .expect("inserted");
+        let mut q: Vec<f64> = (0..model.nq()).map(|i| 0.01 * i as f64).collect();
+        let mut full = crate::Data::new(&model);
+        for (k, frame) in [(0, eye), (1, tip), (2, tip)] {
+            if k == 1 {
+                // Never placed before this step: a stale placement would be the identity.
+                c.task_mut(h).expect("task").frame = frame;
+            }
+            q.iter_mut().for_each(|x| *x += 0.02);
+            c.step(&q, &[20.0; 8], k as f64 * 1e-3).expect("step");
+            crate::kinematics::forward_kinematics(&model, &mut full, &q).expect("fk");
+            let want = crate::kinematics::frame_transform(&full, frame, None);
+            let seen = c.stack().task(h).and_then(|t| t.seen).expect("computed");
+            assert_eq!(seen, want, "step {k}");
+        }
+    }
+}
