@@ -61,7 +61,7 @@ _, steps = find(r"ActiveSet::solve$")
 if steps == 0:
     sys.exit("no controller step was counted (a binary without symbols?)")
 stages = [
-    ("forward kinematics", r"kinematics::forward_kinematics$"),
+    ("forward kinematics", r"kinematics::forward_kinematics(_of)?$"),
     ("active-set solve (hierarchy and limits)", r"ActiveSet::solve$"),
     ("  hierarchy: operational levels", r"Hierarchy::push$"),
     ("  hierarchy: joint-space level", r"Hierarchy::push_joint_space$"),

@@ -32,6 +32,8 @@ pub fn forward_kinematics(
 /// keep their last placement): the controller's, which marks the frames its
 /// step reads, the links with mass, and their ancestors, so that the
 /// placements it reads and the CoM are the same bits as the full pass gives.
+// A stage of its own in the instruction profile (benches/callgrind_step.sh).
+#[inline(never)]
 pub(crate) fn forward_kinematics_of(
     model: &Model,
     data: &mut Data,
