@@ -7,11 +7,11 @@
 //             x3 + jacobianCenterOfMass(q)  (each call on its own)
 //   shared:   computeJointJacobians + updateFramePlacements + getFrameJacobian
 //             x3 + jacobianCenterOfMass(data)  (one pass, then read-outs)
-//   lean:     computeJointJacobians + updateFramePlacement of the three frames
-//             only + getFrameJacobian x3 + jacobianCenterOfMass(data): what a
-//             controller that reads those three frames needs (getFrameJacobian
-//             takes the joint placements, not the frames')
-// The figure to compare with is the fastest of the three. Both are timed on the
+//   lean:     computeJointJacobians + getFrameJacobian x3 +
+//             jacobianCenterOfMass(data): what a controller that reads those
+//             three frames needs (getFrameJacobian places its frame, in
+//             data.oMf, from the joints' placements; no other frame is placed)
+// The figure to compare with is the fastest of the three. All are timed on the
 // fixed-base model (as wbc's) and on the free-flyer model (a floating root
 // joint, Pinocchio's usual humanoid model), reported side by side.
 //
@@ -62,7 +62,7 @@ double median_ns(F&& f, int batches, int per_batch) {
   return t[batches / 2];
 }
 
-// The timings of one model: the faster of `separate` and `shared`, and FK alone.
+// The timings of one model: the fastest of `separate`, `shared` and `lean`, and FK alone.
 struct Timings {
   int nq = 0;
   double separate = 0.0, shared = 0.0, lean = 0.0, fk = 0.0;
@@ -119,9 +119,6 @@ Timings time_model(const pin::Model& model, int batches, int per_batch,
   const auto lean = [&](int i) {
     qi[k] = q[k] + 1e-9 * (i & 7);
     pin::computeJointJacobians(model, data, qi);
-    pin::updateFramePlacement(model, data, lf);
-    pin::updateFramePlacement(model, data, rf);
-    pin::updateFramePlacement(model, data, waist);
     pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
     pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
     pin::getFrameJacobian(model, data, waist, pin::LOCAL_WORLD_ALIGNED, jw);

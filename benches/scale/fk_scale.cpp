@@ -8,10 +8,11 @@
 // + computeFrameJacobian x3 + jacobianCenterOfMass(q)), one pass
 // (computeJointJacobians + updateFramePlacements + getFrameJacobian x3 +
 // jacobianCenterOfMass(data)), or the same pass with only the three frames
-// placed (updateFramePlacement of each instead of every frame's). The median is over batches of calls (the mean
+// placed (by getFrameJacobian, which places its frame; no
+// updateFramePlacements). The median is over batches of calls (the mean
 // of each; up to 100 calls, fewer for the larger models, so that a batch lasts
 // about 20 us and is seldom cut by the scheduler on a loaded machine, as in
-// `wbc bench-scale`); the p99 over single calls of the faster way, each timed
+// `wbc bench-scale`); the p99 over single calls of the fastest way, each timed
 // with one clock read. Both on the fixed-base model and the free-flyer model.
 // The posture is the neutral one; URDF mimic tags are ignored (Pinocchio's
 // default), so mimicking joints are independent, as in wbc's run.
@@ -140,9 +141,6 @@ Timings time_model(const pin::Model& model, const char* const names[3],
   const auto lean = [&](int i) {
     if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
     pin::computeJointJacobians(model, data, qi);
-    pin::updateFramePlacement(model, data, lf);
-    pin::updateFramePlacement(model, data, rf);
-    pin::updateFramePlacement(model, data, body);
     pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
     pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
     pin::getFrameJacobian(model, data, body, pin::LOCAL_WORLD_ALIGNED, jb);

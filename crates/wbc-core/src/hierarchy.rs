@@ -185,6 +185,10 @@ impl Hierarchy {
             report.skipped = true;
             return report;
         }
+        // No joint left free: no direction to take (and no block to read).
+        if n == 0 {
+            return report;
+        }
         let cols = &self.cols[..n];
         let (qs, rows, dq, spans) = (
             self.q.as_mut_slice(),
@@ -720,6 +724,21 @@ mod tests {
         for (r, want) in reached.iter().zip(e) {
             assert!((r - want).abs() < 1e-12, "{reached}");
         }
+    }
+
+    #[test]
+    fn no_free_joint_takes_no_direction_in_any_order() {
+        // Every joint locked or left out: the levels take nothing and move
+        // nothing, a joint-space level pushed first included.
+        let mut s = 9u64;
+        let j = random(3, 4, &mut s);
+        let mut h = Hierarchy::new(4, 1e-3, 1e-12);
+        h.reset(&[false; 4]);
+        h.push_joint_space(&[0.3, -0.1, 0.2, 0.05]);
+        let r = h.push(j.as_view(), &[0.1, -0.2, 0.05]);
+        assert_eq!((r.rank, r.skipped, h.rank()), (0, false, 0));
+        h.push_joint_space(&[0.3, -0.1, 0.2, 0.05]);
+        assert!(h.dq().iter().all(|&x| x == 0.0), "{}", h.dq());
     }
 
     #[test]

@@ -31,7 +31,9 @@ pub fn forward_kinematics(
 /// [`forward_kinematics`] placing only the links `placed` marks (the others
 /// keep their last placement): the controller's, which marks the frames its
 /// step reads, the links with mass, and their ancestors, so that the
-/// placements it reads and the CoM are the same bits as the full pass gives.
+/// placements it reads and the CoM are the same bits as the full pass gives
+/// (the CoM Jacobian's column of a joint with nothing placed beyond it is
+/// zero either way, its zeros' signs aside).
 // A stage of its own in the instruction profile (benches/callgrind_step.sh).
 #[inline(never)]
 pub(crate) fn forward_kinematics_of(

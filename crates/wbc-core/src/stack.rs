@@ -123,12 +123,20 @@ pub struct Stack {
     /// Ordered by level; a level's tasks are contiguous.
     tasks: Vec<StackTask>,
     next_id: u32,
-    /// Counts the changes that may change the frames the tasks read (a task
-    /// inserted, removed or handed out to be changed).
-    changes: u64,
+    /// Drawn afresh at each change that may change the frames the tasks read
+    /// (the stack built, a task inserted, removed or handed out to be
+    /// changed), from one count for every stack: two stacks never share one,
+    /// so a stack swapped for another is seen as a change too.
+    revision: u64,
     /// A joint-space task's error before it is added to its level's.
     scratch: Vec<f64>,
     feedforward: [f64; MAX_TASK_DIM],
+}
+
+/// A revision no stack has had: see `Stack::revision`.
+fn next_revision() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 fn gain_ok(gain: f64) -> bool {
@@ -149,7 +157,7 @@ impl Stack {
             levels: Vec::new(),
             tasks: Vec::new(),
             next_id: 0,
-            changes: 0,
+            revision: next_revision(),
             scratch: vec![0.0; model.nq()],
             feedforward: [0.0; MAX_TASK_DIM],
         };
@@ -288,7 +296,7 @@ impl Stack {
 
     /// The task of `handle`, to change its target.
     pub fn task_mut<T: Task>(&mut self, handle: TaskHandle<T>) -> Option<&mut T> {
-        self.changes += 1;
+        self.revision = next_revision();
         self.entry_mut(handle.id)?
             .task
             .as_mut()
@@ -397,7 +405,7 @@ impl Stack {
             .iter()
             .position(|t| t.level > at)
             .unwrap_or(self.tasks.len());
-        self.changes += 1;
+        self.revision = next_revision();
         self.tasks.insert(
             pos,
             StackTask {
@@ -420,7 +428,7 @@ impl Stack {
         let Some(pos) = self.tasks.iter().position(|t| t.id == id) else {
             return false;
         };
-        self.changes += 1;
+        self.revision = next_revision();
         let level = self.tasks.remove(pos).level;
         if !self.tasks.iter().any(|t| t.level == level) {
             self.levels.remove(level);
@@ -431,9 +439,9 @@ impl Stack {
         true
     }
 
-    /// Changes so far that may have changed the frames the tasks read.
-    pub(crate) fn changes(&self) -> u64 {
-        self.changes
+    /// Changes whenever the frames the tasks read may have changed.
+    pub(crate) fn revision(&self) -> u64 {
+        self.revision
     }
 
     /// Calls `mark` with every frame a task reads ([`Task::frames`]); false

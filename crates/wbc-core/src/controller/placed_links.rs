@@ -12,7 +12,7 @@ use crate::stack::Stack;
 #[derive(Debug, Clone)]
 pub(crate) struct PlacedLinks {
     placed: Vec<bool>,
-    /// The stack's change count the marks were made for.
+    /// The stack's revision the marks were made for.
     marked_for: Option<u64>,
 }
 
@@ -27,9 +27,9 @@ impl PlacedLinks {
     /// The marks for `stack` as it is now (no allocation: the marks are
     /// rewritten in place, and only after the stack changed).
     pub(crate) fn update(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) -> &[bool] {
-        if self.marked_for != Some(stack.changes()) {
+        if self.marked_for != Some(stack.revision()) {
             self.mark(model, feet, stack);
-            self.marked_for = Some(stack.changes());
+            self.marked_for = Some(stack.revision());
         }
         &self.placed
     }
@@ -221,5 +221,45 @@ mod tests {
             let seen = c.stack().task(h).and_then(|t| t.seen).expect("computed");
             assert_eq!(seen, want, "step {k}");
         }
+    }
+
+    #[test]
+    fn a_stack_swapped_for_another_is_marked_again() {
+        // Each stack has had one task inserted: the same number of changes,
+        // different frames (the foot's, always placed; an eye's, never).
+        let (mut a, mut b) = (hoap3(), hoap3());
+        let model = a.model.clone();
+        let foot = model.frame("R_FOOT").expect("frame");
+        let eye = model.frame("LEYE").expect("frame");
+        a.insert_task(
+            3,
+            "rec",
+            Recorder {
+                frame: foot,
+                seen: None,
+            },
+            0.01,
+        )
+        .expect("inserted");
+        let h = b
+            .insert_task(
+                3,
+                "rec",
+                Recorder {
+                    frame: eye,
+                    seen: None,
+                },
+                0.01,
+            )
+            .expect("inserted");
+        let q: Vec<f64> = (0..model.nq()).map(|i| 0.01 * i as f64).collect();
+        a.step(&q, &[20.0; 8], 0.0).expect("step");
+        std::mem::swap(a.stack_mut(), b.stack_mut());
+        a.step(&q, &[20.0; 8], 1e-3).expect("step");
+        let mut full = crate::Data::new(&model);
+        crate::kinematics::forward_kinematics(&model, &mut full, &q).expect("fk");
+        let want = crate::kinematics::frame_transform(&full, eye, None);
+        let seen = a.stack().task(h).and_then(|t| t.seen).expect("computed");
+        assert_eq!(seen, want);
     }
 }

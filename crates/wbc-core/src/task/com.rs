@@ -18,7 +18,7 @@ impl Task for ComTask {
     fn dim(&self) -> usize {
         3
     }
-    /// Reads no frame but the reference and the mass distribution.
+    /// Reads the reference frame and the mass distribution only.
     fn frames(&self) -> Option<&[FrameId]> {
         Some(&[])
     }

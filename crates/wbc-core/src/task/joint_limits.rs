@@ -49,7 +49,7 @@ impl Task for JointLimitsTask {
     fn dim(&self) -> usize {
         self.comfort.len()
     }
-    /// Reads no frame but the reference and the mass distribution.
+    /// Reads no frame: its Jacobian is made of unit rows.
     fn frames(&self) -> Option<&[FrameId]> {
         Some(&[])
     }

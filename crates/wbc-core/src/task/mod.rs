@@ -62,6 +62,9 @@ impl Default for Targets {
 /// Everything a task may read: kinematics of this step and its targets.
 pub struct TaskContext<'a> {
     pub model: &'a Model,
+    /// This step's kinematics: the placements of the frames the stack's
+    /// tasks declare ([`Task::frames`]), the feet's, and the links with
+    /// mass; every frame when a task declares none.
     pub data: &'a Data,
     pub q: &'a [f64],
     /// The frame every task is expressed in (the right sole).
@@ -99,6 +102,11 @@ pub trait Task: AsAny + Send + std::fmt::Debug {
     /// places only those, the feet's and the links with mass (and their
     /// ancestors), as Pinocchio places only the frames asked for. `None`, the
     /// default, for a task that may read any frame: every frame is placed.
+    ///
+    /// The controller reads them again after the stack changes (a task
+    /// inserted or removed, a task handed out by `task_mut`, another stack
+    /// swapped in), not at every step: a task whose frames change otherwise
+    /// (in `compute`, through shared state) must answer `None`.
     fn frames(&self) -> Option<&[FrameId]> {
         None
     }

@@ -48,7 +48,7 @@ impl Task for PostureTask {
     fn dim(&self) -> usize {
         self.joints.len()
     }
-    /// Reads no frame but the reference and the mass distribution.
+    /// Reads no frame: its Jacobian is made of unit rows.
     fn frames(&self) -> Option<&[FrameId]> {
         Some(&[])
     }
