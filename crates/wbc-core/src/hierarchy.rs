@@ -185,10 +185,6 @@ impl Hierarchy {
             report.skipped = true;
             return report;
         }
-        // No joint left free: no direction to take (and no block to read).
-        if n == 0 {
-            return report;
-        }
         let cols = &self.cols[..n];
         let (qs, rows, dq, spans) = (
             self.q.as_mut_slice(),
@@ -220,7 +216,8 @@ impl Hierarchy {
         // and so is J dq.
         let mut res = Vector6::zeros();
         res.as_mut_slice()[..m].copy_from_slice(&e[..m]);
-        if moved {
+        // (With no joint free, no row has a block: nothing to subtract.)
+        if moved && w > 0 {
             spanned!(span, a, len => {
                 for (i, row) in rows[..m * w].chunks_exact(w).enumerate() {
                     res[i] = e[i] - dot::<L>(&row[a..a + len], &dq[a..a + len]);
