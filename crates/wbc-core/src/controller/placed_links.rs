@@ -190,25 +190,27 @@ mod tests {
         }
     }
 
+    /// Inserts a recorder of `frame` as a new last operational level.
+    fn insert_recorder(c: &mut Controller, frame: FrameId) -> crate::TaskHandle<Recorder> {
+        let rec = Recorder { frame, seen: None };
+        c.insert_task(3, "rec", rec, 0.01).expect("inserted")
+    }
+
+    /// `frame`'s placement by the full forward kinematics at `q`.
+    fn placed_at(model: &Model, q: &[f64], frame: FrameId) -> nalgebra::IsometryMatrix3<f64> {
+        let mut full = crate::Data::new(model);
+        crate::kinematics::forward_kinematics(model, &mut full, q).expect("fk");
+        crate::kinematics::frame_transform(&full, frame, None)
+    }
+
     #[test]
     fn a_task_reads_its_frame_placed_at_this_step() {
         let mut c = hoap3();
         let model = c.model.clone();
         let eye = model.frame("LEYE").expect("frame");
         let tip = model.frame("R_HAND_TIP").expect("frame");
-        let h = c
-            .insert_task(
-                3,
-                "rec",
-                Recorder {
-                    frame: eye,
-                    seen: None,
-                },
-                0.01,
-            )
-            .expect("inserted");
+        let h = insert_recorder(&mut c, eye);
         let mut q: Vec<f64> = (0..model.nq()).map(|i| 0.01 * i as f64).collect();
-        let mut full = crate::Data::new(&model);
         for (k, frame) in [(0, eye), (1, tip), (2, tip)] {
             if k == 1 {
                 // Never placed before this step: a stale placement would be the identity.
@@ -216,10 +218,8 @@ mod tests {
             }
             q.iter_mut().for_each(|x| *x += 0.02);
             c.step(&q, &[20.0; 8], k as f64 * 1e-3).expect("step");
-            crate::kinematics::forward_kinematics(&model, &mut full, &q).expect("fk");
-            let want = crate::kinematics::frame_transform(&full, frame, None);
             let seen = c.stack().task(h).and_then(|t| t.seen).expect("computed");
-            assert_eq!(seen, want, "step {k}");
+            assert_eq!(seen, placed_at(&model, &q, frame), "step {k}");
         }
     }
 
@@ -231,35 +231,13 @@ mod tests {
         let model = a.model.clone();
         let foot = model.frame("R_FOOT").expect("frame");
         let eye = model.frame("LEYE").expect("frame");
-        a.insert_task(
-            3,
-            "rec",
-            Recorder {
-                frame: foot,
-                seen: None,
-            },
-            0.01,
-        )
-        .expect("inserted");
-        let h = b
-            .insert_task(
-                3,
-                "rec",
-                Recorder {
-                    frame: eye,
-                    seen: None,
-                },
-                0.01,
-            )
-            .expect("inserted");
+        insert_recorder(&mut a, foot);
+        let h = insert_recorder(&mut b, eye);
         let q: Vec<f64> = (0..model.nq()).map(|i| 0.01 * i as f64).collect();
         a.step(&q, &[20.0; 8], 0.0).expect("step");
         std::mem::swap(a.stack_mut(), b.stack_mut());
         a.step(&q, &[20.0; 8], 1e-3).expect("step");
-        let mut full = crate::Data::new(&model);
-        crate::kinematics::forward_kinematics(&model, &mut full, &q).expect("fk");
-        let want = crate::kinematics::frame_transform(&full, eye, None);
         let seen = a.stack().task(h).and_then(|t| t.seen).expect("computed");
-        assert_eq!(seen, want);
+        assert_eq!(seen, placed_at(&model, &q, eye));
     }
 }
