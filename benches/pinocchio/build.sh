@@ -15,14 +15,17 @@ pinocchio_env() {
     export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 }
 
-# build_against_pinocchio SRC EXE: g++ -O3 -march=native, rebuilt when SRC is
+# build_against_pinocchio SRC EXE: g++ -O3 -march=native, rebuilt when SRC (or
+# kinematics_ways.hpp, which both programs include) is
 # newer. Pinocchio's own compile definitions (from its CMake config), the
 # algorithms header-only so that -march=native applies to them, Eigen's
 # alignment pinned to 16 bytes to match the wheel's libraries.
 build_against_pinocchio() {
     local src="$1" exe="$2"
     mkdir -p "$(dirname "$exe")"
-    if [ -x "$exe" ] && [ ! "$src" -nt "$exe" ]; then
+    local ways
+    ways="$(dirname "${BASH_SOURCE[0]}")/kinematics_ways.hpp"
+    if [ -x "$exe" ] && [ ! "$src" -nt "$exe" ] && [ ! "$ways" -nt "$exe" ]; then
         return 0
     fi
     echo "building $exe (a minute or two)..." >&2

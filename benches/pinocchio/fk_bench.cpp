@@ -2,15 +2,8 @@
 // forward kinematics, frame placements, the Jacobians of L_FOOT, R_FOOT and
 // WAIST (LOCAL_WORLD_ALIGNED) and the Jacobian of the centre of mass.
 //
-// Three ways are timed and all reported:
-//   separate: forwardKinematics + updateFramePlacements + computeFrameJacobian
-//             x3 + jacobianCenterOfMass(q)  (each call on its own)
-//   shared:   computeJointJacobians + updateFramePlacements + getFrameJacobian
-//             x3 + jacobianCenterOfMass(data)  (one pass, then read-outs)
-//   lean:     computeJointJacobians + getFrameJacobian x3 +
-//             jacobianCenterOfMass(data): what a controller that reads those
-//             three frames needs (getFrameJacobian places its frame, in
-//             data.oMf, from the joints' placements; no other frame is placed)
+// Three ways are timed and all reported (kinematics_ways.hpp, shared with
+// benches/scale/fk_scale.cpp).
 // The figure to compare with is the fastest of the three. All are timed on the
 // fixed-base model (as wbc's) and on the free-flyer model (a floating root
 // joint, Pinocchio's usual humanoid model), reported side by side.
@@ -25,6 +18,8 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/parsers/urdf.hpp>
+
+#include "kinematics_ways.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -91,39 +86,21 @@ Timings time_model(const pin::Model& model, int batches, int per_batch,
   // The last joint's coordinate (never the root's), nudged in the loops.
   const int k = model.nq - 1;
 
-  pin::Data::Matrix6x jl = pin::Data::Matrix6x::Zero(6, model.nv);
-  pin::Data::Matrix6x jr = jl, jw = jl;
+  kinematics_ways::Frames f(model, lf, rf, waist);
 
   // Tiny changes of q so that nothing can be hoisted out of the loop.
   Eigen::VectorXd qi = q;
   const auto separate = [&](int i) {
     qi[k] = q[k] + 1e-9 * (i & 7);
-    pin::forwardKinematics(model, data, qi);
-    pin::updateFramePlacements(model, data);
-    pin::computeFrameJacobian(model, data, qi, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::computeFrameJacobian(model, data, qi, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::computeFrameJacobian(model, data, qi, waist, pin::LOCAL_WORLD_ALIGNED, jw);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, qi, false);
-    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
+    sink += kinematics_ways::separate(model, data, qi, f);
   };
   const auto shared = [&](int i) {
     qi[k] = q[k] + 1e-9 * (i & 7);
-    pin::computeJointJacobians(model, data, qi);
-    pin::updateFramePlacements(model, data);
-    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::getFrameJacobian(model, data, waist, pin::LOCAL_WORLD_ALIGNED, jw);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
-    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0);
+    sink += kinematics_ways::shared(model, data, qi, f);
   };
   const auto lean = [&](int i) {
     qi[k] = q[k] + 1e-9 * (i & 7);
-    pin::computeJointJacobians(model, data, qi);
-    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::getFrameJacobian(model, data, waist, pin::LOCAL_WORLD_ALIGNED, jw);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
-    sink += jl(0, 0) + jr(1, 1) + jw(2, 2) + jc(0, 0) + data.oMf[lf].translation()[0];
+    sink += kinematics_ways::lean(model, data, qi, f);
   };
   const auto fk_only = [&](int i) {
     qi[k] = q[k] + 1e-9 * (i & 7);

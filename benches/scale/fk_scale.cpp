@@ -3,13 +3,9 @@
 // line: forward kinematics, frame placements, the Jacobians of the two feet
 // and of the body (LOCAL_WORLD_ALIGNED) and the Jacobian of the centre of mass.
 //
-// As benches/pinocchio/fk_bench.cpp, three ways are timed and the fastest is
-// the figure: each call on its own (forwardKinematics + updateFramePlacements
-// + computeFrameJacobian x3 + jacobianCenterOfMass(q)), one pass
-// (computeJointJacobians + updateFramePlacements + getFrameJacobian x3 +
-// jacobianCenterOfMass(data)), or the same pass with only the three frames
-// placed (by getFrameJacobian, which places its frame; no
-// updateFramePlacements). The median is over batches of calls (the mean
+// As benches/pinocchio/fk_bench.cpp, the three ways of
+// benches/pinocchio/kinematics_ways.hpp are timed and the fastest is the
+// figure. The median is over batches of calls (the mean
 // of each; up to 100 calls, fewer for the larger models, so that a batch lasts
 // about 20 us and is seldom cut by the scheduler on a loaded machine, as in
 // `wbc bench-scale`); the p99 over single calls of the fastest way, each timed
@@ -27,6 +23,8 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/parsers/urdf.hpp>
+
+#include "../pinocchio/kinematics_ways.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -115,37 +113,19 @@ Timings time_model(const pin::Model& model, const char* const names[3],
   // The last coordinate (a joint's, never the free flyer's), nudged in the
   // loops so that nothing can be hoisted out of them.
   const int k = model.nq - 1;
-  pin::Data::Matrix6x jl = pin::Data::Matrix6x::Zero(6, model.nv);
-  pin::Data::Matrix6x jr = jl, jb = jl;
+  kinematics_ways::Frames f(model, lf, rf, body);
 
   const auto separate = [&](int i) {
     if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
-    pin::forwardKinematics(model, data, qi);
-    pin::updateFramePlacements(model, data);
-    pin::computeFrameJacobian(model, data, qi, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::computeFrameJacobian(model, data, qi, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::computeFrameJacobian(model, data, qi, body, pin::LOCAL_WORLD_ALIGNED, jb);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, qi, false);
-    sink += jl(0, 0) + jr(1, 0) + jb(2, 0) + jc(0, 0);
+    sink += kinematics_ways::separate(model, data, qi, f);
   };
   const auto shared = [&](int i) {
     if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
-    pin::computeJointJacobians(model, data, qi);
-    pin::updateFramePlacements(model, data);
-    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::getFrameJacobian(model, data, body, pin::LOCAL_WORLD_ALIGNED, jb);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
-    sink += jl(0, 0) + jr(1, 0) + jb(2, 0) + jc(0, 0);
+    sink += kinematics_ways::shared(model, data, qi, f);
   };
   const auto lean = [&](int i) {
     if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
-    pin::computeJointJacobians(model, data, qi);
-    pin::getFrameJacobian(model, data, lf, pin::LOCAL_WORLD_ALIGNED, jl);
-    pin::getFrameJacobian(model, data, rf, pin::LOCAL_WORLD_ALIGNED, jr);
-    pin::getFrameJacobian(model, data, body, pin::LOCAL_WORLD_ALIGNED, jb);
-    const auto& jc = pin::jacobianCenterOfMass(model, data, false);
-    sink += jl(0, 0) + jr(1, 0) + jb(2, 0) + jc(0, 0) + data.oMf[lf].translation()[0];
+    sink += kinematics_ways::lean(model, data, qi, f);
   };
 
   const long warm = std::min(calls, 10000L);
