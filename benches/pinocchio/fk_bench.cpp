@@ -87,6 +87,11 @@ Timings time_model(const pin::Model& model, int batches, int per_batch,
   const int k = model.nq - 1;
 
   kinematics_ways::Frames f(model, lf, rf, waist);
+  const double off = kinematics_ways::disagreement(model, q, f);
+  if (!(off < 1e-12)) {
+    std::fprintf(stderr, "the three ways disagree by %g\n", off);
+    std::exit(4);
+  }
 
   // Tiny changes of q so that nothing can be hoisted out of the loop.
   Eigen::VectorXd qi = q;

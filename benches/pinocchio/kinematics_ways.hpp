@@ -20,6 +20,8 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
 
+#include <algorithm>
+
 namespace kinematics_ways {
 
 namespace pin = pinocchio;
@@ -63,6 +65,46 @@ inline double lean(const pin::Model& model, pin::Data& data, const Eigen::Vector
   pin::getFrameJacobian(model, data, f.body, pin::LOCAL_WORLD_ALIGNED, f.jb);
   return f.read(pin::jacobianCenterOfMass(model, data, false)) +
          data.oMf[f.left].translation()[0];
+}
+
+// The largest difference between what the three ways compute at q (the
+// Jacobians and the three frames' placements): they must agree, or the
+// timing would compare different work.
+inline double disagreement(const pin::Model& model, const Eigen::VectorXd& q, Frames f) {
+  pin::Data data(model);
+  double worst = 0.0;
+  pin::Data::Matrix6x jl, jr, jb;
+  pin::Data::Matrix3x jc;
+  pin::SE3 ol, orr, ob;
+  const auto keep = [&](auto&& way) {
+    way(model, data, q, f);
+    jc = data.Jcom;
+    const bool first = jl.size() == 0;
+    const auto diff = [&](const auto& a, const auto& b) {
+      worst = std::max(worst, (a - b).cwiseAbs().maxCoeff());
+    };
+    if (!first) {
+      diff(jl, f.jl);
+      diff(jr, f.jr);
+      diff(jb, f.jb);
+      diff(ol.toHomogeneousMatrix(), data.oMf[f.left].toHomogeneousMatrix());
+      diff(orr.toHomogeneousMatrix(), data.oMf[f.right].toHomogeneousMatrix());
+      diff(ob.toHomogeneousMatrix(), data.oMf[f.body].toHomogeneousMatrix());
+    }
+    jl = f.jl;
+    jr = f.jr;
+    jb = f.jb;
+    ol = data.oMf[f.left];
+    orr = data.oMf[f.right];
+    ob = data.oMf[f.body];
+    return jc;
+  };
+  const pin::Data::Matrix3x c0 = keep(separate);
+  const pin::Data::Matrix3x c1 = keep(shared);
+  const pin::Data::Matrix3x c2 = keep(lean);
+  worst = std::max(worst, (c0 - c1).cwiseAbs().maxCoeff());
+  worst = std::max(worst, (c1 - c2).cwiseAbs().maxCoeff());
+  return worst;
 }
 
 }  // namespace kinematics_ways

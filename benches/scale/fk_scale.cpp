@@ -114,6 +114,11 @@ Timings time_model(const pin::Model& model, const char* const names[3],
   // loops so that nothing can be hoisted out of them.
   const int k = model.nq - 1;
   kinematics_ways::Frames f(model, lf, rf, body);
+  const double off = kinematics_ways::disagreement(model, q, f);
+  if (!(off < 1e-12)) {
+    std::fprintf(stderr, "fk_scale: the three ways disagree by %g\n", off);
+    std::exit(4);
+  }
 
   const auto separate = [&](int i) {
     if (k >= 0) qi[k] = q[k] + 1e-9 * (i & 7);
