@@ -72,38 +72,26 @@ inline double lean(const pin::Model& model, pin::Data& data, const Eigen::Vector
 // timing would compare different work.
 inline double disagreement(const pin::Model& model, const Eigen::VectorXd& q, Frames f) {
   pin::Data data(model);
-  double worst = 0.0;
-  pin::Data::Matrix6x jl, jr, jb;
-  pin::Data::Matrix3x jc;
-  pin::SE3 ol, orr, ob;
-  const auto keep = [&](auto&& way) {
-    way(model, data, q, f);
-    jc = data.Jcom;
-    const bool first = jl.size() == 0;
-    const auto diff = [&](const auto& a, const auto& b) {
-      worst = std::max(worst, (a - b).cwiseAbs().maxCoeff());
-    };
-    if (!first) {
-      diff(jl, f.jl);
-      diff(jr, f.jr);
-      diff(jb, f.jb);
-      diff(ol.toHomogeneousMatrix(), data.oMf[f.left].toHomogeneousMatrix());
-      diff(orr.toHomogeneousMatrix(), data.oMf[f.right].toHomogeneousMatrix());
-      diff(ob.toHomogeneousMatrix(), data.oMf[f.body].toHomogeneousMatrix());
-    }
-    jl = f.jl;
-    jr = f.jr;
-    jb = f.jb;
-    ol = data.oMf[f.left];
-    orr = data.oMf[f.right];
-    ob = data.oMf[f.body];
-    return jc;
+  // What a way computes: the three Jacobians side by side, the three
+  // placements side by side, the CoM Jacobian.
+  struct Out {
+    Eigen::MatrixXd jacobians, placements, com;
   };
-  const pin::Data::Matrix3x c0 = keep(separate);
-  const pin::Data::Matrix3x c1 = keep(shared);
-  const pin::Data::Matrix3x c2 = keep(lean);
-  worst = std::max(worst, (c0 - c1).cwiseAbs().maxCoeff());
-  worst = std::max(worst, (c1 - c2).cwiseAbs().maxCoeff());
+  const auto run = [&](auto&& way) {
+    way(model, data, q, f);
+    Out out{Eigen::MatrixXd(6, 3 * model.nv), Eigen::MatrixXd(4, 12), data.Jcom};
+    out.jacobians << f.jl, f.jr, f.jb;
+    out.placements << data.oMf[f.left].toHomogeneousMatrix(),
+        data.oMf[f.right].toHomogeneousMatrix(), data.oMf[f.body].toHomogeneousMatrix();
+    return out;
+  };
+  const Out a = run(separate), b = run(shared), c = run(lean);
+  double worst = 0.0;
+  for (const Out* o : {&a, &c}) {
+    worst = std::max({worst, (o->jacobians - b.jacobians).cwiseAbs().maxCoeff(),
+                      (o->placements - b.placements).cwiseAbs().maxCoeff(),
+                      (o->com - b.com).cwiseAbs().maxCoeff()});
+  }
   return worst;
 }
 
