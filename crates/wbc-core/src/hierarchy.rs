@@ -208,7 +208,7 @@ impl Hierarchy {
         // are not both zero: it skips exact zeros only, so its sums are the
         // same bits, for a fraction of the work.
         let mut span = if SPARSE {
-            support(&rows[..m * w], w)
+            support::<L>(&rows[..m * w], w)
         } else {
             (0, w)
         };
@@ -432,8 +432,9 @@ impl Hierarchy {
 
 /// Blocks `[lo, hi)` of the free joints outside which all `rows` (`w` blocks
 /// each) are zero; `(w, w)` when they are all zero.
-fn support(rows: &[Block], w: usize) -> Span {
-    let zero = |b: usize| rows.chunks_exact(w).all(|row| row[b] == [0.0; 4]);
+#[inline(always)]
+fn support<L: Lanes>(rows: &[Block], w: usize) -> Span {
+    let zero = |b: usize| !L::any_nonzero(rows, w, b);
     let mut lo = 0;
     while lo < w && zero(lo) {
         lo += 1;

@@ -28,6 +28,10 @@ pub(crate) trait Lanes: Copy {
     fn mul(self, o: Self) -> Self;
     /// (l0 + l1) + (l2 + l3).
     fn sum(self) -> f64;
+    /// Whether block `b` of any of `rows` (`w` blocks each) has an entry
+    /// other than zero (either sign; NaN counts as one): the test of
+    /// `[0.0; 4] != row[b]`, all rows at once.
+    fn any_nonzero(rows: &[Block], w: usize, b: usize) -> bool;
 }
 
 /// The portable lanes: four scalars the compiler may pack as it sees fit.
@@ -61,6 +65,10 @@ impl Lanes for Portable {
     #[inline(always)]
     fn sum(self) -> f64 {
         (self[0] + self[1]) + (self[2] + self[3])
+    }
+    #[inline(always)]
+    fn any_nonzero(rows: &[Block], w: usize, b: usize) -> bool {
+        rows.chunks_exact(w).any(|row| row[b] != [0.0; 4])
     }
 }
 
@@ -104,6 +112,22 @@ impl Lanes for Avx {
         let mut out = [0.0; 4];
         self.store(&mut out);
         (out[0] + out[1]) + (out[2] + out[3])
+    }
+    #[inline(always)]
+    fn any_nonzero(rows: &[Block], w: usize, b: usize) -> bool {
+        use std::arch::x86_64::{
+            _mm256_cmp_pd, _mm256_movemask_pd, _mm256_or_pd, _mm256_setzero_pd, _CMP_NEQ_UQ,
+        };
+        // One comparison per row, the masks or-ed, one test: no branch per row.
+        unsafe {
+            let zero = _mm256_setzero_pd();
+            let mut any = zero;
+            for row in rows.chunks_exact(w) {
+                let v = Self::load(&row[b]).0;
+                any = _mm256_or_pd(any, _mm256_cmp_pd::<_CMP_NEQ_UQ>(v, zero));
+            }
+            _mm256_movemask_pd(any) != 0
+        }
     }
 }
 
@@ -218,5 +242,37 @@ mod tests {
             let want = axpy_dot::<Portable, false>(-1.1, &z, &mut yp, &a);
             assert_eq!((ya, got.to_bits()), (yp, want.to_bits()));
         }
+    }
+
+    /// A block is zero when every entry is +0 or -0 in every row; any other
+    /// value, NaN and subnormals included, makes it nonzero, in both builds.
+    #[test]
+    fn a_block_is_zero_in_both_builds_alike() {
+        let specials = [0.0, -0.0, f64::NAN, 5e-324, -1.0, f64::INFINITY];
+        let (w, rows) = (3, 2);
+        for pick in 0..specials.len().pow(3) {
+            let mut m = vec![[0.0; 4]; w * rows];
+            // Three entries set, in different rows, blocks and lanes.
+            let at = [(0, 1, 2), (1, 1, 0), (1, 2, 3)];
+            for (n, &(r, b, k)) in at.iter().enumerate() {
+                m[r * w + b][k] = specials[pick / specials.len().pow(n as u32) % specials.len()];
+            }
+            for b in 0..w {
+                let want = m.chunks_exact(w).any(|row| row[b] != [0.0; 4]);
+                assert_eq!(Portable::any_nonzero(&m, w, b), want, "{m:?} block {b}");
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx") {
+                    // SAFETY: the CPU has AVX (just checked).
+                    let avx = unsafe { avx_any_nonzero(&m, w, b) };
+                    assert_eq!(avx, want, "{m:?} block {b}");
+                }
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn avx_any_nonzero(rows: &[Block], w: usize, b: usize) -> bool {
+        Avx::any_nonzero(rows, w, b)
     }
 }
