@@ -45,17 +45,105 @@ impl Limits {
     /// The interval of joint `i`'s command at `qi`: never empty, inside the limits.
     #[inline]
     pub fn range(&self, i: usize, qi: f64) -> (f64, f64) {
-        let q = qi.max(self.lower[i]).min(self.upper[i]);
-        let all = (f64::NEG_INFINITY, f64::INFINITY);
-        self.damper.narrow(i, q, self.speed.narrow(i, q, all))
+        self.range_of(i, self.lower[i], self.upper[i], self.damper.inner()[i], qi)
     }
 
-    /// [`Limits::range`] of every joint at `q`, into `out`.
+    /// [`Limits::range`] given joint `i`'s limits and its limits less the margin.
+    #[inline(always)]
+    fn range_of(&self, i: usize, lower: f64, upper: f64, inner: (f64, f64), qi: f64) -> (f64, f64) {
+        let q = qi.max(lower).min(upper);
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        self.damper
+            .narrow_inside(inner, q, self.speed.narrow(i, q, all))
+    }
+
+    /// [`Limits::range`] of every joint at `q`, into `out`: one zipped pass
+    /// without a branch, which the compiler runs in vector lanes.
     // A stage of its own in the instruction profile (benches/callgrind_step.sh).
     #[inline(never)]
     pub fn ranges(&self, q: &[f64], out: &mut [(f64, f64)]) {
-        for (i, (r, &qi)) in out.iter_mut().zip(q).enumerate() {
-            *r = self.range(i, qi);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: `ranges_avx` needs AVX only, which this CPU has (just checked).
+            return unsafe { self.ranges_avx(q, out) };
+        }
+        self.ranges_in_lanes(q, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn ranges_avx(&self, q: &[f64], out: &mut [(f64, f64)]) {
+        self.ranges_in_lanes(q, out)
+    }
+
+    /// The body of [`Limits::ranges`], inlined into each of its compilations.
+    #[inline(always)]
+    fn ranges_in_lanes(&self, q: &[f64], out: &mut [(f64, f64)]) {
+        let limits = self.lower.iter().zip(&self.upper).zip(self.damper.inner());
+        for (i, ((r, &qi), ((&lower, &upper), &inner))) in
+            out.iter_mut().zip(q).zip(limits).enumerate()
+        {
+            *r = self.range_of(i, lower, upper, inner, qi);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Limits;
+    use crate::config::ControllerConfig;
+    use crate::model::Model;
+
+    /// The joints' intervals in one pass (in AVX lanes on a CPU with it) are
+    /// each joint's [`Limits::range`], bit for bit: at the limits, at the
+    /// limits less the margin, beyond them, at both zeros, in between.
+    #[test]
+    fn the_pass_over_all_joints_gives_each_joints_interval() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
+        let model = Model::from_urdf_file(format!("{dir}/hoap3.urdf")).expect("model");
+        let text = std::fs::read_to_string(format!("{dir}/hoap3.toml")).expect("config");
+        let mut cfg = ControllerConfig::from_toml_str(&text, "hoap3.toml").expect("valid");
+        let margin = cfg.solver.limit_margin;
+        let nq = model.nq();
+        let mut seed = 3u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for limit_time in [1e-4, 0.05, 1e6] {
+            cfg.solver.limit_time = limit_time;
+            let limits = Limits::new(&model, &cfg);
+            let mut out = vec![(0.0, 0.0); nq];
+            for trial in 0..400 {
+                let q: Vec<f64> = (0..nq)
+                    .map(|i| {
+                        let (lo, hi) = (model.lower_limits()[i], model.upper_limits()[i]);
+                        let u = next();
+                        match (trial + i) % 9 {
+                            0 => lo,
+                            1 => hi,
+                            2 => lo + margin,
+                            3 => hi - margin,
+                            4 => 0.0,
+                            5 => -0.0,
+                            6 => lo - u,
+                            7 => hi + u,
+                            _ => lo + (hi - lo) * u,
+                        }
+                    })
+                    .collect();
+                limits.ranges(&q, &mut out);
+                for (i, (&(lo, hi), &qi)) in out.iter().zip(&q).enumerate() {
+                    let (l, h) = limits.range(i, qi);
+                    assert_eq!(
+                        (lo.to_bits(), hi.to_bits()),
+                        (l.to_bits(), h.to_bits()),
+                        "joint {i} at {qi}"
+                    );
+                }
+            }
         }
     }
 }

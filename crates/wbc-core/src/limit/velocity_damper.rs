@@ -9,9 +9,8 @@ use crate::model::Model;
 /// Keeps each command `margin` inside the limits, approached geometrically.
 #[derive(Debug, Clone)]
 pub struct VelocityDamper {
-    lower: Vec<f64>,
-    upper: Vec<f64>,
-    margin: f64,
+    /// Per joint, the limits less the margin: `(lower + margin, upper - margin)`.
+    inner: Vec<(f64, f64)>,
     /// Share of the distance to a limit a joint may cover in one step (dt / limit_time).
     damper: f64,
 }
@@ -19,12 +18,53 @@ pub struct VelocityDamper {
 impl VelocityDamper {
     pub fn new(model: &Model, config: &ControllerConfig) -> Self {
         let s = &config.solver;
+        let margin = s.limit_margin;
         VelocityDamper {
-            lower: model.lower_limits().to_vec(),
-            upper: model.upper_limits().to_vec(),
-            margin: s.limit_margin,
+            inner: model
+                .lower_limits()
+                .iter()
+                .zip(model.upper_limits())
+                .map(|(&lo, &hi)| (lo + margin, hi - margin))
+                .collect(),
             damper: (config.dt / s.limit_time).min(1.0),
         }
+    }
+
+    /// Each joint's limits less the margin, in joint order.
+    pub(crate) fn inner(&self) -> &[(f64, f64)] {
+        &self.inner
+    }
+
+    /// [`Limit::narrow`] between `(l, h)`, the joint's limits less the
+    /// margin. Both sides of every choice are computed and one is selected,
+    /// without a branch, so that a loop over the joints runs in vector lanes.
+    #[inline(always)]
+    pub(crate) fn narrow_inside(
+        &self,
+        (l, h): (f64, f64),
+        q: f64,
+        (lo0, hi0): (f64, f64),
+    ) -> (f64, f64) {
+        let d = self.damper;
+        let lo = select(q <= l, l.min(hi0), (q - (q - l) * d).max(lo0));
+        let hi = select(q >= h, h.max(lo0), (q + (h - q) * d).min(hi0));
+        // Leaving the margin at the speed bound may outrun a slow damper.
+        let hi = select(q < l, hi.max(lo), hi);
+        let lo = select(q > h, lo.min(hi), lo);
+        // A range narrower than twice the margin (Controller::new refuses it).
+        let mid = 0.5 * (lo + hi);
+        let empty = lo > hi;
+        (select(empty, mid, lo), select(empty, mid, hi))
+    }
+}
+
+/// `a` when `c`, else `b`.
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    if c {
+        a
+    } else {
+        b
     }
 }
 
@@ -33,31 +73,8 @@ impl Limit for VelocityDamper {
     /// the distance left, so the joint's speed falls to zero smoothly; a joint
     /// within the margin leaves it as fast as `interval` (the speed bound)
     /// allows. The result is never empty.
-    fn narrow(&self, i: usize, q: f64, (lo0, hi0): (f64, f64)) -> (f64, f64) {
-        let (l, h) = (self.lower[i] + self.margin, self.upper[i] - self.margin);
-        let mut lo = if q <= l {
-            l.min(hi0)
-        } else {
-            (q - (q - l) * self.damper).max(lo0)
-        };
-        let mut hi = if q >= h {
-            h.max(lo0)
-        } else {
-            (q + (h - q) * self.damper).min(hi0)
-        };
-        // Leaving the margin at the speed bound may outrun a slow damper.
-        if q < l {
-            hi = hi.max(lo);
-        }
-        if q > h {
-            lo = lo.min(hi);
-        }
-        if lo > hi {
-            // A range narrower than twice the margin (Controller::new refuses it).
-            let mid = 0.5 * (lo + hi);
-            return (mid, mid);
-        }
-        (lo, hi)
+    fn narrow(&self, i: usize, q: f64, interval: (f64, f64)) -> (f64, f64) {
+        self.narrow_inside(self.inner[i], q, interval)
     }
 }
 
