@@ -33,6 +33,7 @@ pub mod task;
 pub mod telemetry;
 pub mod urdf;
 pub mod urdf_prescan;
+mod vectorised;
 
 pub use config::{ConfigError, ControllerConfig, ExtraFrame};
 pub use controller::{Controller, ReferenceRequest, StepError};

@@ -12,6 +12,7 @@ pub use velocity_damper::VelocityDamper;
 
 use crate::config::ControllerConfig;
 use crate::model::Model;
+use crate::vectorised::vectorised;
 
 /// A bound on each joint's command for one step.
 pub trait Limit: Send + std::fmt::Debug {
@@ -62,21 +63,10 @@ impl Limits {
     // A stage of its own in the instruction profile (benches/callgrind_step.sh).
     #[inline(never)]
     pub fn ranges(&self, q: &[f64], out: &mut [(f64, f64)]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: `ranges_avx` needs AVX only, which this CPU has (just checked).
-            return unsafe { self.ranges_avx(q, out) };
-        }
-        self.ranges_in_lanes(q, out)
+        vectorised(|| self.ranges_in_lanes(q, out))
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    unsafe fn ranges_avx(&self, q: &[f64], out: &mut [(f64, f64)]) {
-        self.ranges_in_lanes(q, out)
-    }
-
-    /// The body of [`Limits::ranges`], inlined into each of its compilations.
+    /// The body of [`Limits::ranges`].
     #[inline(always)]
     fn ranges_in_lanes(&self, q: &[f64], out: &mut [(f64, f64)]) {
         let limits = self.lower.iter().zip(&self.upper).zip(self.damper.inner());
