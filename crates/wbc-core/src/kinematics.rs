@@ -93,7 +93,7 @@ fn kinematics_pass(
         }
         if link.q_index.is_some() {
             data.axes[i] = match local.principal {
-                Some((k, sign)) => r.column(k) * sign,
+                Some((k, sign)) => axis_column(&r, k, sign),
                 None => r * link.axis.into_inner(),
             };
         }
@@ -141,15 +141,32 @@ fn turn_about(r: &mut Matrix3<f64>, k: usize, sign: f64, angle: f64) {
     // (a joint about another axis goes through nalgebra's, the platform's).
     let (s, c) = libm::sincos(angle);
     let s = sign * s;
-    // The next two axes in turn (a table: two divisions cost more than the turn).
-    let (a, b) = match k {
-        0 => (1, 2),
-        1 => (2, 0),
-        _ => (0, 1),
-    };
-    let (ca, cb) = (r.column(a).into_owned(), r.column(b).into_owned());
-    r.set_column(a, &(ca * c + cb * s));
-    r.set_column(b, &(cb * c - ca * s));
+    // The next two axes in turn, as constants: with every column index known
+    // the matrix stays in registers, where an index read at run time would
+    // keep it in memory.
+    match k {
+        0 => turn_columns::<1, 2>(r, c, s),
+        1 => turn_columns::<2, 0>(r, c, s),
+        _ => turn_columns::<0, 1>(r, c, s),
+    }
+}
+
+/// Columns `A` and `B` of `r` turned by the angle of cosine `c` and sine `s`.
+#[inline(always)]
+fn turn_columns<const A: usize, const B: usize>(r: &mut Matrix3<f64>, c: f64, s: f64) {
+    let (ca, cb) = (r.column(A).into_owned(), r.column(B).into_owned());
+    r.set_column(A, &(ca * c + cb * s));
+    r.set_column(B, &(cb * c - ca * s));
+}
+
+/// Column `k` of `r` times `sign`: a joint's world axis about its own axis `k`.
+#[inline(always)]
+fn axis_column(r: &Matrix3<f64>, k: usize, sign: f64) -> Vector3<f64> {
+    match k {
+        0 => r.column(0) * sign,
+        1 => r.column(1) * sign,
+        _ => r.column(2) * sign,
+    }
 }
 
 /// Placement of `frame` in `reference` (the root when `None`), its rotation
