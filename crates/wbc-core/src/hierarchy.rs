@@ -76,6 +76,10 @@ pub struct Hierarchy {
     /// The joints P_0 frees, in order; the first `free` are used.
     cols: Vec<usize>,
     free: usize,
+    /// Each free joint's column offset in the levels' Jacobians, for the
+    /// column stride `offsets_stride` (`usize::MAX` until computed).
+    offsets: Vec<usize>,
+    offsets_stride: usize,
     /// Blocks of four per row: `free` entries, then zeros.
     width: usize,
     /// Orthonormal directions taken by the levels so far, `width` blocks
@@ -105,6 +109,8 @@ impl Hierarchy {
             rank_tolerance,
             cols: (0..nq).collect(),
             free: nq,
+            offsets: vec![0; nq],
+            offsets_stride: usize::MAX,
             width: w,
             q: vec![[0.0; 4]; nq * w],
             rank: 0,
@@ -135,6 +141,7 @@ impl Hierarchy {
             }
         }
         self.free = free;
+        self.offsets_stride = usize::MAX;
         self.width = blocks(self.free);
         self.dq_free[..self.width].fill([0.0; 4]);
     }
@@ -186,6 +193,16 @@ impl Hierarchy {
             return report;
         }
         let cols = &self.cols[..n];
+        // The free columns' offsets, once per resolution (every level of a
+        // stack has the same stride): the gather below adds, not multiplies.
+        let (row_stride, col_stride) = j.strides();
+        if self.offsets_stride != col_stride {
+            for (o, &c) in self.offsets.iter_mut().zip(cols) {
+                *o = c * col_stride;
+            }
+            self.offsets_stride = col_stride;
+        }
+        let offsets = &self.offsets[..n];
         let (qs, rows, dq, spans) = (
             self.q.as_mut_slice(),
             self.jp.as_mut_slice(),
@@ -196,10 +213,12 @@ impl Hierarchy {
         // columns gathered, then the directions taken removed.
         for i in 0..m {
             let flat = rows[i * w..(i + 1) * w].as_flattened_mut();
-            for (r, &c) in flat.iter_mut().zip(cols) {
-                // SAFETY: i < m <= j.nrows(), and c < self.cols.len() <=
-                // j.ncols() (checked above).
-                *r = unsafe { *j.get_unchecked((i, c)) };
+            // SAFETY: i < m <= j.nrows(), so row i starts inside the view.
+            let row = unsafe { j.as_ptr().add(i * row_stride) };
+            for (r, &o) in flat.iter_mut().zip(offsets) {
+                // SAFETY: o = c * col_stride with c < self.cols.len() <=
+                // j.ncols() (checked above): entry (i, c) of the view.
+                *r = unsafe { *row.add(o) };
             }
             flat[n..].fill(0.0);
         }
@@ -759,5 +778,30 @@ mod tests {
         let r = h.push(j.as_view(), &[0.0, 1e-3]);
         assert_eq!(r.rank, 1);
         assert!(h.dq().amax() < 1e-3 / (2.0 * 1e-2) + 1e-12, "{}", h.dq());
+    }
+
+    /// A level read through a view of a larger matrix (its columns apart by
+    /// the larger one's height), between levels of other strides, with
+    /// joints left out: the same bits as its compact copy.
+    #[test]
+    fn a_level_given_as_a_view_is_the_level_itself() {
+        let n = 11;
+        let mut s = 5u64;
+        let big = random(12, n, &mut s);
+        let first = random(6, n, &mut s);
+        let controlled: Vec<bool> = (0..n).map(|i| i % 4 != 1).collect();
+        // Rows 4 to 6 of the larger matrix: column stride 12.
+        let view = big.rows(4, 3);
+        let copy = view.clone_owned();
+        let solve = |level: DMatrixView<f64>| {
+            let mut h = Hierarchy::new(n, 1e-3, 1e-10);
+            h.reset(&controlled);
+            h.push(first.as_view(), &[0.1, -0.2, 0.3, 0.0, 0.05, -0.1]);
+            h.push(level, &[0.2, 0.1, -0.3]);
+            h.push(first.rows(0, 3), &[0.01, 0.02, 0.03]);
+            h.push_joint_space(&[0.01; 11]);
+            h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        };
+        assert_eq!(solve(view), solve(copy.as_view()));
     }
 }
