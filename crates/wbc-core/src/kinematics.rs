@@ -66,10 +66,13 @@ fn kinematics_pass(
             joint: model.joint_names[index].clone(),
         });
     }
-    for (i, (link, local)) in model.links.iter().zip(&model.local).enumerate() {
+    // By depth, not in the links' order: a link waits for its parent's
+    // placement, and the links in between, on other branches, need not.
+    for &i in &model.placement_order {
         if placed.is_some_and(|p| !p.get(i).copied().unwrap_or(true)) {
             continue;
         }
+        let (link, local) = (&model.links[i], &model.local[i]);
         // The parent's rotation and origin, then the joint origin's.
         let (pr, pt) = match link.parent {
             Some(p) => {

@@ -59,6 +59,10 @@ pub struct Model {
     /// it), with its joint axis when that is a coordinate axis: what the
     /// forward kinematics composes.
     pub(crate) local: Vec<LocalFrame>,
+    /// The links in the order the forward kinematics places them: by depth
+    /// in the tree, so that links placed one after the other mostly lie on
+    /// different branches and their chains of products overlap.
+    pub(crate) placement_order: Vec<usize>,
 }
 
 /// A link's joint origin in its parent, in the form the forward kinematics uses.
@@ -179,6 +183,16 @@ impl Model {
             .collect();
         let total_mass = links.iter().map(|l| l.mass).sum();
         let links_local = links.iter().map(LocalFrame::of).collect();
+        // Parents precede their children (topological order), so each
+        // depth is known when its link is reached.
+        let mut depth = vec![0usize; links.len()];
+        for (i, l) in links.iter().enumerate() {
+            if let Some(p) = l.parent {
+                depth[i] = depth[p] + 1;
+            }
+        }
+        let mut placement_order: Vec<usize> = (0..links.len()).collect();
+        placement_order.sort_by_key(|&i| (depth[i], i));
         Model {
             name,
             lower: vec![f64::NEG_INFINITY; joint_names.len()],
@@ -189,6 +203,37 @@ impl Model {
             total_mass,
             by_name,
             local: links_local,
+            placement_order,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Model;
+
+    /// Every link is placed once, after its parent, the shallower first.
+    #[test]
+    fn links_are_placed_by_depth_after_their_parents() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
+        let model = Model::from_urdf_file(format!("{dir}/hoap3.urdf")).expect("model");
+        let order = &model.placement_order;
+        let mut seen = vec![false; model.links.len()];
+        let mut depth = vec![0usize; model.links.len()];
+        let mut last = 0;
+        for &i in order {
+            assert!(!seen[i], "link {i} placed twice");
+            if let Some(p) = model.links[i].parent {
+                assert!(seen[p], "link {i} before its parent {p}");
+                depth[i] = depth[p] + 1;
+            }
+            assert!(depth[i] >= last, "link {i} out of depth order");
+            last = depth[i];
+            seen[i] = true;
+        }
+        assert!(seen.iter().all(|&s| s));
+        // The legs' and arms' joints interleave: the second link placed is
+        // not the first one's child.
+        assert_ne!(model.links[order[2]].parent, Some(order[1]));
     }
 }
