@@ -36,6 +36,8 @@ impl Model {
         });
         self.local
             .push(crate::model::LocalFrame::of(&self.links[index]));
+        // Placed last: its parent is placed before it, whatever its depth.
+        self.placement_order.push(index);
         self.by_name.insert(name.to_string(), index);
         Ok(FrameId(index))
     }

@@ -61,7 +61,8 @@ pub struct Model {
     pub(crate) local: Vec<LocalFrame>,
     /// The links in the order the forward kinematics places them: by depth
     /// in the tree, so that links placed one after the other mostly lie on
-    /// different branches and their chains of products overlap.
+    /// different branches and their chains of products overlap; frames
+    /// added to the model afterwards come last (`Model::add_frame`).
     pub(crate) placement_order: Vec<usize>,
 }
 
