@@ -77,9 +77,9 @@ pub struct Hierarchy {
     cols: Vec<usize>,
     free: usize,
     /// Each free joint's column offset in the levels' Jacobians, for the
-    /// column stride `offsets_stride` (`usize::MAX` until computed).
+    /// column stride `offsets_stride` (`None` until computed).
     offsets: Vec<usize>,
-    offsets_stride: usize,
+    offsets_stride: Option<usize>,
     /// Blocks of four per row: `free` entries, then zeros.
     width: usize,
     /// Orthonormal directions taken by the levels so far, `width` blocks
@@ -110,7 +110,7 @@ impl Hierarchy {
             cols: (0..nq).collect(),
             free: nq,
             offsets: vec![0; nq],
-            offsets_stride: usize::MAX,
+            offsets_stride: None,
             width: w,
             q: vec![[0.0; 4]; nq * w],
             rank: 0,
@@ -141,7 +141,7 @@ impl Hierarchy {
             }
         }
         self.free = free;
-        self.offsets_stride = usize::MAX;
+        self.offsets_stride = None;
         self.width = blocks(self.free);
         self.dq_free[..self.width].fill([0.0; 4]);
     }
@@ -196,11 +196,11 @@ impl Hierarchy {
         // The free columns' offsets, once per resolution (every level of a
         // stack has the same stride): the gather below adds, not multiplies.
         let (row_stride, col_stride) = j.strides();
-        if self.offsets_stride != col_stride {
+        if self.offsets_stride != Some(col_stride) {
             for (o, &c) in self.offsets.iter_mut().zip(cols) {
                 *o = c * col_stride;
             }
-            self.offsets_stride = col_stride;
+            self.offsets_stride = Some(col_stride);
         }
         let offsets = &self.offsets[..n];
         let (qs, rows, dq, spans) = (
@@ -213,11 +213,13 @@ impl Hierarchy {
         // columns gathered, then the directions taken removed.
         for i in 0..m {
             let flat = rows[i * w..(i + 1) * w].as_flattened_mut();
-            // SAFETY: i < m <= j.nrows(), so row i starts inside the view.
-            let row = unsafe { j.as_ptr().add(i * row_stride) };
+            // Wrapping: with no free column the view may hold no entry, and
+            // the row's start is then never read.
+            let row = j.as_ptr().wrapping_add(i * row_stride);
             for (r, &o) in flat.iter_mut().zip(offsets) {
-                // SAFETY: o = c * col_stride with c < self.cols.len() <=
-                // j.ncols() (checked above): entry (i, c) of the view.
+                // SAFETY: i < m <= j.nrows() and o = c * col_stride with
+                // c < self.cols.len() <= j.ncols() (checked above): entry
+                // (i, c) of the view, so `row` and `row + o` lie inside it.
                 *r = unsafe { *row.add(o) };
             }
             flat[n..].fill(0.0);
@@ -803,5 +805,21 @@ mod tests {
             h.dq().iter().map(|x| x.to_bits()).collect::<Vec<_>>()
         };
         assert_eq!(solve(view), solve(copy.as_view()));
+    }
+
+    /// A robot with no joint (or none free) takes levels of zero columns,
+    /// also as views of another matrix, and moves nothing.
+    #[test]
+    fn levels_without_columns_move_nothing() {
+        let mut h = Hierarchy::new(0, 1e-3, 1e-10);
+        h.reset(&[]);
+        let empty = DMatrix::<f64>::zeros(3, 0);
+        let big = DMatrix::<f64>::from_element(3, 4, 1.0);
+        for j in [empty.as_view(), big.columns(4, 0)] {
+            let r = h.push(j, &[1.0, 2.0, 3.0]);
+            assert_eq!((r.rank, r.skipped), (0, false));
+        }
+        h.push_joint_space(&[]);
+        assert_eq!(h.dq().len(), 0);
     }
 }

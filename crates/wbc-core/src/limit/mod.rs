@@ -60,9 +60,22 @@ impl Limits {
 
     /// [`Limits::range`] of every joint at `q`, into `out`: one zipped pass
     /// without a branch, which the compiler runs in vector lanes.
+    ///
+    /// # Panics
+    ///
+    /// When `q`, `out` and the limits (the damper's among them) are not all
+    /// of one length, rather than leave intervals unwritten.
     // A stage of its own in the instruction profile (benches/callgrind_step.sh).
     #[inline(never)]
     pub fn ranges(&self, q: &[f64], out: &mut [(f64, f64)]) {
+        let n = self.lower.len();
+        assert!(
+            q.len() == n && out.len() == n && self.damper.inner().len() == n,
+            "Limits::ranges: q has {}, out {} and the damper {} entries, the limits {n}",
+            q.len(),
+            out.len(),
+            self.damper.inner().len()
+        );
         vectorised(|| self.ranges_in_lanes(q, out))
     }
 
@@ -135,5 +148,19 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A pass with fewer or more joints than the limits stops with a message
+    /// naming the lengths, rather than leave intervals unwritten.
+    #[test]
+    #[should_panic(expected = "q has 27, out 27 and the damper 26 entries, the limits 26")]
+    fn a_pass_of_another_length_is_refused() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
+        let model = Model::from_urdf_file(format!("{dir}/hoap3.urdf")).expect("model");
+        let text = std::fs::read_to_string(format!("{dir}/hoap3.toml")).expect("config");
+        let cfg = ControllerConfig::from_toml_str(&text, "hoap3.toml").expect("valid");
+        let limits = Limits::new(&model, &cfg);
+        let mut out = vec![(0.0, 0.0); 27];
+        limits.ranges(&[0.0; 27], &mut out);
     }
 }
