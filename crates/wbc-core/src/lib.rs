@@ -31,6 +31,8 @@ pub mod support_margin;
 pub mod synthetic;
 pub mod task;
 pub mod telemetry;
+#[cfg(test)]
+mod testing;
 pub mod urdf;
 pub mod urdf_prescan;
 mod vectorised;

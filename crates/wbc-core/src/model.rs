@@ -211,13 +211,12 @@ impl Model {
 
 #[cfg(test)]
 mod tests {
-    use super::Model;
+    use crate::testing::hoap3;
 
     /// Every link is placed once, after its parent, the shallower first.
     #[test]
     fn links_are_placed_by_depth_after_their_parents() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
-        let model = Model::from_urdf_file(format!("{dir}/hoap3.urdf")).expect("model");
+        let (model, _) = hoap3();
         let order = &model.placement_order;
         let mut seen = vec![false; model.links.len()];
         let mut depth = vec![0usize; model.links.len()];

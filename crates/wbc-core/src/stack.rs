@@ -559,13 +559,7 @@ fn norm(e: &[f64]) -> f64 {
 mod tests {
     use super::*;
     use crate::config::TaskConfig;
-
-    fn hoap3() -> (Model, ControllerConfig) {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        let model = Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model");
-        let cfg = ControllerConfig::from_toml_file(dir.join("hoap3.toml")).expect("config");
-        (model, cfg)
-    }
+    use crate::testing::hoap3;
 
     fn refused(edit: impl FnOnce(&mut ControllerConfig)) -> String {
         let (model, mut cfg) = hoap3();

@@ -68,12 +68,9 @@ mod tests {
     use crate::controller::Controller;
     use crate::model::{FrameId, Model};
     use crate::task::{FrameTask, FrameTaskKind, Task, TaskContext};
-    use crate::ControllerConfig;
 
     fn hoap3() -> Controller {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        let model = Model::from_urdf_file(dir.join("hoap3.urdf")).expect("model");
-        let cfg = ControllerConfig::from_toml_file(dir.join("hoap3.toml")).expect("config");
+        let (model, cfg) = crate::testing::hoap3();
         Controller::new(model, cfg).expect("controller")
     }
 

@@ -94,18 +94,14 @@ impl Limits {
 #[cfg(test)]
 mod tests {
     use super::Limits;
-    use crate::config::ControllerConfig;
-    use crate::model::Model;
+    use crate::testing::hoap3;
 
     /// The joints' intervals in one pass (in AVX lanes on a CPU with it) are
     /// each joint's [`Limits::range`], bit for bit: at the limits, at the
     /// limits less the margin, beyond them, at both zeros, in between.
     #[test]
     fn the_pass_over_all_joints_gives_each_joints_interval() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
-        let model = Model::from_urdf_file(format!("{dir}/hoap3.urdf")).expect("model");
-        let text = std::fs::read_to_string(format!("{dir}/hoap3.toml")).expect("config");
-        let mut cfg = ControllerConfig::from_toml_str(&text, "hoap3.toml").expect("valid");
+        let (model, mut cfg) = hoap3();
         let margin = cfg.solver.limit_margin;
         let nq = model.nq();
         let mut seed = 3u64;
@@ -155,10 +151,7 @@ mod tests {
     #[test]
     #[should_panic(expected = "q has 27, out 27 and the damper 26 entries, the limits 26")]
     fn a_pass_of_another_length_is_refused() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
-        let model = Model::from_urdf_file(format!("{dir}/hoap3.urdf")).expect("model");
-        let text = std::fs::read_to_string(format!("{dir}/hoap3.toml")).expect("config");
-        let cfg = ControllerConfig::from_toml_str(&text, "hoap3.toml").expect("valid");
+        let (model, cfg) = hoap3();
         let limits = Limits::new(&model, &cfg);
         let mut out = vec![(0.0, 0.0); 27];
         limits.ranges(&[0.0; 27], &mut out);
