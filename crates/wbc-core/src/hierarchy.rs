@@ -19,7 +19,7 @@ use nalgebra::{
     U3, U6,
 };
 
-use crate::lanes::{axpy, axpy_dot, blocks, dot, Block, Lanes, Portable};
+use crate::lanes::{axpy, axpy_dot, blocks, dot, in_lanes, Block, InLanes, Lanes};
 use crate::task::MAX_TASK_DIM;
 
 /// Blocks `[lo, hi)` of a row or direction outside which it is zero.
@@ -152,19 +152,26 @@ impl Hierarchy {
     /// On an x86-64 CPU with AVX the kernels run in its 256-bit registers
     /// (`lanes.rs`): the same operations in the same order, without fused
     /// multiply-adds, so the same bits on every machine.
+    // A stage of its own in the instruction profile (benches/callgrind_step.sh).
+    #[inline(never)]
     pub fn push(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: `push_avx` needs AVX only, which this CPU has (just checked).
-            return unsafe { self.push_avx(j, e) };
+        struct Push<'a, 'j> {
+            hierarchy: &'a mut Hierarchy,
+            j: DMatrixView<'j, f64>,
+            e: &'a [f64],
         }
-        self.push_level::<Portable, true>(j, e)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    unsafe fn push_avx(&mut self, j: DMatrixView<f64>, e: &[f64]) -> LevelReport {
-        self.push_level::<crate::lanes::Avx, true>(j, e)
+        impl InLanes for Push<'_, '_> {
+            type Output = LevelReport;
+            #[inline(always)]
+            fn run<L: Lanes>(self) -> LevelReport {
+                self.hierarchy.push_level::<L, true>(self.j, self.e)
+            }
+        }
+        in_lanes(Push {
+            hierarchy: self,
+            j,
+            e,
+        })
     }
 
     /// The body of [`Hierarchy::push`], inlined into each of its
@@ -376,18 +383,18 @@ impl Hierarchy {
     // A stage of its own in the instruction profile (benches/callgrind_step.sh).
     #[inline(never)]
     pub fn push_joint_space(&mut self, e: &[f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: as in `push`.
-            return unsafe { self.push_joint_space_avx(e) };
+        struct JointSpace<'a> {
+            hierarchy: &'a mut Hierarchy,
+            e: &'a [f64],
         }
-        self.push_joint_space_level::<Portable>(e)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    unsafe fn push_joint_space_avx(&mut self, e: &[f64]) {
-        self.push_joint_space_level::<crate::lanes::Avx>(e)
+        impl InLanes for JointSpace<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn run<L: Lanes>(self) {
+                self.hierarchy.push_joint_space_level::<L>(self.e)
+            }
+        }
+        in_lanes(JointSpace { hierarchy: self, e })
     }
 
     /// The body of [`Hierarchy::push_joint_space`]: dq += P (e - dq), each
@@ -512,6 +519,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lanes::Portable;
 
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed

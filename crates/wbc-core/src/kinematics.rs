@@ -1,8 +1,11 @@
 //! Forward kinematics: every link placement and the mass distribution, in one pass.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    Isometry3, IsometryMatrix3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 
 use crate::data::Data;
+use crate::lanes::{in_lanes, Block, InLanes, Lanes};
 use crate::model::{FrameId, JointKind, Model};
 
 /// Why a kinematic query was refused.
@@ -12,6 +15,10 @@ pub enum KinematicsError {
     ConfigurationLength { expected: usize, got: usize },
     #[error("q[{index}] ('{joint}') is not finite")]
     NonFinite { index: usize, joint: String },
+    #[error(
+        "the workspace holds {got} links, the model has {expected}: a Data made for another model"
+    )]
+    WorkspaceOfAnotherModel { expected: usize, got: usize },
     #[error("output has shape {got:?}, expected {expected:?}")]
     OutputShape {
         expected: (usize, usize),
@@ -59,70 +66,34 @@ fn kinematics_pass(
             got: q.len(),
         });
     }
-    if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+    if data.frames.len() != model.links.len() {
         data.valid = false;
-        return Err(KinematicsError::NonFinite {
-            index,
-            joint: model.joint_names[index].clone(),
+        return Err(KinematicsError::WorkspaceOfAnotherModel {
+            expected: model.links.len(),
+            got: data.frames.len(),
         });
     }
-    // By depth, not in the links' order: a link waits for its parent's
-    // placement, and the links in between, on other branches, need not.
-    for &i in &model.placement_order {
-        if placed.is_some_and(|p| !p.get(i).copied().unwrap_or(true)) {
-            continue;
+    // One pass without an early exit (it vectorises); the entry is looked
+    // for only when there is one.
+    if !q.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+            data.valid = false;
+            return Err(KinematicsError::NonFinite {
+                index,
+                joint: model.joint_names[index].clone(),
+            });
         }
-        let (link, local) = (&model.links[i], &model.local[i]);
-        // The parent's rotation and origin, then the joint origin's.
-        let (pr, pt) = match link.parent {
-            Some(p) => {
-                let parent = &data.placements[p];
-                (*parent.rotation.matrix(), parent.translation.vector)
-            }
-            None => (Matrix3::identity(), Vector3::zeros()),
-        };
-        let mut r = match &local.rotation {
-            Some(o) => pr * o,
-            None => pr,
-        };
-        let mut t = pr * local.translation + pt;
-        match (link.kind, link.q_index) {
-            (JointKind::Revolute, Some(j)) => match local.principal {
-                Some((k, sign)) => turn_about(&mut r, k, sign, q[j]),
-                None => r *= Rotation3::from_axis_angle(&link.axis, q[j]).matrix(),
-            },
-            (JointKind::Prismatic, Some(j)) => t += r * (link.axis.into_inner() * q[j]),
-            _ => {}
-        }
-        if link.q_index.is_some() {
-            data.axes[i] = match local.principal {
-                Some((k, sign)) => axis_column(&r, k, sign),
-                None => r * link.axis.into_inner(),
-            };
-        }
-        data.placements[i] =
-            IsometryMatrix3::from_parts(t.into(), Rotation3::from_matrix_unchecked(r));
     }
-    // Mass-weighted CoMs, summed from the leaves up (parents precede children).
-    // A massless link (a sole, a sensor, a frame) adds nothing: its term is
-    // zero, not a product by zero.
-    for ((mc, link), placement) in data
-        .subtree_mc
-        .iter_mut()
-        .zip(&model.links)
-        .zip(&data.placements)
-    {
-        *mc = if link.mass != 0.0 {
-            placement.transform_point(&link.com.into()).coords * link.mass
-        } else {
-            Vector3::zeros()
-        };
-    }
-    for i in (1..model.links.len()).rev() {
-        if let (Some(p), true) = (model.links[i].parent, data.subtree_mass[i] != 0.0) {
-            let child = data.subtree_mc[i];
-            data.subtree_mc[p] += child;
-        }
+    in_lanes(Placements {
+        model,
+        data: &mut *data,
+        q,
+        placed,
+    });
+    // Summed from the leaves up (parents precede children).
+    for &(i, p) in &data.mass_edges {
+        let child = data.subtree_mc[i];
+        data.subtree_mc[p] += child;
     }
     let m = data.subtree_mass[0];
     data.com = if m > 0.0 {
@@ -134,42 +105,158 @@ fn kinematics_pass(
     Ok(())
 }
 
-/// `r` (columns: the frame's axes) turned by `angle` about its own axis
-/// `k` (times `sign`): two columns change, as in Pinocchio's revolute joints.
+/// The placement pass of [`kinematics_pass`], in lanes: a rotation's
+/// columns and an origin are one register each (the fourth lane zero), and
+/// every entry is the sum nalgebra's products make, in its order (column
+/// by column, left to right), so the same bits as `Matrix3` arithmetic.
+struct Placements<'a> {
+    model: &'a Model,
+    data: &'a mut Data,
+    q: &'a [f64],
+    placed: Option<&'a [bool]>,
+}
+
+impl InLanes for Placements<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<L: Lanes>(self) {
+        let Placements {
+            model,
+            data,
+            q,
+            placed,
+        } = self;
+        // By depth, not in the links' order: a link waits for its parent's
+        // placement, and the links in between, on other branches, need not.
+        for &i in &model.placement_order {
+            if placed.is_some_and(|p| !p.get(i).copied().unwrap_or(true)) {
+                continue;
+            }
+            let (link, local) = (&model.links[i], &model.local[i]);
+            // The parent's rotation and origin, then the joint origin's.
+            let parent = link.parent.map_or(&ROOT, |p| &data.frames[p]);
+            let pr = [0, 1, 2].map(|k| L::load(&parent[k]));
+            let mut t = times::<L>(&pr, &local.translation).add(L::load(&parent[3]));
+            let mut r = match &local.rotation {
+                Some(o) => [0, 1, 2].map(|k| times::<L>(&pr, &o.column(k).into_owned())),
+                None => pr,
+            };
+            match (link.kind, link.q_index) {
+                (JointKind::Revolute, Some(j)) => match local.principal {
+                    Some((k, sign)) => turn_about(&mut r, k, sign, q[j]),
+                    None => {
+                        let turn = Rotation3::from_axis_angle(&link.axis, q[j]);
+                        r = [0, 1, 2]
+                            .map(|k| times::<L>(&r, &turn.matrix().column(k).into_owned()));
+                    }
+                },
+                (JointKind::Prismatic, Some(j)) => {
+                    t = t.add(times::<L>(&r, &(link.axis.into_inner() * q[j])));
+                }
+                _ => {}
+            }
+            if link.q_index.is_some() {
+                let axis = match local.principal {
+                    Some((k, sign)) => axis_column(&r, k, sign),
+                    None => times::<L>(&r, &link.axis.into_inner()),
+                };
+                data.axes[i] = vector(axis);
+            }
+            let frame = &mut data.frames[i];
+            for (slot, v) in frame.iter_mut().zip([r[0], r[1], r[2], t]) {
+                v.store(slot);
+            }
+            let [x, y, z, o] = &*frame;
+            data.placements[i] = IsometryMatrix3::from_parts(
+                Translation3::new(o[0], o[1], o[2]),
+                Rotation3::from_matrix_unchecked(Matrix3::new(
+                    x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2],
+                )),
+            );
+        }
+        // Mass-weighted CoMs of the links (their subtrees' sums follow). A
+        // massless link (a sole, a sensor, a frame) adds nothing: its term is
+        // zero, not a product by zero.
+        for ((mc, link), frame) in data
+            .subtree_mc
+            .iter_mut()
+            .zip(&model.links)
+            .zip(&data.frames)
+        {
+            *mc = if link.mass != 0.0 {
+                let r = [0, 1, 2].map(|k| L::load(&frame[k]));
+                let at = times::<L>(&r, &link.com).add(L::load(&frame[3]));
+                vector(at.mul(L::splat(link.mass)))
+            } else {
+                Vector3::zeros()
+            };
+        }
+    }
+}
+
+/// The root's placement: the identity.
+const ROOT: [Block; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0; 4],
+];
+
+/// The matrix of columns `c` times `v`: `(c0 v0 + c1 v1) + c2 v2`, nalgebra's order.
 #[inline(always)]
-fn turn_about(r: &mut Matrix3<f64>, k: usize, sign: f64, angle: f64) {
+fn times<L: Lanes>(c: &[L; 3], v: &Vector3<f64>) -> L {
+    c[0].mul(L::splat(v.x))
+        .add(c[1].mul(L::splat(v.y)))
+        .add(c[2].mul(L::splat(v.z)))
+}
+
+/// The first three lanes.
+#[inline(always)]
+fn vector<L: Lanes>(v: L) -> Vector3<f64> {
+    let mut b = [0.0; 4];
+    v.store(&mut b);
+    Vector3::new(b[0], b[1], b[2])
+}
+
+/// The columns `r` (the frame's axes) turned by `angle` about the frame's
+/// own axis `k` (times `sign`): two columns change, as in Pinocchio's
+/// revolute joints.
+#[inline(always)]
+fn turn_about<L: Lanes>(r: &mut [L; 3], k: usize, sign: f64, angle: f64) {
     // The `libm` crate's (musl's, in Rust), not the platform's: the forward
     // kinematics about a fifth faster than with glibc's, and the same bits
     // whatever the system's libm or the CPU glibc would pick a variant for
     // (a joint about another axis goes through nalgebra's, the platform's).
     let (s, c) = libm::sincos(angle);
-    let s = sign * s;
+    let (s, c) = (L::splat(sign * s), L::splat(c));
     // The next two axes in turn, as constants: with every column index known
-    // the matrix stays in registers, where an index read at run time would
-    // keep it in memory.
+    // the columns stay in registers, where an index read at run time would
+    // keep them in memory.
     match k {
-        0 => turn_columns::<1, 2>(r, c, s),
-        1 => turn_columns::<2, 0>(r, c, s),
-        _ => turn_columns::<0, 1>(r, c, s),
+        0 => turn_columns::<L, 1, 2>(r, c, s),
+        1 => turn_columns::<L, 2, 0>(r, c, s),
+        _ => turn_columns::<L, 0, 1>(r, c, s),
     }
 }
 
 /// Columns `A` and `B` of `r` turned by the angle of cosine `c` and sine `s`.
 #[inline(always)]
-fn turn_columns<const A: usize, const B: usize>(r: &mut Matrix3<f64>, c: f64, s: f64) {
-    let (ca, cb) = (r.column(A).into_owned(), r.column(B).into_owned());
-    r.set_column(A, &(ca * c + cb * s));
-    r.set_column(B, &(cb * c - ca * s));
+fn turn_columns<L: Lanes, const A: usize, const B: usize>(r: &mut [L; 3], c: L, s: L) {
+    let (ca, cb) = (r[A], r[B]);
+    r[A] = ca.mul(c).add(cb.mul(s));
+    r[B] = cb.mul(c).sub(ca.mul(s));
 }
 
 /// Column `k` of `r` times `sign`: a joint's world axis about its own axis `k`.
 #[inline(always)]
-fn axis_column(r: &Matrix3<f64>, k: usize, sign: f64) -> Vector3<f64> {
-    match k {
-        0 => r.column(0) * sign,
-        1 => r.column(1) * sign,
-        _ => r.column(2) * sign,
-    }
+fn axis_column<L: Lanes>(r: &[L; 3], k: usize, sign: f64) -> L {
+    let column = match k {
+        0 => r[0],
+        1 => r[1],
+        _ => r[2],
+    };
+    column.mul(L::splat(sign))
 }
 
 /// Placement of `frame` in `reference` (the root when `None`), its rotation
@@ -226,4 +313,105 @@ pub(crate) fn joint_axis(
         data.axes[link],
         data.placements[link].translation.vector,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::{build, Family};
+
+    fn chain(joints: usize) -> Model {
+        let urdf = build(Family::Chain, joints).expect("a valid size").urdf;
+        Model::from_urdf_str(&urdf).expect("a synthetic chain loads")
+    }
+
+    /// A workspace made for another model is refused by name, before any
+    /// placement is read or written.
+    #[test]
+    fn a_workspace_of_another_model_is_refused() {
+        let (small, large) = (chain(3), chain(5));
+        let mut data = Data::new(&small);
+        let err = forward_kinematics(&large, &mut data, &[0.0; 5]).unwrap_err();
+        assert_eq!(
+            err,
+            KinematicsError::WorkspaceOfAnotherModel {
+                expected: large.links.len(),
+                got: small.links.len(),
+            }
+        );
+        assert!(!data.valid);
+        assert!(err.to_string().contains("another model"));
+    }
+
+    /// The placements, axes and CoMs of one pass, in the portable lanes or
+    /// in the CPU's.
+    fn pass(model: &Model, q: &[f64], portable: bool) -> Data {
+        let mut data = Data::new(model);
+        let work = Placements {
+            model,
+            data: &mut data,
+            q,
+            placed: None,
+        };
+        if portable {
+            work.run::<crate::lanes::Portable>();
+        } else {
+            in_lanes(work);
+        }
+        data
+    }
+
+    /// The AVX pass gives the portable one's bits, on HOAP-3 (turns about
+    /// principal axes) and on a synthetic tree (oblique axes too), at
+    /// configurations up to the largest accepted.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx_pass_gives_the_portable_bits() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            return;
+        }
+        let tree = build(Family::Tree, 40).expect("a valid size").urdf;
+        let models = [
+            crate::testing::hoap3().0,
+            Model::from_urdf_str(&tree).expect("a synthetic tree loads"),
+        ];
+        let mut seed = 7u64;
+        for model in &models {
+            for scale in [0.0, 1.0, 4.0, 1e3, crate::controller::MAX_ABS_Q] {
+                let q: Vec<f64> = (0..model.nq())
+                    .map(|_| {
+                        seed = seed
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        ((seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * scale
+                    })
+                    .collect();
+                let (portable, avx) = (pass(model, &q, true), pass(model, &q, false));
+                let bits = |d: &Data| {
+                    let mut out: Vec<u64> = d
+                        .frames
+                        .as_flattened()
+                        .as_flattened()
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .collect();
+                    out.extend(d.axes.iter().flat_map(|a| a.iter().map(|v| v.to_bits())));
+                    out.extend(
+                        d.subtree_mc
+                            .iter()
+                            .flat_map(|a| a.iter().map(|v| v.to_bits())),
+                    );
+                    out
+                };
+                assert_eq!(bits(&avx), bits(&portable), "scale {scale}");
+                // The placements are the frames' first three lanes.
+                for (p, f) in avx.placements.iter().zip(&avx.frames) {
+                    assert_eq!(p.translation.vector.as_slice(), &f[3][..3]);
+                    for (k, column) in f.iter().take(3).enumerate() {
+                        assert_eq!(p.rotation.matrix().column(k).as_slice(), &column[..3]);
+                    }
+                }
+            }
+        }
+    }
 }

@@ -25,6 +25,7 @@ pub(crate) trait Lanes: Copy {
     fn load(s: &Block) -> Self;
     fn store(self, s: &mut Block);
     fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
     fn mul(self, o: Self) -> Self;
     /// (l0 + l1) + (l2 + l3).
     fn sum(self) -> f64;
@@ -59,6 +60,10 @@ impl Lanes for Portable {
         std::array::from_fn(|k| self[k] + o[k])
     }
     #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        std::array::from_fn(|k| self[k] - o[k])
+    }
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         std::array::from_fn(|k| self[k] * o[k])
     }
@@ -73,7 +78,7 @@ impl Lanes for Portable {
 }
 
 /// The AVX lanes: one 256-bit register. Only made inside code compiled for
-/// AVX and run after the CPU was found to have it (`Hierarchy::push`).
+/// AVX and run after the CPU was found to have it ([`in_lanes`]).
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 pub(crate) struct Avx(std::arch::x86_64::__m256d);
@@ -104,6 +109,10 @@ impl Lanes for Avx {
         Avx(unsafe { std::arch::x86_64::_mm256_add_pd(self.0, o.0) })
     }
     #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Avx(unsafe { std::arch::x86_64::_mm256_sub_pd(self.0, o.0) })
+    }
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         Avx(unsafe { std::arch::x86_64::_mm256_mul_pd(self.0, o.0) })
     }
@@ -129,6 +138,32 @@ impl Lanes for Avx {
             _mm256_movemask_pd(any) != 0
         }
     }
+}
+
+/// Work written once over [`Lanes`], for [`in_lanes`] to run.
+pub(crate) trait InLanes {
+    type Output;
+    /// The work in lanes `L`; inlined into each compilation (`#[inline(always)]`).
+    fn run<L: Lanes>(self) -> Self::Output;
+}
+
+/// `work` in AVX's lanes where the CPU has them, in the portable ones
+/// elsewhere: the same operations on each lane, so the same bits.
+#[inline(always)]
+pub(crate) fn in_lanes<W: InLanes>(work: W) -> W::Output {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: `in_avx` needs AVX only, which this CPU has (just checked).
+        return unsafe { in_avx(work) };
+    }
+    work.run::<Portable>()
+}
+
+/// `work` in AVX's lanes, its body compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn in_avx<W: InLanes>(work: W) -> W::Output {
+    work.run::<Avx>()
 }
 
 /// a . b, four independent sums so that the products pipeline.

@@ -4,20 +4,21 @@
 //! (the compiler never fuses a multiply with an add unasked), so the same
 //! bits either way.
 
+use crate::lanes::{in_lanes, InLanes, Lanes};
+
 /// `f()`, compiled for AVX and run so where the CPU has it.
 #[inline(always)]
 pub(crate) fn vectorised<R, F: FnOnce() -> R>(f: F) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: `with_avx` needs AVX only, which this CPU has (just checked).
-        return unsafe { with_avx(f) };
-    }
-    f()
+    in_lanes(Plain(f))
 }
 
-/// `f` inlined into a function compiled for AVX.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-unsafe fn with_avx<R, F: FnOnce() -> R>(f: F) -> R {
-    f()
+/// A closure as work in lanes: it uses none, but is compiled with them.
+struct Plain<F>(F);
+
+impl<R, F: FnOnce() -> R> InLanes for Plain<F> {
+    type Output = R;
+    #[inline(always)]
+    fn run<L: Lanes>(self) -> R {
+        (self.0)()
+    }
 }

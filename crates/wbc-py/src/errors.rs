@@ -140,8 +140,9 @@ pub(crate) fn kinematics_error(e: KinematicsError) -> PyErr {
         KinematicsError::ConfigurationLength { .. } | KinematicsError::NonFinite { .. } => {
             PyValueError::new_err(e.to_string())
         }
-        // The bindings size every output themselves: reaching this is a bug of theirs.
-        KinematicsError::OutputShape { .. } => {
+        // The bindings size every output and workspace themselves: reaching
+        // this is a bug of theirs.
+        KinematicsError::OutputShape { .. } | KinematicsError::WorkspaceOfAnotherModel { .. } => {
             PyRuntimeError::new_err(format!("internal error in wbc bindings: {e}"))
         }
     }
