@@ -32,13 +32,14 @@ pub fn forward_kinematics(
     data: &mut Data,
     q: &[f64],
 ) -> Result<(), KinematicsError> {
-    kinematics_pass(model, data, q, None)
+    kinematics_pass(model, data, q, &model.placement_order)
 }
 
-/// [`forward_kinematics`] placing only the links `placed` marks (the others
-/// keep their last placement): the controller's, which marks the frames its
-/// step reads, the links with mass, and their ancestors, so that the
-/// placements it reads and the CoM are the same bits as the full pass gives
+/// [`forward_kinematics`] placing only the links `placed` lists, parents
+/// first (the others keep their last placement): the controller's, which
+/// lists the frames its step reads, the links with mass, and their
+/// ancestors, so that the placements it reads and the CoM are the same bits
+/// as the full pass gives
 /// (the CoM Jacobian's column of a joint with nothing placed beyond it is
 /// zero either way, its zeros' signs aside).
 // A stage of its own in the instruction profile (benches/callgrind_step.sh).
@@ -47,9 +48,9 @@ pub(crate) fn forward_kinematics_of(
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    placed: &[bool],
+    placed: &[usize],
 ) -> Result<(), KinematicsError> {
-    kinematics_pass(model, data, q, Some(placed))
+    kinematics_pass(model, data, q, placed)
 }
 
 #[inline(always)]
@@ -57,7 +58,7 @@ fn kinematics_pass(
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    placed: Option<&[bool]>,
+    placed: &[usize],
 ) -> Result<(), KinematicsError> {
     if q.len() != model.nq() {
         data.valid = false;
@@ -113,7 +114,8 @@ struct Placements<'a> {
     model: &'a Model,
     data: &'a mut Data,
     q: &'a [f64],
-    placed: Option<&'a [bool]>,
+    /// The links to place, parents first.
+    placed: &'a [usize],
 }
 
 impl InLanes for Placements<'_> {
@@ -127,12 +129,10 @@ impl InLanes for Placements<'_> {
             q,
             placed,
         } = self;
-        // By depth, not in the links' order: a link waits for its parent's
-        // placement, and the links in between, on other branches, need not.
-        for &i in &model.placement_order {
-            if placed.is_some_and(|p| !p.get(i).copied().unwrap_or(true)) {
-                continue;
-            }
+        // By depth (`Model::placement_order`), not in the links' order: a
+        // link waits for its parent's placement, and the links in between,
+        // on other branches, need not.
+        for &i in placed {
             let (link, local) = (&model.links[i], &model.local[i]);
             // The parent's rotation and origin, then the joint origin's.
             let parent = link.parent.map_or(&ROOT, |p| &data.frames[p]);
@@ -351,7 +351,7 @@ mod tests {
             model,
             data: &mut data,
             q,
-            placed: None,
+            placed: &model.placement_order,
         };
         if portable {
             work.run::<crate::lanes::Portable>();

@@ -12,6 +12,8 @@ use crate::stack::Stack;
 #[derive(Debug, Clone)]
 pub(crate) struct PlacedLinks {
     placed: Vec<bool>,
+    /// The links marked, in the model's placement order (parents first).
+    order: Vec<usize>,
     /// The stack's revision the marks were made for.
     marked_for: Option<u64>,
 }
@@ -20,18 +22,24 @@ impl PlacedLinks {
     pub(crate) fn new(model: &Model) -> Self {
         PlacedLinks {
             placed: vec![true; model.links.len()],
+            order: Vec::with_capacity(model.links.len()),
             marked_for: None,
         }
     }
 
-    /// The marks for `stack` as it is now (no allocation: the marks are
-    /// rewritten in place, and only after the stack changed).
-    pub(crate) fn update(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) -> &[bool] {
+    /// The links to place for `stack` as it is now, parents first (no
+    /// allocation: the marks and the list are rewritten in place, and only
+    /// after the stack changed).
+    pub(crate) fn update(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) -> &[usize] {
         if self.marked_for != Some(stack.revision()) {
             self.mark(model, feet, stack);
+            let placed = &self.placed;
+            self.order.clear();
+            let marked = model.placement_order.iter().filter(|&&i| placed[i]);
+            self.order.extend(marked);
             self.marked_for = Some(stack.revision());
         }
-        &self.placed
+        &self.order
     }
 
     fn mark(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) {
@@ -80,15 +88,19 @@ mod tests {
     }
 
     fn left_out(c: &mut Controller) -> Vec<String> {
-        let placed = c
+        let order = c
             .placed
             .update(&c.model, c.contact.frames(), &c.stack)
             .to_vec();
+        // The list is the marks, in the placement order.
+        let marked = c.model.placement_order.iter().copied();
+        let want: Vec<usize> = marked.filter(|&i| c.placed.placed[i]).collect();
+        assert_eq!(order, want);
         let names: Vec<&str> = c.model.frame_names().collect();
-        let mut out: Vec<String> = placed
+        let mut out: Vec<String> = names
             .iter()
-            .zip(&names)
-            .filter(|(p, _)| !**p)
+            .enumerate()
+            .filter(|(i, _)| !order.contains(i))
             .map(|(_, n)| n.to_string())
             .collect();
         out.sort();
