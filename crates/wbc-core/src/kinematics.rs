@@ -39,9 +39,8 @@ pub fn forward_kinematics(
 /// first (the others keep their last placement): the controller's, which
 /// lists the frames its step reads, the links with mass, and their
 /// ancestors, so that the placements it reads and the CoM are the same bits
-/// as the full pass gives
-/// (the CoM Jacobian's column of a joint with nothing placed beyond it is
-/// zero either way, its zeros' signs aside).
+/// as the full pass gives (the CoM Jacobian's column of a joint with nothing
+/// placed beyond it is zero either way, its zeros' signs aside).
 // A stage of its own in the instruction profile (benches/callgrind_step.sh).
 #[inline(never)]
 pub(crate) fn forward_kinematics_of(
