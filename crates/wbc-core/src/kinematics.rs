@@ -15,8 +15,11 @@ pub enum KinematicsError {
     ConfigurationLength { expected: usize, got: usize },
     #[error("q[{index}] ('{joint}') is not finite")]
     NonFinite { index: usize, joint: String },
+    /// The workspace's link count is not the model's: a `Data` made for
+    /// another model, or for this one before `Model::add_frame` (only the
+    /// sizes are compared).
     #[error(
-        "the workspace holds {got} links, the model has {expected}: a Data made for another model"
+        "the workspace holds {got} links, the model has {expected}: a Data made for another model, or before frames were added"
     )]
     WorkspaceOfAnotherModel { expected: usize, got: usize },
     #[error("output has shape {got:?}, expected {expected:?}")]
