@@ -5,6 +5,15 @@ use nalgebra::{IsometryMatrix3, Vector3};
 use crate::lanes::Block;
 use crate::model::Model;
 
+/// The identity placement in the form of [`Data`]'s frames: three columns
+/// and an origin, each padded to four lanes.
+pub(crate) const IDENTITY_FRAME: [Block; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0; 4],
+];
+
 /// Results of [`crate::kinematics::forward_kinematics`] for one configuration.
 #[derive(Debug, Clone)]
 pub struct Data {
@@ -46,15 +55,7 @@ impl Data {
         Data {
             mass_edges,
             placements: vec![IsometryMatrix3::identity(); n],
-            frames: vec![
-                [
-                    [1.0, 0.0, 0.0, 0.0],
-                    [0.0, 1.0, 0.0, 0.0],
-                    [0.0, 0.0, 1.0, 0.0],
-                    [0.0; 4]
-                ];
-                n
-            ],
+            frames: vec![IDENTITY_FRAME; n],
             axes: vec![Vector3::zeros(); n],
             subtree_mass,
             subtree_mc: vec![Vector3::zeros(); n],

@@ -4,8 +4,8 @@ use nalgebra::{
     Isometry3, IsometryMatrix3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3,
 };
 
-use crate::data::Data;
-use crate::lanes::{in_lanes, Block, InLanes, Lanes};
+use crate::data::{Data, IDENTITY_FRAME};
+use crate::lanes::{in_lanes, InLanes, Lanes};
 use crate::model::{FrameId, JointKind, Model};
 
 /// Why a kinematic query was refused.
@@ -137,7 +137,7 @@ impl InLanes for Placements<'_> {
         for &i in placed {
             let (link, local) = (&model.links[i], &model.local[i]);
             // The parent's rotation and origin, then the joint origin's.
-            let parent = link.parent.map_or(&ROOT, |p| &data.frames[p]);
+            let parent = link.parent.map_or(&IDENTITY_FRAME, |p| &data.frames[p]);
             let pr = [0, 1, 2].map(|k| L::load(&parent[k]));
             let mut t = times::<L>(&pr, &local.translation).add(L::load(&parent[3]));
             let mut r = match &local.rotation {
@@ -196,14 +196,6 @@ impl InLanes for Placements<'_> {
         }
     }
 }
-
-/// The root's placement: the identity.
-const ROOT: [Block; 4] = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [0.0, 0.0, 1.0, 0.0],
-    [0.0; 4],
-];
 
 /// The matrix of columns `c` times `v`: `(c0 v0 + c1 v1) + c2 v2`, nalgebra's order.
 #[inline(always)]
