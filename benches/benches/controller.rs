@@ -11,6 +11,7 @@ use wbc_core::jacobian::frame_jacobian;
 use wbc_core::kinematics::forward_kinematics;
 use wbc_core::reference::WalkParams;
 use wbc_core::stabilizer::Stabilizer;
+use wbc_core::task::OrientationTask;
 use wbc_core::{Controller, Data, ReferenceRequest};
 
 fn hierarchy(c: &mut Criterion) {
@@ -85,5 +86,36 @@ fn step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, hierarchy, stabilizer, step);
+/// The step when a task is handed out every period (as a Python loop that
+/// sets a target each step does): the stack's bookkeeping of what it reads.
+fn step_with_task_mut(c: &mut Criterion) {
+    let model = hoap3();
+    let mut q = standing(&model);
+    let mut ctrl = Controller::new(model, hoap3_config()).expect("controller");
+    ctrl.step(&q, &forces(0), 0.0).expect("step");
+    ctrl.set_reference(ReferenceRequest::Walk {
+        params: WalkParams::default(),
+        from_stance: true,
+    })
+    .expect("walk");
+    let body = ctrl
+        .stack()
+        .handle::<OrientationTask>("body_orientation")
+        .expect("body orientation task");
+    let mut k = 1u64;
+    c.bench_function("controller step, a task handed out every period", |b| {
+        b.iter(|| {
+            if let Some(task) = ctrl.task_mut(body) {
+                task.target = black_box(None);
+            }
+            let cmd = ctrl
+                .step(black_box(&q), &forces(k), k as f64 * 1e-3)
+                .expect("step");
+            q.copy_from_slice(cmd);
+            k += 1;
+        })
+    });
+}
+
+criterion_group!(benches, hierarchy, stabilizer, step, step_with_task_mut);
 criterion_main!(benches);

@@ -8,14 +8,19 @@ use crate::model::Model;
 use crate::stabilizer::FootFrames;
 use crate::stack::Stack;
 
-/// Which links the step places, marked again whenever the stack changes.
+/// Which links the step places, marked again whenever the frames the stack
+/// reads change.
 #[derive(Debug, Clone)]
 pub(crate) struct PlacedLinks {
     placed: Vec<bool>,
     /// The links marked, in the model's placement order (parents first).
     order: Vec<usize>,
-    /// The stack's revision the marks were made for.
+    /// The stack's revision the marks were last checked for.
     marked_for: Option<u64>,
+    /// The frames the stack read then, in its order (`None`: any frame), so
+    /// a task handed out by `task_mut` every period, its frames unchanged,
+    /// costs one comparison rather than the marks.
+    read: Option<Vec<usize>>,
 }
 
 impl PlacedLinks {
@@ -24,22 +29,49 @@ impl PlacedLinks {
             placed: vec![true; model.links.len()],
             order: Vec::with_capacity(model.links.len()),
             marked_for: None,
+            read: None,
         }
     }
 
     /// The links to place for `stack` as it is now, parents first (no
-    /// allocation: the marks and the list are rewritten in place, and only
-    /// after the stack changed).
+    /// allocation while the frames the stack reads stay as they were: the
+    /// marks and the list are rewritten in place, and only after they
+    /// changed).
     pub(crate) fn update(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) -> &[usize] {
         if self.marked_for != Some(stack.revision()) {
-            self.mark(model, feet, stack);
-            let placed = &self.placed;
-            self.order.clear();
-            let marked = model.placement_order.iter().filter(|&&i| placed[i]);
-            self.order.extend(marked);
+            if !self.reads_the_same(stack) {
+                self.mark(model, feet, stack);
+                let placed = &self.placed;
+                self.order.clear();
+                let marked = model.placement_order.iter().filter(|&&i| placed[i]);
+                self.order.extend(marked);
+            }
             self.marked_for = Some(stack.revision());
         }
         &self.order
+    }
+
+    /// Whether `stack` reads the frames the marks were made for, in the same
+    /// order; if not, they are kept for the next comparison.
+    fn reads_the_same(&mut self, stack: &Stack) -> bool {
+        let mut i = 0;
+        let mut same = true;
+        let known = stack.frames_read(|f| {
+            same &= self.read.as_ref().and_then(|r| r.get(i)) == Some(&f.0);
+            i += 1;
+        });
+        match (&self.read, known) {
+            (Some(r), true) if same && i == r.len() => return true,
+            (None, false) if self.marked_for.is_some() => return true,
+            _ => {}
+        }
+        self.read = known.then(|| {
+            let mut frames = self.read.take().unwrap_or_default();
+            frames.clear();
+            stack.frames_read(|f| frames.push(f.0));
+            frames
+        });
+        false
     }
 
     fn mark(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) {
@@ -174,6 +206,34 @@ mod tests {
         c.task_mut(h).expect("task").frame = eye;
         let out = left_out(&mut c);
         assert!(!out.iter().any(|n| n == "LEYE"), "{out:?}");
+    }
+
+    #[test]
+    fn a_task_handed_out_unchanged_keeps_the_marks_and_a_change_back_is_seen() {
+        let mut c = hoap3();
+        let tip = c.model.frame("R_HAND_TIP").expect("frame");
+        let eye = c.model.frame("LEYE").expect("frame");
+        let h = c
+            .insert_task(3, "hand", hand_task(&c, tip), 0.01)
+            .expect("inserted");
+        let with_tip = left_out(&mut c);
+        for _ in 0..3 {
+            c.task_mut(h).expect("task");
+            assert_eq!(left_out(&mut c), with_tip);
+        }
+        c.task_mut(h).expect("task").frame = eye;
+        let with_eye = left_out(&mut c);
+        assert!(with_eye.iter().any(|n| n == "R_HAND_TIP"), "{with_eye:?}");
+        assert!(!with_eye.iter().any(|n| n == "LEYE"), "{with_eye:?}");
+        c.task_mut(h).expect("task").frame = tip;
+        assert_eq!(left_out(&mut c), with_tip);
+        // A task that may read any frame, handed out again: still every frame.
+        let any = c.insert_task(3, "any", AnyFrame, 0.01).expect("inserted");
+        assert_eq!(left_out(&mut c), Vec::<String>::new());
+        c.task_mut(any).expect("task");
+        assert_eq!(left_out(&mut c), Vec::<String>::new());
+        assert!(c.stack_mut().remove(any.id()));
+        assert_eq!(left_out(&mut c), with_tip);
     }
 
     /// Records the placement of its frame that the step hands it.
