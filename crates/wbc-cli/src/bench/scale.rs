@@ -123,7 +123,16 @@ struct FramesEntry {
     /// The force sensors' frames; the feet's when absent.
     left_sensors: Option<String>,
     right_sensors: Option<String>,
+    /// The generic configuration's body frame: `body` turned by these
+    /// angles (roll, pitch, yaw about the fixed axes, rad), a frame of its
+    /// own (`[[frames.extra]]`), for a robot whose body frame faces another
+    /// way than its soles (the walk holds the body as the soles); the
+    /// kinematics time `body` itself.
+    body_rpy: Option<[f64; 3]>,
 }
+
+/// The name of the generic configuration's turned body frame (`body_rpy`).
+const TURNED_BODY: &str = "generic_body";
 
 /// Which configuration the step ran with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -347,15 +356,31 @@ fn generic_config(
         "[[{x}, {}], [{x}, {y}], [{}, {}], [{}, {y}]]",
         -y, -x, -y, -x
     );
+    let body = match frames.body_rpy {
+        Some(_) => TURNED_BODY,
+        None => &frames.body,
+    };
     let mut text = format!(
         "[frames]\nright_foot = {}\nleft_foot = {}\nright_sensors = {}\nleft_sensors = {}\n\
-         body = {}\n\n[feet]\nsole_length = {length}\nsole_width = {width}\n\
-         right_fsr = {fsr}\nleft_fsr = {fsr}\n\n[joints.comfort]\n",
+         body = {}\n\n",
         quoted(&frames.right_foot),
         quoted(&frames.left_foot),
         quoted(frames.right_sensors.as_ref().unwrap_or(&frames.right_foot)),
         quoted(frames.left_sensors.as_ref().unwrap_or(&frames.left_foot)),
-        quoted(&frames.body),
+        quoted(body),
+    );
+    if let Some([r, p, y]) = frames.body_rpy {
+        let _ = writeln!(
+            text,
+            "[[frames.extra]]\nname = {}\nparent = {}\nrpy = [{r:?}, {p:?}, {y:?}]\n",
+            quoted(TURNED_BODY),
+            quoted(&frames.body),
+        );
+    }
+    let _ = write!(
+        text,
+        "[feet]\nsole_length = {length}\nsole_width = {width}\n\
+         right_fsr = {fsr}\nleft_fsr = {fsr}\n\n[joints.comfort]\n"
     );
     for (joint, v) in comfort {
         let _ = writeln!(text, "{} = {v}", quoted(joint));
@@ -813,6 +838,7 @@ mod tests {
             body: "base".into(),
             left_sensors: None,
             right_sensors: Some("r_ft".into()),
+            body_rpy: None,
         };
         let comfort = BTreeMap::from([("knee".to_string(), 0.5)]);
         let cfg = generic_config(&frames, [0.2, 0.1], &comfort).unwrap();
@@ -827,5 +853,31 @@ mod tests {
         assert!(near(cfg.feet.right_fsr[3], [-0.09, 0.04]));
         assert_eq!(cfg.joints.comfort.get("knee"), Some(&0.5));
         assert!(cfg.stabilizer.enabled);
+        assert_eq!(cfg.frames.body, "base");
+        assert!(cfg.frames.extra.is_empty());
+    }
+
+    #[test]
+    fn a_turned_body_is_a_frame_of_the_generic_config() {
+        let frames = FramesEntry {
+            left_foot: "l_sole".into(),
+            right_foot: "r_sole".into(),
+            body: "root\"link".into(),
+            left_sensors: None,
+            right_sensors: None,
+            body_rpy: Some([0.0, 0.1, std::f64::consts::PI]),
+        };
+        let cfg = generic_config(&frames, [0.12, 0.06], &BTreeMap::new()).unwrap();
+        assert_eq!(cfg.frames.body, TURNED_BODY);
+        let [extra] = cfg.frames.extra.as_slice() else {
+            panic!("one extra frame: {:?}", cfg.frames.extra);
+        };
+        assert_eq!(
+            (extra.name.as_str(), extra.parent.as_str()),
+            (TURNED_BODY, "root\"link")
+        );
+        assert_eq!(extra.rpy, [0.0, 0.1, std::f64::consts::PI]);
+        assert_eq!(extra.xyz, [0.0; 3]);
+        assert_eq!(cfg.feet.sole_length, 0.12);
     }
 }
