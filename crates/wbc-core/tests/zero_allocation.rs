@@ -243,6 +243,34 @@ fn a_100_joint_humanoid_walks_without_allocating() {
     assert!(moved > 0.01, "{moved}");
 }
 
+/// The very first step too, and the first after a stack change: what the
+/// step keeps of the stack (the links it places, the frames they were
+/// marked for) is sized when the controller is made.
+#[test]
+fn the_first_steps_allocate_nothing() {
+    use wbc_core::task::{FrameTask, FrameTaskKind};
+    let (model, cfg) = common::hoap3();
+    let q = common::rest(&model);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    let first = count(|| {
+        ctrl.step(&q, &[10.0; 8], 0.0).unwrap();
+    });
+    assert_eq!(first, 0, "{first} allocations in the first step");
+    let frame = FrameTask::new(
+        model.frame("R_HAND").unwrap(),
+        FrameTaskKind::Position,
+        nalgebra::Isometry3::identity(),
+        model.nq(),
+    );
+    let h = ctrl.insert_task(3, "hand", frame, 0.05).unwrap();
+    let n = count(|| {
+        ctrl.step(&q, &[10.0; 8], 1e-3).unwrap();
+        ctrl.task_mut(h).unwrap().frame = model.frame("L_HAND").unwrap();
+        ctrl.step(&q, &[10.0; 8], 2e-3).unwrap();
+    });
+    assert_eq!(n, 0, "{n} allocations after the stack changed");
+}
+
 #[test]
 fn a_controller_with_inserted_tasks_allocates_nothing() {
     use wbc_core::task::{FrameTask, FrameTaskKind, PostureTask};

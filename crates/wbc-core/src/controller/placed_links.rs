@@ -17,10 +17,12 @@ pub(crate) struct PlacedLinks {
     order: Vec<usize>,
     /// The stack's revision the marks were last checked for.
     marked_for: Option<u64>,
-    /// The frames the stack read then, in its order (`None`: any frame), so
-    /// a task handed out by `task_mut` every period, its frames unchanged,
-    /// costs one comparison rather than the marks.
-    read: Option<Vec<usize>>,
+    /// The frames the stack read then, in its order, and whether it said
+    /// (false: it may read any frame), so that a task handed out by
+    /// `task_mut` every period, its frames unchanged, costs one comparison
+    /// rather than the marks.
+    read: Vec<usize>,
+    known: bool,
 }
 
 impl PlacedLinks {
@@ -29,7 +31,10 @@ impl PlacedLinks {
             placed: vec![true; model.links.len()],
             order: Vec::with_capacity(model.links.len()),
             marked_for: None,
-            read: None,
+            // Room for a frame per link: more only for a stack that reads
+            // frames twice over.
+            read: Vec::with_capacity(model.links.len()),
+            known: false,
         }
     }
 
@@ -57,20 +62,15 @@ impl PlacedLinks {
         let mut i = 0;
         let mut same = true;
         let known = stack.frames_read(|f| {
-            same &= self.read.as_ref().and_then(|r| r.get(i)) == Some(&f.0);
+            same &= self.read.get(i) == Some(&f.0);
             i += 1;
         });
-        match (&self.read, known) {
-            (Some(r), true) if same && i == r.len() => return true,
-            (None, false) if self.marked_for.is_some() => return true,
-            _ => {}
+        if self.marked_for.is_some() && known == self.known && same && i == self.read.len() {
+            return true;
         }
-        self.read = known.then(|| {
-            let mut frames = self.read.take().unwrap_or_default();
-            frames.clear();
-            stack.frames_read(|f| frames.push(f.0));
-            frames
-        });
+        self.read.clear();
+        stack.frames_read(|f| self.read.push(f.0));
+        self.known = known;
         false
     }
 
