@@ -337,6 +337,216 @@ mod tests {
         assert!(err.to_string().contains("another model"));
     }
 
+    /// A small LCG's next value in [-1, 1): the same draws on every machine.
+    fn draw(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+
+    /// Prismatic joints along oblique, non-unit and negative axes, and
+    /// revolute and continuous joints about oblique axes, with and without
+    /// an rpy origin, on two branches; a massless tip at the end of each.
+    const OBLIQUE: &str = r#"<robot name="oblique">
+      <link name="base"><inertial><origin xyz="0.01 -0.02 0.03"/><mass value="3.2"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="a1"><inertial><origin xyz="0.1 0.05 -0.2"/><mass value="1.3"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="a2"><inertial><origin xyz="-0.03 0.07 0.11"/><mass value="0.7"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="a3"><inertial><origin xyz="0.2 -0.1 0.05"/><mass value="0.9"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="a4"><inertial><origin xyz="0 0 -0.3"/><mass value="0.4"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="a_tip"/>
+      <link name="b1"><inertial><origin xyz="0.02 0.3 -0.01"/><mass value="1.1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="b2"><inertial><origin xyz="-0.15 0.01 0.09"/><mass value="0.6"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="b3"><inertial><origin xyz="0.05 0.05 0.05"/><mass value="0.3"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="b_tip"/>
+      <joint name="a1" type="continuous"><parent link="base"/><child link="a1"/>
+        <origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.7 1.1"/><axis xyz="1 2 -0.5"/></joint>
+      <joint name="a2" type="prismatic"><parent link="a1"/><child link="a2"/>
+        <origin xyz="-0.05 0.12 -0.4" rpy="-0.4 0.25 2.0"/><axis xyz="0.3 -1 0.7"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="a3" type="prismatic"><parent link="a2"/><child link="a3"/>
+        <origin xyz="0.2 0.0 0.1"/><axis xyz="0 -2.5 0"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="a4" type="revolute"><parent link="a3"/><child link="a4"/>
+        <origin xyz="0.03 -0.07 -0.25"/><axis xyz="-0.2 0.5 0.9"/>
+        <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+      <joint name="a_tip" type="fixed"><parent link="a4"/><child link="a_tip"/>
+        <origin xyz="0.01 0.02 -0.05" rpy="1.2 0.1 -0.6"/></joint>
+      <joint name="b1" type="prismatic"><parent link="base"/><child link="b1"/>
+        <origin xyz="0 0.25 0" rpy="0.9 0.4 -1.3"/><axis xyz="-1 1 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="b2" type="revolute"><parent link="b1"/><child link="b2"/>
+        <origin xyz="0.1 0.1 -0.1" rpy="-1.5 0.0 0.35"/><axis xyz="0.6 0 0.8"/>
+        <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+      <joint name="b3" type="prismatic"><parent link="b2"/><child link="b3"/>
+        <origin xyz="-0.02 0.3 0.04" rpy="0.05 -0.3 0.0"/><axis xyz="0.001 0.002 -3"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="b_tip" type="fixed"><parent link="b3"/><child link="b_tip"/>
+        <origin xyz="0.07 0 0"/></joint>
+    </robot>"#;
+
+    /// A tree of `joints` joints (each link hung from an earlier one, drawn),
+    /// their kinds in turn prismatic, revolute, continuous, prismatic, fixed,
+    /// on oblique axes drawn (some prismatic ones on a coordinate axis, scaled
+    /// and signed), their origins turned by an rpy drawn (every fourth not).
+    fn oblique_tree(joints: usize, seed: u64) -> String {
+        let mut s = seed;
+        let mut urdf = String::from(r#"<robot name="oblique_tree">"#);
+        let inertia = r#"<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>"#;
+        for k in 0..=joints {
+            let mass = if k % 5 == 3 {
+                0.0
+            } else {
+                0.2 + draw(&mut s).abs()
+            };
+            let c = [0; 3].map(|_| 0.2 * draw(&mut s));
+            urdf += &format!(
+                r#"<link name="l{k}"><inertial><origin xyz="{} {} {}"/><mass value="{mass}"/>{inertia}</inertial></link>"#,
+                c[0], c[1], c[2]
+            );
+        }
+        for k in 1..=joints {
+            let parent = (draw(&mut s).abs() * k as f64) as usize;
+            let kind = ["prismatic", "revolute", "continuous", "prismatic", "fixed"][k % 5];
+            let xyz = [0; 3].map(|_| 0.3 * draw(&mut s));
+            let rpy = [0; 3].map(|_| if k % 4 == 0 { 0.0 } else { 3.0 * draw(&mut s) });
+            let axis = if kind == "prismatic" && k % 3 == 0 {
+                let mut a = [0.0; 3];
+                a[k / 3 % 3] = 4.0 * draw(&mut s);
+                a
+            } else {
+                [0; 3].map(|_| 2.0 * draw(&mut s))
+            };
+            urdf += &format!(
+                r#"<joint name="j{k}" type="{kind}"><parent link="l{parent}"/><child link="l{k}"/>
+                   <origin xyz="{} {} {}" rpy="{} {} {}"/><axis xyz="{} {} {}"/>
+                   <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
+                xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2], axis[0], axis[1], axis[2]
+            );
+        }
+        urdf + "</robot>"
+    }
+
+    /// Every link's placement as plain nalgebra composes it, in link order
+    /// (parents first): the parent's placement, times the joint origin,
+    /// times the joint's motion (a turn about the axis, a translation along
+    /// it by `axis * q`, which the parent-and-origin rotation then turns).
+    fn reference_placements(model: &Model, q: &[f64]) -> Vec<IsometryMatrix3<f64>> {
+        let mut world: Vec<IsometryMatrix3<f64>> = Vec::with_capacity(model.links().len());
+        for link in model.links() {
+            let parent = link
+                .parent
+                .map_or(IsometryMatrix3::identity(), |p| world[p]);
+            let origin = IsometryMatrix3::from_parts(
+                link.placement.translation,
+                link.placement.rotation.to_rotation_matrix(),
+            );
+            let at_origin = parent * origin;
+            world.push(match (link.kind, link.q_index) {
+                (JointKind::Revolute, Some(j)) => {
+                    at_origin * Rotation3::from_axis_angle(&link.axis, q[j])
+                }
+                (JointKind::Prismatic, Some(j)) => {
+                    at_origin * Translation3::from(link.axis.into_inner() * q[j])
+                }
+                _ => at_origin,
+            });
+        }
+        world
+    }
+
+    /// The bits of a placement: its rotation's nine entries, then its origin.
+    fn placement_bits(p: &IsometryMatrix3<f64>) -> Vec<u64> {
+        let rotation = p.rotation.matrix().iter();
+        rotation
+            .chain(p.translation.vector.iter())
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
+    /// The forward kinematics on prismatic joints (any axis) and on
+    /// revolute joints about oblique axes gives plain nalgebra's products
+    /// bit for bit, through the public entry and in the portable lanes
+    /// alike, over many configurations (up to the largest accepted), and
+    /// the CoM the mass-weighted mean of the links' CoMs. A turn about a
+    /// coordinate axis is left out: it is Pinocchio's two-column update, not
+    /// nalgebra's product, so a link beyond one would not compare.
+    #[test]
+    fn prismatic_and_oblique_joints_are_nalgebras_products_bit_for_bit() {
+        let mut models = vec![Model::from_urdf_str(OBLIQUE).expect("the oblique model loads")];
+        for seed in [3, 11, 29] {
+            let urdf = oblique_tree(30, seed);
+            models.push(Model::from_urdf_str(&urdf).expect("the oblique tree loads"));
+        }
+        let mut seed = 17u64;
+        for model in &models {
+            let links = model.links();
+            for (link, local) in links.iter().zip(&model.local) {
+                let principal = link.kind == JointKind::Revolute && local.principal.is_some();
+                assert!(
+                    !principal,
+                    "{}: '{}' turns about a coordinate axis",
+                    model.name, link.name
+                );
+            }
+            let kinds = [JointKind::Prismatic, JointKind::Revolute, JointKind::Fixed];
+            for kind in kinds {
+                assert!(
+                    links.iter().any(|l| l.kind == kind),
+                    "{}: no {kind:?}",
+                    model.name
+                );
+            }
+            let mut data = Data::new(model);
+            for round in 0..400 {
+                let scale = [0.1, 1.0, 4.0, 1e3, crate::controller::MAX_ABS_Q][round % 5];
+                let q: Vec<f64> = (0..model.nq()).map(|_| draw(&mut seed) * scale).collect();
+                forward_kinematics(model, &mut data, &q).expect("a finite configuration");
+                let portable = pass(model, &q, true);
+                let want = reference_placements(model, &q);
+                for (i, link) in links.iter().enumerate() {
+                    let bits = placement_bits(&want[i]);
+                    let at = || format!("{} link '{}', q = {q:?}", model.name, link.name);
+                    assert_eq!(placement_bits(&data.placements()[i]), bits, "{}", at());
+                    assert_eq!(placement_bits(&portable.placements[i]), bits, "{}", at());
+                    // The world axis of an oblique joint is its rotation times the axis.
+                    if link.q_index.is_some() && model.local[i].principal.is_none() {
+                        let axis = want[i].rotation * link.axis.into_inner();
+                        let axis_bits = |a: &Vector3<f64>| a.map(f64::to_bits);
+                        assert_eq!(axis_bits(&data.axes[i]), axis_bits(&axis), "{}", at());
+                    }
+                }
+                // The CoM, not to the bit by design: the terms (mass times
+                // world CoM) are the same bits, the placements being so, but
+                // the pass sums them up the tree, leaves first, and this in
+                // link order. Each of the four sums (of the terms, of the
+                // masses) is within (n - 1) eps of its terms' magnitudes, and
+                // the two divisions within eps: 4n eps of the mean magnitude.
+                let (mut sum, mut magnitude, mut mass) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+                for (link, placement) in links.iter().zip(&want) {
+                    let term = (placement * nalgebra::Point3::from(link.com)).coords * link.mass;
+                    sum += term;
+                    magnitude += term.abs();
+                    mass += link.mass;
+                }
+                let com = sum / mass;
+                let n = links.len() as f64;
+                let bound = magnitude / mass * 4.0 * n * f64::EPSILON;
+                let got = crate::com::com(&data, None);
+                for k in 0..3 {
+                    assert!(
+                        (got[k] - com[k]).abs() <= bound[k],
+                        "{}: CoM[{k}] {} against {}, bound {}",
+                        model.name,
+                        got[k],
+                        com[k],
+                        bound[k]
+                    );
+                }
+            }
+        }
+    }
+
     /// The placements, axes and CoMs of one pass, in the portable lanes or
     /// in the CPU's.
     fn pass(model: &Model, q: &[f64], portable: bool) -> Data {
