@@ -12,6 +12,8 @@ impl Model {
     ///
     /// The model's mass, joints and existing frames are unchanged; the new
     /// frame comes after every other, so parents still precede children.
+    /// A parent the model lacks, or a placement with a non-finite entry, is
+    /// refused here, so that no workspace or placement meets one later.
     pub fn add_frame(
         &mut self,
         name: &str,
@@ -20,6 +22,20 @@ impl Model {
     ) -> Result<FrameId, String> {
         if self.by_name.contains_key(name) {
             return Err(format!("the model already has a frame '{name}'"));
+        }
+        if parent.0 >= self.links.len() {
+            return Err(format!(
+                "frame '{name}': parent {} is not one of the model's {} frames",
+                parent.0,
+                self.links.len()
+            ));
+        }
+        let entries = placement.translation.vector.iter();
+        if !entries
+            .chain(placement.rotation.coords.iter())
+            .all(|v| v.is_finite())
+        {
+            return Err(format!("frame '{name}': its placement is not finite"));
         }
         let index = self.links.len();
         self.links.push(Link {
@@ -50,6 +66,14 @@ impl Model {
     /// any other name clash, or an unknown parent, is refused naming the entry.
     pub fn with_extra_frames(mut self, frames: &[ExtraFrame]) -> Result<Model, ConfigError> {
         for (i, f) in frames.iter().enumerate() {
+            // As the configuration's own check words it, for frames handed
+            // over without one.
+            if f.xyz.iter().chain(&f.rpy).any(|x| !x.is_finite()) {
+                return Err(ConfigError::Invalid {
+                    field: format!("frames.extra[{i}]"),
+                    reason: "xyz and rpy must be finite".into(),
+                });
+            }
             let parent = self
                 .frame(&f.parent)
                 .map_err(|e| ConfigError::UnknownFrame {
@@ -148,6 +172,72 @@ mod tests {
         // Declaring the same frames again changes nothing.
         let again = model.clone().with_extra_frames(&frames)?;
         assert_eq!(again.nframes(), model.nframes());
+        Ok(())
+    }
+
+    /// A parent the model lacks and a placement with a NaN or an infinity
+    /// are refused, naming the frame, and leave the model as it was; the
+    /// last frame, or one just added, is a parent like any other.
+    #[test]
+    fn a_frame_on_no_parent_or_at_no_placement_is_refused() -> Result<(), Box<dyn std::error::Error>>
+    {
+        let mut model = Model::from_urdf_str(URDF)?;
+        let n = model.nframes();
+        for parent in [n, n + 1, 999, usize::MAX] {
+            let e = model.add_frame("sole", FrameId(parent), Isometry3::identity());
+            let e = e.err().unwrap_or_default();
+            let named = e.contains("'sole'") && e.contains(&format!("parent {parent} "));
+            assert!(named && e.contains(&format!("{n} frames")), "{e}");
+        }
+        let nan = Isometry3::translation(0.0, f64::NAN, 0.0);
+        let far = Isometry3::translation(f64::INFINITY, 0.0, 0.0);
+        let turned = Isometry3::rotation(Vector3::new(0.0, f64::NAN, 0.0));
+        let mut unnormalised = Isometry3::identity();
+        unnormalised.rotation = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(
+            f64::NEG_INFINITY,
+            0.0,
+            0.0,
+            0.0,
+        ));
+        for placement in [nan, far, turned, unnormalised] {
+            let e = model.add_frame("sole", FrameId(1), placement);
+            let e = e.err().unwrap_or_default();
+            assert!(e.contains("'sole'") && e.contains("not finite"), "{e}");
+        }
+        assert_eq!(model.nframes(), n);
+        assert!(model.frame("sole").is_err());
+        let sole = model.add_frame(
+            "sole",
+            FrameId(n - 1),
+            Isometry3::translation(0.05, 0.0, 0.0),
+        )?;
+        assert_eq!(sole, FrameId(n));
+        let toe = model.add_frame("toe", sole, Isometry3::translation(0.1, 0.0, 0.0))?;
+        let mut data = Data::new(&model);
+        crate::kinematics::forward_kinematics(&model, &mut data, &[0.0])?;
+        let at = crate::kinematics::frame_position(&data, toe, None);
+        assert!((at - Vector3::new(0.15, 0.0, -0.3)).norm() < 1e-15, "{at}");
+        Ok(())
+    }
+
+    /// Declared frames whose xyz or rpy is not finite, handed over without
+    /// the configuration's check, are refused naming the entry.
+    #[test]
+    fn a_declared_frame_at_no_placement_is_refused() -> Result<(), Box<dyn std::error::Error>> {
+        let model = Model::from_urdf_str(URDF)?;
+        for (xyz, rpy) in [
+            ([0.0, f64::NAN, 0.0], [0.0; 3]),
+            ([0.0; 3], [0.0, 0.0, f64::INFINITY]),
+        ] {
+            let good = frame("sole", "foot", [0.0; 3], [0.0; 3]);
+            let bad = frame("toe", "sole", xyz, rpy);
+            let e = model.clone().with_extra_frames(&[good, bad]).err();
+            assert!(
+                matches!(&e, Some(ConfigError::Invalid { field, reason })
+                    if field == "frames.extra[1]" && reason.contains("finite")),
+                "{e:?}"
+            );
+        }
         Ok(())
     }
 
