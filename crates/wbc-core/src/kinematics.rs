@@ -10,6 +10,7 @@ use crate::model::{FrameId, JointKind, Model};
 
 /// Why a kinematic query was refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum KinematicsError {
     #[error("q has {got} entries, the model has {expected} joints")]
     ConfigurationLength { expected: usize, got: usize },

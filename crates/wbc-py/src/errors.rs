@@ -145,6 +145,8 @@ pub(crate) fn kinematics_error(e: KinematicsError) -> PyErr {
         KinematicsError::OutputShape { .. } | KinematicsError::WorkspaceOfAnotherModel { .. } => {
             PyRuntimeError::new_err(format!("internal error in wbc bindings: {e}"))
         }
+        // A refusal the core adds later: of the caller's input, as the first two.
+        _ => PyValueError::new_err(e.to_string()),
     }
 }
 
