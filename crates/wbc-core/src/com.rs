@@ -4,10 +4,13 @@ use nalgebra::{Dim, Matrix, StorageMut, Vector3};
 
 use crate::data::Data;
 use crate::jacobian::check_shape;
-use crate::kinematics::{joint_axis, KinematicsError};
+use crate::kinematics::{check_frames, joint_axis, KinematicsError};
 use crate::model::{FrameId, JointKind, Model};
 
 /// Whole-body CoM in `reference` (the root when `None`).
+///
+/// # Panics
+/// As [`crate::kinematics::frame_transform`], for `reference`.
 pub fn com(data: &Data, reference: Option<FrameId>) -> Vector3<f64> {
     match reference {
         Some(r) => {
@@ -53,6 +56,7 @@ fn fill<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
     out: &mut Matrix<f64, R, C, S>,
 ) -> Result<(), KinematicsError> {
     check_shape(out, 3, model.nq())?;
+    check_frames(model, data, reference)?;
     let total = data.subtree_mass[0];
     let inv = if total > 0.0 { 1.0 / total } else { 0.0 };
     // Link by link (each movable one fills the column of its joint), the

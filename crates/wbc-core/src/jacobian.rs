@@ -3,7 +3,7 @@
 use nalgebra::{Dim, Matrix, StorageMut, Vector3};
 
 use crate::data::Data;
-use crate::kinematics::{joint_axis, KinematicsError};
+use crate::kinematics::{check_frames, joint_axis, KinematicsError};
 use crate::model::{FrameId, JointKind, Model};
 
 pub(crate) fn check_shape<R: Dim, C: Dim, S: nalgebra::RawStorage<f64, R, C>>(
@@ -80,6 +80,7 @@ fn fill<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
 ) -> Result<(), KinematicsError> {
     let a = if LINEAR { 3 } else { 0 };
     check_shape(out, a + 3, model.nq())?;
+    check_frames(model, data, std::iter::once(frame).chain(reference))?;
     zero(out);
     let p = data.placements[frame.0].translation.vector;
     add_chain::<LINEAR, R, C, S>(model, data, frame.0, &p, 1.0, out);

@@ -23,6 +23,9 @@ pub enum KinematicsError {
         "the workspace holds {got} links, the model has {expected}: a Data made for another model, or before frames were added"
     )]
     WorkspaceOfAnotherModel { expected: usize, got: usize },
+    /// A frame id the model does not have: one of a larger model's, or made up.
+    #[error("frame {frame} is not one of the model's {frames} frames")]
+    FrameOutOfRange { frame: usize, frames: usize },
     #[error("output has shape {got:?}, expected {expected:?}")]
     OutputShape {
         expected: (usize, usize),
@@ -254,8 +257,41 @@ fn axis_column<L: Lanes>(r: &[L; 3], k: usize, sign: f64) -> L {
     column.mul(L::splat(sign))
 }
 
+/// Refuses a workspace sized for another model (or made before
+/// `Model::add_frame`) and a frame `model` lacks: an error where reading
+/// them would panic out of bounds.
+///
+/// The queries returning a `Result` check with it; the plain ones
+/// ([`frame_transform`], [`frame_placement`], [`frame_position`],
+/// [`crate::com::com`]) are given no model to check against, so their
+/// callers do.
+pub fn check_frames(
+    model: &Model,
+    data: &Data,
+    frames: impl IntoIterator<Item = FrameId>,
+) -> Result<(), KinematicsError> {
+    let links = model.links.len();
+    if data.placements.len() != links {
+        return Err(KinematicsError::WorkspaceOfAnotherModel {
+            expected: links,
+            got: data.placements.len(),
+        });
+    }
+    match frames.into_iter().find(|f| f.0 >= links) {
+        Some(f) => Err(KinematicsError::FrameOutOfRange {
+            frame: f.0,
+            frames: links,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Placement of `frame` in `reference` (the root when `None`), its rotation
 /// as a matrix: the form the kinematics compute, with no conversion.
+///
+/// # Panics
+/// For a frame beyond `data`'s links (one added to the model after `data`
+/// was made, or another model's): [`check_frames`] refuses it beforehand.
 #[inline]
 pub fn frame_transform(
     data: &Data,
@@ -271,6 +307,9 @@ pub fn frame_transform(
 
 /// Placement of `frame` in `reference` (the root when `None`), its rotation
 /// as a unit quaternion ([`frame_transform`] converted).
+///
+/// # Panics
+/// As [`frame_transform`].
 #[inline]
 pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Isometry3<f64> {
     let rel = frame_transform(data, frame, reference);
@@ -282,6 +321,9 @@ pub fn frame_placement(data: &Data, frame: FrameId, reference: Option<FrameId>) 
 
 /// Origin of `frame` in `reference` (the root when `None`): the translation
 /// of [`frame_placement`], the same figures, without composing the rotations.
+///
+/// # Panics
+/// As [`frame_transform`].
 pub fn frame_position(data: &Data, frame: FrameId, reference: Option<FrameId>) -> Vector3<f64> {
     let of = data.placements[frame.0].translation.vector;
     match reference {

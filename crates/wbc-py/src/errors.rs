@@ -140,9 +140,11 @@ pub(crate) fn kinematics_error(e: KinematicsError) -> PyErr {
         KinematicsError::ConfigurationLength { .. } | KinematicsError::NonFinite { .. } => {
             PyValueError::new_err(e.to_string())
         }
-        // The bindings size every output and workspace themselves: reaching
-        // this is a bug of theirs.
-        KinematicsError::OutputShape { .. } | KinematicsError::WorkspaceOfAnotherModel { .. } => {
+        // The bindings size every output and workspace, and take every frame
+        // from the model by name, themselves: reaching this is a bug of theirs.
+        KinematicsError::OutputShape { .. }
+        | KinematicsError::WorkspaceOfAnotherModel { .. }
+        | KinematicsError::FrameOutOfRange { .. } => {
             PyRuntimeError::new_err(format!("internal error in wbc bindings: {e}"))
         }
         // A refusal the core adds later: of the caller's input, as the first two.

@@ -9,7 +9,7 @@ use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use wbc_core::com::{com, com_jacobian};
 use wbc_core::jacobian::frame_jacobian;
-use wbc_core::kinematics::{forward_kinematics, frame_placement};
+use wbc_core::kinematics::{check_frames, forward_kinematics, frame_placement};
 use wbc_core::{Data, FrameId, KinematicsError, Model};
 
 use crate::config::PyControllerConfig;
@@ -165,7 +165,8 @@ impl PyModel {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let f = self.frame_id(frame)?;
         let r = self.reference_id(reference)?;
-        let m: Matrix4<f64> = self.compute(py, q, |_, data| {
+        let m: Matrix4<f64> = self.compute(py, q, |model, data| {
+            check_frames(model, data, std::iter::once(f).chain(r))?;
             Ok(frame_placement(data, f, r).to_homogeneous())
         })?;
         Ok(matrix(py, &m))
@@ -201,7 +202,10 @@ impl PyModel {
         reference: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let r = self.reference_id(reference)?;
-        let c: Vector3<f64> = self.compute(py, q, |_, data| Ok(com(data, r)))?;
+        let c: Vector3<f64> = self.compute(py, q, |model, data| {
+            check_frames(model, data, r)?;
+            Ok(com(data, r))
+        })?;
         Ok(vector(py, c.as_slice()))
     }
 
