@@ -34,7 +34,6 @@ pub struct Data {
     pub(crate) subtree_mc: Vec<Vector3<f64>>,
     /// Whole-body CoM in the root frame.
     pub(crate) com: Vector3<f64>,
-    pub(crate) valid: bool,
 }
 
 impl Data {
@@ -60,7 +59,6 @@ impl Data {
             subtree_mass,
             subtree_mc: vec![Vector3::zeros(); n],
             com: Vector3::zeros(),
-            valid: false,
         }
     }
 

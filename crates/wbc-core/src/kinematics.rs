@@ -67,14 +67,12 @@ fn kinematics_pass(
     placed: &[usize],
 ) -> Result<(), KinematicsError> {
     if q.len() != model.nq() {
-        data.valid = false;
         return Err(KinematicsError::ConfigurationLength {
             expected: model.nq(),
             got: q.len(),
         });
     }
     if data.frames.len() != model.links.len() {
-        data.valid = false;
         return Err(KinematicsError::WorkspaceOfAnotherModel {
             expected: model.links.len(),
             got: data.frames.len(),
@@ -84,7 +82,6 @@ fn kinematics_pass(
     // for only when there is one.
     if !q.iter().fold(true, |ok, x| ok & x.is_finite()) {
         if let Some(index) = q.iter().position(|x| !x.is_finite()) {
-            data.valid = false;
             return Err(KinematicsError::NonFinite {
                 index,
                 joint: model.joint_names[index].clone(),
@@ -108,7 +105,6 @@ fn kinematics_pass(
     } else {
         Vector3::zeros()
     };
-    data.valid = true;
     Ok(())
 }
 
@@ -376,7 +372,10 @@ mod tests {
                 got: small.links.len(),
             }
         );
-        assert!(!data.valid);
+        assert!(data
+            .placements()
+            .iter()
+            .all(|p| *p == IsometryMatrix3::identity()));
         assert!(err.to_string().contains("another model"));
     }
 
