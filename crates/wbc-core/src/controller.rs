@@ -146,7 +146,7 @@ impl Controller {
         // of the links the step reads.
         let placed = self
             .placed
-            .update(&self.model, self.contact.frames(), &self.stack);
+            .update(&self.model, self.contact.frames(), &self.stack)?;
         let _ = forward_kinematics_of(&self.model, &mut self.data, measured, placed);
         // The reference this period, and the ones before and after.
         let from_reference = cfg.stabilizer.desired_zmp == DesiredZmp::Reference;

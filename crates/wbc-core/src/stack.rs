@@ -130,6 +130,8 @@ pub struct Stack {
     revision: u64,
     /// A joint-space task's error before it is added to its level's.
     scratch: Vec<f64>,
+    /// The model's frame count: a task reading a frame beyond it is refused.
+    frames: usize,
     feedforward: [f64; MAX_TASK_DIM],
 }
 
@@ -159,6 +161,7 @@ impl Stack {
             next_id: 0,
             revision: next_revision(),
             scratch: vec![0.0; model.nq()],
+            frames: model.nframes(),
             feedforward: [0.0; MAX_TASK_DIM],
         };
         let mut roles: Vec<Role> = Vec::new();
@@ -379,6 +382,13 @@ impl Stack {
         if !joint_space && !(1..=MAX_TASK_DIM).contains(&task.dim()) {
             return bad(format!("an operational task has 1 to {MAX_TASK_DIM} rows"));
         }
+        if let Some(f) = task
+            .frames()
+            .and_then(|f| f.iter().find(|f| f.0 >= self.frames))
+        {
+            let frames = self.frames;
+            return bad(format!("it reads frame {}, the model has {frames}", f.0));
+        }
         let root_axes = task.jacobian_in_root_axes();
         if !turns_in_threes(root_axes, task.as_ref()) {
             return bad(ROOT_AXES_ROWS.into());
@@ -442,6 +452,15 @@ impl Stack {
     /// Changes whenever the frames the tasks read may have changed.
     pub(crate) fn revision(&self) -> u64 {
         self.revision
+    }
+
+    /// The first task reading a frame the model lacks (one changed through
+    /// `task_mut`, or a stack of another model swapped in), and the frame.
+    pub(crate) fn unknown_frame(&self, frames: usize) -> Option<(&str, usize)> {
+        self.tasks.iter().find_map(|t| {
+            let f = t.task.frames()?.iter().find(|f| f.0 >= frames)?;
+            Some((t.name.as_str(), f.0))
+        })
     }
 
     /// Calls `mark` with every frame a task reads ([`Task::frames`]); false

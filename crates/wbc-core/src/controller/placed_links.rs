@@ -4,6 +4,7 @@
 //! left out of the forward kinematics, as Pinocchio places only the frames it
 //! is asked for.
 
+use crate::controller::StepError;
 use crate::model::Model;
 use crate::stabilizer::FootFrames;
 use crate::stack::Stack;
@@ -42,9 +43,26 @@ impl PlacedLinks {
     /// allocation while the frames the stack reads stay as they were: the
     /// marks and the list are rewritten in place, and only after they
     /// changed).
-    pub(crate) fn update(&mut self, model: &Model, feet: &FootFrames, stack: &Stack) -> &[usize] {
+    ///
+    /// A stack reading a frame the model lacks is refused, here where the
+    /// frames are read again after a change, before a task indexes past the
+    /// placements; it is checked again at the next step.
+    pub(crate) fn update(
+        &mut self,
+        model: &Model,
+        feet: &FootFrames,
+        stack: &Stack,
+    ) -> Result<&[usize], StepError> {
         if self.marked_for != Some(stack.revision()) {
             if !self.reads_the_same(stack) {
+                if let Some((task, frame)) = stack.unknown_frame(model.nframes()) {
+                    self.marked_for = None;
+                    return Err(StepError::UnknownFrame {
+                        task: task.to_string(),
+                        frame,
+                        frames: model.nframes(),
+                    });
+                }
                 self.mark(model, feet, stack);
                 let placed = &self.placed;
                 self.order.clear();
@@ -53,7 +71,7 @@ impl PlacedLinks {
             }
             self.marked_for = Some(stack.revision());
         }
-        &self.order
+        Ok(&self.order)
     }
 
     /// Whether `stack` reads the frames the marks were made for, in the same
@@ -123,6 +141,7 @@ mod tests {
         let order = c
             .placed
             .update(&c.model, c.contact.frames(), &c.stack)
+            .expect("known frames")
             .to_vec();
         // The list is the marks, in the placement order.
         let marked = c.model.placement_order.iter().copied();
@@ -234,6 +253,68 @@ mod tests {
         assert_eq!(left_out(&mut c), Vec::<String>::new());
         assert!(c.stack_mut().remove(any.id()));
         assert_eq!(left_out(&mut c), with_tip);
+    }
+
+    #[test]
+    fn a_frame_the_model_lacks_is_refused_by_name_not_indexed() {
+        let mut c = hoap3();
+        let n = c.model.nframes();
+        let q: Vec<f64> = vec![0.0; c.model.nq()];
+        // Inserted: refused at once, naming the task.
+        let err = c
+            .insert_task(3, "stray", hand_task(&c, FrameId(n)), 0.01)
+            .expect_err("an unknown frame");
+        assert!(err.to_string().contains("stray"), "{err}");
+        assert!(err.to_string().contains(&format!("frame {n}")), "{err}");
+        // Changed through task_mut: the step refuses it, and steps again once
+        // the frame is one of the model's.
+        let tip = c.model.frame("R_HAND_TIP").expect("frame");
+        let h = c
+            .insert_task(3, "hand", hand_task(&c, tip), 0.01)
+            .expect("inserted");
+        c.step(&q, &[20.0; 8], 0.0).expect("step");
+        for k in 1..3 {
+            c.task_mut(h).expect("task").frame = FrameId(n + 7);
+            match c.step(&q, &[20.0; 8], k as f64 * 1e-3) {
+                Err(crate::controller::StepError::UnknownFrame {
+                    task,
+                    frame,
+                    frames,
+                }) => {
+                    assert_eq!((task.as_str(), frame, frames), ("hand", n + 7, n));
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        c.task_mut(h).expect("task").frame = tip;
+        c.step(&q, &[20.0; 8], 3e-3).expect("step");
+        assert!(!left_out(&mut c).iter().any(|f| f == "R_HAND_TIP"));
+    }
+
+    #[test]
+    fn a_stack_of_a_larger_model_swapped_in_is_refused() {
+        let big = crate::synthetic::build(crate::synthetic::Family::Humanoid, 100).expect("model");
+        let big = Model::from_urdf_str(&big.urdf).expect("model");
+        let cfg = crate::synthetic::humanoid_config().expect("config");
+        let mut b = Controller::new(big.clone(), cfg).expect("controller");
+        let far = FrameId(big.nframes() - 1);
+        let task = FrameTask::new(
+            far,
+            FrameTaskKind::Position,
+            nalgebra::Isometry3::identity(),
+            big.nq(),
+        );
+        b.insert_task(3, "far", task, 0.01).expect("inserted");
+        let mut a = hoap3();
+        let q = vec![0.0; a.model.nq()];
+        std::mem::swap(a.stack_mut(), b.stack_mut());
+        let err = a
+            .step(&q, &[20.0; 8], 0.0)
+            .expect_err("a frame beyond HOAP-3's");
+        assert!(
+            matches!(err, crate::controller::StepError::UnknownFrame { .. }),
+            "{err}"
+        );
     }
 
     /// Records the placement of its frame that the step hands it.

@@ -36,6 +36,14 @@ pub enum StepError {
     TimeOutOfRange { t: f64 },
     #[error("the solution for q[{index}] ('{joint}') is not finite")]
     NonFiniteSolution { index: usize, joint: String },
+    /// A task of the stack reads a frame the model lacks: set through
+    /// `task_mut`, or the stack of another model swapped in.
+    #[error("task '{task}' reads frame {frame}, the model has {frames} frames")]
+    UnknownFrame {
+        task: String,
+        frame: usize,
+        frames: usize,
+    },
 }
 
 /// Largest |q| a step accepts (rad or m): beyond it, sums of squares overflow.
