@@ -64,9 +64,11 @@ fn stabilizer(c: &mut Criterion) {
     });
 }
 
-fn step(c: &mut Criterion) {
+/// HOAP-3's controller after its first step, walking from its stance, and
+/// the configuration it stands at.
+fn walking() -> (Controller, Vec<f64>) {
     let model = hoap3();
-    let mut q = standing(&model);
+    let q = standing(&model);
     let mut ctrl = Controller::new(model, hoap3_config()).expect("controller");
     ctrl.step(&q, &forces(0), 0.0).expect("step");
     ctrl.set_reference(ReferenceRequest::Walk {
@@ -74,6 +76,11 @@ fn step(c: &mut Criterion) {
         from_stance: true,
     })
     .expect("walk");
+    (ctrl, q)
+}
+
+fn step(c: &mut Criterion) {
+    let (mut ctrl, mut q) = walking();
     let mut k = 1u64;
     c.bench_function("controller step (walk, stabilizer on)", |b| {
         b.iter(|| {
@@ -89,15 +96,7 @@ fn step(c: &mut Criterion) {
 /// The step when a task is handed out every period (as a Python loop that
 /// sets a target each step does): the stack's bookkeeping of what it reads.
 fn step_with_task_mut(c: &mut Criterion) {
-    let model = hoap3();
-    let mut q = standing(&model);
-    let mut ctrl = Controller::new(model, hoap3_config()).expect("controller");
-    ctrl.step(&q, &forces(0), 0.0).expect("step");
-    ctrl.set_reference(ReferenceRequest::Walk {
-        params: WalkParams::default(),
-        from_stance: true,
-    })
-    .expect("walk");
+    let (mut ctrl, mut q) = walking();
     let body = ctrl
         .stack()
         .handle::<OrientationTask>("body_orientation")
