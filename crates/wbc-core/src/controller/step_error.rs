@@ -37,7 +37,8 @@ pub enum StepError {
     #[error("the solution for q[{index}] ('{joint}') is not finite")]
     NonFiniteSolution { index: usize, joint: String },
     /// A task of the stack reads a frame the model lacks: set through
-    /// `task_mut`, or the stack of another model swapped in.
+    /// `task_mut`, or a swapped-in stack reading frames beyond this
+    /// model's (only the frame count is compared).
     #[error("task '{task}' reads frame {frame}, the model has {frames} frames")]
     UnknownFrame {
         task: String,
