@@ -70,6 +70,16 @@ pub struct ExtraFrame {
     pub rpy: [f64; 3],
 }
 
+/// Why a declared frame with a NaN or an infinity is refused.
+pub(crate) const EXTRA_FRAME_NOT_FINITE: &str = "xyz and rpy must be finite";
+
+impl ExtraFrame {
+    /// Whether its origin and angles are all finite numbers.
+    pub(crate) fn is_finite(&self) -> bool {
+        self.xyz.iter().chain(&self.rpy).all(|x| x.is_finite())
+    }
+}
+
 /// Soles and force sensors (docs/design.md, "HOAP-3 data", for HOAP-3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -309,8 +319,8 @@ impl ControllerConfig {
             if !names.insert(f.name.as_str()) {
                 return bad(&format!("{field}.name"), "is declared twice");
             }
-            if f.xyz.iter().chain(&f.rpy).any(|x| !x.is_finite()) {
-                return bad(&field, "xyz and rpy must be finite");
+            if !f.is_finite() {
+                return bad(&field, EXTRA_FRAME_NOT_FINITE);
             }
         }
         for (name, fsr) in [

@@ -66,12 +66,11 @@ impl Model {
     /// any other name clash, or an unknown parent, is refused naming the entry.
     pub fn with_extra_frames(mut self, frames: &[ExtraFrame]) -> Result<Model, ConfigError> {
         for (i, f) in frames.iter().enumerate() {
-            // As the configuration's own check words it, for frames handed
-            // over without one.
-            if f.xyz.iter().chain(&f.rpy).any(|x| !x.is_finite()) {
+            // The configuration's own check, for frames handed over without one.
+            if !f.is_finite() {
                 return Err(ConfigError::Invalid {
                     field: format!("frames.extra[{i}]"),
-                    reason: "xyz and rpy must be finite".into(),
+                    reason: crate::config::EXTRA_FRAME_NOT_FINITE.into(),
                 });
             }
             let parent = self

@@ -141,6 +141,12 @@ fn next_revision() -> u64 {
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
+/// The first frame `task` says it reads that a model of `frames` frames lacks.
+fn unknown_frame_of(task: &dyn Task, frames: usize) -> Option<usize> {
+    let f = task.frames()?.iter().find(|f| f.0 >= frames)?;
+    Some(f.0)
+}
+
 fn gain_ok(gain: f64) -> bool {
     gain.is_finite() && (0.0..=1.0).contains(&gain)
 }
@@ -382,12 +388,9 @@ impl Stack {
         if !joint_space && !(1..=MAX_TASK_DIM).contains(&task.dim()) {
             return bad(format!("an operational task has 1 to {MAX_TASK_DIM} rows"));
         }
-        if let Some(f) = task
-            .frames()
-            .and_then(|f| f.iter().find(|f| f.0 >= self.frames))
-        {
+        if let Some(f) = unknown_frame_of(task.as_ref(), self.frames) {
             let frames = self.frames;
-            return bad(format!("it reads frame {}, the model has {frames}", f.0));
+            return bad(format!("it reads frame {f}, the model has {frames}"));
         }
         let root_axes = task.jacobian_in_root_axes();
         if !turns_in_threes(root_axes, task.as_ref()) {
@@ -457,10 +460,9 @@ impl Stack {
     /// The first task reading a frame the model lacks (one changed through
     /// `task_mut`, or a stack of another model swapped in), and the frame.
     pub(crate) fn unknown_frame(&self, frames: usize) -> Option<(&str, usize)> {
-        self.tasks.iter().find_map(|t| {
-            let f = t.task.frames()?.iter().find(|f| f.0 >= frames)?;
-            Some((t.name.as_str(), f.0))
-        })
+        self.tasks
+            .iter()
+            .find_map(|t| unknown_frame_of(t.task.as_ref(), frames).map(|f| (t.name.as_str(), f)))
     }
 
     /// Calls `mark` with every frame a task reads ([`Task::frames`]); false

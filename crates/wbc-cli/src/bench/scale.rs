@@ -369,12 +369,13 @@ fn generic_config(
         quoted(frames.left_sensors.as_ref().unwrap_or(&frames.left_foot)),
         quoted(body),
     );
-    if let Some([r, p, y]) = frames.body_rpy {
+    if let Some(rpy) = frames.body_rpy {
         let _ = writeln!(
             text,
-            "[[frames.extra]]\nname = {}\nparent = {}\nrpy = [{r:?}, {p:?}, {y:?}]\n",
+            "[[frames.extra]]\nname = {}\nparent = {}\nrpy = {}\n",
             quoted(TURNED_BODY),
             quoted(&frames.body),
+            toml::Value::from(rpy.to_vec()),
         );
     }
     let _ = write!(
