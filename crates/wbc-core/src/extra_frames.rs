@@ -7,6 +7,9 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use crate::config::{ConfigError, ExtraFrame};
 use crate::model::{FrameId, JointKind, Link, Model};
 
+/// How far from 1 a placement's quaternion norm may be (rounding of a unit one).
+const UNIT_TOLERANCE: f64 = 1e-9;
+
 impl Model {
     /// Adds a frame fixed to `parent` (a link or a frame) at `placement` in it.
     ///
@@ -37,6 +40,13 @@ impl Model {
         {
             return Err(format!("frame '{name}': its placement is not finite"));
         }
+        // A rotation, not a scaling: the forward kinematics composes it as one.
+        let norm = placement.rotation.coords.norm();
+        if (norm - 1.0).abs() > UNIT_TOLERANCE {
+            return Err(format!(
+                "frame '{name}': its rotation is not a unit quaternion (norm {norm})"
+            ));
+        }
         let index = self.links.len();
         self.links.push(Link {
             name: name.to_string(),
@@ -55,6 +65,7 @@ impl Model {
         // Placed last: its parent is placed before it, whatever its depth.
         self.placement_order.push(index);
         self.by_name.insert(name.to_string(), index);
+        self.structure = crate::model::structure_of(&self.links);
         Ok(FrameId(index))
     }
 
@@ -199,6 +210,18 @@ mod tests {
             let e = e.err().unwrap_or_default();
             assert!(e.contains("'sole'") && e.contains("not finite"), "{e}");
         }
+        // Finite but not a rotation: a quaternion of norm 2, or 0.
+        for w in [2.0, 0.0, 1.0 + 1e-6] {
+            let mut scaled = Isometry3::identity();
+            scaled.rotation =
+                UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, 0.0, 0.0, 0.0));
+            let e = model.add_frame("sole", FrameId(1), scaled);
+            let e = e.err().unwrap_or_default();
+            assert!(
+                e.contains("'sole'") && e.contains("not a unit quaternion"),
+                "{e}"
+            );
+        }
         assert_eq!(model.nframes(), n);
         assert!(model.frame("sole").is_err());
         let sole = model.add_frame(
@@ -208,6 +231,10 @@ mod tests {
         )?;
         assert_eq!(sole, FrameId(n));
         let toe = model.add_frame("toe", sole, Isometry3::translation(0.1, 0.0, 0.0))?;
+        assert_eq!(model.frame_name(toe), Some("toe"));
+        assert_eq!(model.frame_name(FrameId(n + 2)), None);
+        assert_eq!(model.joint_link(0), Some(FrameId(1)));
+        assert_eq!(model.joint_link(1), None);
         let mut data = Data::new(&model);
         crate::kinematics::forward_kinematics(&model, &mut data, &[0.0])?;
         let at = crate::kinematics::frame_position(&data, toe, None);

@@ -64,6 +64,21 @@ pub struct Model {
     /// different branches and their chains of products overlap; frames
     /// added to the model afterwards come last (`Model::add_frame`).
     pub(crate) placement_order: Vec<usize>,
+    /// A hash of the tree's structure (each link's name, parent, joint kind
+    /// and index in q), updated by `add_frame`: a stack records it, and a
+    /// controller refuses a stack built for another tree.
+    pub(crate) structure: u64,
+}
+
+/// A hash of a tree's structure: each link's name, parent, joint kind and
+/// index in q (`Model::structure`).
+pub(crate) fn structure_of(links: &[Link]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::hash::DefaultHasher::new();
+    for l in links {
+        (&l.name, l.parent, l.q_index, l.kind as u8).hash(&mut h);
+    }
+    h.finish()
 }
 
 /// A link's joint origin in its parent, in the form the forward kinematics uses.
@@ -158,13 +173,14 @@ impl Model {
         crate::names::did_you_mean(name, self.joint_names.iter().map(String::as_str))
     }
 
-    pub fn frame_name(&self, frame: FrameId) -> &str {
-        &self.links[frame.0].name
+    /// The name of a frame; `None` for an id the model lacks.
+    pub fn frame_name(&self, frame: FrameId) -> Option<&str> {
+        self.links.get(frame.0).map(|l| l.name.as_str())
     }
 
-    /// The link moved by joint `j` of q.
-    pub fn joint_link(&self, j: usize) -> usize {
-        self.joint_link[j]
+    /// The link moved by joint `j` of q; `None` past the model's joints.
+    pub fn joint_link(&self, j: usize) -> Option<FrameId> {
+        self.joint_link.get(j).copied().map(FrameId)
     }
 
     /// Assembles a model from links already in topological order; used by the URDF loader.
@@ -194,6 +210,7 @@ impl Model {
         }
         let mut placement_order: Vec<usize> = (0..links.len()).collect();
         placement_order.sort_by_key(|&i| (depth[i], i));
+        let structure = structure_of(&links);
         Model {
             name,
             lower: vec![f64::NEG_INFINITY; joint_names.len()],
@@ -205,6 +222,7 @@ impl Model {
             by_name,
             local: links_local,
             placement_order,
+            structure,
         }
     }
 }

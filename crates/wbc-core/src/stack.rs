@@ -132,6 +132,9 @@ pub struct Stack {
     scratch: Vec<f64>,
     /// The model's frame count: a task reading a frame beyond it is refused.
     frames: usize,
+    /// The structure of the model it was built for (`Model::structure`)
+    /// and its name: a controller refuses another tree's stack.
+    model: (u64, String),
     feedforward: [f64; MAX_TASK_DIM],
 }
 
@@ -168,6 +171,7 @@ impl Stack {
             revision: next_revision(),
             scratch: vec![0.0; model.nq()],
             frames: model.nframes(),
+            model: (model.structure, model.name.clone()),
             feedforward: [0.0; MAX_TASK_DIM],
         };
         let mut roles: Vec<Role> = Vec::new();
@@ -457,8 +461,14 @@ impl Stack {
         self.revision
     }
 
+    /// The name of the model the stack was built for, when `model` is
+    /// another one.
+    pub(crate) fn other_model(&self, model: &Model) -> Option<&str> {
+        (self.model.0 != model.structure).then_some(self.model.1.as_str())
+    }
+
     /// The first task reading a frame the model lacks (one changed through
-    /// `task_mut`, or a stack of another model swapped in), and the frame.
+    /// `task_mut`), and the frame.
     pub(crate) fn unknown_frame(&self, frames: usize) -> Option<(&str, usize)> {
         self.tasks
             .iter()

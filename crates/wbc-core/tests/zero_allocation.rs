@@ -346,3 +346,47 @@ fn the_closed_loop_on_the_reduced_plant_allocates_nothing() {
     assert!((plant.time() - 10.0).abs() < 1e-9);
     assert_eq!(n, 0, "{n} allocations");
 }
+
+/// Reads the frames it lists, as many as they are; asks for no motion.
+#[derive(Debug)]
+struct ManyFrames {
+    frames: Vec<wbc_core::FrameId>,
+}
+
+impl wbc_core::task::Task for ManyFrames {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn frames(&self) -> Option<&[wbc_core::FrameId]> {
+        Some(&self.frames)
+    }
+    fn compute(
+        &mut self,
+        _ctx: &wbc_core::task::TaskContext,
+        error: &mut [f64],
+        jacobian: &mut nalgebra::DMatrixViewMut<f64>,
+    ) {
+        error.fill(0.0);
+        jacobian.fill(0.0);
+    }
+}
+
+#[test]
+fn a_task_reading_more_frames_than_the_model_has_links_allocates_nothing() {
+    let (model, cfg) = common::hoap3();
+    let q = common::rest(&model);
+    let mut ctrl = Controller::new(model.clone(), cfg).unwrap();
+    // Three times the model's frames, each one read thrice over.
+    let hand = model.frame("R_HAND").unwrap();
+    let many = ManyFrames {
+        frames: vec![hand; 3 * model.nframes()],
+    };
+    let h = ctrl.insert_task(3, "many", many, 0.05).unwrap();
+    let n = count(|| {
+        for k in 0..5 {
+            ctrl.step(&q, &[10.0; 8], k as f64 * 1e-3).unwrap();
+            let _ = ctrl.task_mut(h).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 5 steps after the change");
+}

@@ -19,7 +19,8 @@ pub(crate) struct PlacedLinks {
     /// The stack's revision the marks were last checked for.
     marked_for: Option<u64>,
     /// The frames the stack read then, in its order, and whether it said
-    /// (false: it may read any frame), so that a task handed out by
+    /// them all (false: it may read any frame, or read more than `read`
+    /// has room for), so that a task handed out by
     /// `task_mut` every period, its frames unchanged, costs one comparison
     /// rather than the marks.
     read: Vec<usize>,
@@ -54,6 +55,13 @@ impl PlacedLinks {
         stack: &Stack,
     ) -> Result<&[usize], StepError> {
         if self.marked_for != Some(stack.revision()) {
+            if let Some(other) = stack.other_model(model) {
+                self.marked_for = None;
+                return Err(StepError::StackOfAnotherModel {
+                    stack_model: other.to_string(),
+                    model: model.name.clone(),
+                });
+            }
             if !self.reads_the_same(stack) {
                 if let Some((task, frame)) = stack.unknown_frame(model.nframes()) {
                     self.marked_for = None;
@@ -86,9 +94,21 @@ impl PlacedLinks {
         if self.marked_for.is_some() && known == self.known && same && i == self.read.len() {
             return true;
         }
+        // Kept within the room made when the controller was made (no
+        // allocation in a step): a stack reading more frames than that is
+        // compared as a partial record, which never matches, and marked
+        // again at each change.
         self.read.clear();
-        stack.frames_read(|f| self.read.push(f.0));
-        self.known = known;
+        let room = self.read.capacity();
+        let mut complete = true;
+        stack.frames_read(|f| {
+            if self.read.len() < room {
+                self.read.push(f.0);
+            } else {
+                complete = false;
+            }
+        });
+        self.known = known & complete;
         false
     }
 
@@ -310,11 +330,26 @@ mod tests {
         std::mem::swap(a.stack_mut(), b.stack_mut());
         let err = a
             .step(&q, &[20.0; 8], 0.0)
-            .expect_err("a frame beyond HOAP-3's");
+            .expect_err("another model's stack");
         assert!(
-            matches!(err, crate::controller::StepError::UnknownFrame { .. }),
+            matches!(
+                &err,
+                crate::controller::StepError::StackOfAnotherModel { stack_model, model }
+                    if stack_model == &big.name && model == &a.model.name
+            ),
             "{err}"
         );
+        // The smaller HOAP-3's stack in the humanoid's controller: its frames
+        // all exist there, its joints are another tree's. Refused too.
+        let qb = vec![0.0; big.nq()];
+        assert!(matches!(
+            b.step(&qb, &[20.0; 8], 0.0),
+            Err(crate::controller::StepError::StackOfAnotherModel { .. })
+        ));
+        // Each swapped back, both step again.
+        std::mem::swap(a.stack_mut(), b.stack_mut());
+        a.step(&q, &[20.0; 8], 1e-3).expect("HOAP-3 steps");
+        b.step(&qb, &[20.0; 8], 1e-3).expect("the humanoid steps");
     }
 
     /// Records the placement of its frame that the step hands it.

@@ -2,8 +2,10 @@
 
 use crate::model::Model;
 
-/// Why a step was refused; the previous command is held.
+/// Why a step was refused; the previous command is held. New reasons may
+/// be added: a match needs a wildcard arm.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum StepError {
     #[error("q has {got} entries, the model has {expected} joints")]
     ConfigurationLength { expected: usize, got: usize },
@@ -36,15 +38,19 @@ pub enum StepError {
     TimeOutOfRange { t: f64 },
     #[error("the solution for q[{index}] ('{joint}') is not finite")]
     NonFiniteSolution { index: usize, joint: String },
-    /// A task of the stack reads a frame the model lacks: set through
-    /// `task_mut`, or a swapped-in stack reading frames beyond this
-    /// model's (only the frame count is compared).
+    /// A task of the stack reads a frame the model lacks (set through
+    /// `task_mut`).
     #[error("task '{task}' reads frame {frame}, the model has {frames} frames")]
     UnknownFrame {
         task: String,
         frame: usize,
         frames: usize,
     },
+    /// The stack was built for another model than the controller's
+    /// (swapped in through `stack_mut`): its tasks' frames and joints are
+    /// another tree's (links, parents, joints compared).
+    #[error("the stack was built for another model ('{stack_model}') than the controller's ('{model}'): their links or joints differ")]
+    StackOfAnotherModel { stack_model: String, model: String },
 }
 
 /// Largest |q| a step accepts (rad or m): beyond it, sums of squares overflow.

@@ -103,7 +103,7 @@ impl ContactEstimator {
     /// `forces`: the 8 normal forces, left sole channels 0-3, then right 0-3.
     // A stage of its own in the instruction profile (benches/callgrind_step.sh).
     #[inline(never)]
-    pub fn estimate(&self, data: &Data, forces: &[f64]) -> ContactEstimate {
+    pub fn estimate(&self, data: &Data, forces: &[f64; 8]) -> ContactEstimate {
         let f = &self.frames;
         let fl = [forces[0], forces[1], forces[2], forces[3]];
         let fr = [forces[4], forces[5], forces[6], forces[7]];
