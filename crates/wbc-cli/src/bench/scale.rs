@@ -131,8 +131,17 @@ struct FramesEntry {
     body_rpy: Option<[f64; 3]>,
 }
 
-/// The name of the generic configuration's turned body frame (`body_rpy`).
+/// The name of the generic configuration's turned body frame (`body_rpy`),
+/// followed by a number when the model has a frame of that name.
 const TURNED_BODY: &str = "generic_body";
+
+/// The first of `generic_body`, `generic_body_2`, ... that `model` lacks.
+fn turned_body_name(model: &Model) -> String {
+    std::iter::once(TURNED_BODY.to_string())
+        .chain((2..).map(|k| format!("{TURNED_BODY}_{k}")))
+        .find(|n| model.frame(n).is_err())
+        .unwrap_or_else(|| TURNED_BODY.to_string())
+}
 
 /// Which configuration the step ran with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -347,6 +356,7 @@ fn quoted(s: &str) -> String {
 /// force sensor 1 cm inside each corner around the sensor frame's origin, the
 /// posture's joints as comfort, and the defaults for everything else.
 fn generic_config(
+    model: &Model,
     frames: &FramesEntry,
     [length, width]: [f64; 2],
     comfort: &BTreeMap<String, f64>,
@@ -356,8 +366,15 @@ fn generic_config(
         "[[{x}, {}], [{x}, {y}], [{}, {}], [{}, {y}]]",
         -y, -x, -y, -x
     );
+    if let Some(rpy) = frames.body_rpy.filter(|r| !r.iter().all(|v| v.is_finite())) {
+        return Err(wbc_core::ConfigError::Invalid {
+            field: "frames.body_rpy".into(),
+            reason: format!("the angles must be finite, got {rpy:?}"),
+        });
+    }
+    let turned = turned_body_name(model);
     let body = match frames.body_rpy {
-        Some(_) => TURNED_BODY,
+        Some(_) => &turned,
         None => &frames.body,
     };
     let mut text = format!(
@@ -373,7 +390,7 @@ fn generic_config(
         let _ = writeln!(
             text,
             "[[frames.extra]]\nname = {}\nparent = {}\nrpy = {}\n",
-            quoted(TURNED_BODY),
+            quoted(&turned),
             quoted(&frames.body),
             toml::Value::from(rpy.to_vec()),
         );
@@ -534,7 +551,7 @@ fn prepare(args: &ScaleArgs, manifest_file: &Path) -> Result<Vec<Prepared>, CliE
         let step = match (own, &r.frames, r.sole) {
             (Some((cfg, path)), _, _) => Some((cfg, ConfigKind::Own, path)),
             (None, Some(f), Some(sole)) => {
-                let cfg = generic_config(f, sole, &r.posture)
+                let cfg = generic_config(&model, f, sole, &r.posture)
                     .map_err(|e| CliError::bad_input(format!("{robot}: {e}")))?;
                 Some((cfg, ConfigKind::Generic, manifest_file.to_path_buf()))
             }
@@ -842,7 +859,7 @@ mod tests {
             body_rpy: None,
         };
         let comfort = BTreeMap::from([("knee".to_string(), 0.5)]);
-        let cfg = generic_config(&frames, [0.2, 0.1], &comfort).unwrap();
+        let cfg = generic_config(&two_links(), &frames, [0.2, 0.1], &comfort).unwrap();
         assert_eq!(cfg.frames.left_foot, "l\"foot");
         assert_eq!(cfg.frames.left_sensors, "l\"foot");
         assert_eq!(cfg.frames.right_sensors, "r_ft");
@@ -868,7 +885,7 @@ mod tests {
             right_sensors: None,
             body_rpy: Some([0.0, 0.1, std::f64::consts::PI]),
         };
-        let cfg = generic_config(&frames, [0.12, 0.06], &BTreeMap::new()).unwrap();
+        let cfg = generic_config(&two_links(), &frames, [0.12, 0.06], &BTreeMap::new()).unwrap();
         assert_eq!(cfg.frames.body, TURNED_BODY);
         let [extra] = cfg.frames.extra.as_slice() else {
             panic!("one extra frame: {:?}", cfg.frames.extra);
@@ -880,5 +897,56 @@ mod tests {
         assert_eq!(extra.rpy, [0.0, 0.1, std::f64::consts::PI]);
         assert_eq!(extra.xyz, [0.0; 3]);
         assert_eq!(cfg.feet.sole_length, 0.12);
+    }
+
+    /// A two-link model, its second link named `second`.
+    fn model_with(second: &str) -> Model {
+        let urdf = format!(
+            r#"<robot name="r"><link name="base"/><link name="{second}"/>
+            <joint name="j" type="revolute"><parent link="base"/><child link="{second}"/>
+            <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
+        );
+        Model::from_urdf_str(&urdf).expect("model")
+    }
+
+    fn two_links() -> Model {
+        model_with("tip")
+    }
+
+    #[test]
+    fn a_turned_body_takes_a_name_the_model_lacks() {
+        let frames = FramesEntry {
+            left_foot: "base".into(),
+            right_foot: "base".into(),
+            body: "base".into(),
+            left_sensors: None,
+            right_sensors: None,
+            body_rpy: Some([0.0, 0.0, 1.0]),
+        };
+        let model = model_with(TURNED_BODY);
+        let cfg = generic_config(&model, &frames, [0.12, 0.06], &BTreeMap::new()).unwrap();
+        let want = format!("{TURNED_BODY}_2");
+        assert_eq!(cfg.frames.body, want);
+        assert_eq!(cfg.frames.extra[0].name, want);
+        // The configuration's frames are added to the model without a clash.
+        let extended = model.with_extra_frames(&cfg.frames.extra).expect("added");
+        assert!(extended.frame(&want).is_ok());
+    }
+
+    #[test]
+    fn a_body_rpy_not_finite_is_refused_by_its_field() {
+        let frames = FramesEntry {
+            left_foot: "base".into(),
+            right_foot: "base".into(),
+            body: "base".into(),
+            left_sensors: None,
+            right_sensors: None,
+            body_rpy: Some([0.0, f64::NAN, 0.0]),
+        };
+        let err = generic_config(&two_links(), &frames, [0.12, 0.06], &BTreeMap::new())
+            .expect_err("a NaN angle");
+        let text = err.to_string();
+        assert!(text.contains("frames.body_rpy"), "{text}");
+        assert!(text.contains("finite"), "{text}");
     }
 }
