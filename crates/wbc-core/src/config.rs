@@ -297,7 +297,6 @@ impl ControllerConfig {
             })
         };
         let positive = |x: f64| x.is_finite() && x > 0.0;
-        let unit = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
         if !positive(self.dt) {
             return bad("dt", "must be a positive number of seconds");
         }
@@ -337,11 +336,8 @@ impl ControllerConfig {
             ("gains.body_orientation", self.gains.body_orientation),
             ("gains.joint_limits", self.gains.joint_limits),
         ] {
-            if !unit(g) {
-                return bad(
-                    name,
-                    "must be in [0, 1] (share of the error closed per period)",
-                );
+            if !stack::gain_ok(g) {
+                return bad(name, stack::GAIN_RULE);
             }
         }
         stack::validate(&self.stack, &self.gains)?;

@@ -11,7 +11,7 @@ use std::marker::PhantomData;
 
 use nalgebra::{DMatrix, Vector3};
 
-use crate::config::stack::task_name;
+use crate::config::stack::{gain_ok, task_name, weight_ok, GAIN_RULE};
 use crate::config::{ConfigError, ControllerConfig, LevelConfig};
 use crate::model::{FrameId, Model};
 use crate::task::{BuildContext, Targets, Task, TaskContext, TaskRegistry, MAX_TASK_DIM};
@@ -148,10 +148,6 @@ fn next_revision() -> u64 {
 fn unknown_frame_of(task: &dyn Task, frames: usize) -> Option<usize> {
     let f = task.frames()?.iter().find(|f| f.0 >= frames)?;
     Some(f.0)
-}
-
-fn gain_ok(gain: f64) -> bool {
-    gain.is_finite() && (0.0..=1.0).contains(&gain)
 }
 
 impl Stack {
@@ -330,7 +326,7 @@ impl Stack {
         if !gain_ok(gain) {
             return Err(ConfigError::Invalid {
                 field: format!("task '{}'", t.name),
-                reason: "gain must be in [0, 1]".into(),
+                reason: format!("gain {GAIN_RULE}"),
             });
         }
         t.gain = gain;
@@ -374,9 +370,9 @@ impl Stack {
             return bad("a task needs a name not already in the stack".into());
         }
         if !gain_ok(gain) {
-            return bad("gain must be in [0, 1]".into());
+            return bad(format!("gain {GAIN_RULE}"));
         }
-        if !(weight.is_finite() && weight > 0.0) {
+        if !weight_ok(weight) {
             return bad("weight must be positive".into());
         }
         let closing = self

@@ -122,6 +122,19 @@ pub fn task_name(level: &LevelConfig, t: usize) -> String {
     }
 }
 
+/// Whether a gain is a share of the error closed per period, in [0, 1].
+pub(crate) fn gain_ok(gain: f64) -> bool {
+    gain.is_finite() && (0.0..=1.0).contains(&gain)
+}
+
+/// Why a gain is refused.
+pub(crate) const GAIN_RULE: &str = "must be in [0, 1] (share of the error closed per period)";
+
+/// Whether a task's weight, which scales its rows in its level, is positive.
+pub(crate) fn weight_ok(weight: f64) -> bool {
+    weight.is_finite() && weight > 0.0
+}
+
 /// The checks that need no model: names, gains, weights, counts.
 pub(crate) fn validate(stack: &[LevelConfig], gains: &Gains) -> Result<(), ConfigError> {
     let bad = |field: String, reason: &str| {
@@ -130,7 +143,6 @@ pub(crate) fn validate(stack: &[LevelConfig], gains: &Gains) -> Result<(), Confi
             reason: reason.to_string(),
         })
     };
-    let unit = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
     let mut names = std::collections::BTreeSet::new();
     for (l, level) in stack.iter().enumerate() {
         if level.name.is_empty() {
@@ -146,15 +158,10 @@ pub(crate) fn validate(stack: &[LevelConfig], gains: &Gains) -> Result<(), Confi
             let field = |k: &str| format!("stack[{l}].tasks[{t}].{k}");
             // A gain the kind needs and lacks is refused once the kind is known.
             match task.gain.or(task.default_gain(gains)) {
-                Some(g) if !unit(g) => {
-                    return bad(
-                        field("gain"),
-                        "must be in [0, 1] (share of the error closed per period)",
-                    )
-                }
+                Some(g) if !gain_ok(g) => return bad(field("gain"), GAIN_RULE),
                 _ => {}
             }
-            if !(task.weight.is_finite() && task.weight > 0.0) {
+            if !weight_ok(task.weight) {
                 return bad(field("weight"), "must be positive");
             }
             if task
