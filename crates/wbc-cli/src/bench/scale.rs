@@ -913,16 +913,21 @@ mod tests {
         model_with("tip")
     }
 
-    #[test]
-    fn a_turned_body_takes_a_name_the_model_lacks() {
-        let frames = FramesEntry {
+    /// Feet and body on the base link, the body turned by `rpy`.
+    fn on_base(rpy: [f64; 3]) -> FramesEntry {
+        FramesEntry {
             left_foot: "base".into(),
             right_foot: "base".into(),
             body: "base".into(),
             left_sensors: None,
             right_sensors: None,
-            body_rpy: Some([0.0, 0.0, 1.0]),
-        };
+            body_rpy: Some(rpy),
+        }
+    }
+
+    #[test]
+    fn a_turned_body_takes_a_name_the_model_lacks() {
+        let frames = on_base([0.0, 0.0, 1.0]);
         let model = model_with(TURNED_BODY);
         let cfg = generic_config(&model, &frames, [0.12, 0.06], &BTreeMap::new()).unwrap();
         let want = format!("{TURNED_BODY}_2");
@@ -935,14 +940,7 @@ mod tests {
 
     #[test]
     fn a_body_rpy_not_finite_is_refused_by_its_field() {
-        let frames = FramesEntry {
-            left_foot: "base".into(),
-            right_foot: "base".into(),
-            body: "base".into(),
-            left_sensors: None,
-            right_sensors: None,
-            body_rpy: Some([0.0, f64::NAN, 0.0]),
-        };
+        let frames = on_base([0.0, f64::NAN, 0.0]);
         let err = generic_config(&two_links(), &frames, [0.12, 0.06], &BTreeMap::new())
             .expect_err("a NaN angle");
         let text = err.to_string();
