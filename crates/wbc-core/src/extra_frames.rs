@@ -7,16 +7,25 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use crate::config::{ConfigError, ExtraFrame};
 use crate::model::{FrameId, JointKind, Link, Model};
 
-/// How far from 1 a placement's quaternion norm may be (rounding of a unit one).
-const UNIT_TOLERANCE: f64 = 1e-9;
+/// How far from 1 a placement's quaternion norm may be: a unit quaternion
+/// stored in f32 is about 4e-8 off.
+const UNIT_TOLERANCE: f64 = 1e-6;
+/// How far a unit quaternion computed in f64 may be (a few ulp): beyond it,
+/// the quaternion is normalised.
+const ROUNDING: f64 = 1e-12;
 
 impl Model {
     /// Adds a frame fixed to `parent` (a link or a frame) at `placement` in it.
     ///
     /// The model's mass, joints and existing frames are unchanged; the new
     /// frame comes after every other, so parents still precede children.
-    /// A parent the model lacks, or a placement with a non-finite entry, is
-    /// refused here, so that no workspace or placement meets one later.
+    /// A name the model has, a parent it lacks, a placement with a
+    /// non-finite entry, or a rotation whose quaternion is more than 1e-6
+    /// from unit norm, is refused here, so that no workspace or placement
+    /// meets one later; a quaternion off by more than rounding (one from
+    /// f32 data) is normalised. The model's structure changes, so a stack
+    /// built before is refused by a controller on the model after
+    /// (`StepError::StackOfAnotherModel`).
     pub fn add_frame(
         &mut self,
         name: &str,
@@ -46,6 +55,10 @@ impl Model {
             return Err(format!(
                 "frame '{name}': its rotation is not a unit quaternion (norm {norm})"
             ));
+        }
+        let mut placement = placement;
+        if (norm - 1.0).abs() > ROUNDING {
+            placement.rotation = UnitQuaternion::new_normalize(*placement.rotation.quaternion());
         }
         let index = self.links.len();
         self.links.push(Link {
@@ -211,7 +224,7 @@ mod tests {
             assert!(e.contains("'sole'") && e.contains("not finite"), "{e}");
         }
         // Finite but not a rotation: a quaternion of norm 2, or 0.
-        for w in [2.0, 0.0, 1.0 + 1e-6] {
+        for w in [2.0, 0.0, 1.0 + 2e-6] {
             let mut scaled = Isometry3::identity();
             scaled.rotation =
                 UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, 0.0, 0.0, 0.0));
@@ -232,7 +245,16 @@ mod tests {
         assert_eq!(sole, FrameId(n));
         let toe = model.add_frame("toe", sole, Isometry3::translation(0.1, 0.0, 0.0))?;
         assert_eq!(model.frame_name(toe), Some("toe"));
-        assert_eq!(model.frame_name(FrameId(n + 2)), None);
+        // A unit quaternion stored in f32 (4e-8 off): accepted, normalised.
+        let turn = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.1);
+        let f32_coords = turn.coords.map(|v| f64::from(v as f32)) * (1.0 + 4e-8);
+        let mut coarse = Isometry3::identity();
+        coarse.rotation = UnitQuaternion::new_unchecked(nalgebra::Quaternion::from(f32_coords));
+        let heel = model.add_frame("heel", sole, coarse)?;
+        let stored = model.links[heel.0].placement.rotation;
+        assert!((stored.coords.norm() - 1.0).abs() < 1e-15);
+        assert!(stored.angle_to(&turn) < 1e-6);
+        assert_eq!(model.frame_name(FrameId(n + 3)), None);
         assert_eq!(model.joint_link(0), Some(FrameId(1)));
         assert_eq!(model.joint_link(1), None);
         let mut data = Data::new(&model);

@@ -457,10 +457,10 @@ impl Stack {
         self.revision
     }
 
-    /// The name of the model the stack was built for, when `model` is
-    /// another one.
-    pub(crate) fn other_model(&self, model: &Model) -> Option<&str> {
-        (self.model.0 != model.structure).then_some(self.model.1.as_str())
+    /// The name and frame count of the model the stack was built for, when
+    /// `model` is another one.
+    pub(crate) fn other_model(&self, model: &Model) -> Option<(&str, usize)> {
+        (self.model.0 != model.structure).then_some((self.model.1.as_str(), self.frames))
     }
 
     /// The first task reading a frame the model lacks (one changed through

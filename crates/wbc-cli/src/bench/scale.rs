@@ -137,10 +137,13 @@ const TURNED_BODY: &str = "generic_body";
 
 /// The first of `generic_body`, `generic_body_2`, ... that `model` lacks.
 fn turned_body_name(model: &Model) -> String {
-    std::iter::once(TURNED_BODY.to_string())
-        .chain((2..).map(|k| format!("{TURNED_BODY}_{k}")))
-        .find(|n| model.frame(n).is_err())
-        .unwrap_or_else(|| TURNED_BODY.to_string())
+    let mut name = TURNED_BODY.to_string();
+    let mut k = 2;
+    while model.frame(&name).is_ok() {
+        name = format!("{TURNED_BODY}_{k}");
+        k += 1;
+    }
+    name
 }
 
 /// Which configuration the step ran with.

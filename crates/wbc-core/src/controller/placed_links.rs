@@ -19,12 +19,14 @@ pub(crate) struct PlacedLinks {
     /// The stack's revision the marks were last checked for.
     marked_for: Option<u64>,
     /// The frames the stack read then, in its order, and whether it said
-    /// them all (false: it may read any frame, or read more than `read`
-    /// has room for), so that a task handed out by
+    /// (false: it may read any frame), so that a task handed out by
     /// `task_mut` every period, its frames unchanged, costs one comparison
     /// rather than the marks.
     read: Vec<usize>,
     known: bool,
+    /// Whether `read` holds them all (false: more than its room, made with
+    /// the controller); an incomplete record never matches.
+    complete: bool,
 }
 
 impl PlacedLinks {
@@ -37,6 +39,7 @@ impl PlacedLinks {
             // frames twice over.
             read: Vec::with_capacity(model.links.len()),
             known: false,
+            complete: false,
         }
     }
 
@@ -45,9 +48,10 @@ impl PlacedLinks {
     /// marks and the list are rewritten in place, and only after they
     /// changed).
     ///
-    /// A stack reading a frame the model lacks is refused, here where the
-    /// frames are read again after a change, before a task indexes past the
-    /// placements; it is checked again at the next step.
+    /// A stack built for another model, or reading a frame the model
+    /// lacks, is refused, here where the frames are read again after a
+    /// change, before a task indexes past the placements; it is checked
+    /// again at the next step.
     pub(crate) fn update(
         &mut self,
         model: &Model,
@@ -55,11 +59,13 @@ impl PlacedLinks {
         stack: &Stack,
     ) -> Result<&[usize], StepError> {
         if self.marked_for != Some(stack.revision()) {
-            if let Some(other) = stack.other_model(model) {
+            if let Some((other, stack_frames)) = stack.other_model(model) {
                 self.marked_for = None;
                 return Err(StepError::StackOfAnotherModel {
                     stack_model: other.to_string(),
+                    stack_frames,
                     model: model.name.clone(),
+                    frames: model.nframes(),
                 });
             }
             if !self.reads_the_same(stack) {
@@ -91,13 +97,13 @@ impl PlacedLinks {
             same &= self.read.get(i) == Some(&f.0);
             i += 1;
         });
-        if self.marked_for.is_some() && known == self.known && same && i == self.read.len() {
+        let recorded = self.marked_for.is_some() && self.complete;
+        if recorded && known == self.known && same && i == self.read.len() {
             return true;
         }
-        // Kept within the room made when the controller was made (no
-        // allocation in a step): a stack reading more frames than that is
-        // compared as a partial record, which never matches, and marked
-        // again at each change.
+        // Kept within the room made with the controller (no allocation in
+        // a step): a stack reading more frames than that leaves a partial
+        // record, which never matches, so it is marked again at each change.
         self.read.clear();
         let room = self.read.capacity();
         let mut complete = true;
@@ -108,7 +114,8 @@ impl PlacedLinks {
                 complete = false;
             }
         });
-        self.known = known & complete;
+        self.known = known;
+        self.complete = complete;
         false
     }
 
@@ -226,6 +233,49 @@ mod tests {
         }
     }
 
+    /// Reads the frames it lists.
+    #[derive(Debug)]
+    struct Listing(Vec<FrameId>);
+
+    impl Task for Listing {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn frames(&self) -> Option<&[FrameId]> {
+            Some(&self.0)
+        }
+        fn compute(&mut self, _: &TaskContext, e: &mut [f64], j: &mut DMatrixViewMut<f64>) {
+            e.fill(0.0);
+            j.fill(0.0);
+        }
+    }
+
+    #[test]
+    fn a_record_past_its_room_never_matches() {
+        let mut c = hoap3();
+        let room = c.placed.read.capacity();
+        let mut listed = 0;
+        c.stack.frames_read(|_| listed += 1);
+        // One frame past the room, then exactly the room, the same first
+        // entries: a partial record, which must not pass for the whole.
+        let hand = c.model.frame("R_HAND").expect("frame");
+        let h = c
+            .insert_task(3, "many", Listing(vec![hand; room - listed + 1]), 0.01)
+            .expect("inserted");
+        let with_hand = left_out(&mut c);
+        assert!(!with_hand.iter().any(|n| n == "R_HAND"), "{with_hand:?}");
+        // With a task that may read any frame (neither record says them
+        // all), every link is placed.
+        c.task_mut(h).expect("task").0.pop();
+        let any = c.insert_task(3, "any", AnyFrame, 0.01).expect("inserted");
+        assert_eq!(left_out(&mut c), Vec::<String>::new());
+        // Exactly the room, recorded whole: handed out unchanged, it matches.
+        assert!(c.stack_mut().remove(any.id()));
+        assert_eq!(left_out(&mut c), with_hand);
+        c.task_mut(h).expect("task");
+        assert_eq!(left_out(&mut c), with_hand);
+    }
+
     #[test]
     fn a_task_that_may_read_any_frame_places_them_all() {
         let mut c = hoap3();
@@ -334,7 +384,7 @@ mod tests {
         assert!(
             matches!(
                 &err,
-                crate::controller::StepError::StackOfAnotherModel { stack_model, model }
+                crate::controller::StepError::StackOfAnotherModel { stack_model, model, .. }
                     if stack_model == &big.name && model == &a.model.name
             ),
             "{err}"
@@ -350,6 +400,34 @@ mod tests {
         std::mem::swap(a.stack_mut(), b.stack_mut());
         a.step(&q, &[20.0; 8], 1e-3).expect("HOAP-3 steps");
         b.step(&qb, &[20.0; 8], 1e-3).expect("the humanoid steps");
+    }
+
+    #[test]
+    fn a_stack_of_the_same_urdf_with_other_frames_is_refused_and_the_error_says_why() {
+        let (model, cfg) = crate::testing::hoap3();
+        let mut extended = model.clone();
+        let parent = model.frame("R_FOOT").expect("frame");
+        extended
+            .add_frame("toe", parent, nalgebra::Isometry3::identity())
+            .expect("added");
+        let mut a = Controller::new(extended.clone(), cfg.clone()).expect("controller");
+        let mut b = Controller::new(model.clone(), cfg).expect("controller");
+        std::mem::swap(a.stack_mut(), b.stack_mut());
+        let q = vec![0.0; model.nq()];
+        let text = a
+            .step(&q, &[20.0; 8], 0.0)
+            .expect_err("refused")
+            .to_string();
+        let (n, m) = (model.nframes(), extended.nframes());
+        assert!(text.contains(&format!("{n} frames")), "{text}");
+        assert!(text.contains(&format!("{m} frames")), "{text}");
+        assert!(text.contains("Controller::model"), "{text}");
+        // The other way round too; a stack of another load of the same URDF
+        // is accepted.
+        assert!(b.step(&q, &[20.0; 8], 0.0).is_err());
+        let mut c = hoap3();
+        std::mem::swap(b.stack_mut(), c.stack_mut());
+        b.step(&q, &[20.0; 8], 0.0).expect("the same tree");
     }
 
     /// Records the placement of its frame that the step hands it.

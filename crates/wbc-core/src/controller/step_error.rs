@@ -47,10 +47,19 @@ pub enum StepError {
         frames: usize,
     },
     /// The stack was built for another model than the controller's
-    /// (swapped in through `stack_mut`): its tasks' frames and joints are
-    /// another tree's (links, parents, joints compared).
-    #[error("the stack was built for another model ('{stack_model}') than the controller's ('{model}'): their links or joints differ")]
-    StackOfAnotherModel { stack_model: String, model: String },
+    /// (swapped in through `stack_mut`): another tree (the links' names,
+    /// parents, joint kinds and indices in q are compared, not the
+    /// geometry, masses or limits), or the same URDF with other frames
+    /// added (a stack built from the model given to `Controller::new`
+    /// rather than from `Controller::model`, which has the configuration's
+    /// `frames.extra`).
+    #[error("the stack was built for another model ('{stack_model}', {stack_frames} frames) than the controller's ('{model}', {frames} frames): build it from the controller's model (Controller::model), which has the configuration's extra frames")]
+    StackOfAnotherModel {
+        stack_model: String,
+        stack_frames: usize,
+        model: String,
+        frames: usize,
+    },
 }
 
 /// Largest |q| a step accepts (rad or m): beyond it, sums of squares overflow.
