@@ -133,9 +133,11 @@ impl fmt::Display for BenchReport {
         }
         if let Some(floor) = &self.floor {
             let e = &floor.latency_beyond_floor_ns;
+            // Each percentile less the floor's: a signed difference of two
+            // runs, negative where the floor's tail was the longer.
             row(
                 f,
-                "beyond floor",
+                "latency - floor",
                 [e.p50, e.p90, e.p99, e.p999, e.max].map(|v| v as f64),
             )?;
             writeln!(
