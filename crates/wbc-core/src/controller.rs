@@ -137,14 +137,10 @@ impl Controller {
         forces: &[f64],
         t: f64,
     ) -> Result<&[f64], StepError> {
-        check_inputs(&self.model, q, forces, t)?;
+        let forces = check_inputs(&self.model, q, forces, t)?;
         if !std::ptr::eq(q, measured) {
             check_inputs(&self.model, measured, forces, t)?;
         }
-        // Its length checked: the contact estimate takes the eight channels as an array.
-        let forces: &[f64; 8] = forces
-            .try_into()
-            .map_err(|_| StepError::ForcesLength { got: forces.len() })?;
         let cfg = &self.config;
         // Kinematics at the measured joints (inputs checked: it cannot fail),
         // of the links the step reads.

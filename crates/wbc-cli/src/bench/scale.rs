@@ -375,11 +375,8 @@ fn generic_config(
             reason: format!("the angles must be finite, got {rpy:?}"),
         });
     }
-    let turned = turned_body_name(model);
-    let body = match frames.body_rpy {
-        Some(_) => &turned,
-        None => &frames.body,
-    };
+    let turned = frames.body_rpy.map(|_| turned_body_name(model));
+    let body = turned.as_deref().unwrap_or(&frames.body);
     let mut text = format!(
         "[frames]\nright_foot = {}\nleft_foot = {}\nright_sensors = {}\nleft_sensors = {}\n\
          body = {}\n\n",
@@ -389,11 +386,11 @@ fn generic_config(
         quoted(frames.left_sensors.as_ref().unwrap_or(&frames.left_foot)),
         quoted(body),
     );
-    if let Some(rpy) = frames.body_rpy {
+    if let (Some(rpy), Some(turned)) = (frames.body_rpy, &turned) {
         let _ = writeln!(
             text,
             "[[frames.extra]]\nname = {}\nparent = {}\nrpy = {}\n",
-            quoted(&turned),
+            quoted(turned),
             quoted(&frames.body),
             toml::Value::from(rpy.to_vec()),
         );

@@ -75,23 +75,25 @@ fn within(x: &[f64], max: f64) -> bool {
     x.iter().fold(true, |ok, v| ok & (v.abs() <= max))
 }
 
-/// Refuses a step whose inputs would make no sense, before anything changes.
-pub(crate) fn check_inputs(
+/// Refuses a step whose inputs would make no sense, before anything changes;
+/// the forces come back as the eight channels the contact estimate reads.
+pub(crate) fn check_inputs<'f>(
     model: &Model,
     q: &[f64],
-    forces: &[f64],
+    forces: &'f [f64],
     t: f64,
-) -> Result<(), StepError> {
+) -> Result<&'f [f64; 8], StepError> {
     let nq = model.nq();
     // Every input fine, the usual case, in one pass; otherwise the checks
     // below, in their order, name the first input refused.
-    let fine = q.len() == nq
-        && forces.len() == 8
-        && within(q, MAX_ABS_Q)
-        && within(forces, MAX_ABS_FORCE)
-        && t.abs() <= MAX_ABS_TIME;
-    if fine {
-        return Ok(());
+    if let Ok(eight) = <&[f64; 8]>::try_from(forces) {
+        let fine = q.len() == nq
+            && within(q, MAX_ABS_Q)
+            && within(eight, MAX_ABS_FORCE)
+            && t.abs() <= MAX_ABS_TIME;
+        if fine {
+            return Ok(eight);
+        }
     }
     if q.len() != nq {
         return Err(StepError::ConfigurationLength {
@@ -112,9 +114,9 @@ pub(crate) fn check_inputs(
             value: q[index],
         });
     }
-    if forces.len() != 8 {
-        return Err(StepError::ForcesLength { got: forces.len() });
-    }
+    let forces: &[f64; 8] = forces
+        .try_into()
+        .map_err(|_| StepError::ForcesLength { got: forces.len() })?;
     if let Some(index) = forces.iter().position(|x| !x.is_finite()) {
         let foot = if index < 4 { "left" } else { "right" };
         return Err(StepError::NonFiniteForce {
@@ -138,5 +140,5 @@ pub(crate) fn check_inputs(
     if t.abs() > MAX_ABS_TIME {
         return Err(StepError::TimeOutOfRange { t });
     }
-    Ok(())
+    Ok(forces)
 }
