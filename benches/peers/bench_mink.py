@@ -3,7 +3,7 @@ weighted, solved by a QP solver through qpsolvers (daqp by default, mink's own).
 
 Set up as mink's documentation does it for a humanoid: the MuJoCo model (compiled
 from the reduced URDF with ``MjSpec``, static bodies kept so that every link is a
-frame) with a free joint on the waist, placed so that the right foot is the world
+frame) with a free joint on the waist (the body frame), placed so that the right foot is the world
 frame; the right foot held (``FrameTask``) and the left foot relative to it
 (``RelativeFrameTask``) passed as ``constraints``; ``ComTask``, the waist's
 ``FrameTask`` (orientation cost only) and ``PostureTask`` (towards the rest posture)
@@ -21,21 +21,17 @@ import mink
 import mujoco
 import numpy as np
 import qpsolvers
-import wbc
 from harness import (
-    BODY,
     COSTS,
     DT,
-    LEFT_FOOT,
     MAX_JOINT_VELOCITY,
-    RIGHT_FOOT,
-    URDF,
     Peer,
     References,
     Result,
     clock,
     drive,
-    held_joints,
+    frames,
+    model,
     peer_main,
     reduced_urdf,
 )
@@ -44,22 +40,23 @@ DEFAULT_SOLVER = "daqp"
 
 
 def build_model(refs: References) -> mujoco.MjModel:
-    """HOAP-3 with the held joints fixed and a free joint on the waist, as MuJoCo sees it."""
-    spec = mujoco.MjSpec.from_file(str(reduced_urdf(held_joints(refs))))
+    """The robot with the held joints fixed and a free joint on the body, as MuJoCo sees it."""
+    spec = mujoco.MjSpec.from_file(str(reduced_urdf(refs)))
     spec.compiler.fusestatic = False
     spec.compiler.discardvisual = False
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
-    spec.body(BODY).add_freejoint(name="root")
+    spec.body(frames(refs.robot).body).add_freejoint(name="root")
     return spec.compile()
 
 
 def waist_in_right_foot(refs: References) -> np.ndarray:
-    """Placement (4, 4) of the waist in the right-foot frame at the walk's start."""
-    return wbc.Model.from_urdf(URDF).frame_placement(refs.q0, BODY, reference=RIGHT_FOOT)
+    """Placement (4, 4) of the body in the right-foot frame at the walk's start."""
+    f = frames(refs.robot)
+    return model(refs.robot).frame_placement(refs.q0, f.body, reference=f.right_foot)
 
 
 class MinkPeer(Peer):
-    """mink's differential IK on the reduced HOAP-3."""
+    """mink's differential IK on the reduced robot."""
 
     name = "mink"
 
@@ -92,14 +89,15 @@ class MinkPeer(Peer):
         self.configuration = mink.Configuration(model, qpos)
 
         feet = COSTS["feet"]
-        self.right = mink.FrameTask(RIGHT_FOOT, "body", position_cost=feet, orientation_cost=feet)
+        f = frames(refs.robot)
+        self.right = mink.FrameTask(f.right_foot, "body", position_cost=feet, orientation_cost=feet)
         self.right.set_target(mink.SE3.from_matrix(np.eye(4)))
         self.left = mink.RelativeFrameTask(
-            LEFT_FOOT, "body", RIGHT_FOOT, "body", position_cost=feet, orientation_cost=feet
+            f.left_foot, "body", f.right_foot, "body", position_cost=feet, orientation_cost=feet
         )
         self.com = mink.ComTask(cost=COSTS["com"])
         self.waist = mink.FrameTask(
-            BODY, "body", position_cost=0.0, orientation_cost=COSTS["waist"]
+            f.body, "body", position_cost=0.0, orientation_cost=COSTS["waist"]
         )
         self.posture = mink.PostureTask(model, cost=COSTS["posture"])
         self.posture.set_target(rest)

@@ -22,18 +22,15 @@ import pinocchio as pin
 import qpsolvers
 from bench_mink import waist_in_right_foot
 from harness import (
-    BODY,
     COSTS,
     DT,
-    LEFT_FOOT,
     MAX_JOINT_VELOCITY,
-    RIGHT_FOOT,
     Peer,
     References,
     Result,
     clock,
     drive,
-    held_joints,
+    frames,
     peer_main,
     reduced_urdf,
 )
@@ -44,7 +41,7 @@ DEFAULT_SOLVER = "daqp"
 
 
 class PinkPeer(Peer):
-    """pink's differential IK on the reduced HOAP-3."""
+    """pink's differential IK on the reduced robot."""
 
     def __init__(self, refs: References, solver: str = DEFAULT_SOLVER) -> None:
         """Builds the model at the walk's start and sets the tasks and limits up."""
@@ -57,7 +54,7 @@ class PinkPeer(Peer):
         }
         self.setup = __doc__.split("\n\n", 1)[1].replace("\n", " ").strip()
         self.solver = solver
-        urdf = reduced_urdf(held_joints(refs))
+        urdf = reduced_urdf(refs)
         model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
         data = model.createData()
         self.index = [refs.joint_names.index(n) for n in refs.controlled]
@@ -72,13 +69,14 @@ class PinkPeer(Peer):
         self.configuration = pink.Configuration(model, data, q)
 
         feet = COSTS["feet"]
-        self.right = FrameTask(RIGHT_FOOT, position_cost=feet, orientation_cost=feet)
+        f = frames(refs.robot)
+        self.right = FrameTask(f.right_foot, position_cost=feet, orientation_cost=feet)
         self.right.set_target(pin.SE3.Identity())
         self.left = RelativeFrameTask(
-            LEFT_FOOT, RIGHT_FOOT, position_cost=feet, orientation_cost=feet
+            f.left_foot, f.right_foot, position_cost=feet, orientation_cost=feet
         )
         self.com = ComTask(cost=COSTS["com"])
-        self.waist = FrameTask(BODY, position_cost=0.0, orientation_cost=COSTS["waist"])
+        self.waist = FrameTask(f.body, position_cost=0.0, orientation_cost=COSTS["waist"])
         self.posture = PostureTask(cost=COSTS["posture"])
         self.posture.set_target(rest)
         self.tasks = [self.com, self.waist, self.posture]

@@ -19,21 +19,19 @@ import placo
 from harness import (
     COSTS,
     DT,
-    LEFT_FOOT,
     MAX_JOINT_VELOCITY,
-    RIGHT_FOOT,
     Peer,
     References,
     Result,
     drive,
-    held_joints,
+    frames,
     peer_main,
     reduced_urdf,
 )
 
 
 class PlacoPeer(Peer):
-    """placo's ``KinematicsSolver`` on the reduced HOAP-3."""
+    """placo's ``KinematicsSolver`` on the reduced robot."""
 
     name = "placo"
 
@@ -42,13 +40,14 @@ class PlacoPeer(Peer):
         self.versions = {"placo": version("placo"), "pin": version("pin")}
         self.setup = __doc__.split("\n\n", 1)[1].replace("\n", " ").strip()
         self.refs = refs
-        urdf = reduced_urdf(held_joints(refs))
+        urdf = reduced_urdf(refs)
+        f = frames(refs.robot)
         self.robot = placo.RobotWrapper(str(urdf), placo.Flags.ignore_collisions)
         self.controlled = refs.controlled
         self.index = [refs.joint_names.index(n) for n in self.controlled]
         for name, i in zip(self.controlled, self.index):
             self.robot.set_joint(name, float(refs.q0[i]))
-        self.robot.set_T_world_frame(RIGHT_FOOT, np.eye(4))
+        self.robot.set_T_world_frame(f.right_foot, np.eye(4))
         self.robot.update_kinematics()
         self.robot.set_velocity_limits(MAX_JOINT_VELOCITY)
 
@@ -56,13 +55,13 @@ class PlacoPeer(Peer):
         solver.dt = DT
         solver.enable_joint_limits(True)
         solver.enable_velocity_limits(True)
-        self.right = solver.add_frame_task(RIGHT_FOOT, np.eye(4))
+        self.right = solver.add_frame_task(f.right_foot, np.eye(4))
         self.right.configure("right_foot", "hard", 1.0, 1.0)
-        self.left = solver.add_relative_frame_task(RIGHT_FOOT, LEFT_FOOT, refs.left_in_right[0])
+        self.left = solver.add_relative_frame_task(f.right_foot, f.left_foot, refs.left_in_right[0])
         self.left.configure("left_foot", "hard", 1.0, 1.0)
         self.com = solver.add_com_task(refs.com[0])
         self.com.configure("com", "soft", COSTS["com"] ** 2)
-        self.waist = solver.add_orientation_task("WAIST", refs.body[0])
+        self.waist = solver.add_orientation_task(f.body, refs.body[0])
         self.waist.configure("waist", "soft", COSTS["waist"] ** 2)
         self.posture = solver.add_joints_task()
         self.posture.set_joints(

@@ -1,5 +1,6 @@
 """wbc on the recorded walk: ``wbc.Controller.step`` from Python, the strict four-level
-stack with the ZMP stabilizer, as ``models/hoap3.toml`` configures it.
+stack with the ZMP stabilizer, as the robot's configuration (``models/hoap3.toml``,
+``models/g1.toml``) sets it up.
 
 The controller generates the walk itself (``set_reference_walk()``, the references
 were recorded from it) and each step is checked against the recorded sample; it gets
@@ -15,21 +16,21 @@ from __future__ import annotations
 
 import numpy as np
 import wbc
-from harness import DT, TOML, URDF, WALK, Peer, References, Result, drive, peer_main
+from harness import DT, Peer, References, Result, drive, model, peer_main, robot, walk
 
 
 class WbcPeer(Peer):
-    """``wbc.Controller`` on the full HOAP-3 model."""
+    """``wbc.Controller`` on the robot's full model."""
 
     def __init__(self, refs: References, stabilizer: bool = True) -> None:
-        """The controller of ``models/hoap3.toml``, walking, stabilizer on or off."""
+        """The robot's controller, walking, stabilizer on or off."""
         self.name = "wbc" if stabilizer else "wbc (stabilizer off)"
         self.versions = {"wbc": wbc.__version__}
         self.setup = __doc__.split("\n\n", 1)[1].replace("\n", " ").strip()
-        config = wbc.ControllerConfig.from_toml(TOML)
+        config = robot(refs.robot).controller_config()
         config.stabilizer_enabled = stabilizer
-        self.ctrl = wbc.Controller(wbc.Model.from_urdf(URDF), config)
-        self.ctrl.set_reference_walk(**WALK)
+        self.ctrl = wbc.Controller(model(refs.robot), config)
+        self.ctrl.set_reference_walk(**walk(refs.robot))
         self.refs = refs
         self.q = refs.q0.copy()
         self.k = 0

@@ -1,7 +1,8 @@
 """Shared pieces of the peer benchmark: the robot, the recorded references, the task
 weights, the timing statistics and the one evaluator every controller is judged by.
 
-Every controller (wbc, placo, mink, pink) drives the same HOAP-3 on a kinematic
+Every controller (wbc, placo, mink, pink) drives the same robot (HOAP-3 or the
+Unitree G1, from its description ``models/<name>.robot.toml``) on a kinematic
 plant (the next measured configuration is the command) through the same recorded
 walk. The tracking errors are computed here, for all of them, with ``wbc.Model``
 from the configurations each one produced, in the right-foot frame.
@@ -9,6 +10,7 @@ from the configurations each one produced, in the right-foot frame.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import platform
@@ -22,17 +24,18 @@ from typing import Any
 
 import numpy as np
 import wbc
+import wbc.robot
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
-from wbc.hoap3 import REST_POSTURE, STANDING_POSTURE
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-URDF = REPO / "models" / "hoap3.urdf"
-TOML = REPO / "models" / "hoap3.toml"
+
+ROBOTS = ("hoap3", "g1")
+"""The robots the benchmark runs on, by the names ``wbc.robot.load`` knows."""
 
 DT = 0.001
 """Control period [s]: one step per period for every controller."""
@@ -40,8 +43,6 @@ MAX_JOINT_VELOCITY = 3.0
 """Bound on every controlled joint's speed [rad/s], for every controller."""
 DURATION = 10.0
 """Length of the recorded walk [s]."""
-
-RIGHT_FOOT, LEFT_FOOT, BODY = "R_FOOT", "L_FOOT", "WAIST"
 
 COSTS = {"feet": 100.0, "com": 10.0, "waist": 1.0, "posture": 0.01}
 """Weights that imitate the strict priorities where a peer has only weighted tasks,
@@ -51,56 +52,161 @@ objective; placo's weights multiply the squared error and get the squares). The
 feet are hard equality constraints in every peer (each has such a level); the
 costs of ``feet`` are used only where that is refused."""
 
-WALK = {"step_length": 0.03}
-"""``Controller.set_reference_walk`` parameters of the recorded walk (the rest default)."""
 
-REFERENCES = HERE / "results" / "references.npz"
-"""Where ``record.py`` writes the walk that every controller replays."""
+def references_path(robot_name: str) -> Path:
+    """Where ``record.py`` writes the walk of ``robot_name`` that every controller replays."""
+    return HERE / "results" / f"references-{robot_name}.npz"
 
 
-def controller_toml() -> dict[str, Any]:
-    """``models/hoap3.toml``, parsed."""
-    with open(TOML, "rb") as f:
+@functools.cache
+def robot(name: str) -> wbc.robot.Robot:
+    """The robot description (``models/<name>.robot.toml``): URDF, configuration,
+    frames, postures and walk."""
+    return wbc.robot.load(name)
+
+
+@functools.cache
+def model(name: str) -> wbc.Model:
+    """The controller's model of ``name``: its URDF with the configuration's extra frames."""
+    return robot(name).model()
+
+
+def frames(name: str) -> wbc.robot.Frames:
+    """The configuration's frames of ``name``: the feet, the sensors, the body."""
+    return robot(name).frames
+
+
+def walk(name: str) -> dict[str, float]:
+    """``Controller.set_reference_walk`` parameters of the recorded walk: the robot
+    description's own walk (``[sim.walk]``), the rest the defaults."""
+    return dict(robot(name).sim.walk)
+
+
+def controller_toml(name: str) -> dict[str, Any]:
+    """The controller configuration of ``name``, parsed."""
+    with open(robot(name).config, "rb") as f:
         return tomllib.load(f)
 
 
-def controlled_joints() -> list[str]:
-    """The joints ``models/hoap3.toml`` controls; the others are held where they start."""
-    return [str(n) for n in controller_toml()["joints"]["controlled"]]
+def controlled_joints(name: str) -> list[str]:
+    """The joints the configuration controls; the others are held where they start."""
+    return [str(n) for n in controller_toml(name)["joints"]["controlled"]]
 
 
-def reduced_urdf(held: list[str], out_dir: Path | None = None) -> Path:
-    """Writes ``models/hoap3.urdf`` with the ``held`` joints turned into fixed joints.
+def _rotation(rpy: np.ndarray) -> np.ndarray:
+    """URDF's ``rpy``: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    (cr, cp, cy), (sr, sp, sy) = np.cos(rpy), np.sin(rpy)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
-    The peers get the robot as wbc sees it: only the controlled joints move. The held
-    joints (neck and wrists) start at 0 in the standing posture or carry no mass, so
-    fixing them at 0 changes neither the CoM nor any frame a task uses.
+
+def _rpy(r: np.ndarray) -> np.ndarray:
+    """The ``rpy`` of the rotation ``r`` (the inverse of :func:`_rotation`)."""
+    pitch = math.atan2(-r[2, 0], math.hypot(r[0, 0], r[1, 0]))
+    return np.array([math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])])
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation by ``angle`` about the unit vector ``axis`` (Rodrigues)."""
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
+
+
+def _numbers(text: str | None, default: str) -> np.ndarray:
+    return np.array([float(x) for x in (text or default).split()])
+
+
+def _freeze(joint: ET.Element, value: float) -> None:
+    """Turns ``joint`` into a fixed joint at ``value``: its motion folded into its origin."""
+    origin = joint.find("origin")
+    if origin is None:
+        origin = ET.SubElement(joint, "origin")
+    xyz = _numbers(origin.get("xyz"), "0 0 0")
+    rot = _rotation(_numbers(origin.get("rpy"), "0 0 0"))
+    axis_element = joint.find("axis")
+    axis = _numbers(None if axis_element is None else axis_element.get("xyz"), "1 0 0")
+    axis = axis / np.linalg.norm(axis)
+    kind = joint.get("type")
+    if kind in ("revolute", "continuous"):
+        rot = rot @ _axis_rotation(axis, value)
+    elif kind == "prismatic":
+        xyz = xyz + rot @ (axis * value)
+    elif value != 0.0:
+        raise ValueError(f"joint {joint.get('name')!r} of type {kind!r} cannot be held at {value}")
+    origin.set("xyz", " ".join(repr(float(x)) for x in xyz))
+    origin.set("rpy", " ".join(repr(float(x)) for x in _rpy(rot)))
+    joint.set("type", "fixed")
+    for tag in ("axis", "limit", "dynamics", "safety_controller", "mimic", "calibration"):
+        for child in joint.findall(tag):
+            joint.remove(child)
+
+
+def reduced_urdf(refs: References, out_dir: Path | None = None) -> Path:
+    """Writes the robot's URDF as the peers get it: the held joints fixed where they
+    start, the configuration's extra frames added as massless links, no geometry.
+
+    The peers get the robot as wbc sees it: only the controlled joints move, and the
+    frames the tasks read exist (G1's soles are declared in its configuration, not
+    in its URDF). A held joint's start angle is folded into its fixed origin, so
+    neither the CoM nor any frame moves. Visuals and collisions go (no peer needs
+    them for the kinematics, and MuJoCo would need the meshes' files); every
+    inertia is the URDF's own.
     """
-    for name in held:
-        if abs(STANDING_POSTURE.get(name, 0.0)) > 0 and not name.endswith("_WR_joint"):
-            raise ValueError(f"{name} does not start at 0 and carries mass")
-    tree = ET.parse(URDF)
-    for joint in tree.getroot().findall("joint"):
-        if joint.get("name") in held:
-            joint.set("type", "fixed")
-            for tag in ("axis", "limit", "dynamics", "safety_controller"):
-                for child in joint.findall(tag):
-                    joint.remove(child)
-    directory = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="hoap3-"))
+    desc = robot(refs.robot)
+    start = dict(zip(refs.joint_names, refs.q0))
+    held = set(held_joints(refs))
+    tree = ET.parse(desc.urdf)
+    root = tree.getroot()
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for child in link.findall(tag):
+                link.remove(child)
+    for joint in root.findall("joint"):
+        name = joint.get("name")
+        if name in held:
+            _freeze(joint, float(start[name]))
+    for extra in desc.frames.extra:
+        ET.SubElement(root, "link", name=str(extra["name"]))
+        joint = ET.SubElement(root, "joint", name=f"{extra['name']}_frame", type="fixed")
+        ET.SubElement(joint, "parent", link=str(extra["parent"]))
+        ET.SubElement(joint, "child", link=str(extra["name"]))
+        xyz, rpy = extra.get("xyz", [0, 0, 0]), extra.get("rpy", [0, 0, 0])
+        ET.SubElement(
+            joint,
+            "origin",
+            xyz=" ".join(repr(float(x)) for x in xyz),
+            rpy=" ".join(repr(float(x)) for x in rpy),
+        )
+    children = {c.get("link") for c in root.iter("child")}
+    roots = [link.get("name") for link in root.findall("link") if link.get("name") not in children]
+    body = desc.frames.body
+    if roots != [body]:
+        raise ValueError(
+            f"robot {refs.robot!r}: the peers' floating base is the body frame {body!r}, "
+            f"but the URDF's root link is {roots}"
+        )
+    directory = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="peers-"))
     directory.mkdir(parents=True, exist_ok=True)
-    path = directory / "hoap3_reduced.urdf"
+    path = directory / f"{refs.robot}_reduced.urdf"
     tree.write(path)
     return path
 
 
 @dataclass
 class References:
-    """The recorded walk, right-foot frame, one sample per period ``t[k] = k * DT``.
+    """The recorded walk of ``robot``, right-foot frame, one sample per period
+    ``t[k] = k * DT``.
 
     The target of the step taken at ``t[k]`` is sample ``k + 1``: the pose the step
     should reach (wbc gets the same through its feedforward).
     """
 
+    robot: str
     t: np.ndarray
     left_in_right: np.ndarray
     com: np.ndarray
@@ -121,6 +227,7 @@ class References:
         path.parent.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(
             path,
+            robot=np.array(self.robot),
             t=self.t,
             left_in_right=self.left_in_right,
             com=self.com,
@@ -133,10 +240,11 @@ class References:
         )
 
     @staticmethod
-    def load(path: Path = REFERENCES) -> References:
+    def load(path: Path) -> References:
         """Reads references written by :meth:`save`."""
         with np.load(path) as f:
             return References(
+                robot=str(f["robot"]),
                 t=f["t"],
                 left_in_right=f["left_in_right"],
                 com=f["com"],
@@ -152,6 +260,7 @@ class References:
         """The first ``steps`` steps of the walk (``steps + 1`` samples)."""
         n = min(steps, self.steps) + 1
         return References(
+            robot=self.robot,
             t=self.t[:n],
             left_in_right=self.left_in_right[:n],
             com=self.com[:n],
@@ -164,14 +273,14 @@ class References:
         )
 
 
-def standing_posture(joint_names: list[str]) -> np.ndarray:
-    """The start configuration (parallel feet, the simulated runs' start) in model order."""
-    return np.array([STANDING_POSTURE.get(n, 0.0) for n in joint_names])
+def standing_posture(name: str, joint_names: list[str]) -> np.ndarray:
+    """The robot's start posture (the simulated runs' start) in model order."""
+    return robot(name).posture(joint_names, "start")
 
 
-def rest_posture(joint_names: list[str]) -> np.ndarray:
-    """The rest posture (the posture task's target, wbc's comfort posture) in model order."""
-    return np.array([REST_POSTURE.get(n, 0.0) for n in joint_names])
+def rest_posture(name: str, joint_names: list[str]) -> np.ndarray:
+    """The robot's rest posture (the posture task's target) in model order."""
+    return robot(name).posture(joint_names, "rest")
 
 
 def rotation_angle(r: np.ndarray) -> float:
@@ -216,8 +325,9 @@ def evaluate(refs: References, q: np.ndarray) -> dict[str, float]:
     the posture's distance to the rest posture, the worst joint-limit violation and
     the fastest controlled joint.
     """
-    model = wbc.Model.from_urdf(URDF)
-    assert model.joint_names == refs.joint_names
+    judge = model(refs.robot)
+    assert judge.joint_names == refs.joint_names
+    f = frames(refs.robot)
     n = q.shape[0]
     feet_pos = np.empty(n)
     feet_rot = np.empty(n)
@@ -225,15 +335,15 @@ def evaluate(refs: References, q: np.ndarray) -> dict[str, float]:
     waist = np.empty(n)
     for k in range(n):
         target = k + 1
-        lf = model.frame_placement(q[k], LEFT_FOOT, reference=RIGHT_FOOT)
+        lf = judge.frame_placement(q[k], f.left_foot, reference=f.right_foot)
         feet_pos[k] = np.linalg.norm(lf[:3, 3] - refs.left_in_right[target, :3, 3])
         feet_rot[k] = rotation_angle(refs.left_in_right[target, :3, :3].T @ lf[:3, :3])
-        com[k] = np.linalg.norm(model.com(q[k], reference=RIGHT_FOOT) - refs.com[target])
-        body = model.frame_placement(q[k], BODY, reference=RIGHT_FOOT)[:3, :3]
+        com[k] = np.linalg.norm(judge.com(q[k], reference=f.right_foot) - refs.com[target])
+        body = judge.frame_placement(q[k], f.body, reference=f.right_foot)[:3, :3]
         waist[k] = rotation_angle(refs.body[target].T @ body)
     idx = [refs.joint_names.index(j) for j in refs.controlled]
     posture = q[:, idx] - refs.rest[idx]
-    lo, hi = model.lower_limits, model.upper_limits
+    lo, hi = judge.lower_limits, judge.upper_limits
     violation = np.maximum(lo - q, q - hi).max()
     previous = np.vstack([refs.q0, q[:-1]])
     speed = np.abs(q - previous)[:, idx].max() / DT
@@ -263,6 +373,7 @@ class Result:
     versions: dict[str, str]
     setup: str
     steps: int
+    robot: str
     timing: dict[str, float | None]
     errors: dict[str, float]
     extra: dict[str, Any] = field(default_factory=dict)
@@ -341,6 +452,7 @@ def drive(peer: Peer, refs: References, exposes_split: bool) -> Result:
         versions=peer.versions,
         setup=peer.setup,
         steps=n,
+        robot=refs.robot,
         timing=timing.summary(),
         errors=evaluate(refs, q),
     )
@@ -352,16 +464,24 @@ def held_joints(refs: References) -> list[str]:
 
 
 def peer_main(make: Any, description: str) -> None:
-    """Command line of a peer script: ``--steps N --refs FILE --out DIR [--solver S]``."""
+    """Command line of a peer script:
+    ``--robot NAME --steps N --refs FILE --out DIR [--solver S]``."""
     import argparse
 
     parser = argparse.ArgumentParser(description=description)
+    parser.add_argument(
+        "--robot", choices=ROBOTS, default=None, help="robot (default: the walk's, or hoap3)"
+    )
     parser.add_argument("--steps", type=int, default=None, help="steps to run (default: all)")
-    parser.add_argument("--refs", type=Path, default=REFERENCES)
+    parser.add_argument(
+        "--refs", type=Path, default=None, help="recorded walk (default: the robot's)"
+    )
     parser.add_argument("--out", type=Path, default=HERE / "results")
     parser.add_argument("--solver", default=None, help="QP solver, where the peer has a choice")
     args = parser.parse_args()
-    refs = References.load(args.refs)
+    refs = References.load(args.refs or references_path(args.robot or "hoap3"))
+    if args.robot is not None and args.robot != refs.robot:
+        parser.error(f"{args.refs} holds a walk of {refs.robot!r}, not of {args.robot!r}")
     if args.steps is not None:
         refs = refs.truncated(args.steps)
     result = make(refs, args.solver)

@@ -73,6 +73,27 @@ def load(run: Path) -> dict[str, dict[str, Any]]:
     return out
 
 
+ROBOT_TITLES = {"hoap3": "HOAP-3", "g1": "Unitree G1"}
+
+
+def robot_title(runs: list[dict[str, dict[str, Any]]]) -> str:
+    """The robot of the runs, as the figure names it (one robot per figure).
+
+    Raises:
+        ValueError: the runs are of different robots.
+    """
+    robots = {r.get("robot", "hoap3") for results in runs for r in results.values()}
+    if len(robots) != 1:
+        raise ValueError(f"one figure shows one robot; these runs are of {sorted(robots)}")
+    (robot,) = robots
+    return ROBOT_TITLES.get(robot, robot)
+
+
+def walk_seconds(runs: list[dict[str, dict[str, Any]]]) -> float:
+    """The length of the walk the runs replayed [s] (their longest)."""
+    return max(r["steps"] for results in runs for r in results.values()) * 1e-3
+
+
 def ordered(results: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     """The results in the table's order (unknown names last)."""
     names = sorted(results, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
@@ -170,7 +191,7 @@ def figure(runs: list[dict[str, dict[str, Any]]], path: Path, labels: list[str])
     ax.invert_yaxis()
     ax.set_xscale("log")
     ax.set_xlabel("time per 1 ms control step, from Python [us] (log scale)")
-    ax.set_title("HOAP-3, 10 s walk on a kinematic plant")
+    ax.set_title(f"{robot_title(runs)}, {walk_seconds(runs):g} s walk on a kinematic plant")
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)

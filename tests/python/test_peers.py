@@ -1,6 +1,7 @@
-"""The peer benchmark's harness (benches/peers) on a few steps, so that it cannot rot:
-the recorded walk, wbc replaying it, every peer installed here (mink and pink come
-with the ``test`` extra) tracking it, and the report's tables and figure."""
+"""The peer benchmark's harness (benches/peers) on a few steps of each robot, so that
+it cannot rot: the recorded walk, wbc replaying it, every peer installed here (mink
+and pink come with the ``test`` extra) tracking it, and the report's tables and
+figure."""
 
 from __future__ import annotations
 
@@ -26,31 +27,48 @@ STEPS = 150
 PEERS = ["mink", "pink"] + (["placo"] if importlib.util.find_spec("placo") is not None else [])
 
 
-@pytest.fixture(scope="module")
-def refs(tmp_path_factory: pytest.TempPathFactory) -> harness.References:
-    recorded, info = record.record(duration=STEPS * harness.DT)
+@pytest.fixture(scope="module", params=harness.ROBOTS)
+def refs(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> harness.References:
+    recorded, info = record.record(request.param, duration=STEPS * harness.DT)
     # The synthesized FSR readings leave the stabilizer idle on the recorded walk.
     assert info["max_com_correction_mm"] < 0.5
     path = tmp_path_factory.mktemp("peers") / "references.npz"
     recorded.save(path)
-    return harness.References.load(path)
+    loaded = harness.References.load(path)
+    assert loaded.robot == request.param
+    return loaded
 
 
-def check(result: harness.Result, steps: int) -> None:
-    assert result.steps == steps
+def com_bound_mm(refs: harness.References, steps: int) -> float:
+    """The CoM error [mm] a run may end with: wbc closes its CoM gain's share of the
+    error each period (plus the feedforward), so a short run ends in the start's
+    transient; the peers (gain 1) are on the reference by then. The start's error so
+    decayed, plus half a millimetre."""
+    f = harness.frames(refs.robot)
+    com = harness.model(refs.robot).com(refs.q0, reference=f.right_foot)
+    gain = harness.controller_toml(refs.robot)["gains"]["com"]
+    return 1e3 * float(np.linalg.norm(com - refs.com[1])) * (1 - gain) ** steps + 0.5
+
+
+def check(result: harness.Result, refs: harness.References) -> None:
+    steps = refs.steps
+    assert result.steps == steps and result.robot == refs.robot
     t = result.timing
     assert t["median_us"] is not None and 0 < t["median_us"] <= t["p99_us"]
     e = result.errors
     assert e["feet_position_mm"] < 0.1 and e["feet_orientation_deg"] < 0.05
-    # wbc closes 1 % of the error per period (plus the feedforward): a short run ends
-    # in the start transient, where the peers (gain 1) are already on the reference.
-    assert e["com_mm"] < 2.0 and e["waist_orientation_deg"] < 1.0
+    assert e["com_mm"] < com_bound_mm(refs, steps) and e["waist_orientation_deg"] < 1.0
     assert e["limit_violation_rad"] < 1e-9
     assert e["max_joint_speed"] <= harness.MAX_JOINT_VELOCITY + 1e-6
 
 
 def test_references(refs: harness.References) -> None:
     assert refs.steps == STEPS
+    # Every controller starts on the walk's stance (the peers' feet are equalities).
+    error, _ = record.stance_error(refs.robot, refs.q0)
+    assert error <= record.SETTLE_TOLERANCE
     assert refs.joint_names[: len(refs.joint_names)] == refs.joint_names
     assert set(refs.controlled) <= set(refs.joint_names)
     np.testing.assert_allclose(refs.left_in_right[:, 3], [[0, 0, 0, 1]] * (STEPS + 1))
@@ -58,32 +76,57 @@ def test_references(refs: harness.References) -> None:
     assert np.allclose(refs.forces.sum(axis=1), refs.forces[0].sum())
 
 
-def test_reduced_urdf_keeps_mass(tmp_path: Path, refs: harness.References) -> None:
+def test_reduced_urdf_keeps_mass_and_frames(tmp_path: Path, refs: harness.References) -> None:
     import wbc
 
-    full = wbc.Model.from_urdf(harness.URDF)
-    reduced = wbc.Model.from_urdf(harness.reduced_urdf(harness.held_joints(refs), tmp_path))
-    assert reduced.joint_names == refs.controlled or set(reduced.joint_names) == set(
-        refs.controlled
-    )
+    full = harness.model(refs.robot)
+    reduced = wbc.Model.from_urdf(str(harness.reduced_urdf(refs, tmp_path)))
+    assert set(reduced.joint_names) == set(refs.controlled)
+    assert reduced.total_mass == pytest.approx(full.total_mass, rel=1e-12)
     q = np.array([refs.q0[refs.joint_names.index(n)] for n in reduced.joint_names])
+    f = harness.frames(refs.robot)
     np.testing.assert_allclose(
-        reduced.com(q, reference="R_FOOT"), full.com(refs.q0, reference="R_FOOT"), atol=1e-12
+        reduced.com(q, reference=f.right_foot),
+        full.com(refs.q0, reference=f.right_foot),
+        atol=1e-12,
     )
+    # The held joints are fixed where they start (G1's arms are not at 0) and the
+    # configuration's extra frames (G1's soles) are links of the reduced URDF.
+    for frame in (f.left_foot, f.body, f.left_sensors, f.right_sensors):
+        np.testing.assert_allclose(
+            reduced.frame_placement(q, frame, reference=f.right_foot),
+            full.frame_placement(refs.q0, frame, reference=f.right_foot),
+            atol=1e-12,
+        )
+
+
+def test_a_body_frame_off_the_root_is_refused(
+    tmp_path: Path, refs: harness.References, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The peers' floating base is the body frame: a robot whose body is not the
+    # URDF's root would put it on the wrong link.
+    import dataclasses
+
+    desc = harness.robot(refs.robot)
+    frames = dataclasses.replace(desc.frames, body=desc.frames.left_foot)
+    monkeypatch.setattr(harness, "robot", lambda name: dataclasses.replace(desc, frames=frames))
+    with pytest.raises(ValueError, match="root link is"):
+        harness.reduced_urdf(refs, tmp_path)
 
 
 @pytest.mark.parametrize("stabilizer", [None, "stabilizer-off"])
 def test_wbc(refs: harness.References, stabilizer: str | None) -> None:
     bench = importlib.import_module("bench_wbc")
     result = bench.run(refs, stabilizer)
-    check(result, STEPS)
+    check(result, refs)
 
 
 @pytest.mark.parametrize("peer", PEERS)
 def test_peer(refs: harness.References, peer: str) -> None:
     bench = importlib.import_module(f"bench_{peer}")
-    result = bench.run(refs.truncated(50), None)
-    check(result, 50)
+    short = refs.truncated(50)
+    result = bench.run(short, None)
+    check(result, short)
     if peer != "placo":
         assert result.timing["build_us"] is not None and result.timing["solve_us"] is not None
 
@@ -98,5 +141,6 @@ def test_report(tmp_path: Path, refs: harness.References) -> None:
     assert "1.0x" in report.timing_table(results)
     assert "wbc (stabilizer off)" in report.error_table(results)
     assert "strict priority" in report.features_table()
+    assert report.robot_title([results]) == report.ROBOT_TITLES[refs.robot]
     report.figure([results], tmp_path / "peers.png", ["run"])
     assert (tmp_path / "peers.png").stat().st_size > 0
