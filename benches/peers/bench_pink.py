@@ -101,7 +101,7 @@ class PinkPeer(Peer):
         result = qpsolvers.solve_problem(problem, solver=self.solver)
         solved = clock()
         if not result.found:
-            raise pink.exceptions.NoSolutionFound(problem)
+            raise pink.exceptions.NoSolutionFound(problem, result)
         self.configuration.integrate_inplace(result.x / DT, DT)
         return built - start, solved - built
 

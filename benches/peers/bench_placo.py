@@ -47,6 +47,8 @@ class PlacoPeer(Peer):
         self.index = [refs.joint_names.index(n) for n in self.controlled]
         for name, i in zip(self.controlled, self.index):
             self.robot.set_joint(name, float(refs.q0[i]))
+        # The kinematics of the start posture first: set_T_world_frame reads them.
+        self.robot.update_kinematics()
         self.robot.set_T_world_frame(f.right_foot, np.eye(4))
         self.robot.update_kinematics()
         self.robot.set_velocity_limits(MAX_JOINT_VELOCITY)

@@ -56,7 +56,13 @@ class WbcPeer(Peer):
 
 
 def run(refs: References, solver: str | None = None) -> Result:
-    """The whole walk with wbc; ``solver="stabilizer-off"`` switches the stabilizer off."""
+    """The whole walk with wbc; ``solver="stabilizer-off"`` switches the stabilizer off.
+
+    Raises:
+        ValueError: ``solver`` is something else (wbc has no QP solver to choose).
+    """
+    if solver not in (None, "stabilizer-off"):
+        raise ValueError(f"wbc takes --solver stabilizer-off or none, not {solver!r}")
     return drive(WbcPeer(refs, stabilizer=solver != "stabilizer-off"), refs, exposes_split=False)
 
 

@@ -15,7 +15,6 @@ import json
 import math
 import platform
 import sys
-import tempfile
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import asdict, dataclass, field
@@ -43,6 +42,10 @@ MAX_JOINT_VELOCITY = 3.0
 """Bound on every controlled joint's speed [rad/s], for every controller."""
 DURATION = 10.0
 """Length of the recorded walk [s]."""
+START = 0.5
+"""The walk's start [s]: the walk's first CoM sample is a few millimetres from the
+start's CoM (4.9 mm on HOAP-3, 15 mm on G1), which each controller closes at its own
+gain. The evaluator gives the CoM's RMS and the fastest joint after it as well."""
 
 COSTS = {"feet": 100.0, "com": 10.0, "waist": 1.0, "posture": 0.01}
 """Weights that imitate the strict priorities where a peer has only weighted tasks,
@@ -106,9 +109,17 @@ def _rotation(rpy: np.ndarray) -> np.ndarray:
 
 
 def _rpy(r: np.ndarray) -> np.ndarray:
-    """The ``rpy`` of the rotation ``r`` (the inverse of :func:`_rotation`)."""
-    pitch = math.atan2(-r[2, 0], math.hypot(r[0, 0], r[1, 0]))
-    return np.array([math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])])
+    """The ``rpy`` of the rotation ``r`` (the inverse of :func:`_rotation`).
+
+    Yaw first, then pitch and roll from ``r`` turned back by it: at pitch = +-pi/2
+    (gimbal lock) roll and yaw are one angle, and this split keeps it whole where
+    ``atan2(r21, r22)`` would read rounding noise.
+    """
+    yaw = math.atan2(r[1, 0], r[0, 0])
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    pitch = math.atan2(-r[2, 0], cy * r[0, 0] + sy * r[1, 0])
+    roll = math.atan2(sy * r[0, 2] - cy * r[1, 2], cy * r[1, 1] - sy * r[0, 1])
+    return np.array([roll, pitch, yaw])
 
 
 def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -146,7 +157,7 @@ def _freeze(joint: ET.Element, value: float) -> None:
             joint.remove(child)
 
 
-def reduced_urdf(refs: References, out_dir: Path | None = None) -> Path:
+def reduced_urdf(refs: References, out_dir: Path = HERE / "results") -> Path:
     """Writes the robot's URDF as the peers get it: the held joints fixed where they
     start, the configuration's extra frames added as massless links, no geometry.
 
@@ -170,7 +181,11 @@ def reduced_urdf(refs: References, out_dir: Path | None = None) -> Path:
         name = joint.get("name")
         if name in held:
             _freeze(joint, float(start[name]))
+    links = {link.get("name") for link in root.findall("link")}
     for extra in desc.frames.extra:
+        # One the URDF has already is the same frame (wbc refuses it otherwise).
+        if extra["name"] in links:
+            continue
         ET.SubElement(root, "link", name=str(extra["name"]))
         joint = ET.SubElement(root, "joint", name=f"{extra['name']}_frame", type="fixed")
         ET.SubElement(joint, "parent", link=str(extra["parent"]))
@@ -190,7 +205,7 @@ def reduced_urdf(refs: References, out_dir: Path | None = None) -> Path:
             f"robot {refs.robot!r}: the peers' floating base is the body frame {body!r}, "
             f"but the URDF's root link is {roots}"
         )
-    directory = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="peers-"))
+    directory = Path(out_dir)
     directory.mkdir(parents=True, exist_ok=True)
     path = directory / f"{refs.robot}_reduced.urdf"
     tree.write(path)
@@ -241,8 +256,19 @@ class References:
 
     @staticmethod
     def load(path: Path) -> References:
-        """Reads references written by :meth:`save`."""
+        """Reads references written by :meth:`save`.
+
+        Raises:
+            FileNotFoundError: no file at ``path``.
+            ValueError: the file is not a walk written by :meth:`save` (or an older one).
+        """
         with np.load(path) as f:
+            missing = [k for k in ("robot", "t", "forces", "q0") if k not in f.files]
+            if missing:
+                raise ValueError(
+                    f"{path} is not a walk recorded by record.py (no {', '.join(missing)}):"
+                    " record it again (python record.py --robot NAME)"
+                )
             return References(
                 robot=str(f["robot"]),
                 t=f["t"],
@@ -257,7 +283,13 @@ class References:
             )
 
     def truncated(self, steps: int) -> References:
-        """The first ``steps`` steps of the walk (``steps + 1`` samples)."""
+        """The first ``steps`` steps of the walk (``steps + 1`` samples).
+
+        Raises:
+            ValueError: ``steps`` is below 1.
+        """
+        if steps < 1:
+            raise ValueError(f"a run takes at least one step, not {steps}")
         n = min(steps, self.steps) + 1
         return References(
             robot=self.robot,
@@ -322,8 +354,9 @@ def evaluate(refs: References, q: np.ndarray) -> dict[str, float]:
     ``q``: the configurations after each step, shape ``(steps, nq)`` in
     ``refs.joint_names`` order; row ``k`` is compared with reference sample
     ``k + 1``. Returns the final errors (end of the walk), their RMS over the walk,
-    the posture's distance to the rest posture, the worst joint-limit violation and
-    the fastest controlled joint.
+    the CoM's RMS after :data:`START`, the posture's distance to the rest posture,
+    the worst joint-limit violation and the fastest controlled joint (over the walk
+    and after :data:`START`).
     """
     judge = model(refs.robot)
     assert judge.joint_names == refs.joint_names
@@ -346,7 +379,8 @@ def evaluate(refs: References, q: np.ndarray) -> dict[str, float]:
     lo, hi = judge.lower_limits, judge.upper_limits
     violation = np.maximum(lo - q, q - hi).max()
     previous = np.vstack([refs.q0, q[:-1]])
-    speed = np.abs(q - previous)[:, idx].max() / DT
+    speeds = np.abs(q - previous)[:, idx].max(axis=1) / DT
+    after = round(START / DT)
 
     def rms(x: np.ndarray) -> float:
         return float(np.sqrt(np.mean(x**2)))
@@ -359,9 +393,11 @@ def evaluate(refs: References, q: np.ndarray) -> dict[str, float]:
         "posture_rms_deg": math.degrees(rms(posture[-1])),
         "feet_position_rms_mm": 1e3 * rms(feet_pos),
         "com_rms_mm": 1e3 * rms(com),
+        "com_rms_after_start_mm": 1e3 * rms(com[after:]) if n > after else math.nan,
         "waist_orientation_rms_deg": math.degrees(rms(waist)),
         "limit_violation_rad": max(0.0, float(violation)),
-        "max_joint_speed": float(speed),
+        "max_joint_speed": float(speeds.max()),
+        "max_joint_speed_after_start": float(speeds[after:].max()) if n > after else math.nan,
     }
 
 
@@ -463,6 +499,16 @@ def held_joints(refs: References) -> list[str]:
     return [n for n in refs.joint_names if n not in refs.controlled]
 
 
+def positive(text: str) -> int:
+    """An argument that is a whole number of at least 1."""
+    import argparse
+
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
+    return value
+
+
 def peer_main(make: Any, description: str) -> None:
     """Command line of a peer script:
     ``--robot NAME --steps N --refs FILE --out DIR [--solver S]``."""
@@ -472,14 +518,20 @@ def peer_main(make: Any, description: str) -> None:
     parser.add_argument(
         "--robot", choices=ROBOTS, default=None, help="robot (default: the walk's, or hoap3)"
     )
-    parser.add_argument("--steps", type=int, default=None, help="steps to run (default: all)")
+    parser.add_argument("--steps", type=positive, default=None, help="steps to run (default: all)")
     parser.add_argument(
         "--refs", type=Path, default=None, help="recorded walk (default: the robot's)"
     )
     parser.add_argument("--out", type=Path, default=HERE / "results")
     parser.add_argument("--solver", default=None, help="QP solver, where the peer has a choice")
     args = parser.parse_args()
-    refs = References.load(args.refs or references_path(args.robot or "hoap3"))
+    path = args.refs or references_path(args.robot or "hoap3")
+    if not path.is_file():
+        parser.error(f"no recorded walk at {path}: record one with python record.py --robot NAME")
+    try:
+        refs = References.load(path)
+    except ValueError as e:
+        parser.error(str(e))
     if args.robot is not None and args.robot != refs.robot:
         parser.error(f"{args.refs} holds a walk of {refs.robot!r}, not of {args.robot!r}")
     if args.steps is not None:

@@ -131,11 +131,12 @@ def settled_start(name: str, force_model: ForceModel) -> np.ndarray:
     """The start posture, brought onto the walk's stance when it is not on it.
 
     The peers hold the feet as equality constraints under the 3 rad/s bound: a start
-    whose left foot is off the stance (G1's is 4.7 mm ahead and 3 degrees turned)
-    makes their first QP infeasible. wbc (stabilizer off) then holds that stance, the
-    CoM where the start has it and the body level on the kinematic plant until the
-    feet are within :data:`SETTLE_TOLERANCE`; every controller starts from there.
-    HOAP-3's start posture is already on its stance and is used as it is.
+    whose left foot is off the stance (G1's is 4.7 mm ahead, 1.1 mm high and 3.2
+    degrees turned) makes their first QP infeasible. wbc (stabilizer off) then holds
+    that stance, the CoM where the start has it and the body level on the kinematic
+    plant until the feet are within :data:`SETTLE_TOLERANCE` (the body is then within
+    0.04 degree of level on G1); every controller starts from there. HOAP-3's start
+    posture is already on its stance and is used as it is.
 
     Raises:
         RuntimeError: the feet did not settle within :data:`SETTLE_STEPS` periods.

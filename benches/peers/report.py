@@ -137,23 +137,26 @@ def timing_table(results: dict[str, dict[str, Any]]) -> str:
 
 
 def error_table(results: dict[str, dict[str, Any]]) -> str:
-    """Markdown: each task's error at the end of the walk (and RMS over it)."""
+    """Markdown: each task's error at the end of the walk (and RMS over it), the CoM's
+    RMS and the fastest joint after the walk's start."""
     lines = [
         (
             "| controller | feet position [mm] (RMS) | feet orientation [deg] | CoM [mm] (RMS) |"
-            " waist orientation [deg] (RMS) | posture to rest, RMS [deg] |"
-            " limit excess [rad] | fastest joint [rad/s] |"
+            " CoM RMS after 0.5 s [mm] | waist orientation [deg] (RMS) |"
+            " posture to rest, RMS [deg] | limit excess [rad] |"
+            " fastest joint [rad/s] (after 0.5 s) |"
         ),
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in ordered(results):
         e = r["errors"]
         lines.append(
             f"| {r['name']} | {e['feet_position_mm']:.3f} ({e['feet_position_rms_mm']:.3f}) |"
             f" {e['feet_orientation_deg']:.3f} | {e['com_mm']:.3f} ({e['com_rms_mm']:.3f}) |"
+            f" {e['com_rms_after_start_mm']:.3f} |"
             f" {e['waist_orientation_deg']:.3f} ({e['waist_orientation_rms_deg']:.3f}) |"
             f" {e['posture_rms_deg']:.2f} | {e['limit_violation_rad']:.1e} |"
-            f" {e['max_joint_speed']:.2f} |"
+            f" {e['max_joint_speed']:.2f} ({e['max_joint_speed_after_start']:.2f}) |"
         )
     return "\n".join(lines)
 
@@ -174,6 +177,7 @@ def figure(runs: list[dict[str, dict[str, Any]]], path: Path, labels: list[str])
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    title = f"{robot_title(runs)}, {walk_seconds(runs):g} s walk on a kinematic plant"
     names = [r["name"] for r in ordered(runs[0])]
     fig, ax = plt.subplots(figsize=(8, 0.6 * len(names) + 1.2))
     height = 0.8 / len(runs)
@@ -191,8 +195,8 @@ def figure(runs: list[dict[str, dict[str, Any]]], path: Path, labels: list[str])
     ax.invert_yaxis()
     ax.set_xscale("log")
     ax.set_xlabel("time per 1 ms control step, from Python [us] (log scale)")
-    ax.set_title(f"{robot_title(runs)}, {walk_seconds(runs):g} s walk on a kinematic plant")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(title)
+    ax.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
@@ -220,7 +224,10 @@ def main() -> None:
     if args.markdown is not None:
         args.markdown.write_text(text)
     if args.figure is not None:
-        figure(runs, args.figure, [r.name for r in args.runs])
+        try:
+            figure(runs, args.figure, [r.name for r in args.runs])
+        except ValueError as e:
+            parser.error(str(e))
 
 
 if __name__ == "__main__":

@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import math
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +54,10 @@ def com_bound_mm(refs: harness.References, steps: int) -> float:
     return 1e3 * float(np.linalg.norm(com - refs.com[1])) * (1 - gain) ** steps + 0.5
 
 
+PEER_COM_MM = 0.05
+"""The CoM error [mm] a peer (gain 1: each step aims at the whole error) may end with."""
+
+
 def check(result: harness.Result, refs: harness.References) -> None:
     steps = refs.steps
     assert result.steps == steps and result.robot == refs.robot
@@ -59,7 +65,9 @@ def check(result: harness.Result, refs: harness.References) -> None:
     assert t["median_us"] is not None and 0 < t["median_us"] <= t["p99_us"]
     e = result.errors
     assert e["feet_position_mm"] < 0.1 and e["feet_orientation_deg"] < 0.05
-    assert e["com_mm"] < com_bound_mm(refs, steps) and e["waist_orientation_deg"] < 1.0
+    wbc = result.name.startswith("wbc")
+    assert e["com_mm"] < (com_bound_mm(refs, steps) if wbc else PEER_COM_MM)
+    assert e["waist_orientation_deg"] < 1.0
     assert e["limit_violation_rad"] < 1e-9
     assert e["max_joint_speed"] <= harness.MAX_JOINT_VELOCITY + 1e-6
 
@@ -68,8 +76,8 @@ def test_references(refs: harness.References) -> None:
     assert refs.steps == STEPS
     # Every controller starts on the walk's stance (the peers' feet are equalities).
     error, _ = record.stance_error(refs.robot, refs.q0)
-    assert error <= record.SETTLE_TOLERANCE
-    assert refs.joint_names[: len(refs.joint_names)] == refs.joint_names
+    assert error <= 1e-9
+    assert refs.joint_names == harness.model(refs.robot).joint_names
     assert set(refs.controlled) <= set(refs.joint_names)
     np.testing.assert_allclose(refs.left_in_right[:, 3], [[0, 0, 0, 1]] * (STEPS + 1))
     # The FSRs carry the robot's weight.
@@ -144,3 +152,70 @@ def test_report(tmp_path: Path, refs: harness.References) -> None:
     assert report.robot_title([results]) == report.ROBOT_TITLES[refs.robot]
     report.figure([results], tmp_path / "peers.png", ["run"])
     assert (tmp_path / "peers.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("roll", [0.0, 0.3])
+@pytest.mark.parametrize("pitch", [math.pi / 2, -math.pi / 2, math.pi / 2 - 1e-7, 0.4])
+def test_a_held_joint_folds_into_its_origin_at_gimbal_lock(roll: float, pitch: float) -> None:
+    # A held joint whose fixed origin comes out at pitch +-pi/2, where roll and yaw are
+    # one angle: the folded origin must still be the origin turned by the joint.
+    joint = ET.fromstring(
+        f'<joint name="j" type="revolute"><origin xyz="0.1 0 0.2" rpy="{roll} 0.5 0.2"/>'
+        '<axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+    )
+    angle = pitch - 0.5
+    want = harness._rotation(np.array([roll, 0.5, 0.2])) @ harness._axis_rotation(
+        np.array([0.0, 1.0, 0.0]), angle
+    )
+    harness._freeze(joint, angle)
+    origin = joint.find("origin")
+    assert origin is not None and joint.get("type") == "fixed" and joint.find("axis") is None
+    got = harness._rotation(np.array([float(x) for x in str(origin.get("rpy")).split()]))
+    np.testing.assert_allclose(got, want, atol=1e-14)
+    np.testing.assert_allclose(
+        [float(x) for x in str(origin.get("xyz")).split()], [0.1, 0.0, 0.2], atol=0
+    )
+
+
+def test_pads_off_the_assumed_layout_are_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The synthesized readings split each foot's load bilinearly over pads taken as
+    # front (0, 1) and back (2, 3), each pair in increasing y: another order is refused.
+    import dataclasses
+
+    desc = harness.robot("hoap3")
+    swapped = np.asarray(desc.feet.left_fsr)[[2, 3, 0, 1]]
+    feet = dataclasses.replace(desc.feet, left_fsr=swapped)
+    monkeypatch.setattr(record, "robot", lambda name: dataclasses.replace(desc, feet=feet))
+    with pytest.raises(ValueError, match="left pads are not laid out"):
+        record.ForceModel("hoap3")
+    monkeypatch.undo()
+    assert record.ForceModel("hoap3").weight > 0
+
+
+def test_the_command_lines_name_what_is_wrong(tmp_path: Path, refs: harness.References) -> None:
+    import subprocess
+
+    def run(*args: str) -> str:
+        done = subprocess.run(
+            [sys.executable, "bench_wbc.py", *args],
+            check=False,
+            cwd=REPO / "benches" / "peers",
+            capture_output=True,
+            text=True,
+        )
+        assert done.returncode != 0
+        return done.stderr
+
+    assert "no recorded walk at" in run("--refs", str(tmp_path / "none.npz"))
+    old = tmp_path / "old.npz"
+    np.savez(old, t=refs.t)
+    assert "is not a walk recorded by record.py" in run("--refs", str(old))
+    path = tmp_path / "walk.npz"
+    refs.save(path)
+    other = next(r for r in harness.ROBOTS if r != refs.robot)
+    assert f"holds a walk of {refs.robot!r}, not of {other!r}" in run(
+        "--robot", other, "--refs", str(path)
+    )
+    assert "must be at least 1" in run("--refs", str(path), "--steps", "0")
+    with pytest.raises(ValueError, match="not 'foo'"):
+        importlib.import_module("bench_wbc").run(refs, "foo")
