@@ -132,6 +132,19 @@ def _move_token_mass(
 _PACKAGE_URI = re.compile(r"package://([^/\"']+)/")
 
 
+def package_folder(urdf_path: Path, name: str) -> Path:
+    """The folder of ``package://NAME/`` for the URDF at ``urdf_path``: the folder
+    ``NAME`` above it (the ROS layout of a package).
+
+    Raises:
+        ValueError: no folder of that name above the URDF.
+    """
+    for parent in urdf_path.resolve().parents:
+        if parent.name == name:
+            return parent
+    raise ValueError(f"{urdf_path}: no folder {name!r} above it for package://{name}/")
+
+
 def _urdf_spec(urdf_path: Path) -> mujoco.MjSpec:
     """The URDF as an ``MjSpec``; ``package://NAME/`` mesh paths are resolved to the
     folder ``NAME`` above the URDF (the ROS layout of a package)."""
@@ -140,10 +153,7 @@ def _urdf_spec(urdf_path: Path) -> mujoco.MjSpec:
         return mujoco.MjSpec.from_file(str(urdf_path))
 
     def folder(m: re.Match[str]) -> str:
-        for parent in urdf_path.resolve().parents:
-            if parent.name == m.group(1):
-                return f"{parent}/"
-        raise ValueError(f"{urdf_path}: no folder {m.group(1)!r} above it for {m.group(0)}")
+        return f"{package_folder(urdf_path, m.group(1))}/"
 
     text = _PACKAGE_URI.sub(folder, text)
     # Absolute mesh paths, kept as they are.
@@ -153,7 +163,7 @@ def _urdf_spec(urdf_path: Path) -> mujoco.MjSpec:
     return mujoco.MjSpec.from_string(text)
 
 
-def _quat_of_rpy(rpy: Sequence[float]) -> tuple[float, float, float, float]:
+def quaternion_of_rpy(rpy: Sequence[float]) -> tuple[float, float, float, float]:
     """(w, x, y, z) of URDF's roll-pitch-yaw (about fixed x, then y, then z)."""
     r, p, y = (0.5 * float(a) for a in rpy)
     cr, sr, cp, sp, cy, sy = (
@@ -205,7 +215,7 @@ def build_spec(
         parent.add_body(
             name=str(frame["name"]),
             pos=tuple(float(x) for x in frame.get("xyz", (0.0, 0.0, 0.0))),
-            quat=_quat_of_rpy(frame.get("rpy", (0.0, 0.0, 0.0))),
+            quat=quaternion_of_rpy(frame.get("rpy", (0.0, 0.0, 0.0))),
         )
 
     for donor, receiver in sim.token_masses:

@@ -11,16 +11,19 @@ import math
 import time
 from collections import defaultdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 import wbc
 import wbc.models
+import wbc.robot
 from helpers import STAND
 from mcap.reader import make_reader
 from wbc.sim import run_experiment
 from wbc.sim.foxglove_layout import layout_json
-from wbc.sim.foxglove_log import RATE, convex_hull, urdf_joints
+from wbc.sim.foxglove_log import MESHES_TOPIC, RATE, convex_hull, urdf_joints
+from wbc.sim.meshes import GREY, MeshError, mesh_visuals
 
 REPO = Path(__file__).resolve().parents[2]
 JSON_TOPICS = ("/joint_state", "/com", "/zmp", "/stabilizer", "/task_errors", "/margins")
@@ -179,3 +182,104 @@ def test_logger_start_time_and_own_channels(tmp_path: Path) -> None:
     assert message.log_time == 1_500_000_000_250_000_000
     with pytest.raises(ValueError, match="start_time"):
         wbc.McapLogger(tmp_path / "y.mcap", model.joint_names, start_time=float("nan"))
+
+
+def read_log(path: Path) -> tuple[Any, dict[str, list]]:
+    """The summary and the messages by topic of an MCAP log."""
+    messages = defaultdict(list)
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            messages[channel.topic].append((schema, channel, message))
+    return summary, messages
+
+
+def decode(schema: Any, data: bytes) -> Any:
+    """A protobuf message of the log, decoded with the schema the log carries."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    pool = descriptor_pool.DescriptorPool()
+    for file in descriptor_pb2.FileDescriptorSet.FromString(schema.data).file:
+        pool.Add(file)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name)).FromString(data)
+
+
+@pytest.fixture(scope="module")
+def g1_log(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, dict[str, list]]:
+    out = tmp_path_factory.mktemp("foxglove-g1")
+    run_experiment(
+        "stand", "on", out, robot="g1", duration=0.2, settle=0.1, video=False, progress=False
+    )
+    return read_log(out / "stand-on" / "log.mcap")
+
+
+def test_g1_meshes_are_in_the_log_once_on_their_links(g1_log: tuple[Any, dict]) -> None:
+    summary, messages = g1_log
+    robot = wbc.robot.load("g1")
+    visuals = mesh_visuals(robot.urdf)
+    assert len(visuals) == 35
+    ((schema, _, message),) = messages[MESHES_TOPIC]
+    assert schema.name == "foxglove.SceneUpdate"
+    assert message.log_time == summary.statistics.message_start_time
+    scene = decode(schema, message.data)
+    models = {(e.frame_id, m.data) for e in scene.entities for m in e.models}
+    assert len(models) == len(visuals)
+    assert models == {(v.link, v.path.read_bytes()) for v in visuals}
+    assert all(e.frame_locked and e.id == f"mesh/{e.frame_id}" for e in scene.entities)
+    assert {m.media_type for e in scene.entities for m in e.models} == {"model/stl"}
+    # Every entity's link is placed by /tf.
+    _, _, first = messages["/tf"][0]
+    placed = {t.child_frame_id for t in decode(messages["/tf"][0][0], first.data).transforms}
+    assert {e.frame_id for e in scene.entities} <= placed
+
+
+def test_g1_description_leaves_the_meshes_to_the_scene(g1_log: tuple[Any, dict]) -> None:
+    _, messages = g1_log
+    urdf = wbc.robot.load("g1").urdf.read_text()
+    ((_, _, message),) = messages["/robot_description"]
+    published = json.loads(message.data)["data"]
+    assert "<mesh" in urdf and "<mesh" not in published
+    assert urdf_joints(published) == urdf_joints(urdf)
+
+
+def test_g1_soles_are_placed_on_their_ankles(g1_log: tuple[Any, dict]) -> None:
+    # The scene is drawn in G1's right sole, a frame of the configuration, not a
+    # URDF link: /tf must place it (and the left one) on its ankle.
+    _, messages = g1_log
+    schema, _, message = messages["/tf"][-1]
+    by_child = {t.child_frame_id: t for t in decode(schema, message.data).transforms}
+    for side in ("right", "left"):
+        t = by_child[f"{side}_sole"]
+        assert t.parent_frame_id == f"{side}_ankle_roll_link"
+        p, r = t.translation, t.rotation
+        np.testing.assert_allclose([p.x, p.y, p.z], [0.035, 0.0, -0.035], atol=1e-12)
+        np.testing.assert_allclose([r.x, r.y, r.z, r.w], [0, 0, 0, 1], atol=1e-12)
+    ((schema, _, scene),) = messages["/scene"][:1]
+    assert {e.frame_id for e in decode(schema, scene.data).entities} == {"right_sole"}
+
+
+def test_mesh_visuals_name_a_missing_or_unknown_file(tmp_path: Path) -> None:
+    def urdf(filename: str) -> Path:
+        path = tmp_path / "robot.urdf"
+        path.write_text(
+            '<robot name="r"><link name="a"><visual><geometry>'
+            f'<mesh filename="{filename}"/></geometry></visual></link></robot>'
+        )
+        return path
+
+    with pytest.raises(MeshError, match=r"mesh file .*gone\.stl not found"):
+        mesh_visuals(urdf("gone.stl"))
+    (tmp_path / "part.ply").write_bytes(b"ply")
+    with pytest.raises(MeshError, match="part.ply: Foxglove draws"):
+        mesh_visuals(urdf("part.ply"))
+    with pytest.raises(MeshError, match="no folder 'pkg' above it"):
+        mesh_visuals(urdf("package://pkg/m.stl"))
+    (tmp_path / "part.STL").write_bytes(b"solid")
+    path = urdf("part.STL")
+    path.write_text(path.read_text().replace("<mesh", '<mesh scale="1 2"'))
+    with pytest.raises(MeshError, match=r"link a: visual mesh scale: expected 3 finite"):
+        mesh_visuals(path)
+    (visual,) = mesh_visuals(urdf("file://part.STL"))
+    assert visual.media_type == "model/stl" and visual.path == (tmp_path / "part.STL").resolve()
+    assert visual.rgba == GREY and visual.quaternion == (0.0, 0.0, 0.0, 1.0)

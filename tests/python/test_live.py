@@ -112,3 +112,12 @@ def test_wbc_sim_live_on_a_busy_port_exits_4(tmp_path: Path) -> None:
     (line,) = r.stderr.splitlines()
     assert line.startswith(f"wbc-sim: --live: cannot serve on port {port}: "), line
     assert not (tmp_path / "wbc-sim-out").exists()
+
+
+def test_meshes_are_sent_again_every_ten_seconds() -> None:
+    from wbc.sim.live import MESHES_PERIOD, LiveServer
+
+    server = LiveServer.__new__(LiveServer)  # the clock only, no socket
+    server._next_meshes = 0.0
+    due = [k / 2 for k in range(50) if server.meshes_due(k / 2)]
+    assert MESHES_PERIOD == 10.0 and due == [0.0, 10.0, 20.0]

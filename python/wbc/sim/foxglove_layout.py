@@ -1,7 +1,7 @@
 """The Foxglove layout shipped with wbc (``docs/foxglove-layout.json``).
 
-The 3D panel draws the robot from ``/robot_description`` at the transforms of
-``/tf``, with the CoM, the ZMPs, the footprints and the support polygon of
+The 3D panel draws the robot from ``/robot_description`` (and the meshes of
+``/robot_meshes``, for a robot that has them) at the transforms of ``/tf``, with the CoM, the ZMPs, the footprints and the support polygon of
 ``/scene``; plots beside it show the CoM and the ZMP along x and y (desired
 against actual, in metres) and the stability margins. Built with the Foxglove
 SDK's layout types, so that it stays a layout Foxglove loads.
@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .foxglove_log import ROBOT_DESCRIPTION_TOPIC, SCENE_TOPIC, WORLD
+from .foxglove_log import MESHES_TOPIC, ROBOT_DESCRIPTION_TOPIC, SCENE_TOPIC, WORLD
 
 
 def _plot(title: str, series: list[tuple[str, str]], y_label: str) -> Any:
@@ -54,7 +54,7 @@ def layout() -> Any:
                 "robot": fl.BaseRendererUrdfLayerSettings(
                     layer_id="foxglove.Urdf",
                     instance_id="robot",
-                    label="HOAP-3",
+                    label="robot",
                     source_type="topic",
                     topic=ROBOT_DESCRIPTION_TOPIC,
                     control_mode="transforms",
@@ -62,7 +62,10 @@ def layout() -> Any:
                     fallback_color="#c0c0c0",
                 ),
             },
-            topics={SCENE_TOPIC: fl.BaseRendererSceneUpdateTopicSettings(visible=True)},
+            topics={
+                SCENE_TOPIC: fl.BaseRendererSceneUpdateTopicSettings(visible=True),
+                MESHES_TOPIC: fl.BaseRendererSceneUpdateTopicSettings(visible=True),
+            },
         ),
     )
     plots = fl.SplitContainer(

@@ -10,14 +10,19 @@ writes wbc's JSON channels as before and, at :attr:`FoxgloveLog.rate`, adds
   controller works: the CoM (actual and desired), the measured and desired ZMP,
   both footprints (green when in contact) and the support polygon.
 
-The URDF is attached to the file and published once on ``/robot_description``
-(``std_msgs/String`` in JSON, what the URDF layer reads from a topic). Schemas
-and encodings are the Foxglove SDK's (``foxglove-sdk``, protobuf).
+``/tf`` also places the configuration's extra frames (G1's soles, where its
+``/scene`` is drawn) on their parent links. The URDF is attached to the file and
+published once on ``/robot_description`` (``std_msgs/String`` in JSON, what the
+URDF layer reads from a topic). A URDF with mesh visuals (G1's) is published
+without them, and the meshes go once, embedded, on ``/robot_meshes``
+(``foxglove.SceneUpdate``, :mod:`wbc.sim.meshes`), so that the log shows them
+anywhere. Schemas and encodings are the Foxglove SDK's (``foxglove-sdk``, protobuf).
 """
 
 from __future__ import annotations
 
 import json
+import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,6 +34,7 @@ from .._wbc import FrameClock
 
 TF_TOPIC = "/tf"
 SCENE_TOPIC = "/scene"
+MESHES_TOPIC = "/robot_meshes"
 ROBOT_DESCRIPTION_TOPIC = "/robot_description"
 MARGIN_KEYS = (
     "mx",
@@ -114,6 +120,8 @@ class FoxgloveLog:
         frames: the right-foot, left-foot and body frames of the configuration.
         rate: 3D messages per simulated second.
         live: a :class:`wbc.sim.live.LiveServer` to publish the same messages to.
+        extra_frames: (parent link, frame) of the configuration's extra frames, for
+            ``/tf`` (one the URDF has already is left to it).
     """
 
     def __init__(
@@ -126,8 +134,11 @@ class FoxgloveLog:
         frames: tuple[str, str, str] = ("R_FOOT", "L_FOOT", "WAIST"),
         rate: float = RATE,
         live: Any = None,
+        extra_frames: Sequence[tuple[str, str]] = (),
     ) -> None:
         import foxglove.messages as fm
+
+        from .meshes import MeshError, mesh_scene, mesh_visuals, without_meshes
 
         self.logger = logger
         self.model = model
@@ -139,8 +150,15 @@ class FoxgloveLog:
         self.live = live
         self._fm = fm
         text = Path(urdf).read_text()
-        self._description = {"data": text}
+        try:
+            visuals = mesh_visuals(urdf)
+        except MeshError as e:
+            print(f"notice: no meshes in the log's 3D view: {e}", file=sys.stderr)
+            visuals = []
+        self._description = {"data": without_meshes(text) if visuals else text}
         self.joints = urdf_joints(text)
+        links = {child for _, child in self.joints}
+        self.joints += [(p, f) for p, f in extra_frames if f not in links and f != self.root]
         self._tf = self._channel(TF_TOPIC, fm.FrameTransforms)
         self._scene = self._channel(SCENE_TOPIC, fm.SceneUpdate)
         robot = logger.add_channel(
@@ -148,6 +166,12 @@ class FoxgloveLog:
         )
         logger.attach(Path(urdf).name, "application/xml", text.encode())
         logger.write(robot, 0.0, json.dumps(self._description).encode())
+        self._meshes: bytes | None = None
+        """The encoded ``/robot_meshes`` message (``None``: the URDF has no mesh)."""
+        if visuals:
+            start = fm.Timestamp(*divmod(int(logger.start_time_ns), 10**9))
+            self._meshes = mesh_scene(visuals, start).encode()
+            logger.write(self._channel(MESHES_TOPIC, fm.SceneUpdate), 0.0, self._meshes)
         # Without a live view the messages are built by the log's writer thread
         # (wbc.McapLogger.add_3d: the same bytes); the live view needs them here.
         self._compiled = live is None and hasattr(logger, "add_3d")
@@ -204,6 +228,8 @@ class FoxgloveLog:
         live.send(SCENE_TOPIC, scene.get_schema(), scene.encode(), ns)
         if live.description_due(t):
             live.send_json(ROBOT_DESCRIPTION_TOPIC, self._description, ns)
+        if self._meshes is not None and live.meshes_due(t):
+            live.send(MESHES_TOPIC, scene.get_schema(), self._meshes, ns)
 
         def xyz(v: Any) -> dict[str, float | None]:
             return {k: _finite(x) for k, x in zip("xyz", v)}
@@ -372,4 +398,5 @@ def open_log(
         (float(feet["sole_length"]), float(feet["sole_width"])),
         (frames["right_foot"], frames["left_foot"], frames["body"]),
         live=live,
+        extra_frames=[(str(f["parent"]), str(f["name"])) for f in frames.get("extra", [])],
     )

@@ -2,8 +2,8 @@
 
 :class:`LiveServer` starts the Foxglove SDK's WebSocket server; the run's
 :class:`wbc.sim.foxglove_log.FoxgloveLog` hands it every 3D message it writes
-to the log (``/tf``, ``/scene``, and ``/robot_description`` once a second for
-clients that join late), and the CoM, ZMP and margins as JSON with the log's
+to the log (``/tf``, ``/scene``, ``/robot_description`` once a second and a
+robot's ``/robot_meshes`` once every ten, for clients that join late), and the CoM, ZMP and margins as JSON with the log's
 field names, at the same rate. In Foxglove: Open connection, Foxglove
 WebSocket, ``ws://localhost:8765``, then the layout ``docs/foxglove-layout.json``.
 """
@@ -16,6 +16,9 @@ PORT = 8765
 """The Foxglove WebSocket port."""
 DESCRIPTION_PERIOD = 1.0
 """Seconds of simulated time between two ``/robot_description`` messages."""
+MESHES_PERIOD = 10.0
+"""Seconds of simulated time between two ``/robot_meshes`` messages (megabytes each,
+for a robot with mesh visuals: G1's are 14.5 MB)."""
 
 
 class LiveServer:
@@ -35,6 +38,7 @@ class LiveServer:
         self.sent: dict[str, int] = {}
         """Messages sent so far, by topic."""
         self._next_description = 0.0
+        self._next_meshes = 0.0
 
     @property
     def port(self) -> int:
@@ -63,6 +67,13 @@ class LiveServer:
         if t + 1e-9 < self._next_description:
             return False
         self._next_description = t + DESCRIPTION_PERIOD
+        return True
+
+    def meshes_due(self, t: float) -> bool:
+        """Whether ``/robot_meshes`` is due again at simulated time ``t``."""
+        if t + 1e-9 < self._next_meshes:
+            return False
+        self._next_meshes = t + MESHES_PERIOD
         return True
 
     def stop(self) -> None:
