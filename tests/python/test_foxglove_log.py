@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import time
+import xml.etree.ElementTree as ET
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -23,7 +24,7 @@ from mcap.reader import make_reader
 from wbc.sim import run_experiment
 from wbc.sim.foxglove_layout import layout_json
 from wbc.sim.foxglove_log import MESHES_TOPIC, RATE, convex_hull, urdf_joints
-from wbc.sim.meshes import GREY, MeshError, mesh_visuals
+from wbc.sim.meshes import MeshError, mesh_scene, mesh_visuals, without_meshes
 
 REPO = Path(__file__).resolve().parents[2]
 JSON_TOPICS = ("/joint_state", "/com", "/zmp", "/stabilizer", "/task_errors", "/margins")
@@ -137,9 +138,15 @@ def test_convex_hull() -> None:
     assert convex_hull(np.array([[0, 0], [1, 1]])).shape == (2, 2)
 
 
-def test_shipped_layout_is_the_generated_one() -> None:
-    shipped = (REPO / "docs" / "foxglove-layout.json").read_text()
-    assert shipped == layout_json(), "regenerate: python -m wbc.sim.foxglove_layout"
+@pytest.mark.parametrize(
+    ("robot", "file"), [("hoap3", "foxglove-layout.json"), ("g1", "foxglove-layout-g1.json")]
+)
+def test_shipped_layout_is_the_generated_one(robot: str, file: str) -> None:
+    shipped = (REPO / "docs" / file).read_text()
+    assert shipped == layout_json(robot), "regenerate: python -m wbc.sim.foxglove_layout"
+    three_d = json.loads(shipped)["content"]["items"][0]["content"]["config"]
+    assert three_d["followTf"] == wbc.robot.load(robot).frames.right_foot
+    assert three_d["scene"]["meshUpAxis"] == "z_up"
 
 
 def test_layout_topics_are_in_the_log(log: dict) -> None:
@@ -193,6 +200,11 @@ def read_log(path: Path) -> tuple[Any, dict[str, list]]:
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             messages[channel.topic].append((schema, channel, message))
     return summary, messages
+
+
+def decode_message(message: Any) -> Any:
+    """A Foxglove SDK message, encoded and decoded again with its own schema."""
+    return decode(message.get_schema(), message.encode())
 
 
 def decode(schema: Any, data: bytes) -> Any:
@@ -268,10 +280,10 @@ def test_mesh_visuals_name_a_missing_or_unknown_file(tmp_path: Path) -> None:
         )
         return path
 
-    with pytest.raises(MeshError, match=r"mesh file .*gone\.stl not found"):
+    with pytest.raises(MeshError, match=r"mesh file .*gone\.stl not found or not readable"):
         mesh_visuals(urdf("gone.stl"))
     (tmp_path / "part.ply").write_bytes(b"ply")
-    with pytest.raises(MeshError, match="part.ply: Foxglove draws"):
+    with pytest.raises(MeshError, match="mesh part.ply: Foxglove draws"):
         mesh_visuals(urdf("part.ply"))
     with pytest.raises(MeshError, match="no folder 'pkg' above it"):
         mesh_visuals(urdf("package://pkg/m.stl"))
@@ -282,4 +294,92 @@ def test_mesh_visuals_name_a_missing_or_unknown_file(tmp_path: Path) -> None:
         mesh_visuals(path)
     (visual,) = mesh_visuals(urdf("file://part.STL"))
     assert visual.media_type == "model/stl" and visual.path == (tmp_path / "part.STL").resolve()
-    assert visual.rgba == GREY and visual.quaternion == (0.0, 0.0, 0.0, 1.0)
+    assert visual.rgba is None and visual.quaternion == (0.0, 0.0, 0.0, 1.0)
+
+
+def synthetic_urdf(tmp_path: Path, visuals: str) -> Path:
+    """A one-link URDF with these visuals, a top-level material and two mesh files."""
+    (tmp_path / "part.STL").write_bytes(b"solid part")
+    (tmp_path / "part.obj").write_bytes(b"o part")
+    path = tmp_path / "robot.urdf"
+    path.write_text(
+        '<robot name="r"><material name="blue"><color rgba="0 0 1 1"/></material>'
+        f'<link name="a">{visuals}</link></robot>'
+    )
+    return path
+
+
+def test_a_mesh_is_placed_scaled_and_coloured_as_the_urdf_says(tmp_path: Path) -> None:
+    rpy = (0.3, -0.5, 1.2)
+    path = synthetic_urdf(
+        tmp_path,
+        '<visual><origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.5 1.2"/>'
+        '<geometry><mesh filename="part.STL" scale="0.001 0.002 0.003"/></geometry>'
+        '<material name="blue"/></visual>'
+        '<visual><geometry><mesh filename="part.obj"/></geometry></visual>'
+        '<visual><geometry><mesh filename="https://example.com/m/part.glb"/></geometry>'
+        '<material name="red"><color rgba="1 0 0 0.5"/></material></visual>',
+    )
+    stl, obj, glb = mesh_visuals(path)
+    import foxglove.messages as fm
+
+    scene = decode_message(mesh_scene([stl, obj, glb], fm.Timestamp(sec=3, nsec=4)))
+    (entity,) = scene.entities
+    assert (entity.frame_id, entity.frame_locked, entity.timestamp.seconds) == ("a", True, 3)
+    a, b, c = entity.models
+    p, q = a.pose.position, a.pose.orientation
+    assert [p.x, p.y, p.z] == [0.1, -0.2, 0.3]
+    assert [a.scale.x, a.scale.y, a.scale.z] == [0.001, 0.002, 0.003]
+    # The quaternion turns as URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
+    x, y, z, w = q.x, q.y, q.z, q.w
+    turned = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    (cr, cp, cy), (sr, sp, sy) = np.cos(rpy), np.sin(rpy)
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    np.testing.assert_allclose(turned, rz @ ry @ rx, atol=1e-15)
+    # STL takes the URDF's named colour; OBJ, given none, keeps its own materials;
+    # the glTF from a URL is fetched by Foxglove, in the visual's own colour.
+    assert (a.color.b, a.override_color, a.media_type, a.data) == (
+        1,
+        True,
+        "model/stl",
+        b"solid part",
+    )
+    assert (b.override_color, b.media_type, b.data) == (False, "model/obj", b"o part")
+    assert (c.url, c.data, c.override_color) == ("https://example.com/m/part.glb", b"", True)
+    assert (c.color.r, c.color.a) == (1, 0.5)
+
+
+def test_a_mesh_that_cannot_be_embedded_leaves_the_others(tmp_path: Path) -> None:
+    path = synthetic_urdf(
+        tmp_path,
+        '<visual><geometry><mesh filename="gone.stl"/></geometry></visual>'
+        '<visual><geometry><mesh filename="part.STL"/></geometry></visual>'
+        '<collision><geometry><mesh filename="part.STL"/></geometry></collision>'
+        '<collision><geometry><box size="1 1 1"/></geometry></collision>',
+    )
+    with pytest.raises(MeshError, match=r"link a: visual: mesh file .*gone\.stl not found"):
+        mesh_visuals(path)
+    problems: list[str] = []
+    (visual,) = mesh_visuals(path, problems)
+    assert visual.filename == "part.STL" and len(problems) == 1 and "gone.stl" in problems[0]
+    # Only what the scene draws leaves the published URDF.
+    published = without_meshes(path.read_text(), [visual])
+    assert "gone.stl" in published and "part.STL" not in published and "<box" in published
+
+
+def test_g1_description_keeps_its_primitive_collisions() -> None:
+    robot = wbc.robot.load("g1")
+    text = robot.urdf.read_text()
+    published = without_meshes(text, mesh_visuals(robot.urdf))
+    kept = ET.fromstring(published)
+    assert sum(1 for _ in kept.iter("mesh")) == 0
+    primitives = [c for c in kept.iter("collision") if c.find("geometry/mesh") is None]
+    assert len(primitives) == 12

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from helpers import STAND
 from wbc.sim import run_experiment
+from wbc.sim.closed_loop import StepInfo
 from wbc.sim.foxglove_log import RATE
 from wbc.sim.live import LiveServer
 
@@ -114,10 +115,33 @@ def test_wbc_sim_live_on_a_busy_port_exits_4(tmp_path: Path) -> None:
     assert not (tmp_path / "wbc-sim-out").exists()
 
 
-def test_meshes_are_sent_again_every_ten_seconds() -> None:
-    from wbc.sim.live import MESHES_PERIOD, LiveServer
+def test_the_robot_is_sent_again_to_a_client_that_subscribes(tmp_path: Path) -> None:
+    # G1 has meshes: its description and meshes go at the run's start, then again
+    # only when a client subscribes to them (here in the middle of the run).
+    live = LiveServer(port=0)
 
-    server = LiveServer.__new__(LiveServer)  # the clock only, no socket
-    server._next_meshes = 0.0
-    due = [k / 2 for k in range(50) if server.meshes_due(k / 2)]
-    assert MESHES_PERIOD == 10.0 and due == [0.0, 10.0, 20.0]
+    class Channel:
+        topic = "/robot_meshes"
+
+    def subscribe(info: StepInfo) -> None:
+        if info.step == 150:
+            live._listener.on_subscribe(None, Channel())
+
+    try:
+        run_experiment(
+            "stand",
+            "on",
+            tmp_path,
+            robot="g1",
+            duration=0.2,
+            settle=0.1,
+            video=False,
+            progress=False,
+            live=live,
+            hook=subscribe,
+            plots=False,
+        )
+    finally:
+        live.stop()
+    assert live.sent["/robot_meshes"] == 2 and live.sent["/robot_description"] == 1
+    assert not live.subscribed("/robot_meshes")

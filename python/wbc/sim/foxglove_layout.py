@@ -1,12 +1,16 @@
-"""The Foxglove layout shipped with wbc (``docs/foxglove-layout.json``).
+"""The Foxglove layouts shipped with wbc (``docs/foxglove-layout.json``, and
+``docs/foxglove-layout-g1.json`` for the G1).
 
 The 3D panel draws the robot from ``/robot_description`` (and the meshes of
-``/robot_meshes``, for a robot that has them) at the transforms of ``/tf``, with the CoM, the ZMPs, the footprints and the support polygon of
-``/scene``; plots beside it show the CoM and the ZMP along x and y (desired
-against actual, in metres) and the stability margins. Built with the Foxglove
-SDK's layout types, so that it stays a layout Foxglove loads.
+``/robot_meshes``, for a robot that has them) at the transforms of ``/tf``, with
+the CoM, the ZMPs, the footprints and the support polygon of ``/scene``; plots
+beside it show the CoM and the ZMP along x and y (desired against actual, in
+metres) and the stability margins. Built with the Foxglove SDK's layout types, so
+that it stays a layout Foxglove loads.
 
-Regenerate the file with ``python -m wbc.sim.foxglove_layout docs/foxglove-layout.json``.
+Regenerate the files with ``python -m wbc.sim.foxglove_layout docs/foxglove-layout.json``
+and ``python -m wbc.sim.foxglove_layout docs/foxglove-layout-g1.json g1`` (the 3D
+view follows each robot's right foot).
 """
 
 from __future__ import annotations
@@ -33,15 +37,22 @@ def _plot(title: str, series: list[tuple[str, str]], y_label: str) -> Any:
     )
 
 
-def layout() -> Any:
-    """The layout, as a ``foxglove.layouts.Layout``."""
+def layout(robot: str = "hoap3") -> Any:
+    """The layout of a shipped robot's logs (``hoap3``, ``g1``), as a
+    ``foxglove.layouts.Layout``: the 3D view follows its right foot's frame."""
     import foxglove.layouts as fl
 
+    from .. import robot as robots
+
+    description = robots.load(robot)
     three_d = fl.ThreeDeePanel(
-        title="HOAP-3",
+        title=f"3D: {description.name}",
         config=fl.ThreeDeeConfig(
-            follow_tf="R_FOOT",
+            follow_tf=description.frames.right_foot,
             follow_mode="follow-position",
+            # URDF meshes are z-up in their links; Foxglove turns STL and OBJ
+            # files by 90 degrees about x unless told so.
+            scene=fl.BaseRendererSceneSettings(mesh_up_axis="z_up"),
             layers={
                 "grid": fl.BaseRendererGridLayerSettings(
                     layer_id="foxglove.Grid",
@@ -119,18 +130,19 @@ def layout() -> Any:
     )
 
 
-def layout_json() -> str:
-    """The layout as the JSON Foxglove imports, indented."""
-    return json.dumps(json.loads(layout().to_json()), indent=2) + "\n"
+def layout_json(robot: str = "hoap3") -> str:
+    """The layout of ``robot``'s logs as the JSON Foxglove imports, indented."""
+    return json.dumps(json.loads(layout(robot).to_json()), indent=2) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Write the layout to the file named by the only argument."""
+    """Write the layout to ``OUT.json``: ``python -m wbc.sim.foxglove_layout OUT.json
+    [ROBOT]`` (HOAP-3's by default)."""
     args = sys.argv[1:] if argv is None else argv
-    if len(args) != 1:
-        print("usage: python -m wbc.sim.foxglove_layout OUT.json", file=sys.stderr)
+    if len(args) not in (1, 2):
+        print("usage: python -m wbc.sim.foxglove_layout OUT.json [ROBOT]", file=sys.stderr)
         return 2
-    Path(args[0]).write_text(layout_json())
+    Path(args[0]).write_text(layout_json(*args[1:]))
     return 0
 
 

@@ -138,7 +138,7 @@ class FoxgloveLog:
     ) -> None:
         import foxglove.messages as fm
 
-        from .meshes import MeshError, mesh_scene, mesh_visuals, without_meshes
+        from .meshes import mesh_scene, mesh_visuals, without_meshes
 
         self.logger = logger
         self.model = model
@@ -150,12 +150,19 @@ class FoxgloveLog:
         self.live = live
         self._fm = fm
         text = Path(urdf).read_text()
-        try:
-            visuals = mesh_visuals(urdf)
-        except MeshError as e:
-            print(f"notice: no meshes in the log's 3D view: {e}", file=sys.stderr)
-            visuals = []
-        self._description = {"data": without_meshes(text) if visuals else text}
+        problems: list[str] = []
+        visuals = mesh_visuals(urdf, problems)
+        scene = None
+        if visuals:
+            start = fm.Timestamp(*divmod(int(logger.start_time_ns), 10**9))
+            try:
+                scene = mesh_scene(visuals, start).encode()
+            except OSError as e:
+                problems.append(f"{urdf}: a mesh file could not be read: {e}")
+                visuals = []
+        for problem in problems:
+            print(f"notice: a mesh left out of the log's 3D view: {problem}", file=sys.stderr)
+        self._description = {"data": without_meshes(text, visuals) if visuals else text}
         self.joints = urdf_joints(text)
         links = {child for _, child in self.joints}
         self.joints += [(p, f) for p, f in extra_frames if f not in links and f != self.root]
@@ -166,12 +173,13 @@ class FoxgloveLog:
         )
         logger.attach(Path(urdf).name, "application/xml", text.encode())
         logger.write(robot, 0.0, json.dumps(self._description).encode())
-        self._meshes: bytes | None = None
-        """The encoded ``/robot_meshes`` message (``None``: the URDF has no mesh)."""
-        if visuals:
-            start = fm.Timestamp(*divmod(int(logger.start_time_ns), 10**9))
-            self._meshes = mesh_scene(visuals, start).encode()
-            logger.write(self._channel(MESHES_TOPIC, fm.SceneUpdate), 0.0, self._meshes)
+        if scene is not None:
+            logger.write(self._channel(MESHES_TOPIC, fm.SceneUpdate), 0.0, scene)
+        self._meshes = scene if live is not None else None
+        """The encoded ``/robot_meshes`` message for the live view (``None``: no live
+        view, or no mesh)."""
+        self._published = False
+        """Whether the live view had this run's first 3D messages."""
         # Without a live view the messages are built by the log's writer thread
         # (wbc.McapLogger.add_3d: the same bytes); the live view needs them here.
         self._compiled = live is None and hasattr(logger, "add_3d")
@@ -226,9 +234,11 @@ class FoxgloveLog:
         live = self.live
         live.send(TF_TOPIC, tf.get_schema(), tf.encode(), ns)
         live.send(SCENE_TOPIC, scene.get_schema(), scene.encode(), ns)
-        if live.description_due(t):
+        # The robot at the run's first frame, and again for a client that subscribes.
+        first, self._published = not self._published, True
+        if live.subscribed(ROBOT_DESCRIPTION_TOPIC) or first:
             live.send_json(ROBOT_DESCRIPTION_TOPIC, self._description, ns)
-        if self._meshes is not None and live.meshes_due(t):
+        if self._meshes is not None and (live.subscribed(MESHES_TOPIC) or first):
             live.send(MESHES_TOPIC, scene.get_schema(), self._meshes, ns)
 
         def xyz(v: Any) -> dict[str, float | None]:

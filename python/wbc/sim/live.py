@@ -2,8 +2,9 @@
 
 :class:`LiveServer` starts the Foxglove SDK's WebSocket server; the run's
 :class:`wbc.sim.foxglove_log.FoxgloveLog` hands it every 3D message it writes
-to the log (``/tf``, ``/scene``, ``/robot_description`` once a second and a
-robot's ``/robot_meshes`` once every ten, for clients that join late), and the CoM, ZMP and margins as JSON with the log's
+to the log (``/tf``, ``/scene``; ``/robot_description`` and a robot's
+``/robot_meshes`` at a run's start and again whenever a client subscribes to them),
+and the CoM, ZMP and margins as JSON with the log's
 field names, at the same rate. In Foxglove: Open connection, Foxglove
 WebSocket, ``ws://localhost:8765``, then the layout ``docs/foxglove-layout.json``.
 """
@@ -14,11 +15,6 @@ from typing import Any
 
 PORT = 8765
 """The Foxglove WebSocket port."""
-DESCRIPTION_PERIOD = 1.0
-"""Seconds of simulated time between two ``/robot_description`` messages."""
-MESHES_PERIOD = 10.0
-"""Seconds of simulated time between two ``/robot_meshes`` messages (megabytes each,
-for a robot with mesh visuals: G1's are 14.5 MB)."""
 
 
 class LiveServer:
@@ -33,12 +29,22 @@ class LiveServer:
         import foxglove
 
         self._foxglove = foxglove
-        self._server = foxglove.start_server(name="wbc-sim", host=host, port=port)
+        wanted: set[str] = set()
+        self._wanted = wanted
+
+        class Subscriptions(foxglove.websocket.ServerListener):  # type: ignore[misc]
+            """Notes the topics clients subscribe to (on the server's thread)."""
+
+            def on_subscribe(self, client: Any, channel: Any) -> None:
+                wanted.add(str(channel.topic))
+
+        self._listener = Subscriptions()
+        self._server = foxglove.start_server(
+            name="wbc-sim", host=host, port=port, server_listener=self._listener
+        )
         self._channels: dict[str, Any] = {}
         self.sent: dict[str, int] = {}
         """Messages sent so far, by topic."""
-        self._next_description = 0.0
-        self._next_meshes = 0.0
 
     @property
     def port(self) -> int:
@@ -62,19 +68,14 @@ class LiveServer:
         self._channel(topic, None, None).log(message, log_time=log_time_ns)
         self.sent[topic] = self.sent.get(topic, 0) + 1
 
-    def description_due(self, t: float) -> bool:
-        """Whether ``/robot_description`` is due again at simulated time ``t``."""
-        if t + 1e-9 < self._next_description:
-            return False
-        self._next_description = t + DESCRIPTION_PERIOD
-        return True
-
-    def meshes_due(self, t: float) -> bool:
-        """Whether ``/robot_meshes`` is due again at simulated time ``t``."""
-        if t + 1e-9 < self._next_meshes:
-            return False
-        self._next_meshes = t + MESHES_PERIOD
-        return True
+    def subscribed(self, topic: str) -> bool:
+        """Whether a client subscribed to ``topic`` since the last call that said so:
+        the robot's description and meshes are sent once a run, then only to a
+        client that asks (megabytes for a robot with meshes)."""
+        if topic in self._wanted:
+            self._wanted.discard(topic)
+            return True
+        return False
 
     def stop(self) -> None:
         """Stop the server."""
