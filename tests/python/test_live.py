@@ -15,6 +15,7 @@ import socket
 import struct
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -145,3 +146,37 @@ def test_the_robot_is_sent_again_to_a_client_that_subscribes(tmp_path: Path) -> 
         live.stop()
     assert live.sent["/robot_meshes"] == 2 and live.sent["/robot_description"] == 1
     assert not live.subscribed("/robot_meshes")
+
+
+def send_text(s: socket.socket, message: dict) -> None:
+    """One masked text frame, as a client sends."""
+    payload = json.dumps(message).encode()
+    mask = os.urandom(4)
+    n = len(payload)
+    head = bytes([0x81, 0x80 | n]) if n < 126 else bytes([0x81, 0x80 | 126]) + struct.pack(">H", n)
+    s.sendall(head + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
+
+
+def test_a_client_subscribing_is_noted_by_topic() -> None:
+    # The SDK calls the server's listener when a real client subscribes: the topic is
+    # then due again (once).
+    live = LiveServer(port=0)
+    try:
+        live.send_json("/robot_description", {"data": "<robot/>"}, 0)
+        sock, rest = connect(live.port)
+        frames = text_frames(sock, rest)
+        assert next(frames)["op"] == "serverInfo"
+        message = next(frames)
+        assert message["op"] == "advertise"
+        (channel,) = [c for c in message["channels"] if c["topic"] == "/robot_description"]
+        send_text(
+            sock, {"op": "subscribe", "subscriptions": [{"id": 1, "channelId": channel["id"]}]}
+        )
+        deadline = time.monotonic() + 10
+        while "/robot_description" not in live._wanted and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert live.subscribed("/robot_description")
+        assert not live.subscribed("/robot_description")
+        sock.close()
+    finally:
+        live.stop()
