@@ -149,6 +149,12 @@ def test_shipped_layout_is_the_generated_one(robot: str, file: str) -> None:
     assert three_d["scene"]["meshUpAxis"] == "z_up"
 
 
+def test_a_robot_of_ones_own_gets_its_layout_from_its_description() -> None:
+    # docs/own-robot.md: the layout of a description given by its path.
+    path = wbc.robot.path_of("g1")
+    assert layout_json(str(path)) == layout_json("g1")
+
+
 def test_layout_topics_are_in_the_log(log: dict) -> None:
     text = layout_json()
     topics = set(log["messages"])
