@@ -165,7 +165,7 @@ class FoxgloveLog:
         self._description = {"data": without_meshes(text, visuals) if visuals else text}
         self.joints = urdf_joints(text)
         links = {child for _, child in self.joints}
-        self.joints += [(p, f) for p, f in extra_frames if f not in links and f != self.root]
+        self.joints += [(p, f) for p, f in extra_frames if f not in links]
         self._tf = self._channel(TF_TOPIC, fm.FrameTransforms)
         self._scene = self._channel(SCENE_TOPIC, fm.SceneUpdate)
         robot = logger.add_channel(

@@ -4,8 +4,7 @@
 :class:`wbc.sim.foxglove_log.FoxgloveLog` hands it every 3D message it writes
 to the log (``/tf``, ``/scene``; ``/robot_description`` and a robot's
 ``/robot_meshes`` at a run's start and again whenever a client subscribes to them),
-and the CoM, ZMP and margins as JSON with the log's
-field names, at the same rate. In Foxglove: Open connection, Foxglove
+and the CoM, ZMP and margins as JSON with the log's field names, at the same rate. In Foxglove: Open connection, Foxglove
 WebSocket, ``ws://localhost:8765``, then the layout ``docs/foxglove-layout.json``.
 """
 
