@@ -46,7 +46,8 @@ import numpy as np
 from ._wbc import FrameClock, MujocoLoop
 from .fall import FallDetector, FallEvent, tilt_of
 from .foot_events import FootEdgeMonitor
-from .robot import Robot, ServoGains, load
+from .robot import PACKAGE_URI as _PACKAGE_URI
+from .robot import Robot, ServoGains, load, package_folder
 from .scenes import ROBOT_CONAFFINITY, ROBOT_CONTYPE, FlatScene, Scene
 
 __all__ = [
@@ -127,22 +128,6 @@ def _move_token_mass(
     r.mass, r.ipos = m, (0.0, 0.0, 0.0)
     r.fullinertia = [math.nan, 0.0, 0.0, 0.0, 0.0, 0.0]
     r.inertia = (inertia,) * 3
-
-
-_PACKAGE_URI = re.compile(r"package://([^/\"']+)/")
-
-
-def package_folder(urdf_path: Path, name: str) -> Path:
-    """The folder of ``package://NAME/`` for the URDF at ``urdf_path``: the folder
-    ``NAME`` above it (the ROS layout of a package).
-
-    Raises:
-        ValueError: no folder of that name above the URDF.
-    """
-    for parent in urdf_path.resolve().parents:
-        if parent.name == name:
-            return parent
-    raise ValueError(f"{urdf_path}: no folder {name!r} above it for package://{name}/")
 
 
 def _urdf_spec(urdf_path: Path) -> mujoco.MjSpec:

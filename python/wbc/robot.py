@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import fnmatch
 import math
+import re
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -256,12 +257,39 @@ class Robot:
                     raise RobotError(f"{where} `{key}.{joint}`: the model has no such joint")
         for joint in model.joint_names:
             self.servo_gains(joint)
+        # The plant resolves package:// mesh paths from the URDF's folders; one that
+        # cannot be resolved would otherwise fail the run, not the description.
+        for name in sorted(set(PACKAGE_URI.findall(self.urdf.read_text()))):
+            try:
+                package_folder(self.urdf, name)
+            except ValueError as e:
+                raise RobotError(
+                    f"{where} `urdf`: {e} (a copied URDF: make its mesh paths absolute "
+                    f"or relative to it)"
+                ) from None
 
     def controller_config(self) -> Any:
         """The controller configuration (``wbc.ControllerConfig``)."""
         import wbc
 
         return wbc.ControllerConfig.from_toml(str(self.config))
+
+
+PACKAGE_URI = re.compile(r"package://([^/\"']+)/")
+"""A URDF's ``package://NAME/`` prefix; group 1 is ``NAME``."""
+
+
+def package_folder(urdf_path: Path, name: str) -> Path:
+    """The folder of ``package://NAME/`` for the URDF at ``urdf_path``: the folder
+    ``NAME`` above it (the ROS layout of a package).
+
+    Raises:
+        ValueError: no folder of that name above the URDF.
+    """
+    for parent in urdf_path.resolve().parents:
+        if parent.name == name:
+            return parent
+    raise ValueError(f"{urdf_path}: no folder {name!r} above it for package://{name}/")
 
 
 def _models_dir() -> Path:

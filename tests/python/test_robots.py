@@ -208,3 +208,33 @@ def test_g1_stands_and_walks_in_mujoco(tmp_path: Path) -> None:
     assert s["params"]["step_length"] == 0.04
     # The first swing started: the controller saw one foot alone on the ground.
     assert single[0] > 100
+
+
+def test_a_package_uri_without_its_folder_exits_3_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A copied URDF whose ``package://NAME/`` meshes have no folder ``NAME`` above it
+    is refused with the description, not by a traceback in the run."""
+    from wbc.sim.cli import main
+
+    urdf = (
+        (MODELS / "hoap3.urdf")
+        .read_text()
+        .replace(
+            '<visual name="WAIST_geom0">',
+            '<visual><geometry><mesh filename="package://nowhere/m.stl"/></geometry></visual>'
+            '<visual name="WAIST_geom0">',
+            1,
+        )
+    )
+    (tmp_path / "hoap3.urdf").write_text(urdf)
+    text = (
+        (MODELS / "hoap3.robot.toml")
+        .read_text()
+        .replace('config = "hoap3.toml"', f'config = "{MODELS / "hoap3.toml"}"')
+    )
+    path = _write(tmp_path, text)
+    assert main(["stand", "--robot", str(path), "--no-video", "--quiet"]) == 3
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err
+    assert re.search(r"field `urdf`: .*no folder 'nowhere' above it", err), err
