@@ -307,10 +307,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         names = everything if args.experiment == "all" else [args.experiment]
         if not names or names[0] not in known:
             missing = names[0] if names else args.experiment
+            runs = ", ".join(known) or (
+                "none: write a scenario file whose `robot` is its description and run it "
+                "with --scenario FILE.toml (docs/scenarios.md)"
+            )
             return _error(
-                f"robot {robot.name} has no {missing} experiment (no file "
-                f"scenarios/experiments/{robot.name}/{missing}.toml); it runs "
-                f"{', '.join(known) or 'none: run a scenario file with --scenario'}",
+                f"robot {robot.name} has no {missing} experiment (the named experiments "
+                f"are the package's scenarios/experiments/{robot.name}/*.toml); it runs {runs}",
                 Exit.USAGE,
             )
     own = known[names[0]].stabilizer
