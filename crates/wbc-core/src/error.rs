@@ -55,7 +55,7 @@ pub enum ModelError {
         value: f64,
         expected: &'static str,
     },
-    #[error("joint '{joint}': <mimic joint=\"{leader}\"> is not supported (the joint would be driven by another, which the controller does not model)")]
+    #[error("joint '{joint}': <mimic joint=\"{leader}\"> is not supported (the joint would be driven by another, which the controller does not model): remove the tag in a copy of the URDF, and the joint moves on its own")]
     MimicUnsupported { joint: String, leader: String },
     #[error("joint '{joint}': lower limit {lower} is above upper limit {upper}")]
     LimitsInverted {

@@ -206,7 +206,9 @@ fn joint_spec(j: &urdf_rs::Joint) -> Result<JointSpec, ModelError> {
             })
         }
     };
-    if let Some(m) = &j.mimic {
+    // On a fixed joint a <mimic> drives nothing (TALOS's fingers in
+    // example-robot-data): left as the joint is, fixed.
+    if let (Some(m), false) = (&j.mimic, kind == JointKind::Fixed) {
         return Err(ModelError::MimicUnsupported {
             joint: j.name.clone(),
             leader: m.joint.clone(),

@@ -92,6 +92,30 @@ fn a_revolute_joint_without_limit_is_refused_naming_it() {
     assert!(msg.contains(KNEE) && msg.contains("[0, 0]"), "{msg}");
 }
 
+/// A `<mimic>` on a fixed joint drives nothing (TALOS's fingers): the model is
+/// the one without it, joint for joint and frame for frame; on a moving joint
+/// it is still refused (above).
+#[test]
+fn a_mimic_on_a_fixed_joint_is_left_alone() {
+    let plain = model();
+    let tagged = urdf().replacen(
+        r#"<joint name="H_ROLL_HEAD_fixed" type="fixed">"#,
+        &format!(
+            r#"<joint name="H_ROLL_HEAD_fixed" type="fixed"><mimic joint="{KNEE}" multiplier="2"/>"#
+        ),
+        1,
+    );
+    assert_ne!(tagged, urdf());
+    let m = Model::from_urdf_str(&tagged).expect("a mimic on a fixed joint");
+    assert_eq!((m.nq(), m.nframes()), (plain.nq(), plain.nframes()));
+    let (mut a, mut b) = (wbc_core::Data::new(&plain), wbc_core::Data::new(&m));
+    let q = mid(&plain);
+    wbc_core::kinematics::forward_kinematics(&plain, &mut a, &q).expect("fk");
+    wbc_core::kinematics::forward_kinematics(&m, &mut b, &q).expect("fk");
+    assert!(plain.frame_names().eq(m.frame_names()));
+    assert_eq!(a.placements(), b.placements());
+}
+
 #[test]
 fn a_narrow_joint_at_its_limit_is_commanded_inside() {
     // Both knees 0.1 rad wide, around the comfort posture of the config.
