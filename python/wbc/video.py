@@ -35,6 +35,14 @@ def _open_writer(path: Path, fps: float) -> tuple[Any, Path]:
         return imageio.get_writer(gif, mode="I", duration=1.0 / fps, loop=0), gif
 
 
+def camera_distance(root_height: float) -> float:
+    """The default camera distance [m] for a robot whose root body is ``root_height``
+    above the ground: 1.1 m (HOAP-3, whose waist is 0.26 m high), or, for a taller
+    robot, 3 times the root's height, which fits the robot whole in the frame's
+    height (MuJoCo's 45 degree field of view, the camera on the root)."""
+    return max(1.1, 3.0 * root_height)
+
+
 class Recorder:
     """Films a plant: renders every ``1 / fps`` s of simulated time, streaming to ``path``.
 
@@ -49,7 +57,9 @@ class Recorder:
         height: image height [px].
         track: body the camera follows (default: the robot's root body; ``""``: a
             fixed free camera).
-        distance: camera distance [m].
+        distance: camera distance [m] (default: 1.1, or 3 times the root body's
+            height at the start when that is more, so a tall robot fits whole in
+            the frame).
         azimuth: camera azimuth [deg].
         elevation: camera elevation [deg].
     """
@@ -62,7 +72,7 @@ class Recorder:
         width: int = 640,
         height: int = 480,
         track: str | None = None,
-        distance: float = 1.1,
+        distance: float | None = None,
         azimuth: float = 150.0,
         elevation: float = -15.0,
     ) -> None:
@@ -74,14 +84,15 @@ class Recorder:
         self._renderer = mujoco.Renderer(plant.model, height=height, width=width)
         self._camera = mujoco.MjvCamera()
         mujoco.mjv_defaultFreeCamera(plant.model, self._camera)
-        self._camera.distance = distance
+        root = plant.frame_pose(plant.root_body)[0]
+        self._camera.distance = distance if distance is not None else camera_distance(root[2])
         self._camera.azimuth = azimuth
         self._camera.elevation = elevation
         track = plant.root_body if track is None else track
         if track:
             self._camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
             self._camera.trackbodyid = plant._body_id(track)
-        self._camera.lookat[:] = plant.frame_pose(plant.root_body)[0]
+        self._camera.lookat[:] = root
         self._next = plant.time
         try:
             self._writer, self.path = _open_writer(Path(path), fps)
