@@ -30,30 +30,60 @@ def _one_line(text: str) -> str:
     return " ".join(text.split())
 
 
-def toml_key_lines(text: str) -> list[tuple[int, str]]:
-    """``(line, dotted key)`` of every ``key = value`` statement of a TOML document.
-
-    Enough for hand-written files: one statement per line, tables by ``[header]``.
-    """
+def _statements(text: str, indexed: bool) -> tuple[list[tuple[int, str]], list[tuple[int, str]]]:
+    """``(line, dotted key)`` of the ``key = value`` statements and of the table
+    headers; ``indexed`` as for :func:`toml_key_lines`."""
     table: list[str] = []
     keys: list[tuple[int, str]] = []
+    headers: list[tuple[int, str]] = []
+    counts: dict[str, int] = {}
     for number, line in enumerate(text.splitlines(), start=1):
         header = _TABLE.match(line)
         if header:
             table = [p.strip().strip("\"'") for p in header["name"].split(".")]
+            if indexed and line.lstrip().startswith("[["):
+                name = ".".join(table)
+                counts[name] = counts.get(name, -1) + 1
+                table[-1] += f"[{counts[name]}]"
+                headers.append((number, name))
+            headers.append((number, ".".join(table)))
             continue
         key = _KEY.match(line)
         if key:
             parts = [p.strip().strip("\"'") for p in key["key"].split(".")]
             keys.append((number, ".".join(table + parts)))
-    return keys
+    return keys, headers
 
 
-def toml_field_line(text: str, field: str) -> int | None:
-    """The line of the statement that sets ``field`` (dotted, ``*`` allowed), if any."""
-    for number, key in toml_key_lines(text):
-        if fnmatch.fnmatchcase(key, field) or field.startswith(key + "."):
+def toml_key_lines(text: str, indexed: bool = False) -> list[tuple[int, str]]:
+    """``(line, dotted key)`` of every ``key = value`` statement of a TOML document.
+
+    Enough for hand-written files: one statement per line, tables by ``[header]``.
+    ``indexed``: the tables of an array (``[[servos]]``) are numbered from 0 in
+    the keys (``servos[1].kp``).
+    """
+    return _statements(text, indexed)[0]
+
+
+def toml_field_line(text: str, field: str, indexed: bool = False) -> int | None:
+    """The line of the statement that sets ``field`` (dotted, ``*`` allowed), if any;
+    ``indexed`` as for :func:`toml_key_lines`, and then a field that no statement
+    sets is found at the header of its closest table (a key left out)."""
+    keys, headers = _statements(text, indexed)
+    # An index's brackets are themselves, not a set of characters.
+    pattern = field.replace("[", "[[]")
+    for number, key in keys:
+        if fnmatch.fnmatchcase(key, pattern) or field.startswith((key + ".", key + "[")):
             return number
+    if indexed:
+        tables = {key: number for number, key in reversed(headers)}
+        parts = field.split(".")
+        for k in range(len(parts), 0, -1):
+            table = ".".join(parts[:k])
+            # An index past the array's tables: the array's first header.
+            for name in (table, re.sub(r"\[\d+\]$", "", table)):
+                if name in tables:
+                    return tables[name]
     return None
 
 
