@@ -23,6 +23,7 @@ changed by ``[postures.start]``.
 
 from __future__ import annotations
 
+import difflib
 import fnmatch
 import math
 import re
@@ -58,8 +59,32 @@ SUFFIX = ".robot.toml"
 
 
 class RobotError(ValueError):
-    """A robot description that cannot be used; ``str()`` is one line naming the file
-    and the field."""
+    """A robot description that cannot be used; ``str()`` is one line naming the file,
+    the line and the field (``robot PATH:LINE: field `KEY`: ...``; the line where
+    the file can be read and sets the field or its table)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(_at_line(message))
+
+
+_LOCATED = re.compile(r"^(?P<kind>robot|config) (?P<path>.+?): field `(?P<field>[^`]+)`: ")
+
+
+def _at_line(message: str) -> str:
+    """``message`` with the line of its field after its file's path, when found."""
+    from .sim.inputs import toml_field_line
+
+    m = _LOCATED.match(message)
+    if m is None:
+        return message
+    try:
+        text = Path(m["path"]).read_text()
+    except (OSError, UnicodeDecodeError):
+        return message
+    line = toml_field_line(text, m["field"], indexed=True)
+    if line is None:
+        return message
+    return f"{m['kind']} {m['path']}:{line}: {message[m.end('path') + 2 :]}"
 
 
 @dataclass(frozen=True)
@@ -251,10 +276,18 @@ class Robot:
         for key, body in named:
             if body not in frames:
                 raise RobotError(f"{where} `{key}`: the model has no link {body!r}")
+        bounds = dict(zip(model.joint_names, zip(model.lower_limits, model.upper_limits)))
         for key, table in (("postures.rest", self.rest_over), ("postures.start", self.start_over)):
-            for joint in table:
+            for joint, value in table.items():
                 if joint not in joints:
                     raise RobotError(f"{where} `{key}.{joint}`: the model has no such joint")
+                # A value in degrees, or of another joint, would otherwise run.
+                lo, hi = bounds[joint]
+                if not lo <= value <= hi:
+                    raise RobotError(
+                        f"{where} `{key}.{joint}`: {value:g} is outside the joint's limits "
+                        f"[{lo:g}, {hi:g}] (rad, or m for a prismatic joint)"
+                    )
         for joint in model.joint_names:
             self.servo_gains(joint)
         # The plant resolves package:// mesh paths from the URDF's folders; one that
@@ -531,7 +564,11 @@ class _Reader:
         for part in dotted.split("."):
             if not isinstance(node, dict) or part not in node:
                 if default is _MISSING:
-                    self._fail(dotted, "is required")
+                    near = difflib.get_close_matches(
+                        part, list(node) if isinstance(node, dict) else [], 1
+                    )
+                    also = f" (the table has `{near[0]}`: misspelt?)" if near else ""
+                    self._fail(dotted, f"is required{also}")
                 return default
             node = node[part]
         return node

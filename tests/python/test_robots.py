@@ -154,6 +154,11 @@ def test_unknown_robot_and_bad_file_exit_3_in_one_line(
             "WAIST_R_LR_jiont = 0.0",
             r"field `postures.start.WAIST_R_LR_jiont`: the model has no such joint",
         ),
+        (
+            "R_EB_R_WR_joint = -0.523599",
+            "R_EB_R_WR_joint = -30.0",
+            r"field `postures.rest.R_EB_R_WR_joint`: -30 is outside the joint's limits \[-",
+        ),
     ],
 )
 def test_names_the_model_lacks_exit_3_in_one_line(
@@ -238,3 +243,59 @@ def test_a_package_uri_without_its_folder_exits_3_in_one_line(
     err = capsys.readouterr().err.strip()
     assert "\n" not in err
     assert re.search(r"field `urdf`: .*no folder 'nowhere' above it", err), err
+
+
+@pytest.mark.parametrize("name", ["hoap3", "g1"])
+def test_the_video_camera_frames_each_robot_whole(name: str) -> None:
+    """The default camera distance leaves the robot's root, its feet and its highest
+    link inside the frame's height (MuJoCo's 45 degree field of view, the camera on
+    the root): HOAP-3 at 1.1 m as before, the G1 further away."""
+    from wbc.video import camera_distance
+
+    robot = robots.load(name)
+    model = robot.model()
+    q = robot.posture(model.joint_names, "start")
+    foot = robot.frames.right_foot
+    heights = [model.frame_placement(q, f, foot)[2, 3] for f in model.frame_names]
+    root = model.frame_placement(q, robot.sim.root, foot)[2, 3]
+    distance = camera_distance(root)
+    half_view = distance * math.tan(math.radians(22.5))
+    assert half_view >= 1.05 * max(root, max(heights) - root), (distance, root, max(heights))
+    if name == "hoap3":
+        assert distance == 1.1
+    else:
+        assert distance == pytest.approx(3.0 * root) and distance > 1.5
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        # A key left out: the line of its table, and the near-miss named.
+        (
+            "min_waist_height =",
+            "min_waist_heigth =",
+            r":30: field `sim.min_waist_height`: is required "
+            r"\(the table has `min_waist_heigth`: misspelt\?\)$",
+        ),
+        # The second [[sim.servos]] table's own kp, not the first's.
+        ("kp = 1.0", "kp = -1.0", r":74: field `sim.servos\[1\].kp`: must be >= 0$"),
+    ],
+)
+def test_a_bad_description_names_its_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], old: str, new: str, message: str
+) -> None:
+    from wbc.sim.cli import main
+
+    text = (MODELS / "hoap3.robot.toml").read_text()
+    lines = text.splitlines()
+    assert lines[29] == "[sim]" and lines[73] == "kp = 1.0", "the lines the test names moved"
+    assert text.count(old) == 1
+    text = text.replace(old, new).replace(
+        'config = "hoap3.toml"', f'config = "{MODELS / "hoap3.toml"}"'
+    )
+    (tmp_path / "hoap3.urdf").symlink_to(MODELS / "hoap3.urdf")
+    path = _write(tmp_path, text)
+    assert main(["stand", "--robot", str(path), "--no-video", "--quiet"]) == 3
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"wbc-sim: robot {path}:"), err
+    assert re.search(message, err), err
