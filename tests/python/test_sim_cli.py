@@ -67,6 +67,13 @@ def test_a_fall_exits_1(tmp_path: Path) -> None:
     assert r.stdout.startswith("stability-off: FELL at "), r.stdout
     summary = json.loads((tmp_path / "out" / "stability-off" / "summary.json").read_text())
     assert summary["fell"] and 0.2 < summary["fall_time"] < 8.2
+    # Counted from the simulation's start and, as the README's tables, from the
+    # experiment's (after the 0.2 s stance).
+    fall, start = summary["fall_time"], summary["reference_start"]
+    assert start == pytest.approx(0.2, abs=1e-9)
+    into = f"FELL at {fall:.3f} s, {fall - start:.3f} s into the experiment ("
+    assert r.stdout.startswith(f"stability-off: {into}"), r.stdout
+    assert "RTF " in r.stdout and "(without rendering)" in r.stdout.splitlines()[0]
 
 
 @pytest.mark.parametrize(
@@ -94,6 +101,8 @@ def test_help_lists_the_exit_codes(tmp_path: Path) -> None:
     assert r.returncode == 0
     for line in ("0    every run stayed up", "1    a run fell", "2    usage", "3    bad input"):
         assert line in r.stdout, r.stdout
+    # The sweep command, which parses its own arguments, is named too.
+    assert "wbc-sim sweep FILE.toml" in " ".join(r.stdout.split()), r.stdout
 
 
 def _config_with(tmp_path: Path, key: str, value: str) -> Path:

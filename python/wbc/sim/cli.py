@@ -73,7 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
             "the robot's start posture, after a settling stance. Each experiment is a scenario "
             "file (scenarios/experiments/<robot>/<experiment>.toml, shipped in the package); "
             "--scenario runs any scenario file, the format wbc run reads. Each run writes "
-            "summary.json, plots, an MCAP log and a video into OUT/<experiment>-<on|off|paper>/."
+            "summary.json, plots, an MCAP log and a video into OUT/<experiment>-<on|off|paper>/. "
+            "wbc-sim sweep FILE.toml runs a robustness sweep (wbc-sim sweep --help; "
+            "docs/sweeps.md)."
         ),
         epilog=EXIT_CODES_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -184,7 +186,11 @@ def _print_run(result: Any) -> None:
     state = (
         "interrupted"
         if s["interrupted"]
-        else (f"FELL at {s['fall_time']:.3f} s ({s['fall_cause']})" if s["fell"] else "stayed up")
+        else (
+            f"FELL at {s['fall_time']:.3f} s{_into(s)} ({s['fall_cause']})"
+            if s["fell"]
+            else "stayed up"
+        )
     )
     extra = ""
     if s.get("com_amplitude_at_fall") is not None:
@@ -201,9 +207,20 @@ def _print_run(result: Any) -> None:
     if s.get("support_margin_min") is not None:
         extra += f", support margin {mm(s['support_margin_min'])} mm"
     rtf = s.get("real_time_factor")
-    print(f"{result.directory.name}: {state}{extra}, RTF {rtf:.2f}" if rtf else state)
+    # The video's rendering is left out of the real-time factor (runner.py).
+    rtf_text = f", RTF {rtf:.2f} (without rendering)" if rtf else ""
+    print(f"{result.directory.name}: {state}{extra}{rtf_text}")
     for kind, path in result.files.items():
         print(f"  {kind:10s} {path}")
+
+
+def _into(summary: dict[str, Any]) -> str:
+    """How far into the experiment (after the settling stance) the fall came, as the
+    README's tables count it."""
+    start = summary.get("reference_start")
+    if start is None or summary.get("fall_time") is None:
+        return ""
+    return f", {summary['fall_time'] - start:.3f} s into the experiment"
 
 
 def _failed(summary: dict[str, Any]) -> bool:
