@@ -146,7 +146,9 @@ pub fn rest_posture(config: &ControllerConfig, over: &Posture) -> Posture {
 }
 
 /// `posture` as a configuration of `model`: the joints it names, zero for
-/// the others, each clamped into its limits. A joint the model lacks is refused.
+/// the others, each zero clamped into its joint's limits. A joint the model
+/// lacks is refused, and so is a value outside its joint's limits (one in
+/// degrees would otherwise run, clamped).
 pub fn configuration(model: &Model, posture: &Posture) -> Result<Vec<f64>, ConfigError> {
     let mut q = vec![0.0; model.nq()];
     for (name, &v) in posture {
@@ -157,6 +159,15 @@ pub fn configuration(model: &Model, posture: &Posture) -> Result<Vec<f64>, Confi
                 joint: name.clone(),
                 hint: model.joint_hint(name),
             })?;
+        let (lo, hi) = (model.lower_limits()[j], model.upper_limits()[j]);
+        if !(lo..=hi).contains(&v) {
+            return Err(ConfigError::Invalid {
+                field: format!("postures.{name}"),
+                reason: format!(
+                    "{v} is outside the joint's limits [{lo}, {hi}] (rad, or m for a prismatic joint)"
+                ),
+            });
+        }
         q[j] = v;
     }
     for ((x, lo), hi) in q
@@ -204,6 +215,32 @@ mod tests {
         assert_eq!(changed.len(), robot.postures.start.len());
         let q = configuration(&model, &start)?;
         assert_eq!(q.len(), model.nq());
+        Ok(())
+    }
+
+    #[test]
+    fn a_posture_outside_its_joints_limits_is_refused() -> Result<(), Box<dyn std::error::Error>> {
+        let path = models().join("hoap3.toml");
+        let robot = RobotDescription::from_toml_file(
+            RobotDescription::beside(&path).ok_or("no hoap3.robot.toml")?,
+        )?;
+        let config = ControllerConfig::from_toml_file(robot.config_path())?;
+        let model = Model::from_urdf_file(robot.urdf_path()?)?;
+        let mut start = robot.start(&config);
+        // The wrist's -30 degrees written in degrees.
+        let wrist = "R_EB_R_WR_joint";
+        assert!(configuration(&model, &start).is_ok());
+        start.insert(wrist.into(), -30.0);
+        let e = configuration(&model, &start).expect_err("-30 rad");
+        assert!(
+            matches!(&e, ConfigError::Invalid { field, reason }
+                if field == "postures.R_EB_R_WR_joint" && reason.starts_with("-30 is outside")),
+            "{e}"
+        );
+        // On a bound is inside.
+        let j = model.joint_index(wrist).ok_or("wrist")?;
+        start.insert(wrist.into(), model.lower_limits()[j]);
+        assert_eq!(configuration(&model, &start)?[j], model.lower_limits()[j]);
         Ok(())
     }
 
