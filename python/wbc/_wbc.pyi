@@ -446,7 +446,8 @@ class Controller:
     ) -> None:
         """A constant stance given whole, right-foot frame: the left-foot placement
         (4, 4), the CoM (3,), the body orientation (3, 3). Raises ``ConfigError``
-        for a wrong shape, a non-finite value or a matrix that is not a rotation."""
+        for a wrong shape, a non-finite value or a position beyond 1e6 m, or a
+        matrix that is not a rotation."""
 
     def insert_task(
         self,

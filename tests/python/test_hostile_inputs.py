@@ -184,3 +184,57 @@ def test_hostile_configs(hoap3: wbc.Model, values: dict[str, float | None]) -> N
     for k in range(3):
         q = ctrl.step(q, FORCES, k * 1e-3)
         assert_inside(hoap3, q)
+
+
+HUGE = 1.7e308
+
+
+@pytest.mark.parametrize(
+    ("request_", "match"),
+    [
+        (lambda c: c.set_reference_walk(step_length=HUGE), r"reference\.step_length"),
+        (lambda c: c.set_reference_walk(com_offset=(HUGE, 0.0)), r"reference\.com_offset"),
+        (lambda c: c.set_reference_sine(a0=HUGE), r"reference\.a0"),
+        (lambda c: c.set_reference_sine(growth=HUGE), r"reference\.growth"),
+        (
+            lambda c: c.set_reference_pose(np.eye(4), np.array([0.0, 0.0, HUGE]), np.eye(3)),
+            r"'com'",
+        ),
+        (
+            lambda c: c.set_reference_pose(
+                np.array([[1, 0, 0, 0], [0, 1, 0, HUGE], [0, 0, 1, 0], [0, 0, 0, 1.0]]),
+                np.array([0.0, 0.0, 0.2]),
+                np.eye(3),
+            ),
+            r"'left_in_right'",
+        ),
+        (lambda c: setattr(c.task("com"), "target", np.array([HUGE, 0, 0])), r"'target'"),
+        (
+            lambda c: setattr(c.task("joint_limits"), "target", np.full(c.nq, HUGE)),
+            r"'target'",
+        ),
+        (
+            lambda c: c.insert_task(
+                0,
+                "frame_position",
+                "hand",
+                frame="R_HAND",
+                target=np.array([[1, 0, 0, HUGE], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]),
+            ),
+            r"'target'",
+        ),
+    ],
+)
+def test_a_finite_but_huge_reference_or_target_is_refused(
+    hoap3: wbc.Model, request_, match: str
+) -> None:
+    # Each was accepted, and every later step raised "the solution for q[0]
+    # ('WAIST_CHEST_joint') is not finite": a frozen robot, the error naming a joint.
+    ctrl = controller(hoap3)
+    q = ctrl.step(middle(hoap3), FORCES, 0.0)
+    with pytest.raises(wbc.ConfigError, match=match):
+        request_(ctrl)
+    for k in range(1, 200):
+        q = ctrl.step(q, FORCES, k * 1e-3)
+        assert_inside(hoap3, q)
+    assert np.all(np.isfinite(ctrl.telemetry()["task_error_norms"]))

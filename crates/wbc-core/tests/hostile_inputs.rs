@@ -292,3 +292,67 @@ fn a_non_finite_sensor_position_names_its_array() {
     let e = ControllerConfig::from_toml_str(&text, "c.toml").expect_err("refused");
     assert_eq!(invalid_field(e), "feet.left_fsr");
 }
+
+#[test]
+fn a_finite_but_huge_reference_is_refused_naming_its_parameter() {
+    use wbc_core::reference::WalkParams;
+    use wbc_core::ReferenceRequest;
+    // Each was accepted and made every later step fail with "the solution for
+    // q[0] ('WAIST_CHEST_joint') is not finite": a frozen robot, the error naming
+    // a joint, not the reference.
+    let model = model();
+    let mut ctrl = Controller::new(model.clone(), config(|_| {})).expect("controller");
+    let q = mid(&model);
+    ctrl.step(&q, &FORCES, 0.0).expect("step");
+    let walk = |edit: fn(&mut WalkParams)| {
+        let mut params = WalkParams::default();
+        edit(&mut params);
+        ReferenceRequest::Walk {
+            params,
+            from_stance: true,
+        }
+    };
+    for (request, field) in [
+        (walk(|p| p.step_length = 1.7e308), "reference.step_length"),
+        (walk(|p| p.step_height = 1.7e308), "reference.step_height"),
+        (walk(|p| p.com_sway = 1e300), "reference.com_sway"),
+        (
+            walk(|p| p.com_offset = [1e300, 0.0]),
+            "reference.com_offset",
+        ),
+        (
+            ReferenceRequest::Sine {
+                a0: 1.7e308,
+                growth: 0.0,
+                period: 1.5,
+            },
+            "reference.a0",
+        ),
+        (
+            ReferenceRequest::Sine {
+                a0: 0.0,
+                growth: 1.7e308,
+                period: 1.5,
+            },
+            "reference.growth",
+        ),
+    ] {
+        let e = ctrl.set_reference(request).expect_err("refused");
+        assert_eq!(invalid_field(e), field);
+    }
+    // Refused, the stance is still tracked: every step is accepted, inside the limits.
+    let mut q = ctrl.command().to_vec();
+    for k in 1..3000 {
+        q = ctrl
+            .step(&q, &FORCES, k as f64 * 1e-3)
+            .expect("step")
+            .to_vec();
+        assert!(inside(&model, &q));
+    }
+    let sine = ReferenceRequest::Sine {
+        a0: 1e6,
+        growth: 1e6,
+        period: 1.5,
+    };
+    ctrl.set_reference(sine).expect("at the bound");
+}

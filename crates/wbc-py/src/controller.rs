@@ -12,7 +12,9 @@ use pyo3::exceptions::{PyIndexError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use wbc_core::config::TaskConfig;
-use wbc_core::reference::{AnyReference, ReferenceSample, StanceReference, WalkParams};
+use wbc_core::reference::{
+    AnyReference, ReferenceSample, StanceReference, WalkParams, MAX_REFERENCE_LENGTH,
+};
 use wbc_core::task::{BuildContext, TaskRegistry};
 use wbc_core::{Controller, ReferenceRequest, Telemetry};
 
@@ -136,12 +138,24 @@ pub(crate) fn rotation(field: &str, v: &[f64]) -> PyResult<UnitQuaternion<f64>> 
     ))
 }
 
+/// `ConfigError` for `field` unless every entry of a target is within
+/// ±`MAX_REFERENCE_LENGTH` (m or rad): beyond it (1e300 is finite) the task
+/// errors overflow and every later step is refused, naming a joint.
+pub(crate) fn bounded_target(field: &str, v: &[f64]) -> PyResult<()> {
+    if v.iter().all(|x| x.abs() <= MAX_REFERENCE_LENGTH) {
+        Ok(())
+    } else {
+        Err(invalid(field, "must be finite, within ±1e6 (m or rad)"))
+    }
+}
+
 /// A rigid placement from a 4x4 homogeneous matrix; `ConfigError` for `field`.
 pub(crate) fn placement(field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Isometry3<f64>> {
     let v = fixed(obj, field, &[4, 4]).map_err(|e| to_config(obj.py(), e))?;
     if v[12..16] != [0.0, 0.0, 0.0, 1.0] {
         return Err(invalid(field, "last row must be [0, 0, 0, 1]"));
     }
+    bounded_target(field, &[v[3], v[7], v[11]])?;
     let r = [v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]];
     let rot = rotation(field, &r)?;
     Ok(Isometry3::from_parts(
@@ -634,6 +648,7 @@ impl PyController {
     ) -> PyResult<()> {
         let left = placement("left_in_right", left_in_right)?;
         let c = fixed(com, "com", &[3]).map_err(|e| to_config(py, e))?;
+        bounded_target("com", &c)?;
         let b = fixed(body, "body", &[3, 3]).map_err(|e| to_config(py, e))?;
         let sample = ReferenceSample {
             left_in_right: left,

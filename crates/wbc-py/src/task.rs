@@ -8,7 +8,7 @@ use wbc_core::task::{
 };
 use wbc_core::{Controller, TaskHandle, TaskId};
 
-use crate::controller::{placement, rotation, to_config, PyController};
+use crate::controller::{bounded_target, placement, rotation, to_config, PyController};
 use crate::convert::{fixed, matrix, real_array, vector, Real};
 use crate::errors::{config_error, invalid};
 
@@ -158,7 +158,10 @@ pub(crate) fn set_target(
         }
         Typed::Com(h) => {
             let t = target
-                .map(|t| fixed(t, "target", &[3]).map_err(|e| to_config(py, e)))
+                .map(|t| {
+                    let v = fixed(t, "target", &[3]).map_err(|e| to_config(py, e))?;
+                    bounded_target("target", &v).map(|()| v)
+                })
                 .transpose()?
                 .map(|v| Vector3::new(v[0], v[1], v[2]));
             ctrl.task_mut(h).ok_or_else(g)?.target = t;
@@ -199,5 +202,6 @@ fn values(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
     if v.iter().any(|x| !x.is_finite()) {
         return Err(invalid("target", "must be finite"));
     }
+    bounded_target("target", &v)?;
     Ok(v)
 }

@@ -44,6 +44,17 @@ pub struct ReferenceError {
     pub reason: &'static str,
 }
 
+/// Largest length a reference takes (m), and largest sine growth (m/s): the
+/// step's bound on q. Beyond it (1e300 is finite) the task errors' squares
+/// overflow, and every later step was refused for a non-finite solution that
+/// named a joint, not the reference.
+pub const MAX_REFERENCE_LENGTH: f64 = 1e6;
+
+/// A finite value within ±[`MAX_REFERENCE_LENGTH`].
+pub(crate) fn length(x: f64) -> bool {
+    x.abs() <= MAX_REFERENCE_LENGTH
+}
+
 pub(crate) fn require(
     ok: bool,
     field: &'static str,

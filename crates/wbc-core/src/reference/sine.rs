@@ -6,7 +6,7 @@ use std::f64::consts::TAU;
 use serde::{Deserialize, Serialize};
 
 use super::stance::StanceParams;
-use super::{clean_time, require, Reference, ReferenceError, ReferenceSample};
+use super::{clean_time, length, require, Reference, ReferenceError, ReferenceSample};
 
 /// `com.x(t) = base.com.x + A(t) sin(2 pi t / period)`, `A(t) = a0 + growth t`.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -37,8 +37,12 @@ impl SineParams {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ReferenceError> {
         self.base.validate()?;
-        require(self.a0.is_finite(), "a0", "must be finite")?;
-        require(self.growth.is_finite(), "growth", "must be finite")?;
+        require(length(self.a0), "a0", "must be finite, within ±1e6 m")?;
+        require(
+            length(self.growth),
+            "growth",
+            "must be finite, within ±1e6 m/s",
+        )?;
         require(
             self.period.is_finite() && (1e-3..=1e6).contains(&self.period),
             "period",

@@ -4,7 +4,7 @@
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::{require, Reference, ReferenceError, ReferenceSample};
+use super::{length, require, Reference, ReferenceError, ReferenceSample};
 
 /// A fixed stance, in the right sole frame. Defaults suit HOAP-3: sole
 /// centres 0.088 m apart, CoM midway between them at 0.28 m (knees bent).
@@ -36,16 +36,20 @@ fn finite(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
+fn lengths(v: &[f64; 3]) -> bool {
+    v.iter().all(|&x| length(x))
+}
+
 impl StanceParams {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ReferenceError> {
         require(
-            finite(&self.left_position),
+            lengths(&self.left_position),
             "left_position",
-            "must be finite",
+            "must be finite, within ±1e6 m",
         )?;
         require(finite(&self.left_rpy), "left_rpy", "must be finite")?;
-        require(finite(&self.com), "com", "must be finite")?;
+        require(lengths(&self.com), "com", "must be finite, within ±1e6 m")?;
         require(finite(&self.body_rpy), "body_rpy", "must be finite")?;
         Ok(())
     }

@@ -29,7 +29,7 @@ use std::f64::consts::PI;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::{clean_time, require, Reference, ReferenceError, ReferenceSample};
+use super::{clean_time, length, require, Reference, ReferenceError, ReferenceSample};
 
 /// Walking pattern parameters. Defaults suit HOAP-3 (sole 0.108 x 0.073 m,
 /// sole centres 0.088 m apart at q = 0, CoM about 0.28 m high with bent knees).
@@ -111,16 +111,20 @@ impl WalkParams {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ReferenceError> {
         let fin = |x: f64| x.is_finite();
-        require(fin(self.step_length), "step_length", "must be finite")?;
         require(
-            fin(self.step_width) && self.step_width > 0.0,
-            "step_width",
-            "must be finite and > 0",
+            length(self.step_length),
+            "step_length",
+            "must be finite, within ±1e6 m",
         )?;
         require(
-            fin(self.step_height) && self.step_height >= 0.0,
+            length(self.step_width) && self.step_width > 0.0,
+            "step_width",
+            "must be finite, > 0 and at most 1e6 m",
+        )?;
+        require(
+            length(self.step_height) && self.step_height >= 0.0,
             "step_height",
-            "must be finite and >= 0",
+            "must be finite, >= 0 and at most 1e6 m",
         )?;
         require(
             fin(self.period) && (1e-3..=1e6).contains(&self.period),
@@ -133,9 +137,9 @@ impl WalkParams {
             "must be in [0, 1)",
         )?;
         require(
-            fin(self.com_height) && self.com_height > 0.0,
+            length(self.com_height) && self.com_height > 0.0,
             "com_height",
-            "must be finite and > 0",
+            "must be finite, > 0 and at most 1e6 m",
         )?;
         require(
             fin(self.com_drop) && self.com_drop >= 0.0 && self.com_drop < self.com_height,
@@ -143,14 +147,14 @@ impl WalkParams {
             "must be finite, >= 0 and below com_height",
         )?;
         require(
-            fin(self.com_sway) && self.com_sway >= 0.0,
+            length(self.com_sway) && self.com_sway >= 0.0,
             "com_sway",
-            "must be finite and >= 0",
+            "must be finite, >= 0 and at most 1e6",
         )?;
         require(
-            fin(self.com_offset[0]) && fin(self.com_offset[1]),
+            length(self.com_offset[0]) && length(self.com_offset[1]),
             "com_offset",
-            "must be finite",
+            "must be finite, within ±1e6 m",
         )?;
         require(
             fin(self.start_ramp) && (0.0..=1e6).contains(&self.start_ramp),
