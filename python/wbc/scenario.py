@@ -487,22 +487,35 @@ def _reference(c: _Checker, raw: Any, walk: Mapping[str, float]) -> Reference:
     return Reference(kind, params)
 
 
+def _offset(x: float) -> bool:
+    """A CoM offset or payload position entry: finite, at most 1e4 m (the plants' bounds
+    on masses, noise and times are the file's too, so that the file is refused, not the
+    run)."""
+    return math.isfinite(x) and abs(x) <= 1e4
+
+
 def _disturbances(c: _Checker, raw: Any) -> Disturbances:
     d = c.table(raw, "disturbances", _DISTURBANCES)
     out: dict[str, Any] = {}
     if "com_offset" in d:
         out["com_offset"] = c.numbers(d, "com_offset", "disturbances.com_offset", 3)
-        if not all(math.isfinite(x) for x in out["com_offset"]):
-            raise c.fail("disturbances.com_offset", "values must be finite")
+        if not all(_offset(x) for x in out["com_offset"]):
+            raise c.fail("disturbances.com_offset", "values must be finite, at most 1e4 m")
     if "payload" in d:
         p = c.table(d["payload"], "disturbances.payload", ("mass", "position", "link"))
         for key in ("mass", "position"):
             if key not in p:
                 raise c.fail(f"disturbances.payload.{key}", f"missing field `{key}`")
-        mass = c.number(p, "mass", "disturbances.payload.mass", lambda x: x > 0.0, "above 0 kg")
+        mass = c.number(
+            p,
+            "mass",
+            "disturbances.payload.mass",
+            lambda x: 0.0 < x <= 1e6,
+            "above 0 kg, at most 1e6 kg",
+        )
         position = c.numbers(p, "position", "disturbances.payload.position", 3)
-        if not all(math.isfinite(x) for x in position):
-            raise c.fail("disturbances.payload.position", "values must be finite")
+        if not all(_offset(x) for x in position):
+            raise c.fail("disturbances.payload.position", "values must be finite, at most 1e4 m")
         link = c.string(p, "link", "disturbances.payload.link") if "link" in p else None
         out["payload"] = Payload(mass, position, link)  # type: ignore[arg-type]
     if "ground_tilt_deg" in d:
@@ -514,14 +527,16 @@ def _disturbances(c: _Checker, raw: Any) -> Disturbances:
         out["ground_tilt_deg"] = tilt
     for key in ("tilt_start", "tilt_ramp"):
         if key in d:
-            out[key] = c.number(d, key, f"disturbances.{key}", lambda x: x >= 0.0, "0 s or more")
+            out[key] = c.number(
+                d, key, f"disturbances.{key}", lambda x: 0.0 <= x <= 1e9, "0 to 1e9 s"
+            )
     if "sensor_noise" in d:
         n = c.table(d["sensor_noise"], "disturbances.sensor_noise", ("std_n", "seed"))
         for key in ("std_n", "seed"):
             if key not in n:
                 raise c.fail(f"disturbances.sensor_noise.{key}", f"missing field `{key}`")
         std = c.number(
-            n, "std_n", "disturbances.sensor_noise.std_n", lambda x: x >= 0.0, "0 N or more"
+            n, "std_n", "disturbances.sensor_noise.std_n", lambda x: 0.0 <= x <= 1e6, "0 to 1e6 N"
         )
         seed = n["seed"]
         if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:

@@ -344,6 +344,38 @@ def test_wbc_sim_runs_a_scenario_file_with_noise_and_a_payload(tmp_path: Path) -
     assert (tmp_path / "out" / "s-paper" / "summary.json").is_file()
 
 
+@pytest.mark.parametrize(
+    ("line", "field"),
+    [
+        ("payload = { mass = 1e300, position = [0, 0, 0], link = 'R_HAND' }", "payload.mass"),
+        ("payload = { mass = 1.0, position = [1e300, 0, 0] }", "payload.position"),
+        ("com_offset = [1e300, 0.0, 0.0]", "com_offset"),
+        ("sensor_noise = { std_n = 1e300, seed = 1 }", "sensor_noise.std_n"),
+        ("tilt_start = 1e300", "tilt_start"),
+        ("tilt_ramp = 1e300", "tilt_ramp"),
+    ],
+)
+def test_disturbances_beyond_the_plants_bounds_are_refused_by_the_file(
+    tmp_path: Path, line: str, field: str
+) -> None:
+    # Each passed the file's check; `wbc-sim --plant reduced` then died in a traceback
+    # (exit 1, wbc.ConfigError from the plant) instead of exit 3 and one line.
+    path = _scenario(tmp_path, f"[disturbances]\n{line}\n")
+    with pytest.raises(scenarios.ScenarioError) as e:
+        scenarios.load(path)
+    assert (e.value.field, e.value.line) == (f"disturbances.{field}", 5)
+
+
+def test_disturbances_at_the_plants_bounds_are_accepted(tmp_path: Path) -> None:
+    body = (
+        "[disturbances]\npayload = { mass = 1e6, position = [1e4, 0, 0] }\n"
+        "sensor_noise = { std_n = 1e6, seed = 1 }\ntilt_start = 1e9\ntilt_ramp = 1e9\n"
+    )
+    d = scenarios.load(_scenario(tmp_path, body)).disturbances
+    assert d.payload is not None and d.payload.mass == 1e6
+    assert d.sensor_noise is not None and d.sensor_noise.std_n == 1e6
+
+
 def test_wbc_sim_refuses_a_pitch_and_a_bad_file_with_exit_3(tmp_path: Path) -> None:
     path = REPO / "scenarios" / "slope_on.toml"
     r = run([str(BIN / "wbc-sim"), "--scenario", str(path), "--no-video"], cwd=tmp_path)

@@ -67,6 +67,15 @@ use crate::reference::Reference;
 /// `-paper` that `wbc-sim` appends, well inside a file name's 255 bytes.
 pub const MAX_NAME: usize = 128;
 
+/// Largest payload mass (kg), as the reduced plant takes it.
+const MAX_PAYLOAD_KG: f64 = 1e6;
+/// Largest force noise (N), as the reduced plant takes it.
+const MAX_NOISE_N: f64 = 1e6;
+/// Latest tilt start and longest tilt ramp (s), as the reduced plant takes them.
+const MAX_TILT_TIME_S: f64 = 1e9;
+/// Largest CoM offset or payload position entry (m), URDF origins' bound.
+const MAX_OFFSET_M: f64 = 1e4;
+
 /// A scenario file that could not be used.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScenarioError {
@@ -748,29 +757,32 @@ impl Checker<'_> {
     }
 
     fn disturbances(&self, d: &Disturbances, start: usize) -> Result<(), ScenarioError> {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        // The plant's own bounds (wbc::ReducedPlant refuses beyond them), so that
+        // the file, not the run, is refused: a finite but huge value made the run
+        // "fall" on a step refused for a force of 1e300 N.
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite() && x.abs() <= MAX_OFFSET_M);
         if let Some(c) = &d.com_offset {
             if !finite(c) {
                 return Err(self.error(
                     self.at(start, "disturbances.com_offset"),
                     "disturbances.com_offset",
-                    "values must be finite",
+                    "values must be finite, at most 1e4 m",
                 ));
             }
         }
         if let Some(p) = &d.payload {
-            if !(p.mass.is_finite() && p.mass > 0.0) {
+            if !(p.mass.is_finite() && p.mass > 0.0 && p.mass <= MAX_PAYLOAD_KG) {
                 return Err(self.error(
                     self.at(start, "disturbances.payload.mass"),
                     "disturbances.payload.mass",
-                    format!("{} is out of range: above 0 kg", p.mass),
+                    format!("{} is out of range: above 0 kg, at most 1e6 kg", p.mass),
                 ));
             }
             if !finite(&p.position) {
                 return Err(self.error(
                     self.at(start, "disturbances.payload.position"),
                     "disturbances.payload.position",
-                    "values must be finite",
+                    "values must be finite, at most 1e4 m",
                 ));
             }
         }
@@ -788,11 +800,11 @@ impl Checker<'_> {
             ("disturbances.tilt_ramp", d.tilt_ramp),
         ] {
             if let Some(v) = v {
-                if !(v.is_finite() && v >= 0.0) {
+                if !(v.is_finite() && (0.0..=MAX_TILT_TIME_S).contains(&v)) {
                     return Err(self.error(
                         self.at(start, field),
                         field,
-                        format!("{v} is out of range: 0 s or more"),
+                        format!("{v} is out of range: 0 to 1e9 s"),
                     ));
                 }
             }
@@ -814,11 +826,11 @@ impl Checker<'_> {
             }
         }
         if let Some(n) = &d.sensor_noise {
-            if !(n.std_n.is_finite() && n.std_n >= 0.0) {
+            if !(n.std_n.is_finite() && (0.0..=MAX_NOISE_N).contains(&n.std_n)) {
                 return Err(self.error(
                     self.at(start, "disturbances.sensor_noise.std_n"),
                     "disturbances.sensor_noise.std_n",
-                    format!("{} is out of range: 0 N or more", n.std_n),
+                    format!("{} is out of range: 0 to 1e6 N", n.std_n),
                 ));
             }
         }
@@ -1168,6 +1180,36 @@ mod tests {
                 + "[disturbances]\npayload = { mass = \"heavy\", position = [0, 0, 0] }\n"));
         assert_eq!(e.place.map(|p| p.0), Some(7));
         assert_eq!(e.field.as_deref(), Some("disturbances.payload.mass"));
+    }
+
+    #[test]
+    fn disturbances_beyond_the_plants_bounds_are_refused_by_the_file() {
+        // Each was accepted and made the run "fall" (exit 1) on a step refused
+        // for a force of 1e300 N, or a ZMP printed with 300 digits.
+        for (line, field) in [
+            (
+                "payload = { mass = 1e300, position = [0, 0, 0] }",
+                "disturbances.payload.mass",
+            ),
+            (
+                "payload = { mass = 1.0, position = [1e300, 0, 0] }",
+                "disturbances.payload.position",
+            ),
+            ("com_offset = [1e300, 0.0, 0.0]", "disturbances.com_offset"),
+            (
+                "sensor_noise = { std_n = 1e300, seed = 1 }",
+                "disturbances.sensor_noise.std_n",
+            ),
+            ("tilt_start = 1e300", "disturbances.tilt_start"),
+            ("tilt_ramp = 1e300", "disturbances.tilt_ramp"),
+        ] {
+            let e = err(&(base() + "[disturbances]\n" + line + "\n"));
+            assert_eq!(e.field.as_deref(), Some(field), "{line}: {e}");
+            assert_eq!(e.place.map(|p| p.0), Some(7), "{line}: {e}");
+        }
+        let fits = "[disturbances]\npayload = { mass = 1e6, position = [1e4, 0, 0] }\n\
+                    sensor_noise = { std_n = 1e6, seed = 1 }\ntilt_start = 1e9\n";
+        assert!(parse(&(base() + fits), &file()).is_ok());
     }
 
     #[test]
