@@ -94,10 +94,10 @@ fn parse_rate(s: &str) -> Result<f64, String> {
     let rate: f64 = s
         .parse()
         .map_err(|_| format!("'{s}' is not a number of Hz"))?;
-    if !(rate.is_finite() && rate > 0.0 && rate <= 100_000.0) {
-        return Err(format!(
-            "{s} Hz: the rate must be above 0 and at most 100000"
-        ));
+    // At least 1 mHz: a period of at most 1000 s, so that the release times
+    // (ns, u64) cannot overflow (1e-11 Hz wrapped them and ran at once).
+    if !(rate.is_finite() && (1e-3..=100_000.0).contains(&rate)) {
+        return Err(format!("{s} Hz: the rate must be 0.001 to 100000"));
     }
     Ok(rate)
 }
@@ -333,5 +333,8 @@ mod tests {
         assert_eq!(parse_rate("1000"), Ok(1000.0));
         assert!(parse_rate("0").is_err());
         assert!(parse_rate("fast").is_err());
+        // A period beyond 1000 s: 1e-11 Hz overflowed the release times.
+        assert!(parse_rate("1e-11").is_err());
+        assert_eq!(parse_rate("0.001"), Ok(0.001));
     }
 }

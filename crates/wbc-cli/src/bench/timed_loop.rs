@@ -92,21 +92,34 @@ fn sleep_until(t_ns: u64) {
     }
 }
 
+/// Longest single sleep: a stop request (Ctrl-C, SIGTERM) is seen within it
+/// even when the period is long (`--rate 1e-9` slept 31 years, deaf to both).
+const MAX_SLEEP_NS: u64 = 100_000_000;
+
 /// Waits for the absolute time `release_ns`: sleeps until `spin_ns` before it,
-/// then spins. Returns the wake-up time.
+/// in slices of at most [`MAX_SLEEP_NS`], then spins. Returns the wake-up time,
+/// or `None` when `stop` was set meanwhile.
 #[inline]
-fn wait_for(release_ns: u64, spin_ns: u64) -> u64 {
+fn wait_for(release_ns: u64, spin_ns: u64, stop: &AtomicBool) -> Option<u64> {
     let now = now_ns();
     if now >= release_ns {
-        return now;
+        return Some(now);
     }
-    if release_ns - now > spin_ns {
-        sleep_until(release_ns - spin_ns);
+    let wake = release_ns - spin_ns.min(release_ns - now);
+    loop {
+        let now = now_ns();
+        if now >= wake {
+            break;
+        }
+        sleep_until(wake.min(now + MAX_SLEEP_NS));
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
     }
     loop {
         let now = now_ns();
         if now >= release_ns {
-            return now;
+            return Some(now);
         }
         std::hint::spin_loop();
     }
@@ -136,7 +149,9 @@ where
         }
         let release = start + k * config.period_ns;
         let deadline = release + config.period_ns;
-        let woke = wait_for(release, config.spin_ns);
+        let Some(woke) = wait_for(release, config.spin_ns, stop) else {
+            break;
+        };
         let t = k as f64 * period_s;
 
         alloc::start_counting();
@@ -187,6 +202,28 @@ mod tests {
         // 50 periods of 1 ms: the loop cannot finish early.
         assert!(stats.elapsed_ns >= 49_000_000, "{}", stats.elapsed_ns);
         assert_eq!(stats.allocations, 0, "capacity was reserved");
+    }
+
+    #[test]
+    fn a_stop_ends_a_long_period_within_a_sleep_slice() {
+        // `wbc bench --rate 1e-9` waited 1e9 s for its first release, and Ctrl-C
+        // or SIGTERM did not end it: sleep_until retries on EINTR.
+        let config = LoopConfig {
+            period_ns: 1_000_000_000_000_000_000,
+            steps: 1,
+            spin_ns: 50_000,
+        };
+        let stop = AtomicBool::new(false);
+        let began = std::time::Instant::now();
+        let stats = std::thread::scope(|s| {
+            s.spawn(|| {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                stop.store(true, Ordering::Relaxed);
+            });
+            run(&config, &stop, |_, _| {}, |_, _| {})
+        });
+        assert_eq!(stats.steps, 0);
+        assert!(began.elapsed() < std::time::Duration::from_secs(2));
     }
 
     #[test]
