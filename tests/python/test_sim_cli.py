@@ -201,3 +201,21 @@ def test_missing_sim_dependencies_are_named_before_simulating(tmp_path: Path) ->
         "install them with: pip install 'wbc[sim]'"
     )
     assert not (tmp_path / "out").exists()
+
+
+def test_a_refused_step_is_not_reported_as_staying_up() -> None:
+    # A run the controller stopped by refusing a step exits 1; its line said "stayed up".
+    from wbc.sim.cli import _failed, _run_state
+
+    summary = {
+        "interrupted": False,
+        "fell": False,
+        "fall_time": None,
+        "fall_cause": "controller refused the step: force channel 0 (left sole, channel 0)"
+        " = 3.4e299 N is beyond ±1e6 N",
+        "duration": 0.0,
+    }
+    assert _failed(summary)
+    state = _run_state(summary)
+    assert state.startswith("STOPPED after 0.000 s (controller refused the step: force"), state
+    assert _run_state({**summary, "fall_cause": None}) == "stayed up"

@@ -181,17 +181,20 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _run_state(s: dict[str, Any]) -> str:
+    """How a run ended: a step the controller refused is not "stayed up" (it exits 1)."""
+    if s["interrupted"]:
+        return "interrupted"
+    if s["fell"]:
+        return f"FELL at {s['fall_time']:.3f} s{_into(s)} ({s['fall_cause']})"
+    if s.get("fall_cause") is not None:
+        return f"STOPPED after {s['duration']:.3f} s ({s['fall_cause']})"
+    return "stayed up"
+
+
 def _print_run(result: Any) -> None:
     s = result.summary
-    state = (
-        "interrupted"
-        if s["interrupted"]
-        else (
-            f"FELL at {s['fall_time']:.3f} s{_into(s)} ({s['fall_cause']})"
-            if s["fell"]
-            else "stayed up"
-        )
-    )
+    state = _run_state(s)
     extra = ""
     if s.get("com_amplitude_at_fall") is not None:
         extra += f", commanded amplitude at fall {mm(s['com_amplitude_at_fall'])} mm"
