@@ -274,8 +274,10 @@ def test_the_video_camera_frames_each_robot_whole(name: str) -> None:
         (
             "min_waist_height =",
             "min_waist_heigth =",
-            r":30: field `sim.min_waist_height`: is required "
-            r"\(the table has `min_waist_heigth`: misspelt\?\)$",
+            (
+                r":30: field `sim.min_waist_height`: is required "
+                r"\(the table has `min_waist_heigth`: misspelt\?\)$"
+            ),
         ),
         # The second [[sim.servos]] table's own kp, not the first's.
         ("kp = 1.0", "kp = -1.0", r":74: field `sim.servos\[1\].kp`: must be >= 0$"),
