@@ -136,6 +136,16 @@ def test_step_error_before_any_step(ctrl: wbc.Controller) -> None:
     assert issubclass(wbc.StepError, ValueError)
 
 
+def test_a_bad_measured_configuration_is_named_as_such(ctrl: wbc.Controller) -> None:
+    q = run(ctrl, rest(ctrl), 10)
+    previous = ctrl.command.copy()
+    measured = q.copy()
+    measured[2] = np.nan
+    with pytest.raises(wbc.StepError, match=r"^measured\[2\] \('.*'\) is not finite$"):
+        ctrl.step(q, FORCES, 0.011, measured=measured)
+    np.testing.assert_array_equal(ctrl.command, previous)
+
+
 @pytest.mark.parametrize(
     ("q_change", "forces", "t", "error", "match"),
     [

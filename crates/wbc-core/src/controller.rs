@@ -28,7 +28,7 @@ use balance::Balance;
 use command::CommandShaper;
 use placed_links::PlacedLinks;
 use reference_state::ReferenceState;
-pub(crate) use step_error::check_inputs;
+pub(crate) use step_error::{check_configuration, check_inputs};
 pub use step_error::{StepError, MAX_ABS_FORCE, MAX_ABS_Q, MAX_ABS_TIME};
 
 /// The stages of a step and the state between steps; the model is shared.
@@ -139,7 +139,7 @@ impl Controller {
     ) -> Result<&[f64], StepError> {
         let forces = check_inputs(&self.model, q, forces, t)?;
         if !std::ptr::eq(q, measured) {
-            check_inputs(&self.model, measured, forces, t)?;
+            check_configuration(&self.model, "measured", measured)?;
         }
         let cfg = &self.config;
         // Kinematics at the measured joints (inputs checked: it cannot fail),

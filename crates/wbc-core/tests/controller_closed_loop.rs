@@ -211,6 +211,44 @@ fn bad_inputs_are_refused_and_the_last_command_held() {
         ctrl.step(&q[..5], &FORCES, 0.001),
         Err(StepError::ConfigurationLength { got: 5, .. })
     ));
+    // A bad measured configuration is named as such, not as q.
+    let e = ctrl
+        .step_with_measured(&q, &bad_q, &FORCES, 0.001)
+        .expect_err("measured inf");
+    assert!(
+        matches!(
+            &e,
+            StepError::NonFiniteJoint {
+                input: "measured",
+                index: 3,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().starts_with("measured[3] ("), "{e}");
+    let e = ctrl
+        .step_with_measured(&q, &q[..5], &FORCES, 0.001)
+        .expect_err("measured short");
+    assert_eq!(
+        e.to_string(),
+        format!("measured has 5 entries, the model has {} joints", q.len())
+    );
+    bad_q[3] = 1e7;
+    let e = ctrl
+        .step_with_measured(&bad_q, &q, &FORCES, 0.001)
+        .expect_err("q too large");
+    assert!(
+        matches!(
+            &e,
+            StepError::JointOutOfRange {
+                input: "q",
+                index: 3,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let mut f = FORCES;
     f[6] = f64::NAN;
     let e = ctrl.step(&q, &f, 0.001).unwrap_err();

@@ -7,10 +7,19 @@ use crate::model::Model;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum StepError {
-    #[error("q has {got} entries, the model has {expected} joints")]
-    ConfigurationLength { expected: usize, got: usize },
-    #[error("q[{index}] ('{joint}') is not finite")]
-    NonFiniteJoint { index: usize, joint: String },
+    /// `input`: the argument, `q` or `measured`.
+    #[error("{input} has {got} entries, the model has {expected} joints")]
+    ConfigurationLength {
+        input: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{input}[{index}] ('{joint}') is not finite")]
+    NonFiniteJoint {
+        input: &'static str,
+        index: usize,
+        joint: String,
+    },
     #[error("forces has {got} entries, expected 8 (left sole channels 0-3, then right 0-3)")]
     ForcesLength { got: usize },
     #[error("force channel {index} ({foot} sole, channel {channel}) is not finite")]
@@ -21,8 +30,11 @@ pub enum StepError {
     },
     #[error("time t = {t} is not finite")]
     NonFiniteTime { t: f64 },
-    #[error("q[{index}] ('{joint}') = {value:e} is beyond ±{MAX_ABS_Q:e}: not a joint position")]
+    #[error(
+        "{input}[{index}] ('{joint}') = {value:e} is beyond ±{MAX_ABS_Q:e}: not a joint position"
+    )]
     JointOutOfRange {
+        input: &'static str,
         index: usize,
         joint: String,
         value: f64,
@@ -75,6 +87,40 @@ fn within(x: &[f64], max: f64) -> bool {
     x.iter().fold(true, |ok, v| ok & (v.abs() <= max))
 }
 
+/// Refuses joint positions `input` (`q` or `measured`) that are not `model`'s:
+/// the wrong length, a NaN, or a value beyond [`MAX_ABS_Q`].
+pub(crate) fn check_configuration(
+    model: &Model,
+    input: &'static str,
+    q: &[f64],
+) -> Result<(), StepError> {
+    let nq = model.nq();
+    if q.len() == nq && within(q, MAX_ABS_Q) {
+        return Ok(());
+    }
+    if q.len() != nq {
+        return Err(StepError::ConfigurationLength {
+            input,
+            expected: nq,
+            got: q.len(),
+        });
+    }
+    if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+        return Err(StepError::NonFiniteJoint {
+            input,
+            index,
+            joint: model.joint_names()[index].clone(),
+        });
+    }
+    let index = q.iter().position(|x| x.abs() > MAX_ABS_Q).unwrap_or(0);
+    Err(StepError::JointOutOfRange {
+        input,
+        index,
+        joint: model.joint_names()[index].clone(),
+        value: q[index],
+    })
+}
+
 /// Refuses a step whose inputs would make no sense, before anything changes;
 /// the forces come back as the eight channels the contact estimate reads.
 pub(crate) fn check_inputs<'f>(
@@ -95,25 +141,7 @@ pub(crate) fn check_inputs<'f>(
             return Ok(eight);
         }
     }
-    if q.len() != nq {
-        return Err(StepError::ConfigurationLength {
-            expected: nq,
-            got: q.len(),
-        });
-    }
-    if let Some(index) = q.iter().position(|x| !x.is_finite()) {
-        return Err(StepError::NonFiniteJoint {
-            index,
-            joint: model.joint_names()[index].clone(),
-        });
-    }
-    if let Some(index) = q.iter().position(|x| x.abs() > MAX_ABS_Q) {
-        return Err(StepError::JointOutOfRange {
-            index,
-            joint: model.joint_names()[index].clone(),
-            value: q[index],
-        });
-    }
+    check_configuration(model, "q", q)?;
     let forces: &[f64; 8] = forces
         .try_into()
         .map_err(|_| StepError::ForcesLength { got: forces.len() })?;
