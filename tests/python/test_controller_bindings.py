@@ -314,6 +314,13 @@ def test_frame_task(hoap3: wbc.Model, ctrl: wbc.Controller) -> None:
         ctrl.insert_frame_task(0, "other", frame, target=hand, gain=2.0)
     with pytest.raises(TypeError):
         ctrl.insert_frame_task(0, "other", frame)
+    # A level's place counts from the top only; the stack is left as it was.
+    levels = len(ctrl.tasks())
+    for call in (ctrl.insert_frame_task, ctrl.insert_task):
+        args = ("other", frame) if call == ctrl.insert_frame_task else ("frame_pose", "other")
+        with pytest.raises(wbc.ConfigError, match=r"'index'.*must be >= 0.*got -1"):
+            call(-1, *args, target=hand)
+    assert len(ctrl.tasks()) == levels
 
 
 def test_tasks_of_every_kind_are_inserted_with_a_handle(

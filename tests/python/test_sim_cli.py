@@ -79,11 +79,13 @@ def test_a_fall_exits_1(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--duration", "-1"], "argument --duration: -1 is out of range: must be finite and > 0"),
-        (["--duration", "0"], "argument --duration: 0 is out of range: must be finite and > 0"),
+        (["--duration", "-1"], "argument --duration: -1 is out of range: must be finite, > 0"),
+        (["--duration", "0"], "argument --duration: 0 is out of range: must be finite, > 0"),
+        (["--duration", "1e300"], "1e300 is out of range: must be finite, > 0 and at most 86400"),
+        (["--settle", "1e300"], "argument --settle: 1e300 is out of range: must be finite, >= 0"),
         (["--duration", "nan"], "argument --duration: nan is out of range"),
         (["--duration", "soon"], "argument --duration: 'soon' is not a number"),
-        (["--settle", "-0.5"], "argument --settle: -0.5 is out of range: must be finite and >= 0"),
+        (["--settle", "-0.5"], "argument --settle: -0.5 is out of range: must be finite, >= 0"),
         (["--seed", "-3"], "argument --seed: -3 is out of range: must be in [0, 2^32)"),
         (["--seed", "1.5"], "argument --seed: '1.5' is not an integer"),
         (["--stabilizer", "maybe"], "argument --stabilizer: invalid choice: 'maybe'"),

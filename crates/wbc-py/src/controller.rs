@@ -675,7 +675,7 @@ impl PyController {
     #[allow(clippy::too_many_arguments)]
     fn insert_task(
         slf: &Bound<'_, Self>,
-        index: usize,
+        index: i64,
         kind: &str,
         name: &str,
         frame: Option<String>,
@@ -685,6 +685,13 @@ impl PyController {
         weight: Real,
     ) -> PyResult<PyTaskHandle> {
         let py = slf.py();
+        // A level's place, not a list's: no counting from the end.
+        let index = usize::try_from(index).map_err(|_| {
+            invalid(
+                "index",
+                format!("must be >= 0 (the level's place, 0 the highest priority), got {index}"),
+            )
+        })?;
         let this = slf.get();
         let mut inner = this.lock();
         let ctrl = &mut inner.ctrl;
@@ -747,7 +754,7 @@ impl PyController {
     #[allow(clippy::too_many_arguments)]
     fn insert_frame_task(
         slf: &Bound<'_, Self>,
-        index: usize,
+        index: i64,
         name: &str,
         frame: &str,
         kind: &str,

@@ -37,17 +37,24 @@ EXPERIMENT_NAMES = EXPERIMENT_ORDER
 """The experiments of the shipped files (``scenarios/experiments/hoap3``), in order."""
 
 
+ONE_DAY = 86_400.0
+"""The longest duration or settling stance a run takes [s], as a scenario file's."""
+
+
 def _number(minimum: float, strict: bool) -> Callable[[str], float]:
-    """An argparse type: a finite float above ``minimum`` (or at it, unless ``strict``)."""
+    """An argparse type: a finite float above ``minimum`` (or at it, unless ``strict``),
+    at most :data:`ONE_DAY`."""
 
     def parse(text: str) -> float:
         try:
             x = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not math.isfinite(x) or x < minimum or (strict and x == minimum):
+        if not math.isfinite(x) or x < minimum or (strict and x == minimum) or x > ONE_DAY:
             bound = f"> {minimum:g}" if strict else f">= {minimum:g}"
-            raise argparse.ArgumentTypeError(f"{text} is out of range: must be finite and {bound}")
+            raise argparse.ArgumentTypeError(
+                f"{text} is out of range: must be finite, {bound} and at most {ONE_DAY:g} (a day)"
+            )
         return x
 
     return parse
