@@ -495,7 +495,7 @@ impl Checker<'_> {
             Err(self.error(
                 v.span().start,
                 field,
-                format!("{x} is out of range: {expected}"),
+                format!("{} is out of range: {expected}", shortest(x)),
             ))
         }
     }
@@ -575,7 +575,7 @@ impl Checker<'_> {
                 ] {
                     if let Some(v) = v {
                         if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                            return Err(self.error(self.at(start, field), field, format!("{v} is out of range: a gain is a share of the error per period, 0 to 1")));
+                            return Err(self.error(self.at(start, field), field, format!("{} is out of range: a gain is a share of the error per period, 0 to 1", shortest(v))));
                         }
                     }
                 }
@@ -775,7 +775,10 @@ impl Checker<'_> {
                 return Err(self.error(
                     self.at(start, "disturbances.payload.mass"),
                     "disturbances.payload.mass",
-                    format!("{} is out of range: above 0 kg, at most 1e6 kg", p.mass),
+                    format!(
+                        "{} is out of range: above 0 kg, at most 1e6 kg",
+                        shortest(p.mass)
+                    ),
                 ));
             }
             if !finite(&p.position) {
@@ -804,7 +807,7 @@ impl Checker<'_> {
                     return Err(self.error(
                         self.at(start, field),
                         field,
-                        format!("{v} is out of range: 0 to 1e9 s"),
+                        format!("{} is out of range: 0 to 1e9 s", shortest(v)),
                     ));
                 }
             }
@@ -814,14 +817,17 @@ impl Checker<'_> {
                 return Err(self.error(
                     self.at(start, "disturbances.slope.deg"),
                     "disturbances.slope.deg",
-                    format!("{} is out of range: above 0, below 45 degrees", sl.deg),
+                    format!(
+                        "{} is out of range: above 0, below 45 degrees",
+                        shortest(sl.deg)
+                    ),
                 ));
             }
             if !(sl.start_x.is_finite() && (0.0..=10.0).contains(&sl.start_x)) {
                 return Err(self.error(
                     self.at(start, "disturbances.slope.start_x"),
                     "disturbances.slope.start_x",
-                    format!("{} is out of range: 0 to 10 m", sl.start_x),
+                    format!("{} is out of range: 0 to 10 m", shortest(sl.start_x)),
                 ));
             }
         }
@@ -830,7 +836,7 @@ impl Checker<'_> {
                 return Err(self.error(
                     self.at(start, "disturbances.sensor_noise.std_n"),
                     "disturbances.sensor_noise.std_n",
-                    format!("{} is out of range: 0 to 1e6 N", n.std_n),
+                    format!("{} is out of range: 0 to 1e6 N", shortest(n.std_n)),
                 ));
             }
         }
@@ -968,6 +974,13 @@ impl Checker<'_> {
             },
         })
     }
+}
+
+/// `x` as the shortest text that reads back to it, with an exponent when that is
+/// shorter (`1e300`, not 301 digits); `NaN` and `inf` as Rust writes them.
+fn shortest(x: f64) -> String {
+    serde_json::Number::from_f64(x)
+        .map_or_else(|| x.to_string(), |n| n.to_string().replace("e+", "e"))
 }
 
 #[cfg(test)]
@@ -1206,6 +1219,13 @@ mod tests {
             let e = err(&(base() + "[disturbances]\n" + line + "\n"));
             assert_eq!(e.field.as_deref(), Some(field), "{line}: {e}");
             assert_eq!(e.place.map(|p| p.0), Some(7), "{line}: {e}");
+            // The value as written, not in 301 digits.
+            if !line.contains('[') {
+                assert!(
+                    e.message.starts_with("1e300 is out of range"),
+                    "{line}: {e}"
+                );
+            }
         }
         let fits = "[disturbances]\npayload = { mass = 1e6, position = [1e4, 0, 0] }\n\
                     sensor_noise = { std_n = 1e6, seed = 1 }\ntilt_start = 1e9\n";
