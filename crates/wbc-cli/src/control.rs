@@ -62,15 +62,21 @@ pub fn config_error(path: &Path, e: &ConfigError) -> CliError {
 /// beside the configuration (`NAME.robot.toml` beside `NAME.toml`, see
 /// [`RobotDescription::beside`]), else the configuration's comfort posture;
 /// zero for the joints it does not name, everything clamped into the limits.
+/// A description's posture value outside its joint's limits is refused,
+/// naming the description, its table and the joint.
 pub fn initial_posture(
     model: &Model,
     config: &ControllerConfig,
     config_path: &Path,
 ) -> Result<Vec<f64>, CliError> {
     let posture = match RobotDescription::beside(config_path) {
-        Some(path) => RobotDescription::from_toml_file(&path)
-            .map_err(|e| config_error(&path, &e))?
-            .start(config),
+        Some(path) => {
+            let d = RobotDescription::from_toml_file(&path).map_err(|e| config_error(&path, &e))?;
+            d.check_postures(model).map_err(|e| {
+                CliError::bad_input(format!("robot description {}: {e}", path.display()))
+            })?;
+            d.start(config)
+        }
         None => robot::rest_posture(config, &robot::Posture::new()),
     };
     robot::configuration(model, &posture).map_err(|e| config_error(config_path, &e))

@@ -546,6 +546,34 @@ fn an_unknown_payload_link_is_bad_input() -> TestResult {
 }
 
 #[test]
+fn a_posture_outside_its_joints_limits_is_bad_input() -> TestResult {
+    // The wrist's -30 degrees written in degrees: refused before any run,
+    // naming the description, its table and the joint (it ran, clamped).
+    let (dir, file) = scenario(true, "[reference]\nkind = \"stance\"\n")?;
+    let robot = dir.path().join("controller.robot.toml");
+    let text = std::fs::read_to_string(&robot)?;
+    assert!(text.contains("R_EB_R_WR_joint = -0.523599"));
+    std::fs::write(
+        &robot,
+        text.replace("R_EB_R_WR_joint = -0.523599", "R_EB_R_WR_joint = -30.0"),
+    )?;
+    let out = dir.path().join("out");
+    let o = run_scenario(&file, &out)?;
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains(&format!("robot description {}", robot.display())),
+        "{err}"
+    );
+    assert!(
+        err.contains("'postures.rest.R_EB_R_WR_joint': -30 is outside the joint's limits"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing ran");
+    Ok(())
+}
+
+#[test]
 fn sigterm_stops_capped_workers_and_finishes_the_table() -> TestResult {
     let dir = tempfile::tempdir()?;
     std::fs::copy(model().with_extension("toml"), dir.path().join("c.toml"))?;

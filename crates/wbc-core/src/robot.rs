@@ -145,10 +145,56 @@ pub fn rest_posture(config: &ControllerConfig, over: &Posture) -> Posture {
     p
 }
 
+/// How far past a joint's limit a posture value may lie and be taken as the
+/// limit (rad or m): a limit written with six digits (1.570796) and the value
+/// with more (1.5707963).
+pub const POSTURE_TOLERANCE: f64 = 1e-6;
+
+/// `value` for `joint` (index `j`) at `field`, refused outside the joint's
+/// limits by more than [`POSTURE_TOLERANCE`] (one written in degrees would
+/// otherwise run, clamped).
+fn check_value(model: &Model, field: &str, j: usize, value: f64) -> Result<(), ConfigError> {
+    let (lo, hi) = (model.lower_limits()[j], model.upper_limits()[j]);
+    if (lo - POSTURE_TOLERANCE..=hi + POSTURE_TOLERANCE).contains(&value) {
+        return Ok(());
+    }
+    Err(ConfigError::Invalid {
+        field: field.to_string(),
+        reason: format!(
+            "{value} is outside the joint's limits [{lo}, {hi}] (rad, or m for a prismatic joint)"
+        ),
+    })
+}
+
+impl RobotDescription {
+    /// Refuses a `[postures.rest]` or `[postures.start]` entry that names a
+    /// joint `model` lacks or lies outside its joint's limits, naming the table
+    /// and the joint: a description's own values, checked before any run.
+    pub fn check_postures(&self, model: &Model) -> Result<(), ConfigError> {
+        for (table, posture) in [
+            ("rest", &self.postures.rest),
+            ("start", &self.postures.start),
+        ] {
+            for (name, &v) in posture {
+                let field = format!("postures.{table}.{name}");
+                let j = model
+                    .joint_index(name)
+                    .ok_or_else(|| ConfigError::UnknownJoint {
+                        field: format!("postures.{table}"),
+                        joint: name.clone(),
+                        hint: model.joint_hint(name),
+                    })?;
+                check_value(model, &field, j, v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// `posture` as a configuration of `model`: the joints it names, zero for
-/// the others, each zero clamped into its joint's limits. A joint the model
-/// lacks is refused, and so is a value outside its joint's limits (one in
-/// degrees would otherwise run, clamped).
+/// the others, each clamped into its joint's limits. A joint the model lacks
+/// is refused, and so is a value outside its joint's limits by more than
+/// [`POSTURE_TOLERANCE`].
 pub fn configuration(model: &Model, posture: &Posture) -> Result<Vec<f64>, ConfigError> {
     let mut q = vec![0.0; model.nq()];
     for (name, &v) in posture {
@@ -159,15 +205,7 @@ pub fn configuration(model: &Model, posture: &Posture) -> Result<Vec<f64>, Confi
                 joint: name.clone(),
                 hint: model.joint_hint(name),
             })?;
-        let (lo, hi) = (model.lower_limits()[j], model.upper_limits()[j]);
-        if !(lo..=hi).contains(&v) {
-            return Err(ConfigError::Invalid {
-                field: format!("postures.{name}"),
-                reason: format!(
-                    "{v} is outside the joint's limits [{lo}, {hi}] (rad, or m for a prismatic joint)"
-                ),
-            });
-        }
+        check_value(model, &format!("postures.{name}"), j, v)?;
         q[j] = v;
     }
     for ((x, lo), hi) in q
@@ -237,10 +275,28 @@ mod tests {
                 if field == "postures.R_EB_R_WR_joint" && reason.starts_with("-30 is outside")),
             "{e}"
         );
-        // On a bound is inside.
+        // On a bound is inside; a hair past it (more digits than the URDF's) is
+        // the bound.
         let j = model.joint_index(wrist).ok_or("wrist")?;
         start.insert(wrist.into(), model.lower_limits()[j]);
         assert_eq!(configuration(&model, &start)?[j], model.lower_limits()[j]);
+        start.insert(wrist.into(), model.lower_limits()[j] - 0.5e-6);
+        assert_eq!(configuration(&model, &start)?[j], model.lower_limits()[j]);
+        // The description's own tables, named by table and joint.
+        let mut bad = robot.clone();
+        bad.postures.rest.insert(wrist.into(), -30.0);
+        let e = bad.check_postures(&model).expect_err("-30 rad");
+        assert!(
+            matches!(&e, ConfigError::Invalid { field, .. } if field == "postures.rest.R_EB_R_WR_joint"),
+            "{e}"
+        );
+        assert!(robot.check_postures(&model).is_ok());
+        let mut unknown = robot.clone();
+        unknown.postures.start.insert("R_WRIST".into(), 0.0);
+        assert!(matches!(
+            unknown.check_postures(&model),
+            Err(ConfigError::UnknownJoint { field, .. }) if field == "postures.start"
+        ));
         Ok(())
     }
 

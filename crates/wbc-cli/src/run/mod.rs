@@ -108,9 +108,13 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
         });
         match loaded {
             Ok(m) => {
-                // A payload's link is checked here, with the inputs, not at run time.
+                // A payload's link and the start posture are checked here, with
+                // the inputs, not at run time.
                 if let Err(e) = s.check_link(&m.0, model_file) {
                     errors.push(e.to_string());
+                }
+                if let Err(e) = control::initial_posture(&m.0, &m.1, &s.config) {
+                    errors.push(format!("scenario {}: {}", s.file.display(), e.message));
                 }
                 models.push(m);
             }
