@@ -284,8 +284,12 @@ def build_spec(
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
         )
         act.set_to_position(kp=gains.kp, kv=gains.kv)
-        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.ctrlrange = joint.range
+        # A continuous joint (range 0..0, unlimited) takes any command.
+        if joint.range[0] < joint.range[1]:
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.ctrlrange = joint.range
+        else:
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
 
     scene.build(spec)
     return spec

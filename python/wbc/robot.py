@@ -57,6 +57,11 @@ __all__ = [
 SUFFIX = ".robot.toml"
 """File name ending of a robot description."""
 
+POSTURE_TOLERANCE = 1e-6
+"""How far past a joint's limit a posture value may lie [rad or m] (a limit written
+with six digits, 1.570796, and the value with more, 1.5707963), as
+``wbc_core::robot::POSTURE_TOLERANCE``."""
+
 
 class RobotError(ValueError):
     """A robot description that cannot be used; ``str()`` is one line naming the file,
@@ -283,10 +288,10 @@ class Robot:
                     raise RobotError(f"{where} `{key}.{joint}`: the model has no such joint")
                 # A value in degrees, or of another joint, would otherwise run.
                 lo, hi = bounds[joint]
-                if not lo <= value <= hi:
+                if not lo - POSTURE_TOLERANCE <= value <= hi + POSTURE_TOLERANCE:
                     raise RobotError(
-                        f"{where} `{key}.{joint}`: {value:g} is outside the joint's limits "
-                        f"[{lo:g}, {hi:g}] (rad, or m for a prismatic joint)"
+                        f"{where} `{key}.{joint}`: {value:.10g} is outside the joint's limits "
+                        f"[{lo:.10g}, {hi:.10g}] (rad, or m for a prismatic joint)"
                     )
         for joint in model.joint_names:
             self.servo_gains(joint)
@@ -564,8 +569,10 @@ class _Reader:
         for part in dotted.split("."):
             if not isinstance(node, dict) or part not in node:
                 if default is _MISSING:
+                    # A misspelling (one letter off or swapped), not a sibling:
+                    # left_foot is not right_foot misspelt.
                     near = difflib.get_close_matches(
-                        part, list(node) if isinstance(node, dict) else [], 1
+                        part, list(node) if isinstance(node, dict) else [], 1, cutoff=0.85
                     )
                     also = f" (the table has `{near[0]}`: misspelt?)" if near else ""
                     self._fail(dotted, f"is required{also}")

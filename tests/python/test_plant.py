@@ -388,3 +388,18 @@ def test_recorder_writes_video(tmp_path: Path) -> None:
     assert reader.count_frames() == 5
     assert reader.get_meta_data()["size"] == (64, 48)
     reader.close()
+
+
+def test_a_continuous_joint_takes_any_command(tmp_path: Path) -> None:
+    """A continuous joint has no range (MuJoCo's 0..0, unlimited): its servo's command is
+    not limited either, where a 0..0 control range made the model invalid."""
+    text = Path(URDF).read_text()
+    head = '<joint name="CHEST_H_PAN_joint" type="revolute">'
+    assert text.count(head) == 1
+    urdf = tmp_path / "hoap3.urdf"
+    urdf.write_text(text.replace(head, head.replace("revolute", "continuous")))
+    p = Hoap3Plant(urdf)
+    act = p.model.actuator("CHEST_H_PAN_joint")
+    assert act.ctrllimited == 0
+    assert p.model.actuator("CHEST_R_SFE_joint").ctrllimited == 1
+    assert settle(p, 0.2) is None

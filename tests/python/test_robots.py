@@ -281,6 +281,19 @@ def test_the_video_camera_frames_each_robot_whole(name: str) -> None:
         ),
         # The second [[sim.servos]] table's own kp, not the first's.
         ("kp = 1.0", "kp = -1.0", r":74: field `sim.servos\[1\].kp`: must be >= 0$"),
+        # After an array written one row per line (three lines more), the key's
+        # own line, not its table's.
+        (
+            (
+                'token_masses = [["H_ROLL", "H_TILT"], ["R_EB", "R_WR"], ["L_EB", "L_WR"]]\n'
+                "token_mass = 0.005"
+            ),
+            (
+                'token_masses = [\n  ["H_ROLL", "H_TILT"],\n  ["R_EB", "R_WR"],\n  ["L_EB", "L_WR"]\n]\n'
+                "token_mass = -0.005"
+            ),
+            r":49: field `sim.token_mass`: must be >= 0$",
+        ),
     ],
 )
 def test_a_bad_description_names_its_line(
@@ -301,3 +314,26 @@ def test_a_bad_description_names_its_line(
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"wbc-sim: robot {path}:"), err
     assert re.search(message, err), err
+
+
+def test_a_missing_key_is_not_taken_for_its_siblings_misspelling(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`frames.left_foot` left out of the configuration: `right_foot` is its sibling,
+    not a misspelling of it, and the message says only what is missing."""
+    from wbc.sim.cli import main
+
+    config = (MODELS / "hoap3.toml").read_text()
+    assert config.count('left_foot = "L_FOOT"\n') == 1
+    (tmp_path / "c.toml").write_text(config.replace('left_foot = "L_FOOT"\n', ""))
+    text = (
+        (MODELS / "hoap3.robot.toml")
+        .read_text()
+        .replace('config = "hoap3.toml"', 'config = "c.toml"')
+    )
+    (tmp_path / "hoap3.urdf").symlink_to(MODELS / "hoap3.urdf")
+    path = _write(tmp_path, text)
+    assert main(["stand", "--robot", str(path), "--no-video", "--quiet"]) == 3
+    err = capsys.readouterr().err.strip()
+    assert "field `frames.left_foot`: is required" in err, err
+    assert "misspelt" not in err, err

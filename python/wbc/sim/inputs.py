@@ -16,7 +16,9 @@ from typing import Any
 _PARSE = re.compile(r"^(?P<origin>.*), line (?P<line>\d+): (?P<message>.*)$", re.DOTALL)
 _FIELD = re.compile(r"^config field '(?P<field>[^']+)': (?P<message>.*)$", re.DOTALL)
 _NAMED = re.compile(r"`(?P<field>[A-Za-z0-9_.]+)`")
-_TABLE = re.compile(r"^\s*\[\[?\s*(?P<name>[^\]]+?)\s*\]\]?\s*(#.*)?$")
+# A header's name is a key: no commas and no number first, unlike the row of a
+# multi-line array (`  ["L_EB", "L_WR"],` or `[0.05, -0.02]`).
+_TABLE = re.compile(r"^\s*\[\[?\s*(?P<name>[A-Za-z_\"'][^\],]*?)\s*\]\]?\s*(#.*)?$")
 _KEY = re.compile(r"^\s*(?P<key>[A-Za-z0-9_.\"'-]+)\s*=")
 _ELEMENT = re.compile(r"^(?P<kind>joint|link) '(?P<name>[^']+)'")
 _XML_LINE = re.compile(r"\bLine: (?P<line>\d+)")
