@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import difflib
 import fnmatch
+import inspect
 import math
 import re
 import sys
@@ -295,6 +296,8 @@ class Robot:
                     )
         for joint in model.joint_names:
             self.servo_gains(joint)
+        if self.sim.walk:
+            self._check_walk(model, where)
         # The plant resolves package:// mesh paths from the URDF's folders; one that
         # cannot be resolved would otherwise fail the run, not the description.
         for name in sorted(set(PACKAGE_URI.findall(self.urdf.read_text()))):
@@ -305,6 +308,26 @@ class Robot:
                     f"{where} `urdf`: {e} (a copied URDF: make its mesh paths absolute "
                     f"or relative to it)"
                 ) from None
+
+    def _check_walk(self, model: Any, where: str) -> None:
+        """``[sim.walk]`` against the walk's own rules (the controller's, so that the
+        file is refused, not the run)."""
+        import wbc
+
+        ctrl = wbc.Controller(model, self.controller_config())
+        try:
+            ctrl.set_reference_walk(**self.sim.walk)
+        except TypeError:
+            known = list(inspect.signature(ctrl.set_reference_walk).parameters)
+            unknown = sorted(set(self.sim.walk) - set(known))
+            raise RobotError(
+                f"{where} `sim.walk.{unknown[0] if unknown else ''}`: unknown key "
+                f"(known: {', '.join(known)})"
+            ) from None
+        except wbc.ConfigError as e:
+            m = re.match(r"config field 'reference\.([^']+)': (.*)", str(e))
+            key, reason = (m[1], m[2]) if m else ("", str(e))
+            raise RobotError(f"{where} `sim.walk.{key}`: {reason}") from None
 
     def controller_config(self) -> Any:
         """The controller configuration (``wbc.ControllerConfig``)."""

@@ -279,6 +279,17 @@ def test_the_video_camera_frames_each_robot_whole(name: str) -> None:
                 r"\(the table has `min_waist_heigth`: misspelt\?\)$"
             ),
         ),
+        # The walk's own bounds, from the controller, before the run.
+        (
+            "step_length = 0.03\n",
+            "step_length = 2e6\n",
+            r":105: field `sim.walk.step_length`: must be finite, within ±1e6 m$",
+        ),
+        (
+            "step_length = 0.03\n",
+            "stepp_length = 0.03\n",
+            r":105: field `sim.walk.stepp_length`: unknown key",
+        ),
         # The second [[sim.servos]] table's own kp, not the first's.
         ("kp = 1.0", "kp = -1.0", r":74: field `sim.servos\[1\].kp`: must be >= 0$"),
         # After an array written one row per line (three lines more), the key's

@@ -574,6 +574,41 @@ fn a_posture_outside_its_joints_limits_is_bad_input() -> TestResult {
 }
 
 #[test]
+fn a_walk_default_of_the_description_out_of_range_is_bad_input() -> TestResult {
+    // A [sim.walk] step length of 2e6 m in the description, no step length in
+    // the scenario: refused at the reference (it was a runtime error).
+    let dir = tempfile::tempdir()?;
+    for ext in ["urdf", "toml"] {
+        std::fs::copy(
+            model().with_extension(ext),
+            dir.path().join(format!("hoap3.{ext}")),
+        )?;
+    }
+    let text = std::fs::read_to_string(model().with_extension("robot.toml"))?;
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("step_length = "))
+        .ok_or("no [sim.walk] step_length")?;
+    std::fs::write(
+        dir.path().join("hoap3.robot.toml"),
+        text.replace(line, "step_length = 2e6"),
+    )?;
+    let file = dir.path().join("s.toml");
+    std::fs::write(
+        &file,
+        "name = \"w\"\nduration = 0.5\nrobot = \"hoap3.robot.toml\"\n[reference]\nkind = \"walk\"\n",
+    )?;
+    let o = run_scenario(&file, &dir.path().join("out"))?;
+    assert_bad_input(&o, &file, 5, "reference.step_length");
+    assert!(
+        stderr(&o).contains("[sim.walk] default) is out of range"),
+        "{}",
+        stderr(&o)
+    );
+    Ok(())
+}
+
+#[test]
 fn sigterm_stops_capped_workers_and_finishes_the_table() -> TestResult {
     let dir = tempfile::tempdir()?;
     std::fs::copy(model().with_extension("toml"), dir.path().join("c.toml"))?;

@@ -893,7 +893,17 @@ impl Checker<'_> {
                    default: f64,
                    ok: fn(f64) -> bool,
                    expected: &str| match v {
-            None => Ok(default),
+            // A default from the robot description's [sim.walk] obeys the same
+            // bounds: refused here, at the reference, not by the run.
+            None if ok(default) => Ok(default),
+            None => Err(self.error(
+                r.kind.span().start,
+                &format!("reference.{field}"),
+                format!(
+                    "{} (the robot description's [sim.walk] default) is out of range: {expected}",
+                    shortest(default)
+                ),
+            )),
             Some(v) => self.number(v, &format!("reference.{field}"), ok, expected),
         };
         Ok(match r.kind.get_ref() {
