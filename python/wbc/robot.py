@@ -317,12 +317,14 @@ class Robot:
         ctrl = wbc.Controller(model, self.controller_config())
         try:
             ctrl.set_reference_walk(**self.sim.walk)
-        except TypeError:
-            known = list(inspect.signature(ctrl.set_reference_walk).parameters)
+        except TypeError as e:
+            params = inspect.signature(ctrl.set_reference_walk).parameters
+            known = [k for k in params if k != "from_stance"]
             unknown = sorted(set(self.sim.walk) - set(known))
+            if not unknown:  # a known key of the wrong kind (com_offset = 1.0)
+                raise RobotError(f"{where} `sim.walk`: {' '.join(str(e).split())}") from None
             raise RobotError(
-                f"{where} `sim.walk.{unknown[0] if unknown else ''}`: unknown key "
-                f"(known: {', '.join(known)})"
+                f"{where} `sim.walk.{unknown[0]}`: unknown key (known: {', '.join(known)})"
             ) from None
         except wbc.ConfigError as e:
             m = re.match(r"config field 'reference\.([^']+)': (.*)", str(e))

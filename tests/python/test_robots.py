@@ -290,6 +290,8 @@ def test_the_video_camera_frames_each_robot_whole(name: str) -> None:
             "stepp_length = 0.03\n",
             r":105: field `sim.walk.stepp_length`: unknown key",
         ),
+        # A known key of the wrong kind: the walk's table, and what is wrong.
+        ("step_length = 0.03\n", "com_offset = 1.0\n", r":104: field `sim.walk`: 'float' object"),
         # The second [[sim.servos]] table's own kp, not the first's.
         ("kp = 1.0", "kp = -1.0", r":74: field `sim.servos\[1\].kp`: must be >= 0$"),
         # After an array written one row per line (three lines more), the key's
