@@ -235,25 +235,11 @@ class Scenario:
         return _error(self.file, self.text, field_, message)
 
 
-def _line(text: str, field_: str) -> int | None:
+def _error(file: Path, text: str, field_: str | None, message: str) -> ScenarioError:
     from .sim.inputs import toml_field_line
 
-    return toml_field_line(text, field_)
-
-
-def _error(file: Path, text: str, field_: str | None, message: str) -> ScenarioError:
-    line = None
-    if field_:
-        # The field's own line, else its table's (a key left out).
-        parts = field_.split(".")
-        for k in range(len(parts), 0, -1):
-            line = _line(text, ".".join(parts[:k]))
-            if line is not None:
-                break
-            header = re.search(rf"(?m)^\s*\[\s*{re.escape('.'.join(parts[:k]))}\s*\]", text)
-            if header:
-                line = text[: header.start()].count("\n") + 1
-                break
+    # The field's own line, else its table's (a key left out).
+    line = toml_field_line(text, field_, indexed=True) if field_ else None
     return ScenarioError(file, field_, message, line if line is not None else 1)
 
 
