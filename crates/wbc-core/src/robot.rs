@@ -150,16 +150,24 @@ pub fn rest_posture(config: &ControllerConfig, over: &Posture) -> Posture {
 /// with more (1.5707963).
 pub const POSTURE_TOLERANCE: f64 = 1e-6;
 
-/// `value` for `joint` (index `j`) at `field`, refused outside the joint's
-/// limits by more than [`POSTURE_TOLERANCE`] (one written in degrees would
-/// otherwise run, clamped).
-fn check_value(model: &Model, field: &str, j: usize, value: f64) -> Result<(), ConfigError> {
+/// The index of joint `name` of the posture table `table`, its `value`
+/// refused outside the joint's limits by more than [`POSTURE_TOLERANCE`] (one
+/// written in degrees would otherwise run, clamped), and a joint the model
+/// lacks refused at `table`.
+fn posture_entry(model: &Model, table: &str, name: &str, value: f64) -> Result<usize, ConfigError> {
+    let j = model
+        .joint_index(name)
+        .ok_or_else(|| ConfigError::UnknownJoint {
+            field: table.to_string(),
+            joint: name.to_string(),
+            hint: model.joint_hint(name),
+        })?;
     let (lo, hi) = (model.lower_limits()[j], model.upper_limits()[j]);
     if (lo - POSTURE_TOLERANCE..=hi + POSTURE_TOLERANCE).contains(&value) {
-        return Ok(());
+        return Ok(j);
     }
     Err(ConfigError::Invalid {
-        field: field.to_string(),
+        field: format!("{table}.{name}"),
         reason: format!(
             "{value} is outside the joint's limits [{lo}, {hi}] (rad, or m for a prismatic joint)"
         ),
@@ -176,15 +184,7 @@ impl RobotDescription {
             ("start", &self.postures.start),
         ] {
             for (name, &v) in posture {
-                let field = format!("postures.{table}.{name}");
-                let j = model
-                    .joint_index(name)
-                    .ok_or_else(|| ConfigError::UnknownJoint {
-                        field: format!("postures.{table}"),
-                        joint: name.clone(),
-                        hint: model.joint_hint(name),
-                    })?;
-                check_value(model, &field, j, v)?;
+                posture_entry(model, &format!("postures.{table}"), name, v)?;
             }
         }
         Ok(())
@@ -198,15 +198,7 @@ impl RobotDescription {
 pub fn configuration(model: &Model, posture: &Posture) -> Result<Vec<f64>, ConfigError> {
     let mut q = vec![0.0; model.nq()];
     for (name, &v) in posture {
-        let j = model
-            .joint_index(name)
-            .ok_or_else(|| ConfigError::UnknownJoint {
-                field: "postures".into(),
-                joint: name.clone(),
-                hint: model.joint_hint(name),
-            })?;
-        check_value(model, &format!("postures.{name}"), j, v)?;
-        q[j] = v;
+        q[posture_entry(model, "postures", name, v)?] = v;
     }
     for ((x, lo), hi) in q
         .iter_mut()
@@ -228,15 +220,21 @@ mod tests {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")
     }
 
-    #[test]
-    fn hoap3_postures_come_from_the_two_files() -> Result<(), Box<dyn std::error::Error>> {
+    /// HOAP-3's description, with its configuration and model.
+    fn hoap3() -> Result<(RobotDescription, ControllerConfig, Model), Box<dyn std::error::Error>> {
         let path = models().join("hoap3.toml");
         let robot = RobotDescription::from_toml_file(
             RobotDescription::beside(&path).ok_or("no hoap3.robot.toml")?,
         )?;
-        assert_eq!(robot.name, "hoap3");
         let config = ControllerConfig::from_toml_file(robot.config_path())?;
         let model = Model::from_urdf_file(robot.urdf_path()?)?;
+        Ok((robot, config, model))
+    }
+
+    #[test]
+    fn hoap3_postures_come_from_the_two_files() -> Result<(), Box<dyn std::error::Error>> {
+        let (robot, config, model) = hoap3()?;
+        assert_eq!(robot.name, "hoap3");
         let rest = robot.rest(&config);
         // Every joint of the model has a rest value; the comfort ones are the config's.
         assert_eq!(rest.len(), model.nq());
@@ -258,12 +256,7 @@ mod tests {
 
     #[test]
     fn a_posture_outside_its_joints_limits_is_refused() -> Result<(), Box<dyn std::error::Error>> {
-        let path = models().join("hoap3.toml");
-        let robot = RobotDescription::from_toml_file(
-            RobotDescription::beside(&path).ok_or("no hoap3.robot.toml")?,
-        )?;
-        let config = ControllerConfig::from_toml_file(robot.config_path())?;
-        let model = Model::from_urdf_file(robot.urdf_path()?)?;
+        let (robot, config, model) = hoap3()?;
         let mut start = robot.start(&config);
         // The wrist's -30 degrees written in degrees.
         let wrist = "R_EB_R_WR_joint";
