@@ -467,9 +467,16 @@ def _reference(c: _Checker, raw: Any, walk: Mapping[str, float]) -> Reference:
     }[kind]
     params = dict(defaults)
     for key in allowed:
+        ok, expected = ranges[key]
         if key in r:
-            ok, expected = ranges[key]
             params[key] = c.number(r, key, f"reference.{key}", ok, expected)
+        elif key in params and not ok(params[key]):
+            # A robot's [sim.walk] default obeys the same bounds (as `wbc run`).
+            raise c.fail(
+                f"reference.{key}",
+                f"{params[key]:g} (the robot description's [sim.walk] default) is out of "
+                f"range: {expected}",
+            )
     return Reference(kind, params)
 
 

@@ -403,3 +403,28 @@ def test_a_name_too_long_for_a_folder_is_refused(tmp_path: Path) -> None:
         with pytest.raises(scenarios.ScenarioError, match="at most 128") as e:
             scenarios.load(path)
         assert f"{path}:1: field `name`" in str(e.value)
+
+
+def test_a_walk_default_of_the_robot_out_of_range_is_refused(tmp_path: Path) -> None:
+    """A [sim.walk] step length of 0.5 m in the description, none in the scenario: refused
+    at the reference by the scenario's own bound, as `wbc run` refuses it."""
+    import wbc.models
+
+    models = Path(wbc.models.__file__).parent
+    for name in ("hoap3.urdf", "hoap3.toml"):
+        (tmp_path / name).symlink_to(models / name)
+    text = (models / "hoap3.robot.toml").read_text()
+    assert text.count("step_length = 0.03\n") == 1
+    (tmp_path / "hoap3.robot.toml").write_text(
+        text.replace("step_length = 0.03\n", "step_length = 0.5\n")
+    )
+    file = tmp_path / "s.toml"
+    file.write_text(
+        'name = "w"\nduration = 0.5\nrobot = "hoap3.robot.toml"\n[reference]\nkind = "walk"\n'
+    )
+    with pytest.raises(scenarios.ScenarioError) as e:
+        scenarios.load(file)
+    assert e.value.field == "reference.step_length"
+    assert "0.5 (the robot description's [sim.walk] default) is out of range: -0.2 to 0.2 m" in str(
+        e.value
+    )
