@@ -470,8 +470,9 @@ class Controller:
         weight: float = 1.0,
     ) -> TaskHandle:
         """Inserts a task of ``kind`` (the ``[[stack]]`` kinds) as a new level at
-        ``index`` (0 = highest priority; at most before the closing joint-space
-        level, which a joint-space task joins instead) and returns its handle.
+        ``index`` (0 = highest priority; an int of any size, at most before the
+        closing joint-space level, which a joint-space task joins instead; a
+        negative one is refused) and returns its handle.
         ``frame`` and ``joints`` as in ``[[stack]]``; ``target`` as
         ``TaskHandle.target`` (required by the frame kinds and a posture);
         ``gain`` in [0, 1]; ``weight`` > 0.

@@ -320,7 +320,14 @@ def test_frame_task(hoap3: wbc.Model, ctrl: wbc.Controller) -> None:
         args = ("other", frame) if call == ctrl.insert_frame_task else ("frame_pose", "other")
         with pytest.raises(wbc.ConfigError, match=r"'index'.*must be >= 0.*got -1"):
             call(-1, *args, target=hand)
+        with pytest.raises(wbc.ConfigError, match=r"'index'.*must be >= 0.*got -(2\*\*70|\d{22})"):
+            call(-(2**70), *args, target=hand)
+        with pytest.raises(TypeError, match="bool"):
+            call(True, *args, target=hand)
     assert len(ctrl.tasks()) == levels
+    # Past the last level, of any size, is the end (before the joint-space level).
+    ctrl.insert_task(2**64, "com", "com_last")
+    assert [t["name"] for t in ctrl.tasks()][-2] == "com_last"
 
 
 def test_tasks_of_every_kind_are_inserted_with_a_handle(

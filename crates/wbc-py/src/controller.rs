@@ -19,7 +19,7 @@ use wbc_core::task::{BuildContext, TaskRegistry};
 use wbc_core::{Controller, ReferenceRequest, Telemetry};
 
 use crate::config::PyControllerConfig;
-use crate::convert::{fixed, matrix, real_array, shape_string, vector, Real};
+use crate::convert::{fixed, matrix, real_array, shape_string, vector, LevelIndex, Real};
 use crate::errors::{config_error, detached, guarded, internal_error, invalid, step_error};
 use crate::model::PyModel;
 use crate::task::{set_target, PyTaskHandle, Typed};
@@ -675,7 +675,7 @@ impl PyController {
     #[allow(clippy::too_many_arguments)]
     fn insert_task(
         slf: &Bound<'_, Self>,
-        index: i64,
+        index: LevelIndex,
         kind: &str,
         name: &str,
         frame: Option<String>,
@@ -686,12 +686,7 @@ impl PyController {
     ) -> PyResult<PyTaskHandle> {
         let py = slf.py();
         // A level's place, not a list's: no counting from the end.
-        let index = usize::try_from(index).map_err(|_| {
-            invalid(
-                "index",
-                format!("must be >= 0 (the level's place, 0 the highest priority), got {index}"),
-            )
-        })?;
+        let index = index.0;
         let this = slf.get();
         let mut inner = this.lock();
         let ctrl = &mut inner.ctrl;
@@ -754,7 +749,7 @@ impl PyController {
     #[allow(clippy::too_many_arguments)]
     fn insert_frame_task(
         slf: &Bound<'_, Self>,
-        index: i64,
+        index: LevelIndex,
         name: &str,
         frame: &str,
         kind: &str,

@@ -315,3 +315,40 @@ pub(crate) fn fixed(obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyRe
 pub(crate) fn shape_string(shape: &[usize]) -> String {
     shape_text(shape)
 }
+
+/// A level's place in the stack, 0 the highest priority: an int of any size
+/// (a place past the last level is the end, as in `list.insert`), not a bool,
+/// and no counting from the end.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LevelIndex(pub(crate) usize);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for LevelIndex {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if is_bool(&obj) {
+            return Err(PyTypeError::new_err("index must be an int, got a bool"));
+        }
+        let negative = || {
+            crate::errors::invalid(
+                "index",
+                format!(
+                    "must be >= 0 (the level's place, 0 the highest priority), got {}",
+                    obj.str().map_or_else(|_| "?".into(), |s| s.to_string())
+                ),
+            )
+        };
+        match obj.extract::<i64>() {
+            Ok(i) => usize::try_from(i).map(LevelIndex).map_err(|_| negative()),
+            // An int beyond 64 bits: past every level, or below 0.
+            Err(_) if obj.is_instance_of::<pyo3::types::PyInt>() => {
+                if obj.lt(0)? {
+                    Err(negative())
+                } else {
+                    Ok(LevelIndex(usize::MAX))
+                }
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
