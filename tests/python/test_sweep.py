@@ -220,6 +220,17 @@ def test_a_sweep_runs_the_robot_it_names(tmp_path: Path) -> None:
         assert abs(g["mx_min"] - h["mx_min"]) > 0.005, (g["mx_min"], h["mx_min"])
 
 
+def test_a_sweep_written_with_dotted_keys_names_the_key_line(tmp_path: Path) -> None:
+    path = tmp_path / "dotted.toml"
+    path.write_text(
+        '# a sweep in dotted keys\nsweep.experiment = "stand"\n\n'
+        "parameters.push_impulse = [1.0, -2.0]  # newtons\n"
+    )
+    with pytest.raises(SweepFileError) as e:
+        parse_sweep(path)
+    assert (e.value.line, e.value.field) == (4, "parameters.push_impulse")
+
+
 def test_a_sweep_with_an_unknown_robot_names_the_field(tmp_path: Path) -> None:
     path = tmp_path / "bad.toml"
     path.write_text('# a sweep\n[sweep]\nrobot = "nao"\nexperiment = "stand"\n')

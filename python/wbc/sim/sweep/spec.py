@@ -39,6 +39,7 @@ else:  # pragma: no cover - Python < 3.11
 
 from ... import robot as robots
 from ..experiments import experiments_for
+from ..inputs import toml_field_line
 from ..runner import DEFAULT_ROBOT, STABILIZERS
 from .parameters import PARAMETERS, Value, applicable
 
@@ -105,32 +106,16 @@ class SweepSpec:
         return tuple(a.name for a in self.axes if a.low is not None or len(a.values) > 1)
 
 
-def _key_lines(text: str) -> dict[str, int]:
-    """Line (1-based) of every ``table.key`` and ``[table]`` header of a TOML text."""
-    lines: dict[str, int] = {}
-    table = ""
-    for n, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("#", 1)[0].strip()
-        m = re.match(r"^\[\s*([^\]]+?)\s*\]$", line)
-        if m:
-            table = m.group(1).strip('"')
-            lines.setdefault(table, n)
-            continue
-        m = re.match(r'^"?([A-Za-z0-9_\-]+)"?\s*=', line)
-        if m:
-            lines.setdefault(f"{table}.{m.group(1)}" if table else m.group(1), n)
-    return lines
-
-
 class _Reader:
     """Typed access to the parsed TOML, raising :class:`SweepFileError` with the line."""
 
     def __init__(self, path: Path, text: str) -> None:
         self.path = path
-        self.lines = _key_lines(text)
+        self.text = text
 
     def fail(self, name: str, message: str) -> SweepFileError:
-        line = self.lines.get(name, self.lines.get(name.split(".", 1)[0], 1))
+        # The key's line, else its table's header, else the file's first line.
+        line = toml_field_line(self.text, name, indexed=True) or 1
         return SweepFileError(self.path, line, name, message)
 
     def number(
