@@ -8,7 +8,8 @@ stance for 1 s (the CoM moves to the centre of the feet), then sways its CoM
 along a sine of 1 cm for 2 s at 1 kHz, and the script prints how closely the
 CoM followed the sway.
 
-Run: ``python examples/kinematic_plant.py`` (needs only ``pip install wbc``).
+Run: ``python examples/kinematic_plant.py`` (needs only ``pip install .``
+from a checkout, no extra).
 """
 
 from __future__ import annotations

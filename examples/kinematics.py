@@ -1,6 +1,6 @@
 """Kinematics queries on HOAP-3: frame placements, Jacobians and the centre of mass.
 
-Run: ``python examples/kinematics.py`` (needs only ``pip install wbc``).
+Run: ``python examples/kinematics.py`` (needs only ``pip install .`` from a checkout, no extra).
 """
 
 from __future__ import annotations

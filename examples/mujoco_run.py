@@ -5,7 +5,7 @@ with the stabilizer on. The run writes its summary, plots and MCAP log into
 ``OUT/stability-on/``.
 
 Run: ``python examples/mujoco_run.py [--viewer] [--out OUT]`` (needs
-``pip install 'wbc[sim]'``; ``--viewer`` needs a display).
+``pip install '.[sim]'``; ``--viewer`` needs a display).
 """
 
 from __future__ import annotations

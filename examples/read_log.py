@@ -1,7 +1,7 @@
 """Read a wbc MCAP log back: its channels, message counts and the CoM over time.
 
 Run: ``python examples/read_log.py OUT/stability-on/log.mcap`` (needs the
-``mcap`` package, part of ``pip install 'wbc[sim]'``).
+``mcap`` package, part of ``pip install '.[sim]'``).
 """
 
 from __future__ import annotations

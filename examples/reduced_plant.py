@@ -7,7 +7,7 @@ loop below would drive either. HOAP-3 starts from ``wbc run``'s settled stance,
 walks 6 s with the stabilizer and a 0.5 kg load in its right hand, and the
 script prints the fall (none) and the controller's smallest margins.
 
-Run: ``python examples/reduced_plant.py`` (needs only ``pip install wbc``).
+Run: ``python examples/reduced_plant.py`` (needs only ``pip install .`` from a checkout, no extra).
 """
 
 from __future__ import annotations
