@@ -15,7 +15,8 @@ class Exit(IntEnum):
     USAGE = 2
     """Bad command line (argparse exits with this code itself)."""
     BAD_INPUT = 3
-    """A bad input file (URDF or controller TOML): unreadable, malformed, or a bad field."""
+    """A bad input file (scenario, robot description, URDF or controller TOML):
+    unreadable, malformed, or a bad field."""
     RUNTIME = 4
     """The environment cannot run the simulation (missing ``[sim]`` dependencies, outputs
     that cannot be written)."""
@@ -28,7 +29,9 @@ exit codes:
   0    every run stayed up
   1    a run fell (or the controller refused a step)
   2    usage error (bad command line)
-  3    bad input file (URDF or controller TOML): unreadable, malformed, or a bad field
-  4    runtime error (missing [sim] dependencies, outputs that cannot be written)
+  3    bad input file (scenario, robot description, URDF or controller TOML):
+       unreadable, malformed, or a bad field
+  4    runtime error (missing [sim] dependencies, no display for --viewer, a port
+       in use for --live, outputs that cannot be written)
   130  interrupted (Ctrl-C)"""
 """The epilog of ``wbc-sim --help``."""
