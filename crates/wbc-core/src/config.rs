@@ -218,9 +218,15 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
     origin: &str,
 ) -> Result<T, ConfigError> {
     toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+        // 1-based: the newlines before the span's start, plus one (`lines()`
+        // would miss the line of a span that starts a line, as an unknown key's does).
+        let line = e.span().map(|s| {
+            text.as_bytes()[..s.start.min(text.len())]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1
+        });
         let origin = match line {
             Some(l) => format!("{origin}, line {l}"),
             None => origin.to_string(),

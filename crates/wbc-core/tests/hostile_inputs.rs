@@ -3,6 +3,8 @@
 
 mod common;
 
+use std::path::Path;
+
 use wbc_core::{ConfigError, Controller, ControllerConfig, Model, ModelError, StepError};
 
 const FORCES: [f64; 8] = [10.8; 8];
@@ -216,6 +218,25 @@ fn an_extra_array_entry_is_refused_with_its_line() {
         msg.contains("invalid length 3, expected exactly 2"),
         "{msg}"
     );
+}
+
+#[test]
+fn an_unknown_key_is_cited_at_its_own_line() {
+    // A key that starts its line: the error's span starts there too.
+    let text = toml().replacen("[gains]\n", "[gains]\nbogus_gain = 1.0\n", 1);
+    let line = 1 + text
+        .lines()
+        .position(|l| l.starts_with("bogus_gain"))
+        .expect("line");
+    let e = ControllerConfig::from_toml_str(&text, "c.toml").expect_err("refused");
+    let msg = e.to_string();
+    assert!(msg.contains(&format!("c.toml, line {line}:")), "{msg}");
+    assert!(msg.contains("bogus_gain"), "{msg}");
+
+    let robot = "name = \"r\"\nurdf = \"r.urdf\"\nconfig = \"r.toml\"\nbogus = 1\n";
+    let e = wbc_core::RobotDescription::from_toml_str(robot, "r.robot.toml", Path::new("."))
+        .expect_err("refused");
+    assert!(e.to_string().contains("r.robot.toml, line 4:"), "{e}");
 }
 
 #[test]
