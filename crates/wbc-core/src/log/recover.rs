@@ -60,6 +60,12 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, LogError> {
             }
         }
     }
+    // A writer that was killed between two records leaves a file that reads to
+    // its end without an error, but without the footer and closing magic of a
+    // finished one: that is a cut too.
+    if found.cut.is_none() && !bytes.ends_with(mcap::MAGIC) {
+        found.cut = Some("no footer after the last complete record".to_owned());
+    }
     writer.finish().map_err(mcap(output))?;
     Ok(found)
 }
@@ -99,6 +105,21 @@ mod tests {
                 .count(),
             5000
         );
+        // Cut after the last chunk, as a killed writer leaves it: every message,
+        // and the cut is reported (the input is not complete).
+        let whole_bytes = std::fs::read(&whole).expect("read");
+        let index = mcap::Summary::read(&whole_bytes)
+            .expect("indexed")
+            .expect("summary");
+        let last = index.chunk_indexes.last().expect("a chunk");
+        let end = last.chunk_start_offset + last.chunk_length + last.message_index_length;
+        std::fs::write(&cut, &whole_bytes[..end as usize]).expect("cut");
+        let found = recover(&cut, &out).expect("recover");
+        assert_eq!(found.messages, 5000);
+        assert!(found.cut.is_some(), "{found:?}");
+        // The whole file is complete.
+        let found = recover(&whole, &out).expect("recover");
+        assert_eq!((found.messages, found.cut), (5000, None));
         // Not an MCAP file at all: a clear error naming it.
         std::fs::write(&cut, b"not a log").expect("write");
         let e = recover(&cut, &out).expect_err("refused");
