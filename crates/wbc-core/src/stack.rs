@@ -181,6 +181,11 @@ impl Stack {
                     path: &path,
                 };
                 let task = registry.build(&ctx)?;
+                task.check(model.nq())
+                    .map_err(|reason| ConfigError::Invalid {
+                        field: path.clone(),
+                        reason,
+                    })?;
                 let role = match spec.kind.as_str() {
                     "relative_frame_pose" => Some(Role::FeetPose),
                     "com" => Some(Role::Com),
@@ -392,6 +397,9 @@ impl Stack {
             let frames = self.frames;
             return bad(format!("it reads frame {f}, the model has {frames}"));
         }
+        if let Err(reason) = task.check(nq) {
+            return bad(reason);
+        }
         let root_axes = task.jacobian_in_root_axes();
         if !turns_in_threes(root_axes, task.as_ref()) {
             return bad(ROOT_AXES_ROWS.into());
@@ -461,6 +469,23 @@ impl Stack {
     /// `model` is another one.
     pub(crate) fn other_model(&self, model: &Model) -> Option<(&str, usize)> {
         (self.model.0 != model.structure).then_some((self.model.1.as_str(), self.frames))
+    }
+
+    /// Where the stack breaks its shape rules now (a task's fields changed
+    /// through `task_mut`: its rows, its joints), and why: `check` and each
+    /// task's own `Task::check`. Allocates only for the answer.
+    pub(crate) fn misshapen(&self) -> Option<(String, String)> {
+        let nq = self.scratch.len();
+        if let Some((t, reason)) = self
+            .tasks
+            .iter()
+            .find_map(|t| t.task.check(nq).err().map(|r| (t, r)))
+        {
+            return Some((format!("task '{}'", t.name), reason));
+        }
+        let (l, reason) = self.check(nq).err()?;
+        let level = self.levels.get(l).map_or("", String::as_str);
+        Some((format!("stack level {l} ('{level}')"), reason))
     }
 
     /// The first task reading a frame the model lacks (one changed through

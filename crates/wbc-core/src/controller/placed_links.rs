@@ -48,8 +48,8 @@ impl PlacedLinks {
     /// marks and the list are rewritten in place, and only after they
     /// changed).
     ///
-    /// A stack built for another model, or reading a frame the model
-    /// lacks, is refused, here where the frames are read again after a
+    /// A stack built for another model, reading a frame the model lacks,
+    /// or out of its shape rules (`Stack::misshapen`), is refused, here where the frames are read again after a
     /// change, before a task indexes past the placements; it is checked
     /// again at the next step.
     pub(crate) fn update(
@@ -67,6 +67,10 @@ impl PlacedLinks {
                     model: model.name.clone(),
                     frames: model.nframes(),
                 });
+            }
+            if let Some((at, reason)) = stack.misshapen() {
+                self.marked_for = None;
+                return Err(StepError::InvalidStack { at, reason });
             }
             if !self.reads_the_same(stack) {
                 if let Some((task, frame)) = stack.unknown_frame(model.nframes()) {

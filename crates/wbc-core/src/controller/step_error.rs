@@ -58,6 +58,11 @@ pub enum StepError {
         frame: usize,
         frames: usize,
     },
+    /// The stack breaks its shape rules (`at`: the task or the level): a
+    /// task's fields changed through `task_mut` (a posture's joints or
+    /// targets, a comfort posture of another length).
+    #[error("{at}: {reason}")]
+    InvalidStack { at: String, reason: String },
     /// The stack was built for another model than the controller's
     /// (swapped in through `stack_mut`): another tree (the links' names,
     /// parents, joint kinds and indices in q are compared, not the

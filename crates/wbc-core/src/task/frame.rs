@@ -48,6 +48,18 @@ impl Task for FrameTask {
         Some(std::slice::from_ref(&self.frame))
     }
 
+    /// Its Jacobian workspace has `FrameTask::new`'s nq columns: with another
+    /// model's, `compute` would leave its rows as the level's buffer held them.
+    fn check(&self, nq: usize) -> Result<(), String> {
+        let made_for = self.scratch.ncols();
+        if made_for != nq {
+            return Err(format!(
+                "made for {made_for} joints (FrameTask::new's nq), the model has {nq}"
+            ));
+        }
+        Ok(())
+    }
+
     fn compute(
         &mut self,
         ctx: &TaskContext,

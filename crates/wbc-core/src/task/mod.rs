@@ -110,6 +110,15 @@ pub trait Task: AsAny + Send + std::fmt::Debug {
     fn frames(&self) -> Option<&[FrameId]> {
         None
     }
+    /// Why this task cannot run on a model of `nq` joints (a joint index
+    /// beyond it, lists of different lengths, a workspace made for another
+    /// model): checked when it joins the stack, and after `task_mut` handed
+    /// it out, before a step reads it, so that its public fields cannot make
+    /// `compute` index out of bounds.
+    fn check(&self, nq: usize) -> Result<(), String> {
+        let _ = nq;
+        Ok(())
+    }
     /// Writes the error (desired minus current, so that J dq = e closes it) and,
     /// for an operational task, the `dim x nq` Jacobian: the error and the
     /// Jacobian share the frame placements, so one call computes both.

@@ -57,6 +57,21 @@ impl Task for PostureTask {
         self.joint_space
     }
 
+    /// `compute` reads `q[j]` for each joint and one target per joint.
+    fn check(&self, nq: usize) -> Result<(), String> {
+        if self.joints.len() != self.target.len() {
+            return Err(format!(
+                "{} joints but {} targets",
+                self.joints.len(),
+                self.target.len()
+            ));
+        }
+        match self.joints.iter().find(|&&j| j >= nq) {
+            Some(j) => Err(format!("joint index {j} is beyond the model's {nq} joints")),
+            None => Ok(()),
+        }
+    }
+
     /// `e_r = target_r - q[joints_r]`; the Jacobian row r is the unit row of that joint.
     fn compute(
         &mut self,
