@@ -28,6 +28,7 @@ use balance::Balance;
 use command::CommandShaper;
 use placed_links::PlacedLinks;
 use reference_state::ReferenceState;
+use step_error::blame_task;
 pub(crate) use step_error::{check_configuration, check_inputs};
 pub use step_error::{StepError, MAX_ABS_FORCE, MAX_ABS_Q, MAX_ABS_TIME};
 
@@ -174,8 +175,11 @@ impl Controller {
         self.stack.evaluate(&ctx, &ahead, ff, &mut self.levels, tel);
         // The strict hierarchy within the limits (eq. 21-27), then the command.
         self.solver.solve(q, &self.levels, &self.limits, tel);
+        // Only a refused step looks for the task at fault.
+        let stack = &self.stack;
         self.command
-            .shape(&self.model, q, &self.solver, &self.limits, tel)?;
+            .shape(&self.model, q, &self.solver, &self.limits, tel)
+            .map_err(|e| blame_task(e, stack.task_names(), &tel.task_error_norms))?;
         self.record(t, &samples.now, &out);
         Ok(self.command.command())
     }

@@ -50,6 +50,10 @@ pub enum StepError {
     TimeOutOfRange { t: f64 },
     #[error("the solution for q[{index}] ('{joint}') is not finite")]
     NonFiniteSolution { index: usize, joint: String },
+    /// A task's error is not finite, or too large for its squares (a target
+    /// set through `task_mut`, a custom reference): the solution is not finite.
+    #[error("the error of task '{task}' is not finite or too large (norm {norm}): the solution is not finite")]
+    NonFiniteTaskError { task: String, norm: f64 },
     /// A task of the stack reads a frame the model lacks (set through
     /// `task_mut`).
     #[error("task '{task}' reads frame {frame}, the model has {frames} frames")]
@@ -85,6 +89,26 @@ pub const MAX_ABS_Q: f64 = 1e6;
 pub const MAX_ABS_FORCE: f64 = 1e6;
 /// Largest |t| a step accepts, s.
 pub const MAX_ABS_TIME: f64 = 1e9;
+
+/// `error`, a non-finite solution, blamed on the first task whose error is
+/// not finite or overflows its norm (`norms`, in stack order): the task's
+/// target is the input at fault, not the joint the solution shows it in.
+pub(crate) fn blame_task<'a>(
+    error: StepError,
+    tasks: impl Iterator<Item = &'a str>,
+    norms: &[f64],
+) -> StepError {
+    if !matches!(error, StepError::NonFiniteSolution { .. }) {
+        return error;
+    }
+    match tasks.zip(norms).find(|(_, n)| !n.is_finite()) {
+        Some((task, &norm)) => StepError::NonFiniteTaskError {
+            task: task.to_string(),
+            norm,
+        },
+        None => error,
+    }
+}
 
 /// Whether every entry is within ±`max` (so finite: NaN fails the
 /// comparison); without an early exit, so that the loop vectorises.
