@@ -70,13 +70,16 @@ pub struct ExtraFrame {
     pub rpy: [f64; 3],
 }
 
-/// Why a declared frame with a NaN or an infinity is refused.
-pub(crate) const EXTRA_FRAME_NOT_FINITE: &str = "xyz and rpy must be finite";
+/// Why a declared frame with a NaN, an infinity or a far origin is refused.
+pub(crate) const EXTRA_FRAME_OUT_OF_RANGE: &str =
+    "xyz must be finite and within ±1e4 m (as a URDF origin), rpy finite";
 
 impl ExtraFrame {
-    /// Whether its origin and angles are all finite numbers.
-    pub(crate) fn is_finite(&self) -> bool {
-        self.xyz.iter().chain(&self.rpy).all(|x| x.is_finite())
+    /// Whether its angles are finite and its origin within
+    /// [`crate::urdf::MAX_LENGTH`], as a URDF origin must be.
+    pub(crate) fn in_range(&self) -> bool {
+        let near = |x: &f64| x.abs() <= crate::urdf::MAX_LENGTH;
+        self.xyz.iter().all(near) && self.rpy.iter().all(|x| x.is_finite())
     }
 }
 
@@ -324,8 +327,8 @@ impl ControllerConfig {
             if !names.insert(f.name.as_str()) {
                 return bad(&format!("{field}.name"), "is declared twice");
             }
-            if !f.is_finite() {
-                return bad(&field, EXTRA_FRAME_NOT_FINITE);
+            if !f.in_range() {
+                return bad(&field, EXTRA_FRAME_OUT_OF_RANGE);
             }
         }
         for (name, fsr) in [

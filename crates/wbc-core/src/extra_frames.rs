@@ -6,6 +6,7 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 use crate::config::{ConfigError, ExtraFrame};
 use crate::model::{FrameId, JointKind, Link, Model};
+use crate::urdf::MAX_LENGTH;
 
 /// How far from 1 a placement's quaternion norm may be: a unit quaternion
 /// stored in f32 is about 4e-8 off.
@@ -20,7 +21,7 @@ impl Model {
     /// The model's mass, joints and existing frames are unchanged; the new
     /// frame comes after every other, so parents still precede children.
     /// A name the model has, a parent it lacks, a placement with a
-    /// non-finite entry, or a rotation whose quaternion is more than 1e-6
+    /// non-finite entry or an origin beyond [`MAX_LENGTH`], or a rotation whose quaternion is more than 1e-6
     /// from unit norm, is refused here, so that no workspace or placement
     /// meets one later; a quaternion off by more than rounding (one from
     /// f32 data) is normalised. The model's structure changes, so a stack
@@ -48,6 +49,17 @@ impl Model {
             .all(|v| v.is_finite())
         {
             return Err(format!("frame '{name}': its placement is not finite"));
+        }
+        // As a URDF origin: beyond, the positions and task errors overflow.
+        let far = placement
+            .translation
+            .vector
+            .iter()
+            .any(|v| v.abs() > MAX_LENGTH);
+        if far {
+            return Err(format!(
+                "frame '{name}': its origin is beyond ±{MAX_LENGTH:e} m, as no URDF origin may be"
+            ));
         }
         // A rotation, not a scaling: the forward kinematics composes it as one.
         let norm = placement.rotation.coords.norm();
@@ -91,10 +103,10 @@ impl Model {
     pub fn with_extra_frames(mut self, frames: &[ExtraFrame]) -> Result<Model, ConfigError> {
         for (i, f) in frames.iter().enumerate() {
             // The configuration's own check, for frames handed over without one.
-            if !f.is_finite() {
+            if !f.in_range() {
                 return Err(ConfigError::Invalid {
                     field: format!("frames.extra[{i}]"),
-                    reason: crate::config::EXTRA_FRAME_NOT_FINITE.into(),
+                    reason: crate::config::EXTRA_FRAME_OUT_OF_RANGE.into(),
                 });
             }
             let parent = self
