@@ -155,7 +155,8 @@ impl Controller {
         let frames = *self.contact.frames();
         let samples = self
             .reference
-            .samples(t, cfg.dt, &self.data, &frames, from_reference, ff);
+            .samples(t, cfg.dt, &self.data, &frames, from_reference, ff)
+            .map_err(StepError::ReferenceRefused)?;
         // Contact and ZMP from the force sensors, then the stabilizer (eq. 11-20).
         let contact = self.contact.estimate(&self.data, forces);
         let h_com = self.reference.h_com;

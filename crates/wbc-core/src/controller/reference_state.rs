@@ -79,7 +79,10 @@ impl ReferenceState {
 
     /// The samples at `t` (the stance captured from `data` at the first call);
     /// `prev` and `next` are sampled only when `from_reference` (the desired
-    /// ZMP) or `feedforward` need them.
+    /// ZMP) or `feedforward` need them. A request set before the first step
+    /// that the stance makes invalid (a walk's step width from feet the
+    /// wrong way round) is refused once and replaced by the stance, rather
+    /// than dropped in silence.
     pub(crate) fn samples(
         &mut self,
         t: f64,
@@ -88,15 +91,22 @@ impl ReferenceState {
         frames: &FootFrames,
         from_reference: bool,
         feedforward: bool,
-    ) -> Samples {
+    ) -> Result<Samples, ConfigError> {
         if self.stance.is_none() {
             self.capture_stance(data, frames);
         }
         let t0 = *self.t0.get_or_insert(t);
         let stance = self.stance.unwrap_or_else(default_sample);
         if self.reference.is_none() {
-            // Checked by set_reference; a stance never fails.
-            self.reference = build_reference(&self.request, &stance, self.h_com).ok();
+            // Checked by set_reference as given; the stance may still refuse it.
+            match build_reference(&self.request, &stance, self.h_com) {
+                Ok(r) => self.reference = Some(r),
+                Err(e) => {
+                    self.request = ReferenceRequest::Stance;
+                    self.t0 = None;
+                    return Err(e);
+                }
+            }
         }
         let ahead = feedforward || from_reference;
         let (prev, now, next) = match &self.reference {
@@ -122,12 +132,12 @@ impl ReferenceState {
             }
             None => (stance, stance, stance),
         };
-        Samples {
+        Ok(Samples {
             prev,
             now,
             next,
             ahead: if feedforward { next } else { now },
-        }
+        })
     }
 
     /// Section 2.1 defaults: the feet where they are, the CoM above the centre of

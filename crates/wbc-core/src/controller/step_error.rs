@@ -62,6 +62,12 @@ pub enum StepError {
         frame: usize,
         frames: usize,
     },
+    /// The reference set before the first step does not fit the stance
+    /// captured at it (a walk `from_stance` whose step width, the left
+    /// sole's y in the right sole's frame, is not positive): the stance is
+    /// held from the next step on.
+    #[error("the reference set before the first step does not fit the stance: {0}; the stance is held instead")]
+    ReferenceRefused(crate::config::ConfigError),
     /// The stack breaks its shape rules (`at`: the task or the level): a
     /// task's fields changed through `task_mut` (a posture's joints or
     /// targets, a comfort posture of another length).

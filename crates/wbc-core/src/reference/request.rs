@@ -66,7 +66,21 @@ pub(crate) fn build_reference(
                 p.step_width = stance.left_in_right.translation.vector.y;
                 p.com_height = h_com;
             }
-            AnyReference::Walk(WalkReference::new(&p).map_err(bad)?)
+            AnyReference::Walk(WalkReference::new(&p).map_err(|e| {
+                let field = e.field;
+                let taken = *from_stance && ["step_width", "com_height"].contains(&field);
+                let mut refused = bad(e);
+                if let (true, ConfigError::Invalid { reason, .. }) = (taken, &mut refused) {
+                    // The caller gave neither: say where the value came from.
+                    let value = if field == "step_width" {
+                        p.step_width
+                    } else {
+                        p.com_height
+                    };
+                    *reason = format!("{reason}, and from_stance took {value} from the stance");
+                }
+                refused
+            })?)
         }
         ReferenceRequest::Custom(r) => r.clone(),
     })
