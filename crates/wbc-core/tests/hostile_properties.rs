@@ -3,46 +3,16 @@
 
 mod common;
 
-use common::hoap3;
+use common::{hoap3, hostile_f64, inside_limits as inside};
 
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 use wbc_core::{Controller, Model};
 
 /// Cases per property: enough to find the campaign's failures, seconds in CI.
 const CASES: u32 = 256;
 
-/// Fixed seed: the same cases on every run.
-fn config() -> ProptestConfig {
-    ProptestConfig {
-        cases: CASES,
-        rng_seed: RngSeed::Fixed(13),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
-
-/// Any f64 a hostile caller may send: ordinary, huge, tiny, signed zeros, non-finite.
-fn hostile_f64() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        4 => -3.0..3.0f64,
-        1 => any::<f64>(),
-        1 => prop::sample::select(vec![
-            0.0, -0.0, 1e-320, -1e-320, 1e308, -1e308, 1e6, 100.0, -100.0,
-            f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, f64::MIN_POSITIVE,
-        ]),
-    ]
-}
-
-fn inside(model: &Model, cmd: &[f64]) -> bool {
-    let (lo, hi) = (model.lower_limits(), model.upper_limits());
-    cmd.iter()
-        .enumerate()
-        .all(|(i, c)| c.is_finite() && lo[i] <= *c && *c <= hi[i])
-}
-
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(common::proptest_config(CASES, 13))]
 
     #[test]
     fn hostile_steps_give_an_error_or_a_command_inside_the_limits(

@@ -4,31 +4,12 @@
 
 mod common;
 
+use common::{hostile_f64, inside_limits as inside};
+
 use nalgebra::{Isometry3, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 use wbc_core::task::{ComTask, FrameTask, FrameTaskKind, JointLimitsTask, PostureTask};
-use wbc_core::{Controller, Model};
-
-/// Fixed seed: the same cases on every run.
-fn config() -> ProptestConfig {
-    ProptestConfig {
-        cases: 256,
-        rng_seed: RngSeed::Fixed(29),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
-
-fn hostile_f64() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        4 => -3.0..3.0f64,
-        1 => any::<f64>(),
-        1 => prop::sample::select(vec![
-            0.0, 1e300, -1e300, 1e6, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX,
-        ]),
-    ]
-}
+use wbc_core::Controller;
 
 /// One edit of a task's fields.
 #[derive(Debug, Clone)]
@@ -54,15 +35,8 @@ fn edit() -> impl Strategy<Value = Edit> {
     ]
 }
 
-fn inside(model: &Model, cmd: &[f64]) -> bool {
-    let (lo, hi) = (model.lower_limits(), model.upper_limits());
-    cmd.iter()
-        .enumerate()
-        .all(|(i, c)| c.is_finite() && lo[i] <= *c && *c <= hi[i])
-}
-
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(common::proptest_config(256, 29))]
 
     #[test]
     fn edited_task_fields_give_an_error_or_a_command_inside_the_limits(

@@ -8,15 +8,7 @@ use nalgebra::Isometry3;
 use wbc_core::task::{FrameTask, FrameTaskKind, JointLimitsTask, PostureTask};
 use wbc_core::{Controller, StepError};
 
-const FORCES: [f64; 8] = [10.8; 8];
-
-fn controller() -> (Controller, Vec<f64>) {
-    let (model, cfg) = common::hoap3();
-    let q = common::rest(&model);
-    let mut c = Controller::new(model, cfg).expect("controller");
-    c.step(&q, &FORCES, 0.0).expect("first step");
-    (c, q)
-}
+use common::{stepped_hoap3 as controller, STANDING_FORCES as FORCES};
 
 /// The step's refusal, the command held.
 fn refused(c: &mut Controller, q: &[f64]) -> String {

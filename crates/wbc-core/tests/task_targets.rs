@@ -9,15 +9,7 @@ use wbc_core::reference::{AnyReference, StanceReference};
 use wbc_core::task::{ComTask, PostureTask};
 use wbc_core::{Controller, ReferenceRequest, StepError};
 
-const FORCES: [f64; 8] = [10.8; 8];
-
-fn controller() -> (Controller, Vec<f64>) {
-    let (model, cfg) = common::hoap3();
-    let q = common::rest(&model);
-    let mut c = Controller::new(model, cfg).expect("controller");
-    c.step(&q, &FORCES, 0.0).expect("first step");
-    (c, q)
-}
+use common::{stepped_hoap3 as controller, STANDING_FORCES as FORCES};
 
 /// The task the refused step names, the command held.
 fn blamed(c: &mut Controller, q: &[f64]) -> String {

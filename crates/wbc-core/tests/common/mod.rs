@@ -79,3 +79,48 @@ pub fn rest(model: &wbc_core::Model) -> Vec<f64> {
             .expect("models/hoap3.robot.toml");
     wbc_core::robot::configuration(model, &robot.rest(&cfg)).expect("rest posture")
 }
+
+/// The force readings of HOAP-3 standing still: its weight over its 8 sensors.
+pub const STANDING_FORCES: [f64; 8] = [10.8; 8];
+
+/// A HOAP-3 controller after one step at its rest posture, and that posture.
+pub fn stepped_hoap3() -> (wbc_core::Controller, Vec<f64>) {
+    let (model, cfg) = hoap3();
+    let q = rest(&model);
+    let mut c = wbc_core::Controller::new(model, cfg).expect("controller");
+    c.step(&q, &STANDING_FORCES, 0.0).expect("first step");
+    (c, q)
+}
+
+/// `cases` per property from a fixed seed: the same cases on every run.
+pub fn proptest_config(cases: u32, seed: u64) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    }
+}
+
+/// Any f64 a hostile caller may send: ordinary, huge, tiny, signed zeros, non-finite.
+pub fn hostile_f64() -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::prelude::*;
+    prop_oneof![
+        4 => -3.0..3.0f64,
+        1 => any::<f64>(),
+        1 => prop::sample::select(vec![
+            0.0, -0.0, 1e-320, -1e-320, 1e308, -1e308, 1e300, -1e300, 1e6, 100.0, -100.0,
+            f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, f64::MIN_POSITIVE,
+        ]),
+    ]
+}
+
+/// Whether every entry of `cmd` is finite and inside the model's joint limits.
+pub fn inside_limits(model: &wbc_core::Model, cmd: &[f64]) -> bool {
+    let (lo, hi) = (model.lower_limits(), model.upper_limits());
+    cmd.len() == lo.len()
+        && cmd
+            .iter()
+            .enumerate()
+            .all(|(i, c)| c.is_finite() && lo[i] <= *c && *c <= hi[i])
+}
