@@ -123,6 +123,13 @@ def test_disturbances_reach_the_readings(
         ({"tilt_ramp": float("inf")}, wbc.ConfigError, "tilt_ramp"),
         ({"ground_tilt_deg": [90.0, 0.0]}, wbc.ConfigError, "ground_tilt_deg"),
         ({"payload_mass": True}, TypeError, "bool"),
+        # Finite but beyond the plant (the core's bound, named as the argument).
+        ({"com_offset": [0.0, 1e300, 0.0]}, wbc.ConfigError, r"com_offset.*1e4 m"),
+        (
+            {"payload_mass": 1.0, "payload_position": [2e4, 0.0, 0.0]},
+            wbc.ConfigError,
+            "payload_position.*1e4 m",
+        ),
     ],
 )
 def test_bad_disturbances_are_refused_by_name(

@@ -233,6 +233,27 @@ fn bad_joint_positions_are_refused() -> Result<(), ReducedError> {
         plant_at(&q, unknown),
         Err(ReducedError::UnknownPayloadLink(..))
     ));
+    // Beyond the plant's bounds: refused by name, not forces of 1e300 N later.
+    let heavy = PlantDisturbances {
+        payload: Some((-2.0, None, [0.0; 3])),
+        ..PlantDisturbances::default()
+    };
+    let e = plant_at(&q, heavy).map(|_| ()).expect_err("negative mass");
+    assert_eq!(
+        e.to_string(),
+        "disturbances.payload.mass: -2 is not in [0, 1e6] kg"
+    );
+    let far = PlantDisturbances {
+        com_offset: [0.0, 1e300, 0.0],
+        ..PlantDisturbances::default()
+    };
+    assert!(matches!(
+        plant_at(&q, far),
+        Err(ReducedError::BadDisturbance {
+            field: "com_offset",
+            ..
+        })
+    ));
     Ok(())
 }
 

@@ -9,7 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use wbc_core::plant::{
     settled_posture, GroundTilt, Noise, Plant, PlantDisturbances, ReducedError, ReducedPlant,
-    SettleError, SETTLE_STEPS,
+    SettleError, MAX_NOISE_N, MAX_PAYLOAD_KG, MAX_TILT_DEG, MAX_TILT_TIME_S, SETTLE_STEPS,
 };
 
 use crate::config::PyControllerConfig;
@@ -60,6 +60,16 @@ fn plant_error(e: ReducedError) -> PyErr {
         ReducedError::UnknownPayloadLink(name, hint) => invalid(
             "payload_link",
             format!("the model has no link '{name}'{hint}"),
+        ),
+        // The core's field as this constructor's keyword argument.
+        ReducedError::BadDisturbance { field, reason } => invalid(
+            match field {
+                "payload.mass" => "payload_mass",
+                "payload.position" => "payload_position",
+                "sensor_noise.std_n" => "noise_std",
+                other => other,
+            },
+            reason,
         ),
         other => PyValueError::new_err(format!("reduced plant: {other}")),
     }
@@ -123,16 +133,16 @@ impl PyReducedPlant {
     ) -> PyResult<PyReducedPlant> {
         let model = model.shared();
         let q0 = configuration(q0, model.nq())?;
-        let mass = bounded("payload_mass", payload_mass, 0.0, 1e6)?;
+        let mass = bounded("payload_mass", payload_mass, 0.0, MAX_PAYLOAD_KG)?;
         let position = array::<3>("payload_position", payload_position)?;
         let deg = array::<2>("ground_tilt_deg", ground_tilt_deg)?;
-        if deg.iter().any(|d| d.abs() >= 90.0) {
+        if deg.iter().any(|d| d.abs() >= MAX_TILT_DEG) {
             return Err(invalid(
                 "ground_tilt_deg",
                 "must be within (-90, 90) degrees",
             ));
         }
-        let noise_std = bounded("noise_std", noise_std, 0.0, 1e6)?;
+        let noise_std = bounded("noise_std", noise_std, 0.0, MAX_NOISE_N)?;
         let disturbances = PlantDisturbances {
             com_offset: array::<3>("com_offset", com_offset)?,
             payload: (mass > 0.0 || payload_link.is_some()).then_some((
@@ -143,8 +153,8 @@ impl PyReducedPlant {
             noise: (noise_std > 0.0).then(|| (Noise::new(noise_seed), noise_std)),
             tilt: GroundTilt {
                 deg,
-                start: bounded("tilt_start", tilt_start, 0.0, 1e9)?,
-                ramp: bounded("tilt_ramp", tilt_ramp, 0.0, 1e9)?,
+                start: bounded("tilt_start", tilt_start, 0.0, MAX_TILT_TIME_S)?,
+                ramp: bounded("tilt_ramp", tilt_ramp, 0.0, MAX_TILT_TIME_S)?,
             },
         };
         let config = config.inner.clone();

@@ -67,14 +67,8 @@ use crate::reference::Reference;
 /// `-paper` that `wbc-sim` appends, well inside a file name's 255 bytes.
 pub const MAX_NAME: usize = 128;
 
-/// Largest payload mass (kg), as the reduced plant takes it.
-const MAX_PAYLOAD_KG: f64 = 1e6;
-/// Largest force noise (N), as the reduced plant takes it.
-const MAX_NOISE_N: f64 = 1e6;
-/// Latest tilt start and longest tilt ramp (s), as the reduced plant takes them.
-const MAX_TILT_TIME_S: f64 = 1e9;
-/// Largest CoM offset or payload position entry (m), URDF origins' bound.
-const MAX_OFFSET_M: f64 = 1e4;
+// The reduced plant's own bounds: the file refuses what the plant would.
+use wbc_core::plant::{MAX_NOISE_N, MAX_OFFSET_M, MAX_PAYLOAD_KG, MAX_TILT_TIME_S};
 
 /// A scenario file that could not be used.
 #[derive(Debug, Clone, PartialEq)]

@@ -75,6 +75,55 @@ pub struct PlantDisturbances {
     pub tilt: GroundTilt,
 }
 
+/// Largest payload mass, kg.
+pub const MAX_PAYLOAD_KG: f64 = 1e6;
+/// Largest force-noise standard deviation, N.
+pub const MAX_NOISE_N: f64 = 1e6;
+/// Latest tilt start and longest tilt ramp, s.
+pub const MAX_TILT_TIME_S: f64 = 1e9;
+/// Largest CoM offset or payload position entry, m: a URDF origin's bound.
+pub const MAX_OFFSET_M: f64 = crate::urdf::MAX_LENGTH;
+/// Ground tilts stay below a right angle, degrees.
+pub const MAX_TILT_DEG: f64 = 90.0;
+
+impl PlantDisturbances {
+    /// The first field outside the plant's bounds, and why: beyond them (1e300
+    /// is finite) the forces overflow and every step is refused for a force
+    /// channel, not for the disturbance that made it.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let near = |v: &[f64]| v.iter().all(|x| x.abs() <= MAX_OFFSET_M);
+        let within = |x: f64, hi: f64| (0.0..=hi).contains(&x);
+        if !near(&self.com_offset) {
+            return Err(("com_offset", "must be finite, within ±1e4 m".into()));
+        }
+        if let Some((mass, _, position)) = &self.payload {
+            if !within(*mass, MAX_PAYLOAD_KG) {
+                return Err(("payload.mass", format!("{mass} is not in [0, 1e6] kg")));
+            }
+            if !near(position) {
+                return Err(("payload.position", "must be finite, within ±1e4 m".into()));
+            }
+        }
+        if let Some((_, std)) = &self.noise {
+            if !within(*std, MAX_NOISE_N) {
+                return Err(("sensor_noise.std_n", format!("{std} is not in [0, 1e6] N")));
+            }
+        }
+        if !self.tilt.deg.iter().all(|d| d.abs() < MAX_TILT_DEG) {
+            return Err(("ground_tilt_deg", "must be within (-90, 90) degrees".into()));
+        }
+        for (field, v) in [
+            ("tilt_start", self.tilt.start),
+            ("tilt_ramp", self.tilt.ramp),
+        ] {
+            if !within(v, MAX_TILT_TIME_S) {
+                return Err((field, format!("{v} is not in [0, 1e9] s")));
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,5 +158,46 @@ mod tests {
         assert_eq!(tilt.at(100.0), [12f64.to_radians(), (-2f64).to_radians()]);
         let at_once = GroundTilt { ramp: 0.0, ..tilt };
         assert_eq!(at_once.at(1.0)[0], 12f64.to_radians());
+    }
+
+    #[test]
+    fn disturbances_beyond_the_plant_are_named() {
+        let ok = PlantDisturbances {
+            com_offset: [1e4, 0.0, 0.0],
+            payload: Some((1e6, None, [0.0, -1e4, 0.0])),
+            noise: Some((Noise::new(1), 1e6)),
+            tilt: GroundTilt {
+                deg: [89.0, -89.0],
+                start: 1e9,
+                ramp: 0.0,
+            },
+        };
+        assert_eq!(ok.check(), Ok(()));
+        let field = |edit: fn(&mut PlantDisturbances)| {
+            let mut d = ok.clone();
+            edit(&mut d);
+            d.check().expect_err("refused").0
+        };
+        assert_eq!(field(|d| d.com_offset[2] = 1.7e308), "com_offset");
+        assert_eq!(field(|d| d.com_offset[0] = f64::NAN), "com_offset");
+        assert_eq!(
+            field(|d| d.payload = Some((-1.0, None, [0.0; 3]))),
+            "payload.mass"
+        );
+        assert_eq!(
+            field(|d| d.payload = Some((1e300, None, [0.0; 3]))),
+            "payload.mass"
+        );
+        assert_eq!(
+            field(|d| d.payload = Some((1.0, None, [0.0, 0.0, f64::INFINITY]))),
+            "payload.position"
+        );
+        assert_eq!(
+            field(|d| d.noise = Some((Noise::new(1), f64::NAN))),
+            "sensor_noise.std_n"
+        );
+        assert_eq!(field(|d| d.tilt.deg[1] = 90.0), "ground_tilt_deg");
+        assert_eq!(field(|d| d.tilt.start = -1.0), "tilt_start");
+        assert_eq!(field(|d| d.tilt.ramp = 2e9), "tilt_ramp");
     }
 }

@@ -28,7 +28,10 @@ pub mod reduced;
 mod settle;
 mod support;
 
-pub use disturbances::{GroundTilt, Noise, PlantDisturbances};
+pub use disturbances::{
+    GroundTilt, Noise, PlantDisturbances, MAX_NOISE_N, MAX_OFFSET_M, MAX_PAYLOAD_KG, MAX_TILT_DEG,
+    MAX_TILT_TIME_S,
+};
 pub use forces::{
     cart_table_zmp, distribute, distribute_on, fsr_forces, Feet, FootPlacement, PlantError,
     PlantOutput, G,

@@ -47,6 +47,8 @@ pub enum ReducedError {
     UnknownPayloadLink(String, String),
     #[error("joint positions: {what} (the model has {nq} joints)")]
     BadJoints { what: &'static str, nq: usize },
+    #[error("disturbances.{field}: {reason}")]
+    BadDisturbance { field: &'static str, reason: String },
 }
 
 /// One measurement.
@@ -172,6 +174,9 @@ impl ReducedPlant {
         q0: &[f64],
     ) -> Result<Self, ReducedError> {
         check_joints(q0, model.nq())?;
+        disturbances
+            .check()
+            .map_err(|(field, reason)| ReducedError::BadDisturbance { field, reason })?;
         let frame = |field: &'static str, name: &str| {
             model.frame(name).map_err(|e| ReducedError::UnknownFrame {
                 field,
