@@ -70,6 +70,10 @@ pub struct ExtraFrame {
     pub rpy: [f64; 3],
 }
 
+/// Shortest and longest control period `dt` a configuration takes, s.
+pub const MIN_DT: f64 = 1e-6;
+pub const MAX_DT: f64 = 1.0;
+
 /// Why a declared frame with a NaN, an infinity or a far origin is refused.
 pub(crate) const EXTRA_FRAME_OUT_OF_RANGE: &str =
     "xyz must be finite and within ±1e4 m (as a URDF origin), rpy finite";
@@ -306,8 +310,10 @@ impl ControllerConfig {
             })
         };
         let positive = |x: f64| x.is_finite() && x > 0.0;
-        if !positive(self.dt) {
-            return bad("dt", "must be a positive number of seconds");
+        // A balance controller's period: beyond a second the next step's time
+        // soon leaves the range a step takes, below a microsecond no loop runs.
+        if !(positive(self.dt) && (MIN_DT..=MAX_DT).contains(&self.dt)) {
+            return bad("dt", "must be a control period from 1e-6 to 1 s");
         }
         if !positive(self.feet.sole_length) {
             return bad("feet.sole_length", "must be positive");

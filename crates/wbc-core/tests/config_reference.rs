@@ -176,6 +176,10 @@ fn the_bounds_are_those_the_validation_enforces() -> TestResult {
             "[0, 1]" => (vec![0.0, 0.5, 1.0], vec![-1e-6, 1.0 + 1e-6, f64::NAN]),
             "[0, 0.5]" => (vec![0.0, 0.25, 0.5], vec![-1e-6, 0.5 + 1e-6, f64::NAN]),
             "[0, 0.05]" => (vec![0.0, 0.025, 0.05], vec![-1e-6, 0.05 + 1e-6, f64::NAN]),
+            "[1e-6, 1]" => (
+                vec![1e-6, 1e-3, 1.0],
+                vec![0.0, 9e-7, 1.0 + 1e-9, 1e300, f64::NAN],
+            ),
             "integer >= 1" => {
                 let int = |v: i64| with_value(key, Value::Integer(v));
                 assert!(matches!(int(1), Ok(Ok(_))), "{key} = 1");
