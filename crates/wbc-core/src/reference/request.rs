@@ -67,19 +67,19 @@ pub(crate) fn build_reference(
                 p.com_height = h_com;
             }
             AnyReference::Walk(WalkReference::new(&p).map_err(|e| {
-                let field = e.field;
-                let taken = *from_stance && ["step_width", "com_height"].contains(&field);
-                let mut refused = bad(e);
-                if let (true, ConfigError::Invalid { reason, .. }) = (taken, &mut refused) {
-                    // The caller gave neither: say where the value came from.
-                    let value = if field == "step_width" {
-                        p.step_width
-                    } else {
-                        p.com_height
-                    };
-                    *reason = format!("{reason}, and from_stance took {value} from the stance");
+                // A value the caller did not give: say where it came from.
+                let taken = match e.field {
+                    "step_width" => Some(p.step_width),
+                    "com_height" => Some(p.com_height),
+                    _ => None,
+                };
+                match taken.filter(|_| *from_stance) {
+                    Some(v) => ConfigError::Invalid {
+                        field: format!("reference.{}", e.field),
+                        reason: format!("{}, and from_stance took {v} from the stance", e.reason),
+                    },
+                    None => bad(e),
                 }
-                refused
             })?)
         }
         ReferenceRequest::Custom(r) => r.clone(),
