@@ -9,7 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use wbc_core::plant::{
     settled_posture, GroundTilt, Noise, Plant, PlantDisturbances, ReducedError, ReducedPlant,
-    SettleError, MAX_NOISE_N, MAX_PAYLOAD_KG, MAX_TILT_DEG, MAX_TILT_TIME_S, SETTLE_STEPS,
+    SettleError, MAX_NOISE_N, MAX_PAYLOAD_KG, SETTLE_STEPS,
 };
 
 use crate::config::PyControllerConfig;
@@ -133,15 +133,11 @@ impl PyReducedPlant {
     ) -> PyResult<PyReducedPlant> {
         let model = model.shared();
         let q0 = configuration(q0, model.nq())?;
+        // These two decide whether there is a payload or noise at all (a NaN or
+        // negative one would make none): checked here, before that choice.
         let mass = bounded("payload_mass", payload_mass, 0.0, MAX_PAYLOAD_KG)?;
         let position = array::<3>("payload_position", payload_position)?;
         let deg = array::<2>("ground_tilt_deg", ground_tilt_deg)?;
-        if deg.iter().any(|d| d.abs() >= MAX_TILT_DEG) {
-            return Err(invalid(
-                "ground_tilt_deg",
-                "must be within (-90, 90) degrees",
-            ));
-        }
         let noise_std = bounded("noise_std", noise_std, 0.0, MAX_NOISE_N)?;
         let disturbances = PlantDisturbances {
             com_offset: array::<3>("com_offset", com_offset)?,
@@ -151,10 +147,11 @@ impl PyReducedPlant {
                 position,
             )),
             noise: (noise_std > 0.0).then(|| (Noise::new(noise_seed), noise_std)),
+            // Its angles and times are checked by the plant itself.
             tilt: GroundTilt {
                 deg,
-                start: bounded("tilt_start", tilt_start, 0.0, MAX_TILT_TIME_S)?,
-                ramp: bounded("tilt_ramp", tilt_ramp, 0.0, MAX_TILT_TIME_S)?,
+                start: tilt_start.0,
+                ramp: tilt_ramp.0,
             },
         };
         let config = config.inner.clone();
