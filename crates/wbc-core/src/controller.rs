@@ -173,7 +173,9 @@ impl Controller {
             targets: &targets,
         };
         let tel = &mut self.telemetry;
-        self.stack.evaluate(&ctx, &ahead, ff, &mut self.levels, tel);
+        self.stack
+            .evaluate(&ctx, &ahead, ff, &mut self.levels, tel)
+            .map_err(|(at, reason)| StepError::InvalidStack { at, reason })?;
         // The strict hierarchy within the limits (eq. 21-27), then the command.
         self.solver.solve(q, &self.levels, &self.limits, tel);
         // Only a refused step looks for the task at fault.

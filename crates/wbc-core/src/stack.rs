@@ -242,7 +242,8 @@ impl Stack {
         for l in 0..self.levels.len() {
             let tasks = || self.tasks.iter().filter(move |t| t.level == l);
             let joint = tasks().filter(|t| t.task.is_joint_space()).count();
-            let rows: usize = tasks().map(|t| t.task.dim()).sum();
+            // Saturating: a custom task's `dim` may be any number.
+            let rows = tasks().fold(0usize, |n, t| n.saturating_add(t.task.dim()));
             if joint > 0 && (l != last || joint != tasks().count()) {
                 return Err((
                     l,
@@ -513,6 +514,11 @@ impl Stack {
     /// level: the error scaled by its gain plus, with `feedforward`, the
     /// target's displacement to `next` (operational tasks), then by its
     /// weight. The errors before any scaling go to `tel`, task by task.
+    ///
+    /// A task whose rows no longer fit its level (a `dim()` or
+    /// `is_joint_space()` that changed without the stack being told) stops
+    /// the evaluation: the stack's place and why, instead of a slice out of
+    /// bounds.
     pub(crate) fn evaluate(
         &mut self,
         ctx: &TaskContext,
@@ -520,7 +526,7 @@ impl Stack {
         feedforward: bool,
         out: &mut LevelBuffers,
         tel: &mut Telemetry,
-    ) {
+    ) -> Result<(), (String, String)> {
         let nq = ctx.model.nq();
         out.count = self.levels.len();
         let mut level = usize::MAX;
@@ -533,6 +539,23 @@ impl Stack {
                 out.joint_space[level] = joint_space;
             }
             let m = entry.task.dim();
+            let fits = if joint_space {
+                m == nq && row == 0
+            } else {
+                !out.joint_space[level] && m <= MAX_TASK_DIM.saturating_sub(row)
+            };
+            if !fits {
+                let name = format!("task '{}'", entry.name);
+                return Err(self.misshapen().unwrap_or_else(|| {
+                    (
+                        name,
+                        format!(
+                            "its {m} rows do not fit its level: a task's rows change only \
+                             through Stack::task_mut"
+                        ),
+                    )
+                }));
+            }
             tel.task_levels[k] = level;
             // Read once: the loops below write through other references.
             let (gain, weight) = (entry.gain, entry.weight);
@@ -591,6 +614,7 @@ impl Stack {
         }
         tel.stack_len = self.tasks.len();
         tel.level_count = self.levels.len();
+        Ok(())
     }
 }
 
@@ -701,7 +725,9 @@ mod tests {
         };
         let mut out = LevelBuffers::new(model.nq());
         let mut tel = Telemetry::default();
-        stack.evaluate(&ctx, &next, true, &mut out, &mut tel);
+        stack
+            .evaluate(&ctx, &next, true, &mut out, &mut tel)
+            .expect("the stack fits its levels");
         let turn = *data.placements()[rf.0].rotation.matrix();
         let nq = model.nq();
         let mut jr = DMatrix::zeros(6, nq);
