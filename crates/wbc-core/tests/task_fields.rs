@@ -71,3 +71,28 @@ fn a_frame_task_made_for_another_model_is_refused_when_inserted() {
     let e = c.insert_task(0, "far", posture, 0.5).expect_err("refused");
     assert!(e.to_string().contains("joint index 999"), "{e}");
 }
+
+#[test]
+fn a_posture_target_that_is_not_finite_is_refused_on_any_joint() {
+    let (mut c, q) = controller();
+    // The neck's pan is not among HOAP-3's controlled joints: no step reads it.
+    let pan = c
+        .model()
+        .joint_index("CHEST_H_PAN_joint")
+        .expect("neck pan");
+    let knee = c.model().joint_index("R_LFE_R_KN_joint").expect("knee");
+    let posture = PostureTask::new(vec![knee, pan], vec![q[knee], q[pan]]).expect("two joints");
+    let h = c.insert_task(0, "hold", posture, 0.5).expect("inserted");
+    c.step(&q, &FORCES, 1e-3).expect("finite targets");
+    for bad in [f64::NAN, f64::INFINITY] {
+        c.task_mut(h).expect("task").target[1] = bad;
+        let e = refused(&mut c, &q);
+        assert!(
+            e.contains("task 'hold'")
+                && e.contains(&format!("target[1] (joint index {pan}) is {bad}")),
+            "{e}"
+        );
+    }
+    c.task_mut(h).expect("task").target[1] = q[pan];
+    c.step(&q, &FORCES, 2e-3).expect("restored");
+}

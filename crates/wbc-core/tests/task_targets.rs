@@ -1,12 +1,13 @@
 //! A task target that is not finite (set through `task_mut`, or given by a
 //! custom reference) makes the step refuse naming the task, not the joint the
-//! non-finite solution first shows in; the command is held.
+//! non-finite solution first shows in; the command is held. (A posture's
+//! targets are checked before the step, with its shape: tests/task_fields.rs.)
 
 mod common;
 
 use nalgebra::Vector3;
 use wbc_core::reference::{AnyReference, StanceReference};
-use wbc_core::task::{ComTask, PostureTask};
+use wbc_core::task::ComTask;
 use wbc_core::{Controller, ReferenceRequest, StepError};
 
 use common::{stepped_hoap3 as controller, STANDING_FORCES as FORCES};
@@ -32,14 +33,6 @@ fn a_non_finite_target_is_blamed_on_its_task() {
         c.insert_task(0, "fixed_com", com, 0.5).expect("inserted");
         assert_eq!(blamed(&mut c, &q), "fixed_com", "target {target}");
     }
-    let (mut c, q) = controller();
-    let knee = c.model().joint_index("R_LFE_R_KN_joint").expect("knee");
-    let posture = PostureTask::new(vec![knee], vec![0.5]).expect("one joint");
-    let h = c.insert_task(0, "hold", posture, 0.5).expect("inserted");
-    c.task_mut(h).expect("task").target[0] = f64::NAN;
-    assert_eq!(blamed(&mut c, &q), "hold");
-    c.task_mut(h).expect("task").target[0] = 0.5;
-    c.step(&q, &FORCES, 2e-3).expect("restored");
 }
 
 #[test]

@@ -57,7 +57,9 @@ impl Task for PostureTask {
         self.joint_space
     }
 
-    /// `compute` reads `q[j]` for each joint and one target per joint.
+    /// `compute` reads `q[j]` for each joint and one target per joint; a
+    /// non-finite target is refused here even on a joint the stack does not
+    /// move, where no step would ever see it.
     fn check(&self, nq: usize) -> Result<(), String> {
         if self.joints.len() != self.target.len() {
             return Err(format!(
@@ -66,8 +68,14 @@ impl Task for PostureTask {
                 self.target.len()
             ));
         }
-        match self.joints.iter().find(|&&j| j >= nq) {
-            Some(j) => Err(format!("joint index {j} is beyond the model's {nq} joints")),
+        if let Some(j) = self.joints.iter().find(|&&j| j >= nq) {
+            return Err(format!("joint index {j} is beyond the model's {nq} joints"));
+        }
+        match self.target.iter().position(|t| !t.is_finite()) {
+            Some(r) => Err(format!(
+                "target[{r}] (joint index {}) is {}: a target is a finite angle or position",
+                self.joints[r], self.target[r]
+            )),
             None => Ok(()),
         }
     }
