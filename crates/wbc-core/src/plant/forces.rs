@@ -241,8 +241,8 @@ pub fn fsr_forces(
 }
 
 /// Distributes `weight` onto the 8 sensors so that it acts at `zmp`; see
-/// [`fsr_forces`].
-pub fn distribute(zmp: &[f64; 2], feet: &Feet, weight: f64) -> PlantOutput {
+/// [`fsr_forces`], which checks what this takes unchecked.
+pub(crate) fn distribute(zmp: &[f64; 2], feet: &Feet, weight: f64) -> PlantOutput {
     let [sl, sr] = feet.centres();
     let d = [sl[0] - sr[0], sl[1] - sr[1]];
     let dd = d[0] * d[0] + d[1] * d[1];
@@ -282,7 +282,12 @@ pub fn distribute(zmp: &[f64; 2], feet: &Feet, weight: f64) -> PlantOutput {
 
 /// [`distribute`] over the feet in `contact` (`[left, right]`): with one foot
 /// down, all of `weight` goes to it, at the ZMP (clamped into its sensors).
-pub fn distribute_on(zmp: &[f64; 2], feet: &Feet, weight: f64, contact: [bool; 2]) -> PlantOutput {
+pub(crate) fn distribute_on(
+    zmp: &[f64; 2],
+    feet: &Feet,
+    weight: f64,
+    contact: [bool; 2],
+) -> PlantOutput {
     let single = |foot: &Foot, left: bool| {
         let (f, c, clamped) = foot.split(weight, zmp);
         let z = [0.0; 4];

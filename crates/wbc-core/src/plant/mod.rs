@@ -32,10 +32,7 @@ pub use disturbances::{
     GroundTilt, Noise, PlantDisturbances, MAX_NOISE_N, MAX_OFFSET_M, MAX_PAYLOAD_KG, MAX_TILT_DEG,
     MAX_TILT_TIME_S,
 };
-pub use forces::{
-    cart_table_zmp, distribute, distribute_on, fsr_forces, Feet, FootPlacement, PlantError,
-    PlantOutput, G,
-};
+pub use forces::{cart_table_zmp, fsr_forces, Feet, FootPlacement, PlantError, PlantOutput, G};
 pub use reduced::{Measurement, ReducedError, ReducedPlant, CONTACT_HEIGHT};
 pub use settle::{settled_posture, SettleError, SETTLE_STEPS};
 pub use support::Polygon;
