@@ -23,6 +23,7 @@ from helpers import STAND
 from mcap.reader import make_reader
 from wbc.sim import run_experiment
 from wbc.sim.foxglove_layout import layout_json
+from wbc.sim.foxglove_layout import main as layout_main
 from wbc.sim.foxglove_log import MESHES_TOPIC, RATE, convex_hull, urdf_joints
 from wbc.sim.meshes import MeshError, mesh_scene, mesh_visuals, without_meshes
 
@@ -389,3 +390,21 @@ def test_g1_description_keeps_its_primitive_collisions() -> None:
     assert sum(1 for _ in kept.iter("mesh")) == 0
     primitives = [c for c in kept.iter("collision") if c.find("geometry/mesh") is None]
     assert len(primitives) == 12
+
+
+def test_layout_script_exits_with_one_line_per_bad_input(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.robot.toml"
+    bad.write_text('name = "x"\nurdf = 3\n')
+    out = tmp_path / "layout.json"
+    assert layout_main([str(out), str(bad)]) == 3
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"foxglove_layout: robot {bad}") and "\n" not in err, err
+    assert not out.exists()
+    assert layout_main([str(tmp_path / "no" / "dir" / "layout.json")]) == 4
+    err = capsys.readouterr().err.strip()
+    assert "cannot write" in err and "\n" not in err, err
+    assert layout_main([]) == 2
+    assert layout_main([str(out)]) == 0
+    assert out.read_text() == layout_json("hoap3")

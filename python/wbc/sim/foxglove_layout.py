@@ -137,13 +137,26 @@ def layout_json(robot: str = "hoap3") -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Write the layout to ``OUT.json``: ``python -m wbc.sim.foxglove_layout OUT.json
-    [ROBOT]`` (HOAP-3's by default)."""
+    [ROBOT]`` (HOAP-3's by default). Exits as ``wbc-sim`` does: 2 for a bad command
+    line, 3 for a bad robot description, 4 for an output that cannot be written."""
+    from .. import robot as robots
+    from .exit_codes import Exit
+
     args = sys.argv[1:] if argv is None else argv
     if len(args) not in (1, 2):
         print("usage: python -m wbc.sim.foxglove_layout OUT.json [ROBOT]", file=sys.stderr)
-        return 2
-    Path(args[0]).write_text(layout_json(*args[1:]))
-    return 0
+        return int(Exit.USAGE)
+    try:
+        text = layout_json(*args[1:])
+    except robots.RobotError as e:
+        print(f"foxglove_layout: {e}", file=sys.stderr)
+        return int(Exit.BAD_INPUT)
+    try:
+        Path(args[0]).write_text(text)
+    except OSError as e:
+        print(f"foxglove_layout: cannot write {args[0]}: {e.strerror or e}", file=sys.stderr)
+        return int(Exit.RUNTIME)
+    return int(Exit.OK)
 
 
 if __name__ == "__main__":
