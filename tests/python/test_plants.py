@@ -162,6 +162,18 @@ def test_bad_joint_positions_are_refused(
         wbc.ReducedPlant.settled_posture(model, cfg, q[:4])
 
 
+def test_settling_a_model_too_heavy_for_the_sensors_is_a_model_error(
+    model_config: tuple[wbc.Model, wbc.ControllerConfig],
+) -> None:
+    _, cfg = model_config
+    text = wbc.models.path("hoap3.urdf").read_text()
+    heavy = text.replace('<mass value="3.26"/>', '<mass value="1e6"/>', 1)
+    assert heavy != text
+    model = wbc.Model.from_urdf_string(heavy).with_frames(cfg)
+    with pytest.raises(wbc.ModelError, match=r"the model's mass of 1\.0.*<mass>"):
+        wbc.ReducedPlant.settled_posture(model, cfg, start(model))
+
+
 def test_the_settled_posture_is_the_stance_of_wbc_run(
     model_config: tuple[wbc.Model, wbc.ControllerConfig],
 ) -> None:

@@ -148,6 +148,7 @@ pub fn settled_posture(
     settled_posture_of(model, config, &q0, steps).map_err(|e| match e {
         SettleError::Config(e) => config_error(config_path, &e),
         SettleError::Step(e) => CliError::runtime(format!("settling the initial posture: {e}")),
+        e @ SettleError::TooHeavy { .. } => CliError::bad_input(e.to_string()),
     })
 }
 

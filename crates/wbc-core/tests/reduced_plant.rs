@@ -330,3 +330,28 @@ fn the_plants_view_in_the_right_foot_frame_is_the_controllers() -> Result<(), Re
     }
     Ok(())
 }
+
+#[test]
+fn settling_a_model_too_heavy_for_the_sensors_names_its_mass() {
+    let (_, cfg) = hoap3();
+    let text = std::fs::read_to_string(models().join("hoap3.urdf")).expect("urdf");
+    // The chest at the largest mass a URDF may give a link: 1e6 kg.
+    let heavy = text.replacen("<mass value=\"3.26\"/>", "<mass value=\"1e6\"/>", 1);
+    assert_ne!(heavy, text);
+    let model = Arc::new(Model::from_urdf_str(&heavy).expect("masses up to 1e6 kg are accepted"));
+    let q0 = hoap3_start(&model, &cfg);
+    let e = wbc_core::plant::settled_posture(&model, &cfg, &q0, 10).expect_err("refused");
+    let message = e.to_string();
+    assert!(
+        matches!(e, wbc_core::plant::SettleError::TooHeavy { mass, .. } if mass > 1e6),
+        "{message}"
+    );
+    assert!(
+        message.contains("the model's mass of 1.000") && message.contains("<mass>"),
+        "{message}"
+    );
+    // HOAP-3 as it is settles.
+    let (model, _) = hoap3();
+    let q0 = hoap3_start(&model, &cfg);
+    wbc_core::plant::settled_posture(&model, &cfg, &q0, 10).expect("settled");
+}

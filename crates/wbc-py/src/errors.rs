@@ -128,7 +128,12 @@ pub(crate) fn detached<T: Send, E: Send>(
 }
 
 pub(crate) fn model_error(e: CoreModelError) -> PyErr {
-    Python::attach(|py| raise(py, |c| &c.model, e.to_string()))
+    model_message(e.to_string())
+}
+
+/// A `wbc.ModelError` about a model the parser accepted (its total mass, say).
+pub(crate) fn model_message(message: String) -> PyErr {
+    Python::attach(|py| raise(py, |c| &c.model, message))
 }
 
 pub(crate) fn unknown_frame(e: UnknownFrame) -> PyErr {

@@ -14,7 +14,7 @@ use wbc_core::plant::{
 
 use crate::config::PyControllerConfig;
 use crate::convert::{configuration, fixed, vector, Real};
-use crate::errors::{config_error, config_message, detached, invalid, step_error};
+use crate::errors::{config_error, config_message, detached, invalid, model_message, step_error};
 use crate::model::PyModel;
 
 /// A fall of a plant: the time of the period it fell in [s] and why.
@@ -199,6 +199,7 @@ impl PyReducedPlant {
             |e| match e {
                 SettleError::Config(e) => config_error(e),
                 SettleError::Step(e) => step_error(py, e.to_string(), None),
+                e @ SettleError::TooHeavy { .. } => model_message(e.to_string()),
             },
         )?;
         Ok(vector(py, &q))
