@@ -539,8 +539,9 @@ impl Stack {
                 out.joint_space[level] = joint_space;
             }
             let m = entry.task.dim();
+            // The closing level's joint-space tasks are summed, nq rows each.
             let fits = if joint_space {
-                m == nq && row == 0
+                m == nq && out.joint_space[level]
             } else {
                 !out.joint_space[level] && m <= MAX_TASK_DIM.saturating_sub(row)
             };

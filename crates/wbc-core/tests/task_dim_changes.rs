@@ -29,6 +29,35 @@ impl Task for Shifty {
     }
 }
 
+/// The rows of every `ShiftyJoints`, a joint-space task (0: nq).
+static JOINT_ROWS: AtomicUsize = AtomicUsize::new(0);
+
+/// A joint-space task beside the joint limits in the closing level.
+#[derive(Debug)]
+struct ShiftyJoints(usize);
+
+impl Task for ShiftyJoints {
+    fn dim(&self) -> usize {
+        match JOINT_ROWS.load(Ordering::Relaxed) {
+            0 => self.0,
+            n => n,
+        }
+    }
+
+    fn is_joint_space(&self) -> bool {
+        true
+    }
+
+    fn compute(&mut self, _: &TaskContext, error: &mut [f64], _: &mut DMatrixViewMut<f64>) {
+        error.fill(0.0);
+    }
+}
+
+fn shifty_joints(c: &BuildContext) -> Result<Box<dyn Task>, ConfigError> {
+    c.only(&[])?;
+    Ok(Box::new(ShiftyJoints(c.model.nq())))
+}
+
 fn shifty(c: &BuildContext) -> Result<Box<dyn Task>, ConfigError> {
     c.only(&[])?;
     Ok(Box::new(Shifty))
@@ -43,7 +72,15 @@ fn config() -> ControllerConfig {
     );
     let line = "tasks = [{ kind = \"orientation\", frame = \"WAIST\" }, \
                 { kind = \"shifty\", name = \"shifty\", gain = 0.01 }]";
-    ControllerConfig::from_toml_str(&text.replace(level, line), "hoap3 + shifty").unwrap()
+    let closing = "tasks = [{ kind = \"joint_limits\" }]";
+    assert!(
+        text.contains(closing),
+        "models/hoap3.toml closes with the joint limits"
+    );
+    let closing_line = "tasks = [{ kind = \"joint_limits\" }, \
+                        { kind = \"shifty_joints\", name = \"shifty_joints\", gain = 0.01 }]";
+    let text = text.replace(level, line).replace(closing, closing_line);
+    ControllerConfig::from_toml_str(&text, "hoap3 + shifty").unwrap()
 }
 
 #[test]
@@ -51,6 +88,7 @@ fn rows_changed_behind_the_stack_are_refused_not_read_past() {
     let (model, _) = common::hoap3();
     let mut registry = TaskRegistry::builtin();
     registry.register("shifty", shifty);
+    registry.register("shifty_joints", shifty_joints);
     let mut ctrl = Controller::with_registry(model.clone(), config(), &registry).unwrap();
     let mut q = common::rest(&model);
     let mut t = 0.0;
@@ -92,4 +130,23 @@ fn rows_changed_behind_the_stack_are_refused_not_read_past() {
     }
     ROWS.store(1, Ordering::Relaxed);
     step(&mut ctrl, &mut q).expect("one row fits again");
+    // The closing level sums its joint-space tasks, nq rows each.
+    let nq = model.nq();
+    for n in [nq + 1, nq - 1, 3] {
+        JOINT_ROWS.store(n, Ordering::Relaxed);
+        let held = q.clone();
+        match step(&mut ctrl, &mut q) {
+            Err(StepError::InvalidStack { at, reason }) => {
+                assert_eq!(at, "stack level 3 ('joint_limits')");
+                assert!(
+                    reason.contains(&format!("a joint-space task has {nq} rows")),
+                    "{reason}"
+                );
+                assert_eq!(q, held);
+            }
+            other => panic!("{n} joint-space rows: {other:?}"),
+        }
+    }
+    JOINT_ROWS.store(0, Ordering::Relaxed);
+    step(&mut ctrl, &mut q).expect("nq rows fit again");
 }
