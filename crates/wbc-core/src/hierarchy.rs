@@ -199,10 +199,15 @@ impl Hierarchy {
             report.skipped = true;
             return report;
         }
+        // With no joint free, the rows have no block: the level takes
+        // nothing and moves nothing.
+        if w == 0 {
+            return report;
+        }
         let cols = &self.cols[..n];
         // The free columns' offsets, once per resolution (every level of a
         // stack has the same stride): the gather below adds, not multiplies.
-        let (row_stride, col_stride) = j.strides();
+        let (_, col_stride) = j.strides();
         if self.offsets_stride != Some(col_stride) {
             for (o, &c) in self.offsets.iter_mut().zip(cols) {
                 *o = c * col_stride;
@@ -217,19 +222,62 @@ impl Hierarchy {
             &mut self.spans,
         );
         // Each row of J P = J P_0 - (J Q) Q^T, kept contiguous: J's free
-        // columns gathered, then the directions taken removed.
-        for i in 0..m {
-            let flat = rows[i * w..(i + 1) * w].as_flattened_mut();
-            // Wrapping: with no free column the view may hold no entry, and
-            // the row's start is then never read.
-            let row = j.as_ptr().wrapping_add(i * row_stride);
-            for (r, &o) in flat.iter_mut().zip(offsets) {
-                // SAFETY: i < m <= j.nrows() and o = c * col_stride with
-                // c < self.cols.len() <= j.ncols() (checked above): entry
-                // (i, c) of the view, so `row` and `row + o` lie inside it.
-                *r = unsafe { *row.add(o) };
+        // columns gathered, then the directions taken removed. J is stored by
+        // columns, so a block of four columns is read two rows at a time and
+        // transposed in registers: two entries a load instead of one.
+        let (full, rest) = (n / 4, n % 4);
+        let base = j.as_ptr();
+        // Entries `i` and `i + 1` of the column at offset `o`.
+        let pair = |o: usize, i: usize| {
+            // SAFETY: every call below has i + 1 < m <= j.nrows(), and o an
+            // offset c * col_stride with c < self.cols.len() <= j.ncols()
+            // (checked above); a `DMatrixView`'s rows are one entry apart:
+            // entries (i, c) and (i + 1, c) of the view, both inside it.
+            unsafe { &*base.add(o + i).cast::<[f64; 2]>() }
+        };
+        // SAFETY: as above, every call with i < m: entry (i, c) of the view.
+        let entry = |o: usize, i: usize| unsafe { *base.add(o + i) };
+        let mut pairs = rows[..m * w].chunks_exact_mut(2 * w);
+        for (p, two) in pairs.by_ref().enumerate() {
+            let i = 2 * p;
+            let (r0, r1) = two.split_at_mut(w);
+            for ((b0, b1), o) in r0
+                .iter_mut()
+                .zip(r1.iter_mut())
+                .zip(offsets.chunks_exact(4))
+            {
+                let (x, y) = L::transpose_pairs([
+                    pair(o[0], i),
+                    pair(o[1], i),
+                    pair(o[2], i),
+                    pair(o[3], i),
+                ]);
+                x.store(b0);
+                y.store(b1);
             }
-            flat[n..].fill(0.0);
+        }
+        if m % 2 == 1 {
+            let i = m - 1;
+            let last = pairs.into_remainder();
+            for (b, o) in last.iter_mut().zip(offsets.chunks_exact(4)) {
+                L::from_entries([
+                    entry(o[0], i),
+                    entry(o[1], i),
+                    entry(o[2], i),
+                    entry(o[3], i),
+                ])
+                .store(b);
+            }
+        }
+        // The free columns after the last whole block, then zeros.
+        for (i, row) in rows[..m * w].chunks_exact_mut(w).enumerate() {
+            let tail = &mut row[full..];
+            tail.fill([0.0; 4]);
+            if let Some(b) = tail.first_mut() {
+                for (x, &o) in b.iter_mut().zip(&offsets[4 * full..]).take(rest) {
+                    *x = entry(o, i);
+                }
+            }
         }
         // The blocks the level's rows touch (a foot's task: its leg's
         // joints). Every kernel below runs on the blocks where its operands
@@ -244,8 +292,7 @@ impl Hierarchy {
         // and so is J dq.
         let mut res = Vector6::zeros();
         res.as_mut_slice()[..m].copy_from_slice(&e[..m]);
-        // (With no joint free, no row has a block: nothing to subtract.)
-        if moved && w > 0 {
+        if moved {
             spanned!(span, a, len => {
                 for (i, row) in rows[..m * w].chunks_exact(w).enumerate() {
                     res[i] = e[i] - dot::<L>(&row[a..a + len], &dq[a..a + len]);

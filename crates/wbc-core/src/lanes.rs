@@ -33,6 +33,11 @@ pub(crate) trait Lanes: Copy {
     /// other than zero (either sign; NaN counts as one): the test of
     /// `[0.0; 4] != row[b]`, all rows at once.
     fn any_nonzero(rows: &[Block], w: usize, b: usize) -> bool;
+    /// Four columns' entries `i` and `i + 1` as the two rows' blocks
+    /// `[a_i, b_i, c_i, d_i]` and `[a_i+1, ...]`: a transposition, no arithmetic.
+    fn transpose_pairs(cols: [&[f64; 2]; 4]) -> (Self, Self);
+    /// The block `[a, b, c, d]`.
+    fn from_entries(v: [f64; 4]) -> Self;
 }
 
 /// The portable lanes: four scalars the compiler may pack as it sees fit.
@@ -74,6 +79,14 @@ impl Lanes for Portable {
     #[inline(always)]
     fn any_nonzero(rows: &[Block], w: usize, b: usize) -> bool {
         rows.chunks_exact(w).any(|row| row[b] != [0.0; 4])
+    }
+    #[inline(always)]
+    fn transpose_pairs(cols: [&[f64; 2]; 4]) -> (Self, Self) {
+        (cols.map(|c| c[0]), cols.map(|c| c[1]))
+    }
+    #[inline(always)]
+    fn from_entries(v: [f64; 4]) -> Self {
+        v
     }
 }
 
@@ -137,6 +150,29 @@ impl Lanes for Avx {
             }
             _mm256_movemask_pd(any) != 0
         }
+    }
+    #[inline(always)]
+    fn transpose_pairs(cols: [&[f64; 2]; 4]) -> (Self, Self) {
+        use std::arch::x86_64::{
+            _mm256_castpd128_pd256, _mm256_insertf128_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+            _mm_loadu_pd,
+        };
+        // [a0 a1 c0 c1] and [b0 b1 d0 d1], interleaved by lanes.
+        unsafe {
+            let half = |c: &[f64; 2]| _mm_loadu_pd(c.as_ptr());
+            let ac =
+                _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(half(cols[0])), half(cols[2]));
+            let bd =
+                _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(half(cols[1])), half(cols[3]));
+            (
+                Avx(_mm256_unpacklo_pd(ac, bd)),
+                Avx(_mm256_unpackhi_pd(ac, bd)),
+            )
+        }
+    }
+    #[inline(always)]
+    fn from_entries(v: [f64; 4]) -> Self {
+        Avx(unsafe { std::arch::x86_64::_mm256_set_pd(v[3], v[2], v[1], v[0]) })
     }
 }
 
@@ -277,6 +313,26 @@ mod tests {
             let want = axpy_dot::<Portable, false>(-1.1, &z, &mut yp, &a);
             assert_eq!((ya, got.to_bits()), (yp, want.to_bits()));
         }
+        let cols: Vec<[f64; 2]> = values(8, 7)
+            .as_flattened()
+            .chunks_exact(2)
+            .map(|c| [c[0], c[1]])
+            .collect();
+        let four = [&cols[0], &cols[1], &cols[2], &cols[3]];
+        let bits = |(x, y): (Avx, Avx)| {
+            let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+            x.store(&mut a);
+            y.store(&mut b);
+            (a, b)
+        };
+        assert_eq!(
+            bits(Avx::transpose_pairs(four)),
+            Portable::transpose_pairs(four)
+        );
+        let mut block = [0.0; 4];
+        Avx::from_entries([1.0, -0.0, 3.0, f64::NAN]).store(&mut block);
+        let want = Portable::from_entries([1.0, -0.0, 3.0, f64::NAN]);
+        assert_eq!(block.map(f64::to_bits), want.map(f64::to_bits));
     }
 
     /// A block is zero when every entry is +0 or -0 in every row; any other
