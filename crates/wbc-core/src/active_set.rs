@@ -29,10 +29,9 @@ pub struct ActiveSet {
     residual: Vec<f64>,
     /// Joints held at a limit this step, and their displacement.
     locked: Vec<bool>,
-    /// Per joint: the bound it is locked at (-1 lower, 1 upper), held (no
-    /// displacement) in the last period.
+    /// Per joint: the bound it is locked at (-1 lower, 1 upper).
     side: Vec<i8>,
-    held: Vec<bool>,
+    /// The joints the hierarchy may move: controlled and not locked.
     free: Vec<bool>,
     /// The locked joints in order, and each joint's interval this step.
     locked_list: Vec<usize>,
@@ -55,16 +54,15 @@ impl ActiveSet {
         let nq = controlled.len();
         ActiveSet {
             hierarchy: Hierarchy::new(nq, damping, rank_tolerance),
-            controlled,
             residual: vec![0.0; nq.max(MAX_TASK_DIM)],
             locked: vec![false; nq],
             side: vec![0; nq],
-            held: vec![false; nq],
-            free: vec![false; nq],
+            free: controlled.clone(),
             locked_list: Vec::with_capacity(nq),
             range: vec![(0.0, 0.0); nq],
             dq_locked: vec![0.0; nq],
             dq: vec![0.0; nq],
+            controlled,
             refresh: refresh.max(1),
             since_cold: 0,
         }
@@ -103,39 +101,29 @@ impl ActiveSet {
         self.since_cold = (self.since_cold + 1) % self.refresh;
         // The intervals depend on q alone: once per step, for every pass.
         limits.ranges(q, &mut self.range);
-        // Zipped rather than indexed, here and below: the loops run over every
-        // joint in every pass, and the bounds checks cost more than the work.
-        for ((((locked, dq_locked), &held), &side), (&(lo, hi), &qi)) in self
-            .locked
-            .iter_mut()
-            .zip(self.dq_locked.iter_mut())
-            .zip(&self.held)
-            .zip(&self.side)
-            .zip(self.range.iter().zip(q))
-        {
-            *locked = !cold && held;
-            *dq_locked = if *locked {
-                (if side < 0 { lo } else { hi }) - qi
+        // The joints locked by the last solve: one held there (moved less
+        // than `HELD`) starts locked at the same bound unless this is a cold
+        // start, the others are free again. Every other joint is already
+        // unlocked and free since the last solve, so the loop runs over the
+        // locked joints only, kept in order.
+        let mut kept = 0;
+        for l in 0..self.locked_list.len() {
+            let i = self.locked_list[l];
+            let held = !cold && self.dq_locked[i].abs() <= HELD;
+            if let (true, Some(&(lo, hi)), Some(&qi)) = (held, self.range.get(i), q.get(i)) {
+                self.dq_locked[i] = (if self.side[i] < 0 { lo } else { hi }) - qi;
+                self.locked_list[kept] = i;
+                kept += 1;
             } else {
-                0.0
-            };
+                self.locked[i] = false;
+                self.dq_locked[i] = 0.0;
+                self.free[i] = self.controlled[i];
+            }
         }
+        self.locked_list.truncate(kept);
         tel.resolutions = 0;
         for _ in 0..LIMIT_PASSES {
             tel.resolutions += 1;
-            self.locked_list.clear();
-            for (i, ((free, &controlled), &locked)) in self
-                .free
-                .iter_mut()
-                .zip(&self.controlled)
-                .zip(&self.locked)
-                .enumerate()
-            {
-                *free = controlled & !locked;
-                if locked {
-                    self.locked_list.push(i);
-                }
-            }
             self.hierarchy.reset(&self.free);
             for k in 0..levels.count {
                 let m = levels.rows[k];
@@ -157,43 +145,44 @@ impl ActiveSet {
             }
             // Only the joint furthest beyond its bound is locked per pass: the
             // others' excess may be the first one's doing (an active-set step).
-            let mut worst: Option<(usize, f64)> = None;
-            let solved = self.hierarchy.dq().as_slice();
-            for (i, ((out, (&locked, &dq_locked)), ((&dq, &qi), (&(lo, hi), &controlled)))) in self
-                .dq
-                .iter_mut()
-                .zip(self.locked.iter().zip(&self.dq_locked))
-                .zip(
-                    solved
-                        .iter()
-                        .zip(q)
-                        .zip(self.range.iter().zip(&self.controlled)),
-                )
-                .enumerate()
-            {
-                if locked {
-                    *out = dq_locked;
+            // The free joints only: a locked one keeps its displacement, one
+            // left out of the controller is never locked.
+            let mut worst: Option<(usize, f64, f64)> = None;
+            let (cols, solved) = self.hierarchy.free_displacement();
+            for (&i, &dq) in cols.iter().zip(solved) {
+                let (Some(&(lo, hi)), Some(&qi)) = (self.range.get(i), q.get(i)) else {
                     continue;
-                }
-                *out = dq;
+                };
                 let want = qi + dq;
-                let excess = (lo - want).max(want - hi);
-                if controlled && excess > 0.0 && worst.is_none_or(|(_, w)| excess > w) {
-                    worst = Some((i, excess));
+                let (below, above) = (lo - want, want - hi);
+                // `max` (NaN-aware) only past a bound: it is above 0 just
+                // when one of the two is.
+                if below > 0.0 || above > 0.0 {
+                    let excess = below.max(above);
+                    if worst.is_none_or(|(_, w, _)| excess > w) {
+                        worst = Some((i, excess, dq));
+                    }
                 }
             }
-            let Some((i, _)) = worst else {
+            let Some((i, _, dq)) = worst else {
                 break;
             };
             self.locked[i] = true;
+            self.free[i] = false;
+            // The locked joints stay in order: the residuals sum over them so.
+            let at = self.locked_list.partition_point(|&l| l < i);
+            self.locked_list.insert(at, i);
             let (lo, hi) = self.range[i];
-            self.side[i] = if q[i] + self.dq[i] < lo { -1 } else { 1 };
+            self.side[i] = if q[i] + dq < lo { -1 } else { 1 };
             // max/min, not clamp: an empty interval must not panic.
-            self.dq_locked[i] = (q[i] + self.dq[i]).max(lo).min(hi) - q[i];
-            self.dq[i] = self.dq_locked[i];
+            self.dq_locked[i] = (q[i] + dq).max(lo).min(hi) - q[i];
         }
-        for ((held, &locked), dq) in self.held.iter_mut().zip(&self.locked).zip(&self.dq_locked) {
-            *held = locked & (dq.abs() <= HELD);
+        // The last pass's solution, the locked joints at their bounds.
+        let solved = self.hierarchy.dq().as_slice();
+        let n = solved.len().min(self.dq.len());
+        self.dq[..n].copy_from_slice(&solved[..n]);
+        for &i in &self.locked_list {
+            self.dq[i] = self.dq_locked[i];
         }
     }
 }

@@ -482,6 +482,12 @@ impl Hierarchy {
         &self.dq
     }
 
+    /// The free joints and their displacement so far, without the scatter of [`Hierarchy::dq`].
+    pub(crate) fn free_displacement(&self) -> (&[usize], &[f64]) {
+        let n = self.free;
+        (&self.cols[..n], &self.dq_free.as_flattened()[..n])
+    }
+
     /// Directions taken so far (the rank of the stack).
     pub fn rank(&self) -> usize {
         self.rank
