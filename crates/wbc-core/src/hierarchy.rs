@@ -313,28 +313,46 @@ impl Hierarchy {
                 }
             });
         }
-        for t in 0..first {
-            let qt = &qs[t * w..(t + 1) * w];
-            let next = (t + 1 < first).then(|| &qs[(t + 1) * w..(t + 2) * w]);
+        let mut t = 0;
+        while t < first {
             // Removing direction t spreads the rows over its blocks; the pass
-            // covers them and the next direction's (after the last, the rows').
+            // covers them and the next direction's (after the last, the
+            // rows'). The directions of one level share their blocks, so
+            // consecutive passes over the same blocks run in one dispatch.
             span = hull(span, spans[t]);
-            let pass = match next {
-                Some(_) => hull(spans[t], spans[t + 1]),
-                None => span,
+            let pass = if t + 1 < first {
+                hull(spans[t], spans[t + 1])
+            } else {
+                span
             };
+            let mut end = t + 1;
+            while end < first {
+                let spread = hull(span, spans[end]);
+                let next = if end + 1 < first {
+                    hull(spans[end], spans[end + 1])
+                } else {
+                    spread
+                };
+                if next != pass {
+                    break;
+                }
+                span = spread;
+                end += 1;
+            }
             spanned!(pass, a, len => {
-                let qt = &qt[a..a + len];
-                for (i, row) in rows[..m * w].chunks_exact_mut(w).enumerate() {
-                    let row = &mut row[a..a + len];
-                    match next {
-                        Some(qn) => {
-                            d[i] = axpy_dot::<L, false>(-d[i], qt, row, &qn[a..a + len])
+                for u in t..end {
+                    let qt = &qs[u * w + a..u * w + a + len];
+                    let next = (u + 1 < first).then(|| &qs[(u + 1) * w + a..(u + 1) * w + a + len]);
+                    for (i, row) in rows[..m * w].chunks_exact_mut(w).enumerate() {
+                        let row = &mut row[a..a + len];
+                        match next {
+                            Some(qn) => d[i] = axpy_dot::<L, false>(-d[i], qt, row, qn),
+                            None => norms[i] = axpy_dot::<L, true>(-d[i], qt, row, qt),
                         }
-                        None => norms[i] = axpy_dot::<L, true>(-d[i], qt, row, qt),
                     }
                 }
             });
+            t = end;
         }
         // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
         // A remainder below the tolerance is a rank-deficient direction. The
@@ -354,9 +372,10 @@ impl Hierarchy {
             let mut fresh_norms = norms;
             for k in 0..m {
                 let mut best = (usize::MAX, 0.0);
-                for i in 0..m {
-                    if !used[i] && norms[i] > best.1 {
-                        best = (i, norms[i]);
+                // A row taken has a norm of -inf: never a pivot again.
+                for (i, &nn) in norms.iter().enumerate().take(m) {
+                    if nn > best.1 {
+                        best = (i, nn);
                     }
                 }
                 let pivot = best.0;
@@ -370,6 +389,7 @@ impl Hierarchy {
                     break;
                 }
                 used[pivot] = true;
+                norms[pivot] = f64::NEG_INFINITY;
                 let norm = nn.sqrt();
                 let inv = 1.0 / norm;
                 let (_, fresh) = qs.split_at_mut(col * w);
