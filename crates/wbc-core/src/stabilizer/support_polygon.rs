@@ -11,14 +11,16 @@ pub const MAX_VERTICES: usize = 8;
 /// held by value: building and querying it never allocates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SupportPolygon {
-    vertices: [Vector2<f64>; MAX_VERTICES],
+    /// The vertices, then the first one again (when there is one): each
+    /// edge is a window of two, with neither a division nor a chained iterator.
+    vertices: [Vector2<f64>; MAX_VERTICES + 1],
     n: usize,
 }
 
 impl Default for SupportPolygon {
     fn default() -> Self {
         Self {
-            vertices: [Vector2::zeros(); MAX_VERTICES],
+            vertices: [Vector2::zeros(); MAX_VERTICES + 1],
             n: 0,
         }
     }
@@ -98,8 +100,9 @@ impl SupportPolygon {
         }
         // The chain ends on its first point; one or two points stay as they are.
         let n = if m <= 1 { m } else { (k - 1).min(MAX_VERTICES) };
-        let mut vertices = [Vector2::zeros(); MAX_VERTICES];
+        let mut vertices = [Vector2::zeros(); MAX_VERTICES + 1];
         vertices[..n].copy_from_slice(&hull[..n]);
+        vertices[n] = hull[0];
         Self { vertices, n }
     }
 
@@ -108,11 +111,14 @@ impl SupportPolygon {
         &self.vertices[..self.n]
     }
 
-    /// Each edge as (start, end), the last closing on the first vertex: the
-    /// next vertex without a division per edge.
+    /// Each edge as (start, end), the last closing on the first vertex.
     fn edges(&self) -> impl Iterator<Item = (&Vector2<f64>, &Vector2<f64>)> {
-        let v = self.vertices();
-        v.iter().zip(v.iter().skip(1).chain(v.first()))
+        let closed = if self.n == 0 {
+            &self.vertices[..0]
+        } else {
+            &self.vertices[..=self.n]
+        };
+        closed.windows(2).map(|w| (&w[0], &w[1]))
     }
 
     /// Whether `p` is inside or on the boundary.
@@ -225,6 +231,84 @@ mod tests {
         // Just outside the diagonal from the right toe to the left toe.
         assert!(!h.contains(&v(0.069, 0.045)));
         assert!(h.contains(&v(0.05, 0.045)));
+    }
+
+    /// Andrew's monotone chain as plainly written: the hull above must
+    /// give the same vertices, bit for bit, in the same order.
+    fn plain_hull(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
+        let mut pts: Vec<_> = points
+            .iter()
+            .filter(|p| p.x.is_finite() && p.y.is_finite())
+            .take(MAX_VERTICES)
+            .copied()
+            .collect();
+        // A stable sort, as the insertion sort.
+        pts.sort_by(|a, b| {
+            if lexicographic_lt(a, b) {
+                std::cmp::Ordering::Less
+            } else if lexicographic_lt(b, a) {
+                std::cmp::Ordering::Greater
+            } else {
+                std::cmp::Ordering::Equal
+            }
+        });
+        let m = pts.len();
+        let mut hull: Vec<Vector2<f64>> = Vec::new();
+        for p in &pts {
+            while hull.len() >= 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(*p);
+        }
+        let lower = hull.len() + 1;
+        for p in pts[..m.saturating_sub(1)].iter().rev() {
+            while hull.len() >= lower
+                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(*p);
+        }
+        let n = if m <= 1 {
+            m
+        } else {
+            (hull.len() - 1).min(MAX_VERTICES)
+        };
+        hull.truncate(n);
+        hull
+    }
+
+    #[test]
+    fn the_hull_is_the_plain_monotone_chains() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for trial in 0..20000 {
+            let count = trial % 11;
+            let pts: Vec<Vector2<f64>> = (0..count)
+                .map(|i| {
+                    // Coarse grids give ties and collinear points; a few NaNs and zeros of both signs.
+                    let (x, y) = match trial % 5 {
+                        0 => ((next() * 4.0).floor(), (next() * 4.0).floor()),
+                        1 => (next() - 0.5, next() - 0.5),
+                        2 => (0.1 * (i % 3) as f64, -0.0),
+                        3 if i == 2 => (f64::NAN, next()),
+                        _ => ((next() * 3.0).floor() * 0.1, next()),
+                    };
+                    v(x, y)
+                })
+                .collect();
+            let got = SupportPolygon::from_points(&pts);
+            let want = plain_hull(&pts);
+            let bits = |p: &[Vector2<f64>]| -> Vec<(u64, u64)> {
+                p.iter().map(|q| (q.x.to_bits(), q.y.to_bits())).collect()
+            };
+            assert_eq!(bits(got.vertices()), bits(&want), "{pts:?}");
+        }
     }
 
     #[test]
