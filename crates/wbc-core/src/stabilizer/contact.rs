@@ -129,19 +129,21 @@ impl ContactEstimator {
         let left_centre = frame_position(data, f.left, Some(r));
         let pl = in_right(&sensors_in_right[0], zl.zmp);
         let pr = in_right(&sensors_in_right[1], zr.zmp);
-        // Margins (section 2.2.3) are deviations from each sole centre, along that sole's axes.
-        let in_foot = |foot: FrameId, sensors: FrameId, z: &FootZmp| {
-            let p = frame_transform(data, sensors, Some(foot))
-                .transform_point(&Point3::new(z.zmp.x, z.zmp.y, 0.0));
+        // Margins (section 2.2.3) are deviations from each sole centre, along
+        // that sole's axes; the right sole is the reference, so its sensors'
+        // placement in it is the one above.
+        let in_foot = |sensors_in_foot: &IsometryMatrix3<f64>, z: &FootZmp| {
+            let p = sensors_in_foot.transform_point(&Point3::new(z.zmp.x, z.zmp.y, 0.0));
             FootZmp {
                 zmp: p.coords.xy(),
                 ..*z
             }
         };
+        let left_sensors_in_left = frame_transform(data, f.left_sensors, Some(f.left));
         ContactEstimate {
             in_sole: [
-                in_foot(f.left, f.left_sensors, &zl),
-                in_foot(f.right, f.right_sensors, &zr),
+                in_foot(&left_sensors_in_left, &zl),
+                in_foot(&sensors_in_right[1], &zr),
             ],
             feet: [zl, zr],
             yielding,
