@@ -10,6 +10,8 @@ mod step_error;
 
 use std::sync::Arc;
 
+use nalgebra::Vector3;
+
 use crate::active_set::{controlled_joints, ActiveSet};
 use crate::config::{ConfigError, ControllerConfig};
 use crate::data::Data;
@@ -183,15 +185,21 @@ impl Controller {
         self.command
             .shape(&self.model, q, &self.solver, &self.limits, tel)
             .map_err(|e| blame_task(e, stack.task_names(), &tel.task_error_norms))?;
-        self.record(t, &samples.now, &out);
+        self.record(t, &samples.now, &out, contact.left_centre);
         Ok(self.command.command())
     }
 
-    fn record(&mut self, t: f64, sample: &ReferenceSample, out: &StabilizerOutput) {
+    /// The step's telemetry; `left` the left sole's position in the right
+    /// sole's frame, as the contact estimate placed it.
+    fn record(
+        &mut self,
+        t: f64,
+        sample: &ReferenceSample,
+        out: &StabilizerOutput,
+        left: Vector3<f64>,
+    ) {
         let r = self.contact.frames().right;
         let com = crate::com::com(&self.data, Some(r));
-        let left =
-            crate::kinematics::frame_position(&self.data, self.contact.frames().left, Some(r));
         let tel = &mut self.telemetry;
         tel.t = t;
         tel.steps += 1;
