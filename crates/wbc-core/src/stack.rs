@@ -567,13 +567,15 @@ impl Stack {
                 tel.task_error_norms[k] = norm(e);
                 tel.task_rows[k] = 0;
                 let dst = &mut out.errors[level][..m];
-                for (d, x) in dst.iter_mut().zip(e.iter()) {
-                    let mut v = x * gain;
-                    if weight != 1.0 {
-                        v *= weight;
-                    }
-                    // The level's first task is copied, so that one task alone is exact.
-                    *d = if row == 0 { v } else { *d + v };
+                // The branches taken once, outside the loop, so that it vectorises.
+                let weighted = weight != 1.0;
+                let each = dst.iter_mut().zip(e.iter());
+                // The level's first task is copied, so that one task alone is exact.
+                match (row == 0, weighted) {
+                    (true, false) => each.for_each(|(d, x)| *d = x * gain),
+                    (true, true) => each.for_each(|(d, x)| *d = x * gain * weight),
+                    (false, false) => each.for_each(|(d, x)| *d += x * gain),
+                    (false, true) => each.for_each(|(d, x)| *d += x * gain * weight),
                 }
                 row = m;
             } else {
