@@ -144,13 +144,28 @@ fn add_chain<const LINEAR: bool, R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
                 _ if LINEAR => (axis.cross(&(p - origin)), axis),
                 _ => (Vector3::zeros(), axis),
             };
-            for k in 0..3 {
-                if LINEAR {
-                    out[(k, j)] += sign * v[k];
-                }
-                out[(k + a, j)] += sign * w[k];
+            if LINEAR {
+                add_scaled(out, 0, j, sign, &v);
             }
+            add_scaled(out, a, j, sign, &w);
         }
         cur = model.links[l].parent;
+    }
+}
+
+/// Adds `sign` x `v` to rows `row..row + 3` of column `j`: the bounds
+/// checked once for the three, whose stores then cannot move the matrix's
+/// strides (an index per entry reloads them after every store).
+#[inline(always)]
+fn add_scaled<R: Dim, C: Dim, S: StorageMut<f64, R, C>>(
+    out: &mut Matrix<f64, R, C, S>,
+    row: usize,
+    j: usize,
+    sign: f64,
+    v: &Vector3<f64>,
+) {
+    let mut col = out.fixed_view_mut::<3, 1>(row, j);
+    for k in 0..3 {
+        col[k] += sign * v[k];
     }
 }
