@@ -23,7 +23,9 @@ pub(crate) struct Balance {
     foot_damping: FootDamping,
     force_difference: ForceDifference,
     margins: MarginTracker,
-    robot_margins: MarginTracker,
+    /// The margins with stance from `feet.zmp_min_force`; `None` when that is
+    /// the stabilizer's threshold, as the same samples then give `margins`.
+    robot_margins: Option<MarginTracker>,
     support: SupportMargin,
     desired_zmp: DesiredZmp,
     zmp_margin: f64,
@@ -56,11 +58,13 @@ impl Balance {
                 config.feet.sole_width,
                 s.min_force,
             ),
-            robot_margins: MarginTracker::new(
-                config.feet.sole_length,
-                config.feet.sole_width,
-                config.feet.zmp_min_force,
-            ),
+            robot_margins: (config.feet.zmp_min_force != s.min_force).then(|| {
+                MarginTracker::new(
+                    config.feet.sole_length,
+                    config.feet.sole_width,
+                    config.feet.zmp_min_force,
+                )
+            }),
             support: SupportMargin::default(),
             desired_zmp: s.desired_zmp,
             zmp_margin: s.zmp_margin,
@@ -124,8 +128,9 @@ impl Balance {
         );
         self.margins
             .update(&contact.in_sole[0], &contact.in_sole[1]);
-        self.robot_margins
-            .update(&contact.in_sole[0], &contact.in_sole[1]);
+        if let Some(robot) = &mut self.robot_margins {
+            robot.update(&contact.in_sole[0], &contact.in_sole[1]);
+        }
         tel.zmp_desired = [[zd_left.x, zd_left.y], [zd_right.x, zd_right.y]];
         tel.zmp_measured = [[pl.x, pl.y], [pr.x, pr.y]];
         tel.normal_force = [zl.normal_force, zr.normal_force];
@@ -173,8 +178,9 @@ impl Balance {
         tel.my = self.margins.my().unwrap_or(nan);
         tel.mx_min = self.margins.mx_min().unwrap_or(nan);
         tel.my_min = self.margins.my_min().unwrap_or(nan);
-        tel.mx_min_robot = self.robot_margins.mx_min().unwrap_or(nan);
-        tel.my_min_robot = self.robot_margins.my_min().unwrap_or(nan);
+        let robot = self.robot_margins.as_ref().unwrap_or(&self.margins);
+        tel.mx_min_robot = robot.mx_min().unwrap_or(nan);
+        tel.my_min_robot = robot.my_min().unwrap_or(nan);
         tel.support_margin = self.support.current().unwrap_or(nan);
         tel.support_margin_min = self.support.min().unwrap_or(nan);
     }
