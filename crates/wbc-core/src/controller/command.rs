@@ -5,6 +5,7 @@ use crate::active_set::ActiveSet;
 use crate::limit::Limits;
 use crate::model::Model;
 use crate::telemetry::Telemetry;
+use crate::vectorised::vectorised;
 
 use super::StepError;
 
@@ -57,27 +58,61 @@ impl CommandShaper {
             }
         }
         let scale = limits.speed.scale(dq);
-        let mut clamped = scale < 1.0 || locked.iter().fold(false, |any, &l| any | l);
-        let mut max_joint_step: f64 = 0.0;
-        let mut outside = 0;
-        let limits = model.lower_limits().iter().zip(model.upper_limits());
-        // Every slice has nq entries (check_inputs checked q's length).
-        let joints = q.iter().zip(dq).zip(ranges).zip(limits);
-        for ((((&qi, &dqi), &(lo, hi)), (&lower, &upper)), out) in
-            joints.zip(self.command.iter_mut())
-        {
-            let want = qi + dqi * scale;
-            // lo <= hi, both inside the limits: Controller::new checked the ranges.
-            let c = want.max(lo).min(hi);
-            clamped |= c != want;
-            outside += usize::from(!(lower..=upper).contains(&qi));
-            max_joint_step = max_joint_step.max((c - qi).abs());
-            *out = c;
-        }
+        let lower_upper = (model.lower_limits(), model.upper_limits());
+        let command = &mut self.command;
+        let (moved, outside) =
+            vectorised(|| clamp_in_lanes(q, dq, scale, ranges, lower_upper, command));
+        let clamped = scale < 1.0 || locked.iter().fold(false, |any, &l| any | l) || moved;
+        let max_joint_step = largest_step(&self.command, q);
         self.has_command = true;
         tel.clamped = clamped;
         tel.q_outside_limits = outside;
         tel.max_joint_step = max_joint_step;
         Ok(&self.command)
     }
+}
+
+/// q + dq scaled, clamped to each joint's interval, into `command`; whether
+/// a joint was clamped, and how many were measured outside their limits.
+/// One pass without a branch, which the compiler runs in vector lanes.
+#[inline(always)]
+fn clamp_in_lanes(
+    q: &[f64],
+    dq: &[f64],
+    scale: f64,
+    ranges: &[(f64, f64)],
+    (lower, upper): (&[f64], &[f64]),
+    command: &mut [f64],
+) -> (bool, usize) {
+    let mut clamped = false;
+    let mut outside = 0;
+    // Every slice has nq entries (check_inputs checked q's length).
+    let joints = q.iter().zip(dq).zip(ranges).zip(lower.iter().zip(upper));
+    for ((((&qi, &dqi), &(lo, hi)), (&lower, &upper)), out) in joints.zip(command.iter_mut()) {
+        let want = qi + dqi * scale;
+        // lo <= hi, both inside the limits: Controller::new checked the ranges.
+        let c = want.max(lo).min(hi);
+        clamped |= c != want;
+        outside += usize::from(!(lower..=upper).contains(&qi));
+        *out = c;
+    }
+    (clamped, outside)
+}
+
+/// The largest |command - q|, in four running maxima: a maximum of
+/// non-negative numbers is the same in any order.
+fn largest_step(command: &[f64], q: &[f64]) -> f64 {
+    let (c4, q4) = (command.chunks_exact(4), q.chunks_exact(4));
+    let rest = c4.remainder().iter().zip(q4.remainder());
+    let mut lanes = [0.0f64; 4];
+    for (c, q) in c4.zip(q4) {
+        for k in 0..4 {
+            lanes[k] = lanes[k].max((c[k] - q[k]).abs());
+        }
+    }
+    let mut largest = lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]));
+    for (c, q) in rest {
+        largest = largest.max((c - q).abs());
+    }
+    largest
 }
