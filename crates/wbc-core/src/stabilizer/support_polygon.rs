@@ -35,22 +35,6 @@ fn lexicographic_lt(a: &Vector2<f64>, b: &Vector2<f64>) -> bool {
     a.x < b.x || (a.x == b.x && a.y < b.y)
 }
 
-/// The length of the chain `hull[..k]` once its last points that would not
-/// turn left on the way to `p` are dropped, keeping at least `floor - 1`.
-fn keep_left_turns(hull: &[Vector2<f64>], mut k: usize, floor: usize, p: &Vector2<f64>) -> usize {
-    while k >= floor {
-        let [.., o, a] = &hull[..k] else {
-            break;
-        };
-        if cross(o, a, p) <= 0.0 {
-            k -= 1;
-        } else {
-            break;
-        }
-    }
-    k
-}
-
 /// Nearest point to `p` on the segment `a`-`b`.
 fn nearest_on_segment(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
     let d = b - a;
@@ -62,16 +46,43 @@ fn nearest_on_segment(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> V
     a + d * s
 }
 
+/// Monotone chain: the chain `hull[..k]` extended by each of `points`,
+/// its last points that would not turn left on the way to it dropped first,
+/// down to at least `floor - 1` of them; the new length.
+fn chain<'a>(
+    hull: &mut [Vector2<f64>; 2 * MAX_VERTICES],
+    mut k: usize,
+    floor: usize,
+    points: impl Iterator<Item = &'a Vector2<f64>>,
+) -> usize {
+    let floor = floor.max(2);
+    for p in points {
+        // Never false: at most 2 m - 1 < 2 * MAX_VERTICES points are pushed.
+        while k >= floor && k < hull.len() && cross(&hull[k - 2], &hull[k - 1], p) <= 0.0 {
+            k -= 1;
+        }
+        if let Some(slot) = hull.get_mut(k) {
+            *slot = *p;
+            k += 1;
+        }
+    }
+    k
+}
+
 impl SupportPolygon {
     /// Convex hull of `points` (Andrew's monotone chain); points past the
     /// first [`MAX_VERTICES`] and non-finite ones are ignored.
     pub fn from_points(points: &[Vector2<f64>]) -> Self {
         let mut buffer = [Vector2::zeros(); MAX_VERTICES];
         let mut m = 0;
-        let finite = points.iter().filter(|p| p.x.is_finite() && p.y.is_finite());
-        for (slot, p) in buffer.iter_mut().zip(finite) {
-            *slot = *p;
-            m += 1;
+        for p in points {
+            if m == MAX_VERTICES {
+                break;
+            }
+            if p.x.is_finite() && p.y.is_finite() {
+                buffer[m] = *p;
+                m += 1;
+            }
         }
         let pts = &mut buffer[..m];
         // Insertion sort by (x, y): at most 8 points, each moved down past
@@ -86,18 +97,8 @@ impl SupportPolygon {
             pts[j] = key;
         }
         let mut hull = [Vector2::zeros(); 2 * MAX_VERTICES];
-        let mut k = 0;
-        for p in pts.iter() {
-            k = keep_left_turns(&hull, k, 2, p);
-            hull[k] = *p;
-            k += 1;
-        }
-        let lower = k + 1;
-        for p in pts[..m.saturating_sub(1)].iter().rev() {
-            k = keep_left_turns(&hull, k, lower, p);
-            hull[k] = *p;
-            k += 1;
-        }
+        let k = chain(&mut hull, 0, 2, pts.iter());
+        let k = chain(&mut hull, k, k + 1, pts[..m.saturating_sub(1)].iter().rev());
         // The chain ends on its first point; one or two points stay as they are.
         let n = if m <= 1 { m } else { (k - 1).min(MAX_VERTICES) };
         let mut vertices = [Vector2::zeros(); MAX_VERTICES + 1];
