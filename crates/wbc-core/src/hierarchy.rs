@@ -594,12 +594,7 @@ mod tests {
     use super::*;
     use crate::lanes::Portable;
 
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
+    use crate::testing::signed_draw as lcg;
 
     fn random(rows: usize, cols: usize, seed: &mut u64) -> DMatrix<f64> {
         DMatrix::from_fn(rows, cols, |_, _| lcg(seed))

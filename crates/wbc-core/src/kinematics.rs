@@ -379,13 +379,7 @@ mod tests {
         assert!(err.to_string().contains("another model"));
     }
 
-    /// A small LCG's next value in [-1, 1): the same draws on every machine.
-    fn draw(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
+    use crate::testing::signed_draw as draw;
 
     /// Prismatic joints along oblique, non-unit and negative axes, and
     /// revolute and continuous joints about oblique axes, with and without
@@ -625,12 +619,7 @@ mod tests {
         for model in &models {
             for scale in [0.0, 1.0, 4.0, 1e3, crate::controller::MAX_ABS_Q] {
                 let q: Vec<f64> = (0..model.nq())
-                    .map(|_| {
-                        seed = seed
-                            .wrapping_mul(6364136223846793005)
-                            .wrapping_add(1442695040888963407);
-                        ((seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * scale
-                    })
+                    .map(|_| crate::testing::signed_draw(&mut seed) * scale)
                     .collect();
                 let (portable, avx) = (pass(model, &q, true), pass(model, &q, false));
                 let bits = |d: &Data| {

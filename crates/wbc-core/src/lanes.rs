@@ -249,10 +249,7 @@ mod tests {
         let mut s = seed;
         let mut out = vec![[0.0; 4]; blocks(n)];
         for v in out.as_flattened_mut().iter_mut().take(n) {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            *v = ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
+            *v = crate::testing::signed_draw(&mut s);
         }
         out
     }

@@ -74,12 +74,7 @@ mod tests {
     use super::*;
 
     fn rng_vec(seed: &mut u64) -> Vector3<f64> {
-        let mut next = || {
-            *seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut next = || crate::testing::signed_draw(seed);
         Vector3::new(next(), next(), next())
     }
 

@@ -105,12 +105,7 @@ mod tests {
         let margin = cfg.solver.limit_margin;
         let nq = model.nq();
         let mut seed = 3u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = || crate::testing::unit_draw(&mut seed);
         for limit_time in [1e-4, 0.05, 1e6] {
             cfg.solver.limit_time = limit_time;
             let limits = Limits::new(&model, &cfg);

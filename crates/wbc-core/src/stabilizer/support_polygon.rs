@@ -282,12 +282,7 @@ mod tests {
     #[test]
     fn the_hull_is_the_plain_monotone_chains() {
         let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = || crate::testing::unit_draw(&mut seed);
         for trial in 0..20000 {
             let count = trial % 11;
             let pts: Vec<Vector2<f64>> = (0..count)
