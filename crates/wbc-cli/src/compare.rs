@@ -14,6 +14,7 @@ use serde::Serialize;
 use wbc_core::com::{com, com_jacobian};
 use wbc_core::jacobian::frame_jacobian;
 use wbc_core::kinematics::forward_kinematics;
+use wbc_core::stage_timing::{self, Stage};
 use wbc_core::Data;
 
 use crate::control;
@@ -32,6 +33,11 @@ pub struct CompareArgs {
     /// Calls timed per figure.
     #[arg(long, default_value = "200000", value_name = "N")]
     pub iterations: u64,
+    /// Also time the step by stage (a build with the `stage-timing` feature:
+    /// `cargo build --release -p wbc-cli --features stage-timing`): added to
+    /// the report as `stages`, and printed as a table on stderr.
+    #[arg(long)]
+    pub stages: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -51,6 +57,42 @@ struct CompareReport {
     /// Model mass and CoM at the posture (root frame), for a cross-check.
     mass: f64,
     com: [f64; 3],
+    /// With `--stages`: each stage's mean time per step of the timed steps.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    stages: Vec<StageTime>,
+}
+
+#[derive(Debug, Serialize)]
+struct StageTime {
+    stage: &'static str,
+    /// Mean per step, ns (the time-stamp counter scaled by the run's clock).
+    ns: f64,
+    /// Share of the step's time (a hierarchy stage's is within the solve's).
+    share: f64,
+    /// Runs inside the active-set solve.
+    in_solve: bool,
+}
+
+/// Each stage's mean time per step over `steps` steps that took `elapsed_ns`
+/// in all, from the time-stamp counter's sums (`total_ticks` over the same
+/// steps, so that ticks become nanoseconds without knowing its rate).
+fn stage_times(steps: u64, elapsed_ns: f64, total_ticks: u64) -> Vec<StageTime> {
+    let ticks = stage_timing::ticks();
+    let ns_per_tick = elapsed_ns / total_ticks.max(1) as f64;
+    let step_ns = elapsed_ns / steps.max(1) as f64;
+    Stage::ALL
+        .iter()
+        .zip(ticks)
+        .map(|(&stage, t)| {
+            let ns = t as f64 * ns_per_tick / steps.max(1) as f64;
+            StageTime {
+                stage: stage.name(),
+                ns,
+                share: ns / step_ns,
+                in_solve: stage.in_solve(),
+            }
+        })
+        .collect()
 }
 
 const PER_BATCH: u64 = 100;
@@ -77,6 +119,12 @@ fn frame(model: &wbc_core::Model, name: &str) -> Result<wbc_core::FrameId, CliEr
 }
 
 pub fn run(args: &CompareArgs) -> Result<(), CliError> {
+    if args.stages && !stage_timing::ENABLED {
+        return Err(CliError::usage(
+            "--stages needs a build with the stage-timing feature: \
+             cargo build --release -p wbc-cli --features stage-timing",
+        ));
+    }
     let model_path = control::resolve_default(&args.model, control::DEFAULT_MODEL);
     let config_path = control::resolve_default(&args.config, control::DEFAULT_CONFIG);
     let model = inputs::load_model(&model_path)?;
@@ -173,9 +221,18 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     median_ns(warm, |k| {
         step(walk_steps + k);
     });
+    stage_timing::clear();
+    let (started, ticks0) = (Instant::now(), stage_timing::now());
     let step_ns = median_ns(args.iterations, |k| {
         step(walk_steps + warm + k);
     });
+    let (elapsed, ticks) = (started.elapsed(), stage_timing::now() - ticks0);
+    let timed = (args.iterations / PER_BATCH).max(1) * PER_BATCH;
+    let stages = if args.stages {
+        stage_times(timed, elapsed.as_nanos() as f64, ticks)
+    } else {
+        Vec::new()
+    };
     if let Some(e) = step_error {
         return Err(CliError::runtime(format!("step: {e}")));
     }
@@ -183,7 +240,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let report = CompareReport {
         library: "wbc-core",
         nq,
-        iterations: (args.iterations / PER_BATCH).max(1) * PER_BATCH,
+        iterations: timed,
         fk_ns,
         kinematics_ns,
         step_ns,
@@ -191,7 +248,17 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         resolutions_max: most,
         mass: model.total_mass(),
         com: [c.x, c.y, c.z],
+        stages,
     };
+    for s in &report.stages {
+        let indent = if s.in_solve { "  " } else { "" };
+        eprintln!(
+            "{indent}{:<40} {:>8.1} ns {:>6.1} %",
+            s.stage,
+            s.ns,
+            100.0 * s.share
+        );
+    }
     let json = serde_json::to_string(&report)
         .map_err(|e| CliError::runtime(format!("cannot encode the report: {e}")))?;
     println!("{json}");

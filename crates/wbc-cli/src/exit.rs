@@ -10,8 +10,8 @@ pub enum Exit {
     Ok = 0,
     /// A run failed: the robot fell, or a run stopped on an error of its own.
     RunFailed = 1,
-    /// Bad command line (clap exits with this code itself).
-    #[allow(dead_code)]
+    /// Bad command line (clap exits with this code itself; `usage` for
+    /// what clap cannot check).
     Usage = 2,
     /// A bad input file: scenario, model or config (unreadable, malformed,
     /// wrong field).
@@ -43,6 +43,13 @@ pub struct CliError {
 }
 
 impl CliError {
+    pub fn usage(message: impl Into<String>) -> Self {
+        Self {
+            exit: Exit::Usage,
+            message: message.into(),
+        }
+    }
+
     pub fn bad_input(message: impl Into<String>) -> Self {
         Self {
             exit: Exit::BadInput,

@@ -747,3 +747,46 @@ fn the_paper_stabilizer_runs_from_a_scenario() -> TestResult {
     );
     Ok(())
 }
+
+#[test]
+fn bench_compare_stages_need_the_feature_or_add_up() -> TestResult {
+    let o = wbc(&[
+        "bench-compare",
+        "--model",
+        &model().display().to_string(),
+        "--config",
+        &model().with_extension("toml").display().to_string(),
+        "--iterations",
+        "1000",
+        "--stages",
+    ])?;
+    if !cfg!(feature = "stage-timing") {
+        assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(&o));
+        assert!(stderr(&o).contains("stage-timing"), "{}", stderr(&o));
+        return Ok(());
+    }
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
+    let report: Value = serde_json::from_slice(&o.stdout)?;
+    let stages = report["stages"].as_array().ok_or("no stages")?;
+    assert_eq!(stages.len(), 14);
+    let (mut top, mut hierarchy, mut solve) = (0.0, 0.0, 0.0);
+    for s in stages {
+        let share = s["share"].as_f64().ok_or("share")?;
+        assert!(share > 0.0, "a stage never timed: {s}");
+        if s["in_solve"].as_bool() == Some(true) {
+            hierarchy += share;
+        } else {
+            top += share;
+        }
+        if s["stage"] == "active-set solve" {
+            solve = share;
+        }
+    }
+    // Disjoint parts of each step: together at most the whole loop's time.
+    assert!(top <= 1.0, "stages add up to {top} of the steps' time");
+    assert!(
+        hierarchy <= solve,
+        "hierarchy {hierarchy} beyond the solve {solve}"
+    );
+    Ok(())
+}

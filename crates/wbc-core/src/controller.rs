@@ -22,6 +22,7 @@ pub use crate::reference::request::ReferenceRequest;
 use crate::reference::ReferenceSample;
 use crate::stabilizer::{ContactEstimator, DesiredZmp, FootFrames, StabilizerOutput};
 use crate::stack::{LevelBuffers, Stack, TaskHandle};
+use crate::stage_timing::{self, Stage};
 use crate::task::{Task, TaskContext, TaskRegistry};
 use crate::telemetry::Telemetry;
 
@@ -140,6 +141,7 @@ impl Controller {
         forces: &[f64],
         t: f64,
     ) -> Result<&[f64], StepError> {
+        let clock = stage_timing::now();
         let forces = check_inputs(&self.model, q, forces, t)?;
         if !std::ptr::eq(q, measured) {
             check_configuration(&self.model, "measured", measured)?;
@@ -150,7 +152,9 @@ impl Controller {
         let placed = self
             .placed
             .update(&self.model, self.contact.frames(), &self.stack)?;
+        let clock = stage_timing::lap(Stage::Checks, clock);
         let _ = forward_kinematics_of(&self.model, &mut self.data, measured, placed);
+        let clock = stage_timing::lap(Stage::Kinematics, clock);
         // The reference this period, and the ones before and after.
         let from_reference = cfg.stabilizer.desired_zmp == DesiredZmp::Reference;
         let ff = cfg.solver.feedforward;
@@ -160,12 +164,15 @@ impl Controller {
             .samples(t, cfg.dt, &self.data, &frames, from_reference, ff)
             .map_err(StepError::ReferenceRefused)?;
         // Contact and ZMP from the force sensors, then the stabilizer (eq. 11-20).
+        let clock = stage_timing::lap(Stage::Reference, clock);
         let contact = self.contact.estimate(&self.data, forces);
+        let clock = stage_timing::lap(Stage::Contact, clock);
         let h_com = self.reference.h_com;
         let out = self
             .balance
             .update(&contact, &samples, h_com, &mut self.telemetry);
         let (targets, ahead) = self.balance.targets(&samples, &out);
+        let clock = stage_timing::lap(Stage::Balance, clock);
         // Every task's error and Jacobian, level by level (eq. 4-10).
         let ctx = TaskContext {
             model: &self.model,
@@ -179,13 +186,17 @@ impl Controller {
             .evaluate(&ctx, &ahead, ff, &mut self.levels, tel)
             .map_err(|(at, reason)| StepError::InvalidStack { at, reason })?;
         // The strict hierarchy within the limits (eq. 21-27), then the command.
+        let clock = stage_timing::lap(Stage::Tasks, clock);
         self.solver.solve(q, &self.levels, &self.limits, tel);
+        let clock = stage_timing::lap(Stage::Solve, clock);
         // Only a refused step looks for the task at fault.
         let stack = &self.stack;
         self.command
             .shape(&self.model, q, &self.solver, &self.limits, tel)
             .map_err(|e| blame_task(e, stack.task_names(), &tel.task_error_norms))?;
+        let clock = stage_timing::lap(Stage::Command, clock);
         self.record(t, &samples.now, &out, contact.left_centre);
+        stage_timing::lap(Stage::Telemetry, clock);
         Ok(self.command.command())
     }
 

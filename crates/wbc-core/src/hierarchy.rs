@@ -20,6 +20,7 @@ use nalgebra::{
 };
 
 use crate::lanes::{axpy, axpy_dot, blocks, dot, in_lanes, Block, InLanes, Lanes};
+use crate::stage_timing::{self, Stage};
 use crate::task::MAX_TASK_DIM;
 
 /// Blocks `[lo, hi)` of a row or direction outside which it is zero.
@@ -204,6 +205,7 @@ impl Hierarchy {
         if w == 0 {
             return report;
         }
+        let clock = stage_timing::now();
         let cols = &self.cols[..n];
         // The free columns' offsets, once per resolution (every level of a
         // stack has the same stride): the gather below adds, not multiplies.
@@ -288,6 +290,7 @@ impl Hierarchy {
         } else {
             (0, w)
         };
+        let clock = stage_timing::lap(Stage::Gather, clock);
         // Residual e - J dq_{k-1}; while no level has moved dq, it is zero
         // and so is J dq.
         let mut res = Vector6::zeros();
@@ -354,6 +357,7 @@ impl Hierarchy {
             });
             t = end;
         }
+        let clock = stage_timing::lap(Stage::Projection, clock);
         // Row space of JP by modified Gram-Schmidt with pivoting: JP = R Q_new^T.
         // A remainder below the tolerance is a rank-deficient direction. The
         // remainders' squared norms are downdated to choose each pivot, and the
@@ -417,6 +421,7 @@ impl Hierarchy {
                 report.rank += 1;
             }
         });
+        let clock = stage_timing::lap(Stage::GramSchmidt, clock);
         let k = report.rank;
         self.rank += k;
         if k == 0 {
@@ -432,6 +437,7 @@ impl Hierarchy {
             _ => damped_least_squares::<U6, 0, 0>(&coef, &res, m, k, lambda2),
         };
         let Some(c) = solved else {
+            stage_timing::lap(Stage::DampedSolve, clock);
             report.skipped = true;
             return report;
         };
@@ -443,6 +449,7 @@ impl Hierarchy {
         });
         self.scattered = false;
         self.moved = true;
+        stage_timing::lap(Stage::DampedSolve, clock);
         report
     }
 
@@ -468,6 +475,7 @@ impl Hierarchy {
     /// direction's product on its span.
     #[inline(always)]
     fn push_joint_space_level<L: Lanes>(&mut self, e: &[f64]) {
+        let clock = stage_timing::now();
         let n = self.free;
         let w = self.width;
         let (tmp, dq) = (&mut self.tmp[..w], &mut self.dq_free[..w]);
@@ -487,6 +495,7 @@ impl Hierarchy {
         spanned!((0, w), a, len => axpy::<L>(1.0, &tmp[a..a + len], &mut dq[a..a + len]));
         self.scattered = false;
         self.moved = true;
+        stage_timing::lap(Stage::JointSpace, clock);
     }
 
     /// The joint displacement of the stack so far: dq on the free joints

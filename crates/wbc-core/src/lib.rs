@@ -27,6 +27,7 @@ pub mod robot;
 pub mod so3;
 pub mod stabilizer;
 pub mod stack;
+pub mod stage_timing;
 pub mod support_margin;
 pub mod synthetic;
 pub mod task;
