@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every speed figure of the README's "Benchmarks" table, one run each, one
 # after another, into OUT (default benches/out/report-<date>/): the step
-# against Pinocchio's kinematics, the instructions per step, criterion's step
+# against Pinocchio's kinematics, the instructions per step and the time by
+# stage, criterion's step
 # (median and p99 of its samples), the hard-timed 1 kHz loop and its floor,
 # the Python overhead, the MuJoCo loop's parts, the real-time factor of every
 # wbc-sim experiment, and the cost against robot size with its exponents.
@@ -37,6 +38,15 @@ fi
 if part callgrind && command -v valgrind >/dev/null 2>&1; then
     WBC=target/release/wbc bash benches/callgrind_step.sh | tee "$out/callgrind.txt" \
         | sed -n 2p | tee -a "$out/report.txt"
+fi
+
+if part stages; then
+    # A build of its own (the stage-timing feature), beside the plain one.
+    CARGO_TARGET_DIR="$repo/target/stage-timing" cargo build --release --quiet --locked \
+        -p wbc-cli --features stage-timing
+    taskset -c 1 target/stage-timing/release/wbc bench-compare --iterations 200000 --stages \
+        2>"$out/stages.txt" >"$out/stages.json"
+    tee -a "$out/report.txt" <"$out/stages.txt"
 fi
 
 if part criterion; then
