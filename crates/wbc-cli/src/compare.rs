@@ -226,7 +226,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let step_ns = median_ns(args.iterations, |k| {
         step(walk_steps + warm + k);
     });
-    let (elapsed, ticks) = (started.elapsed(), stage_timing::now() - ticks0);
+    let (elapsed, ticks) = (started.elapsed(), stage_timing::now().wrapping_sub(ticks0));
     let timed = (args.iterations / PER_BATCH).max(1) * PER_BATCH;
     let stages = if args.stages {
         stage_times(timed, elapsed.as_nanos() as f64, ticks)
