@@ -103,6 +103,16 @@ fn row(f: &mut fmt::Formatter<'_>, name: &str, ns: [f64; 5]) -> fmt::Result {
     writeln!(f)
 }
 
+/// The misses the step added beyond the floor's, a signed difference of two
+/// runs: where the empty loop missed more, the step added none.
+fn misses_beyond(n: i64) -> String {
+    match n {
+        n if n > 0 => n.to_string(),
+        0 => "none".to_string(),
+        n => format!("none (the empty loop missed {} more)", n.unsigned_abs()),
+    }
+}
+
 impl fmt::Display for BenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
@@ -140,10 +150,11 @@ impl fmt::Display for BenchReport {
                 "latency - floor",
                 [e.p50, e.p90, e.p99, e.p999, e.max].map(|v| v as f64),
             )?;
+            let beyond = misses_beyond(floor.misses_beyond_floor);
             writeln!(
                 f,
-                "deadline misses: {} (floor, empty loop of {} steps: {}; beyond the floor: {})",
-                self.deadline_misses, floor.steps, floor.deadline_misses, floor.misses_beyond_floor
+                "deadline misses: {} (floor, empty loop of {} steps: {}; beyond the floor: {beyond})",
+                self.deadline_misses, floor.steps, floor.deadline_misses
             )?;
         } else {
             writeln!(f, "deadline misses: {}", self.deadline_misses)?;
@@ -168,5 +179,21 @@ impl fmt::Display for BenchReport {
             if rt.mlock { "yes" } else { "no" },
             rt.fifo.map_or("no".to_string(), |p| p.to_string())
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::misses_beyond;
+
+    #[test]
+    fn misses_beyond_the_floor_read_as_counts() {
+        assert_eq!(misses_beyond(137), "137");
+        assert_eq!(misses_beyond(0), "none");
+        assert_eq!(misses_beyond(-22), "none (the empty loop missed 22 more)");
+        assert_eq!(
+            misses_beyond(i64::MIN),
+            "none (the empty loop missed 9223372036854775808 more)"
+        );
     }
 }
