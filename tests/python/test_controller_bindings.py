@@ -121,6 +121,15 @@ def test_forces_as_two_by_four(ctrl: wbc.Controller, hoap3: wbc.Model) -> None:
     # Lists and integer arrays are read too.
     c = wbc.Controller(hoap3, ctrl.config).step(list(q), [int(x) for x in forces], 0)
     np.testing.assert_array_equal(a, c)
+    # A Fortran-ordered (2, 4) array is read row by row, and strided views
+    # as their values: the same forces, the same command.
+    fortran = np.asfortranarray(forces.reshape(2, 4))
+    assert not fortran.flags.c_contiguous
+    wide = np.repeat(q, 2)
+    d = wbc.Controller(hoap3, ctrl.config).step(wide[::2], fortran, 0.0)
+    np.testing.assert_array_equal(a, d)
+    e = wbc.Controller(hoap3, ctrl.config).step(q, np.repeat(forces, 2)[::2], 0.0)
+    np.testing.assert_array_equal(a, e)
 
 
 # --- input errors -----------------------------------------------------------

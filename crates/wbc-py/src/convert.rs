@@ -155,8 +155,15 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
         let view = a
             .try_readonly()
             .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
-        let view = view.as_array();
-        return Ok((view.iter().copied().collect(), view.shape().to_vec()));
+        let shape = view.shape().to_vec();
+        // A C-ordered array is its values in order: one copy, not an
+        // iterator over a view of any dimension (a fifth of the binding's
+        // time a step).
+        let values = match view.as_slice() {
+            Ok(flat) if view.is_c_contiguous() => flat.to_vec(),
+            _ => view.as_array().iter().copied().collect(),
+        };
+        return Ok((values, shape));
     }
     let py = obj.py();
     refuse_bools(obj, what, 0)?;
