@@ -152,18 +152,20 @@ pub(crate) fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64
 pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
     // Float64 arrays of any shape are read directly: the per-step inputs are.
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        // A C-ordered array is its values in order: copied at once under the
+        // GIL (`to_vec`), without an iterator over a view of any dimension or
+        // a borrow registered and released (together two fifths of the
+        // binding's time a step).
+        if a.is_c_contiguous() {
+            if let Ok(values) = a.to_vec() {
+                return Ok((values, a.shape().to_vec()));
+            }
+        }
         let view = a
             .try_readonly()
             .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
-        let shape = view.shape().to_vec();
-        // A C-ordered array is its values in order: one copy, not an
-        // iterator over a view of any dimension (a fifth of the binding's
-        // time a step).
-        let values = match view.as_slice() {
-            Ok(flat) if view.is_c_contiguous() => flat.to_vec(),
-            _ => view.as_array().iter().copied().collect(),
-        };
-        return Ok((values, shape));
+        let values = view.as_array().iter().copied().collect();
+        return Ok((values, view.shape().to_vec()));
     }
     let py = obj.py();
     refuse_bools(obj, what, 0)?;
