@@ -1,14 +1,17 @@
 """Tables and the bar chart of one or more benchmark runs (``results/<run>/*.json``).
 
-``python report.py RUN_DIR [RUN_DIR ...] [--figure PNG] [--markdown MD]`` prints, per
-run, the timing table (ratios to wbc first), the tracking errors at the end of the walk
-and the features table; the figure shows every run's median and p99 side by side.
+``python report.py RUN_DIR [RUN_DIR ...] [--figure PNG] [--markdown MD]`` prints, for
+several runs, the timing table over them (each figure the median over the runs, with
+their range) and whether their tracking agrees; then, per run, the timing table (ratios
+to wbc first), the tracking errors at the end of the walk and the features table; the
+figure shows every run's median and p99 side by side.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 from pathlib import Path
 from typing import Any
 
@@ -136,6 +139,50 @@ def timing_table(results: dict[str, dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def spread(values: list[float], digits: int = 1, unit: str = "") -> str:
+    """The median of `values` and, for several, their range: "5.0 (4.9-10.4)"."""
+    med = f"{statistics.median(values):.{digits}f}{unit}"
+    if len(values) < 2:
+        return med
+    return f"{med} ({min(values):.{digits}f}-{max(values):.{digits}f})"
+
+
+def combined_timing_table(runs: list[dict[str, dict[str, Any]]]) -> str:
+    """Markdown: the timing table over several runs, each figure the median over
+    them with their range; a ratio to wbc is taken within each run."""
+    lines = [
+        (
+            "| controller | median [us] | / wbc | p99 [us] | build [us] (share) |"
+            " solve [us] (share) | versions |"
+        ),
+        "|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for r in ordered(runs[0]):
+        name = r["name"]
+        present = [results for results in runs if name in results]
+        timing = [results[name]["timing"] for results in present]
+        ratios = [
+            results[name]["timing"]["median_us"] / results["wbc"]["timing"]["median_us"]
+            for results in present
+            if "wbc" in results
+        ]
+
+        def part(key: str, t: list[dict[str, Any]] = timing) -> str:
+            if any(x[f"{key}_us"] is None for x in t):
+                return "-"
+            share = statistics.median(x[f"{key}_share"] for x in t)
+            return f"{statistics.median(x[f'{key}_us'] for x in t):.1f} ({100 * share:.0f} %)"
+
+        versions = ", ".join(f"{k} {v}" for k, v in r["versions"].items())
+        ratio = spread(ratios, unit="x") if ratios else "-"
+        lines.append(
+            f"| {name} | {spread([t['median_us'] for t in timing])} | {ratio} |"
+            f" {spread([t['p99_us'] for t in timing])} | {part('build')} | {part('solve')} |"
+            f" {versions} |"
+        )
+    return "\n".join(lines)
+
+
 def error_table(results: dict[str, dict[str, Any]]) -> str:
     """Markdown: each task's error at the end of the walk (and RMS over it), the CoM's
     RMS and the fastest joint after the walk's start."""
@@ -212,6 +259,15 @@ def main() -> None:
     args = parser.parse_args()
     runs = [load(r) for r in args.runs]
     parts = []
+    if len(runs) > 1:
+        tracking = {error_table(results) for results in runs}
+        agree = (
+            "the same in every run" if len(tracking) == 1 else "different between runs (see each)"
+        )
+        parts.append(
+            f"### Over the {len(runs)} runs (medians and ranges)\n\n"
+            f"{combined_timing_table(runs)}\n\nTracking: {agree}.\n"
+        )
     for run, results in zip(args.runs, runs):
         machine_file = run / "machine.json"
         machine = json.loads(machine_file.read_text()) if machine_file.exists() else {}

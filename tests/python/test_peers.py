@@ -5,6 +5,7 @@ figure."""
 
 from __future__ import annotations
 
+import copy
 import importlib
 import importlib.util
 import math
@@ -152,6 +153,17 @@ def test_report(tmp_path: Path, refs: harness.References) -> None:
     assert report.robot_title([results]) == report.ROBOT_TITLES[refs.robot]
     report.figure([results], tmp_path / "peers.png", ["run"])
     assert (tmp_path / "peers.png").stat().st_size > 0
+    # Over runs: each figure the median with the range, ratios within each run.
+    slower = copy.deepcopy(results)
+    for r in slower.values():
+        r["timing"]["median_us"] *= 3.0
+        r["timing"]["p99_us"] *= 3.0
+    table = report.combined_timing_table([results, slower, results])
+    m = results["wbc"]["timing"]["median_us"]
+    assert f"| wbc | {m:.1f} ({m:.1f}-{3 * m:.1f}) | 1.0x (1.0-1.0) |" in table
+    off = results["wbc (stabilizer off)"]["timing"]["median_us"] / m
+    assert f"| {off:.1f}x ({off:.1f}-{off:.1f}) |" in table
+    assert report.spread([2.0]) == "2.0"
 
 
 @pytest.mark.parametrize("roll", [0.0, 0.3])
