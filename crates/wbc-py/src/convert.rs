@@ -104,10 +104,23 @@ fn check_shape(shape: &[usize], nq: usize) -> PyResult<()> {
 
 /// The values of a float64 vector; refused (not a panic) while Rust code writes to it.
 fn read(a: &Bound<'_, PyArray1<f64>>) -> PyResult<Vec<f64>> {
+    values(a.to_dyn(), "q")
+}
+
+/// The values of a float64 array of any shape, in C order.
+fn values(a: &Bound<'_, PyArrayDyn<f64>>, what: &str) -> PyResult<Vec<f64>> {
+    // A C-ordered array is its values in order: copied at once under the GIL
+    // (`to_vec`), without an iterator over a view of any dimension or a
+    // borrow registered and released (about 0.3 us of a step's binding).
+    if a.is_c_contiguous() {
+        if let Ok(values) = a.to_vec() {
+            return Ok(values);
+        }
+    }
     let view = a
         .try_readonly()
-        .map_err(|e| PyValueError::new_err(format!("q cannot be read: {e}")))?;
-    Ok(view.as_array().to_vec())
+        .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
+    Ok(view.as_array().iter().copied().collect())
 }
 
 /// A shape as Python prints it: `()`, `(3,)`, `(2, 26)`.
@@ -152,20 +165,7 @@ pub(crate) fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64
 pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
     // Float64 arrays of any shape are read directly: the per-step inputs are.
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        // A C-ordered array is its values in order: copied at once under the
-        // GIL (`to_vec`), without an iterator over a view of any dimension or
-        // a borrow registered and released (together two fifths of the
-        // binding's time a step).
-        if a.is_c_contiguous() {
-            if let Ok(values) = a.to_vec() {
-                return Ok((values, a.shape().to_vec()));
-            }
-        }
-        let view = a
-            .try_readonly()
-            .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
-        let values = view.as_array().iter().copied().collect();
-        return Ok((values, view.shape().to_vec()));
+        return Ok((values(a, what)?, a.shape().to_vec()));
     }
     let py = obj.py();
     refuse_bools(obj, what, 0)?;
@@ -196,10 +196,7 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
             let flat = flat
                 .cast_into::<PyArray1<f64>>()
                 .map_err(|_| PyTypeError::new_err(format!("{what} must be real numbers")))?;
-            let view = flat
-                .try_readonly()
-                .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
-            view.as_array().to_vec()
+            values(flat.to_dyn(), what)?
         }
         b'O' => {
             let flat = arr.call_method0("ravel")?;
