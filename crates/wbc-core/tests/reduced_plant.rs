@@ -355,3 +355,51 @@ fn settling_a_model_too_heavy_for_the_sensors_names_its_mass() {
     let q0 = hoap3_start(&model, &cfg);
     wbc_core::plant::settled_posture(&model, &cfg, &q0, 10).expect("settled");
 }
+
+/// Feet and sensor frames the URDF lacks, declared in `[[frames.extra]]` (as
+/// the G1's are): the plant adds them as the controller does, and measures
+/// what it measures on the URDF's own frames at the same places; a
+/// declaration it cannot take is refused naming the entry.
+#[test]
+fn the_plant_takes_the_frames_the_configuration_declares() -> Result<(), ReducedError> {
+    let (model, cfg) = hoap3();
+    let q = hoap3_start(&model, &cfg);
+    let mut declared = cfg.clone();
+    let f = &mut declared.frames;
+    for (field, name) in [
+        (&mut f.right_foot, "right_sole"),
+        (&mut f.left_foot, "left_sole"),
+        (&mut f.right_sensors, "right_pads"),
+        (&mut f.left_sensors, "left_pads"),
+    ] {
+        f.extra.push(wbc_core::config::ExtraFrame {
+            name: name.to_string(),
+            parent: std::mem::replace(field, name.to_string()),
+            xyz: [0.0; 3],
+            rpy: [0.0; 3],
+        });
+    }
+    let mut plain = ReducedPlant::new(&model, &cfg, PlantDisturbances::default(), &q)?;
+    let mut extra = ReducedPlant::new(&model, &declared, PlantDisturbances::default(), &q)?;
+    for _ in 0..3 {
+        for plant in [&mut plain, &mut extra] {
+            plant.apply(&q)?;
+            plant.advance()?;
+        }
+    }
+    let total: f64 = extra.forces().iter().sum();
+    assert!((total - model.total_mass() * G).abs() < 1e-9, "{total}");
+    for (a, b) in plain.forces().iter().zip(extra.forces()) {
+        assert!((a - b).abs() < 1e-9, "{:?} against {:?}", plain.forces(), extra.forces());
+    }
+    declared.frames.extra[0].parent = "R_FOOTX".into();
+    let refused = ReducedPlant::new(&model, &declared, PlantDisturbances::default(), &q);
+    match refused {
+        Err(e @ ReducedError::Frames(_)) => {
+            let text = e.to_string();
+            assert!(text.contains("frames.extra[0]") && text.contains("R_FOOTX"), "{text}");
+        }
+        other => panic!("expected the entry refused, got {:?}", other.map(|_| ())),
+    }
+    Ok(())
+}

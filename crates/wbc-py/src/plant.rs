@@ -56,7 +56,9 @@ pub struct PyReducedPlant {
 /// joint positions a `ValueError`, like a measurement the plant refuses.
 fn plant_error(e: ReducedError) -> PyErr {
     match e {
-        ReducedError::UnknownFrame { .. } => config_message(e.to_string()),
+        ReducedError::UnknownFrame { .. } | ReducedError::Frames(_) => {
+            config_message(e.to_string())
+        }
         ReducedError::UnknownPayloadLink(name, hint) => invalid(
             "payload_link",
             format!("the model has no link '{name}'{hint}"),

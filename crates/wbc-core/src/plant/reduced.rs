@@ -19,7 +19,7 @@
 use std::sync::Arc;
 
 use crate::kinematics::{forward_kinematics, frame_placement};
-use crate::{ControllerConfig, Data, FrameId, KinematicsError, Model};
+use crate::{ConfigError, ControllerConfig, Data, FrameId, KinematicsError, Model};
 use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::disturbances::{GroundTilt, Noise, PlantDisturbances};
@@ -49,6 +49,9 @@ pub enum ReducedError {
     BadJoints { what: &'static str, nq: usize },
     #[error("disturbances.{field}: {reason}")]
     BadDisturbance { field: &'static str, reason: String },
+    /// A `[[frames.extra]]` entry the model cannot take.
+    #[error("{0}")]
+    Frames(#[from] ConfigError),
 }
 
 /// One measurement.
@@ -174,6 +177,13 @@ impl ReducedPlant {
         q0: &[f64],
     ) -> Result<Self, ReducedError> {
         check_joints(q0, model.nq())?;
+        // The frames the configuration declares, as the controller adds them
+        // (a model that has them already, identically, is kept as it is).
+        let model = &if config.frames.extra.is_empty() {
+            Arc::clone(model)
+        } else {
+            Arc::new(Model::clone(model).with_extra_frames(&config.frames.extra)?)
+        };
         disturbances
             .check()
             .map_err(|(field, reason)| ReducedError::BadDisturbance { field, reason })?;
