@@ -90,7 +90,13 @@ impl Controller {
             right_sensors: frame("frames.right_sensors", &f.right_sensors)?,
             left_sensors: frame("frames.left_sensors", &f.left_sensors)?,
         };
-        frame("frames.body", &f.body)?;
+        frames.check_distinct(frame("frames.body", &f.body)?)?;
+        if model.total_mass().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return Err(ConfigError::Invalid {
+                field: "model".into(),
+                reason: "no link of the URDF has a mass: the CoM, which the stack and the stabilizer steer, is undefined".into(),
+            });
+        }
         check_ranges(&model, &config)?;
         let controlled = controlled_joints(&model, &config)?;
         let stack = Stack::build(&model, &config, registry)?;

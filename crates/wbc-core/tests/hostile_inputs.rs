@@ -377,3 +377,55 @@ fn a_finite_but_huge_reference_is_refused_naming_its_parameter() {
     };
     ctrl.set_reference(sine).expect("at the bound");
 }
+
+/// One frame for both feet, or both sensor sets, or the body on the right
+/// foot (the frame every task is expressed in), is refused when the
+/// controller is built, naming the field; so is a URDF with no mass.
+#[test]
+fn degenerate_frames_and_a_massless_robot_are_refused() {
+    type Edit = fn(&mut ControllerConfig);
+    let cases: [(&str, Edit); 3] = [
+        ("frames.left_foot", |c| {
+            c.frames.left_foot = c.frames.right_foot.clone()
+        }),
+        ("frames.left_sensors", |c| {
+            c.frames.left_sensors = c.frames.right_sensors.clone()
+        }),
+        ("frames.body", |c| {
+            c.frames.body = c.frames.right_foot.clone()
+        }),
+    ];
+    for (field, edit) in cases {
+        let e = Controller::new(model(), config(edit)).err().expect(field);
+        assert_eq!(invalid_field(e), field);
+    }
+    // The body on the left foot is an odd but real task: kept.
+    assert!(Controller::new(
+        model(),
+        config(|c| c.frames.body = c.frames.left_foot.clone())
+    )
+    .is_ok());
+    let massless = zero_masses(&urdf());
+    let model = Model::from_urdf_str(&massless).expect("a valid URDF");
+    assert_eq!(model.total_mass(), 0.0);
+    let e = Controller::new(model, config(|_| {}))
+        .err()
+        .expect("massless");
+    assert!(e.to_string().contains("mass"), "{e}");
+    assert_eq!(invalid_field(e), "model");
+}
+
+/// The URDF with every `<mass value="...">` set to zero.
+fn zero_masses(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(at) = rest.find("<mass value=\"") {
+        let start = at + "<mass value=\"".len();
+        out.push_str(&rest[..start]);
+        out.push('0');
+        let end = rest[start..].find('"').expect("closing quote") + start;
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    out
+}

@@ -5,7 +5,7 @@
 use nalgebra::{IsometryMatrix3, Point3, Vector2, Vector3};
 
 use super::{foot_zmp, FootZmp, SupportPolygon};
-use crate::config::FeetConfig;
+use crate::config::{ConfigError, FeetConfig};
 use crate::data::Data;
 use crate::kinematics::{frame_position, frame_transform};
 use crate::model::FrameId;
@@ -18,6 +18,31 @@ pub struct FootFrames {
     pub left: FrameId,
     pub right_sensors: FrameId,
     pub left_sensors: FrameId,
+}
+
+impl FootFrames {
+    /// Two feet and two sensor frames, and a `body` other than the right
+    /// foot (the frame every task is expressed in, where a body task would
+    /// have nothing to do); a frame named twice is refused naming the field.
+    pub(crate) fn check_distinct(&self, body: FrameId) -> Result<(), ConfigError> {
+        let twice = |field: &str, what: &str| ConfigError::Invalid {
+            field: field.into(),
+            reason: format!("names the same frame as {what}: the controller needs two feet"),
+        };
+        if self.left == self.right {
+            return Err(twice("frames.left_foot", "frames.right_foot"));
+        }
+        if self.left_sensors == self.right_sensors {
+            return Err(twice("frames.left_sensors", "frames.right_sensors"));
+        }
+        if body == self.right {
+            return Err(ConfigError::Invalid {
+                field: "frames.body".into(),
+                reason: "names the right foot, the frame the tasks are expressed in: the body's orientation there is the foot's own, a task with nothing to do".into(),
+            });
+        }
+        Ok(())
+    }
 }
 
 /// Lower and upper corners of a foot's pad rectangle, in its sensor frame.
