@@ -53,9 +53,53 @@ pub fn config_error(path: &Path, e: &ConfigError) -> CliError {
         ConfigError::Unreadable { reason, .. } => {
             format!("cannot read config file {file}: {reason}")
         }
-        other => format!("config {file}: {other}"),
+        other => {
+            let field = match other {
+                ConfigError::Invalid { field, .. }
+                | ConfigError::UnknownFrame { field, .. }
+                | ConfigError::UnknownJoint { field, .. } => Some(field.as_str()),
+                _ => None,
+            };
+            let line = field.and_then(|f| {
+                let text = std::fs::read_to_string(path).ok()?;
+                field_line(&text, f)
+            });
+            match line {
+                Some(l) => format!("config {file}:{l}: {other}"),
+                None => format!("config {file}: {other}"),
+            }
+        }
     };
     CliError::bad_input(message)
+}
+
+/// 1-based line of the statement setting a dotted `field` (a key under a
+/// `[table]` header, one statement per line); none for entries of arrays of
+/// tables (`stack[0]...`) or a field the file leaves to its default.
+fn field_line(text: &str, field: &str) -> Option<usize> {
+    let mut table = Some(String::new());
+    for (i, line) in text.lines().enumerate() {
+        let t = line.split('#').next().unwrap_or("").trim();
+        if t.starts_with("[[") {
+            table = None;
+        } else if let Some(header) = t.strip_prefix('[') {
+            table = header.split(']').next().map(|h| h.trim().to_string());
+        } else if let (Some(table), Some((key, _))) = (&table, t.split_once('=')) {
+            let key = key.trim();
+            let at = if table.is_empty() {
+                key == field
+            } else {
+                field
+                    .strip_prefix(table.as_str())
+                    .and_then(|f| f.strip_prefix('.'))
+                    == Some(key)
+            };
+            if at {
+                return Some(i + 1);
+            }
+        }
+    }
+    None
 }
 
 /// The initial joint positions: the start posture of the robot description
@@ -166,4 +210,19 @@ pub fn bench_forces(weight: f64, k: u64) -> [f64; 8] {
         weight * (1.0 + 0.2 * s),
         weight,
     ]
+}
+
+#[cfg(test)]
+mod field_line_tests {
+    use super::field_line;
+
+    #[test]
+    fn a_field_is_found_under_its_table_and_not_elsewhere() {
+        let text = "dt = 0.001\n\n[frames] # the feet\nright_foot = \"R\"\nleft_foot = \"L\"\n\n[[stack]]\nname = \"x\"\n[solver]\nlimit_margin = 0.5\n";
+        assert_eq!(field_line(text, "dt"), Some(1));
+        assert_eq!(field_line(text, "frames.left_foot"), Some(5));
+        assert_eq!(field_line(text, "solver.limit_margin"), Some(10));
+        assert_eq!(field_line(text, "name"), None);
+        assert_eq!(field_line(text, "frames.body"), None);
+    }
 }

@@ -790,3 +790,47 @@ fn bench_compare_stages_need_the_feature_or_add_up() -> TestResult {
     );
     Ok(())
 }
+
+/// A configuration that parses but asks the model for what it lacks (a
+/// joint it does not have, a margin wider than a joint's range) is a bad
+/// input found before anything runs: exit 3, the config file and the line
+/// of the statement setting the field, no output folder.
+#[test]
+fn what_the_config_asks_of_the_model_is_checked_before_the_run() -> TestResult {
+    for (from, to, statement, field) in [
+        (
+            "\"WAIST_CHEST_joint\",",
+            "\"WAIST_CHESTX_joint\",",
+            "controlled = [",
+            "joints.controlled",
+        ),
+        (
+            "limit_margin = 0.005",
+            "limit_margin = 0.5",
+            "limit_margin =",
+            "solver.limit_margin",
+        ),
+    ] {
+        let (dir, file) = scenario(true, "")?;
+        let config = dir.path().join("controller.toml");
+        let text = std::fs::read_to_string(&config)?;
+        assert!(text.contains(from), "{from}");
+        std::fs::write(&config, text.replacen(from, to, 1))?;
+        let line = text
+            .lines()
+            .position(|l| l.starts_with(statement))
+            .map(|i| i + 1)
+            .ok_or(statement)?;
+        let out = dir.path().join("o");
+        let o = run_scenario(&file, &out)?;
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(3), "{err}");
+        let place = format!("{}:{line}:", config.display());
+        assert!(
+            err.contains(&place) && err.contains(field),
+            "no {place} {field} in {err}"
+        );
+        assert!(!out.exists(), "{}", out.display());
+    }
+    Ok(())
+}

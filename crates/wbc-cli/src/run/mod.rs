@@ -116,6 +116,13 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
                 if let Err(e) = control::initial_posture(&m.0, &m.1, &s.config) {
                     errors.push(format!("scenario {}: {}", s.file.display(), e.message));
                 }
+                // What the configuration asks of the model (its frames, joints
+                // and ranges) is a bad input too, found before anything runs.
+                if let Err(e) = wbc_core::Controller::new(std::sync::Arc::clone(&m.0), m.1.clone())
+                {
+                    let e = control::config_error(&s.config, &e);
+                    errors.push(format!("scenario {}: {}", s.file.display(), e.message));
+                }
                 models.push(m);
             }
             Err(e) => errors.push(format!("scenario {}: {e}", s.file.display())),
@@ -219,7 +226,7 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
             }
         }
     }
-    let table = args.out.join("summary.csv");
+    let table = args.out.join(scenario::SUMMARY_FILE);
     std::fs::write(&table, csv)
         .map_err(|e| CliError::runtime(format!("cannot write {}: {e}", table.display())))?;
     Ok(exit)

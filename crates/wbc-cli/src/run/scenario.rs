@@ -67,6 +67,9 @@ use crate::reference::Reference;
 /// `-paper` that `wbc-sim` appends, well inside a file name's 255 bytes.
 pub const MAX_NAME: usize = 128;
 
+/// The batch's own file in the output folder, which no run's folder may take.
+pub const SUMMARY_FILE: &str = "summary.csv";
+
 // The reduced plant's own bounds: the file refuses what the plant would.
 use wbc_core::plant::{MAX_NOISE_N, MAX_OFFSET_M, MAX_PAYLOAD_KG, MAX_TILT_TIME_S};
 
@@ -528,6 +531,13 @@ impl Checker<'_> {
                 format!(
                     "{name:?} cannot name an output folder: use at most {MAX_NAME} letters, digits, '_', '-' and '.'"
                 ),
+            ));
+        }
+        if name == SUMMARY_FILE {
+            return Err(self.error(
+                raw.name.span().start,
+                "name",
+                format!("{name:?} is the batch's table in the output folder: choose another name"),
             ));
         }
         let duration = self.number(
@@ -1246,6 +1256,21 @@ mod tests {
         assert!(e.message.contains("at most 128"), "{e}");
         let fits = parse(&named(MAX_NAME), &file()).map(|s| s.name.len());
         assert_eq!(fits.ok(), Some(MAX_NAME));
+    }
+
+    #[test]
+    fn the_name_of_the_batch_table_is_refused() {
+        let e = err(&base().replace("name = \"ok\"", "name = \"summary.csv\""));
+        assert_eq!(
+            (e.place.map(|p| p.0), e.field.as_deref()),
+            (Some(1), Some("name"))
+        );
+        assert!(e.message.contains("table"), "{e}");
+        let near = base().replace("name = \"ok\"", "name = \"summary.csv2\"");
+        assert_eq!(
+            parse(&near, &file()).map(|s| s.name).ok().as_deref(),
+            Some("summary.csv2")
+        );
     }
 
     #[test]
