@@ -50,6 +50,8 @@ pub struct Controller {
     solver: ActiveSet,
     command: CommandShaper,
     telemetry: Telemetry,
+    /// The time of the last step accepted (-inf before the first).
+    last_time: f64,
 }
 
 impl Controller {
@@ -123,6 +125,7 @@ impl Controller {
             ),
             command: CommandShaper::new(model.nq()),
             telemetry: Telemetry::default(),
+            last_time: f64::NEG_INFINITY,
             model,
             config,
         })
@@ -149,6 +152,12 @@ impl Controller {
     ) -> Result<&[f64], StepError> {
         let clock = stage_timing::now();
         let forces = check_inputs(&self.model, q, forces, t)?;
+        if t < self.last_time {
+            return Err(StepError::TimeWentBack {
+                t,
+                last: self.last_time,
+            });
+        }
         if !std::ptr::eq(q, measured) {
             check_configuration(&self.model, "measured", measured)?;
         }
@@ -203,6 +212,7 @@ impl Controller {
         let clock = stage_timing::lap(Stage::Command, clock);
         self.record(t, &samples.now, &out, contact.left_centre);
         stage_timing::lap(Stage::Telemetry, clock);
+        self.last_time = t;
         Ok(self.command.command())
     }
 

@@ -429,3 +429,32 @@ fn zero_masses(text: &str) -> String {
     out.push_str(rest);
     out
 }
+
+/// Time may stand still or leap ahead (a late period), never run back: a
+/// step before the last accepted one is refused naming both times, and the
+/// last command is held; a refused step leaves the last time as it was.
+#[test]
+fn time_running_backwards_is_refused_and_the_last_command_held() {
+    let model = model();
+    let mut ctrl = Controller::new(model.clone(), config(|_| {})).expect("controller");
+    let q = mid(&model);
+    ctrl.step(&q, &FORCES, 0.0).expect("first");
+    let held = ctrl.step(&q, &FORCES, 0.002).expect("second").to_vec();
+    let e = ctrl.step(&q, &FORCES, 0.001).expect_err("back");
+    assert_eq!(
+        e,
+        StepError::TimeWentBack {
+            t: 0.001,
+            last: 0.002
+        }
+    );
+    assert!(
+        e.to_string().contains("0.001") && e.to_string().contains("0.002"),
+        "{e}"
+    );
+    assert_eq!(ctrl.command(), held.as_slice());
+    assert!(ctrl.step(&q, &FORCES, -100.0).is_err());
+    assert!(ctrl.step(&q, &FORCES, 0.002).is_ok(), "the same time again");
+    assert!(ctrl.step(&q, &FORCES, 4.25).is_ok(), "a leap ahead");
+    assert!(ctrl.step(&q, &FORCES, 0.5).is_err());
+}

@@ -48,6 +48,10 @@ pub enum StepError {
     },
     #[error("time t = {t:e} s is beyond ±{MAX_ABS_TIME:e} s")]
     TimeOutOfRange { t: f64 },
+    /// Time ran backwards: the reference is a function of it, so a step
+    /// earlier than the last one accepted would jump the targets back.
+    #[error("time t = {t} s is before the last step's t = {last} s: time may not run backwards")]
+    TimeWentBack { t: f64, last: f64 },
     #[error("the solution for q[{index}] ('{joint}') is not finite")]
     NonFiniteSolution { index: usize, joint: String },
     /// A task's error is not finite, or too large for its squares (a target
