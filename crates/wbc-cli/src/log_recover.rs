@@ -45,9 +45,11 @@ pub fn run(args: &LogArgs) -> Result<(), CliError> {
         |c| format!("the input ends early ({c})"),
     );
     println!(
-        "{}: {} messages recovered from {}; {cut}",
+        "{}: {} messages, {} attachments and {} metadata records recovered from {}; {cut}",
         output.display(),
         found.messages,
+        found.attachments,
+        found.metadata,
         input.display()
     );
     Ok(())

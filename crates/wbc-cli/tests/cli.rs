@@ -320,7 +320,7 @@ fn killed_bench_leaves_a_readable_log() -> TestResult {
         &fixed.display().to_string(),
     ])?;
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{n} messages recovered")));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{n} messages, ")));
     let bytes = std::fs::read(&fixed)?;
     let summary = mcap::Summary::read(&bytes)?.ok_or("no summary")?;
     assert_eq!(summary.stats.ok_or("no statistics")?.message_count, n);

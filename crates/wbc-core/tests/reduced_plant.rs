@@ -390,14 +390,22 @@ fn the_plant_takes_the_frames_the_configuration_declares() -> Result<(), Reduced
     let total: f64 = extra.forces().iter().sum();
     assert!((total - model.total_mass() * G).abs() < 1e-9, "{total}");
     for (a, b) in plain.forces().iter().zip(extra.forces()) {
-        assert!((a - b).abs() < 1e-9, "{:?} against {:?}", plain.forces(), extra.forces());
+        assert!(
+            (a - b).abs() < 1e-9,
+            "{:?} against {:?}",
+            plain.forces(),
+            extra.forces()
+        );
     }
     declared.frames.extra[0].parent = "R_FOOTX".into();
     let refused = ReducedPlant::new(&model, &declared, PlantDisturbances::default(), &q);
     match refused {
         Err(e @ ReducedError::Frames(_)) => {
             let text = e.to_string();
-            assert!(text.contains("frames.extra[0]") && text.contains("R_FOOTX"), "{text}");
+            assert!(
+                text.contains("frames.extra[0]") && text.contains("R_FOOTX"),
+                "{text}"
+            );
         }
         other => panic!("expected the entry refused, got {:?}", other.map(|_| ())),
     }

@@ -1,5 +1,6 @@
 //! Rewrites a log cut short (a killed process, a full disk) into a complete,
-//! indexed MCAP file holding every message of its complete chunks.
+//! indexed MCAP file holding every message of its complete chunks, and the
+//! attachments (the robot's URDF) and metadata records before the cut.
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -12,6 +13,9 @@ use super::LogError;
 pub struct Recovered {
     /// Messages copied to the output.
     pub messages: u64,
+    /// Attachments and metadata records copied to the output.
+    pub attachments: u64,
+    pub metadata: u64,
     /// Why reading stopped before the end of the input, if it did (the cut).
     pub cut: Option<String>,
 }
@@ -46,6 +50,8 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, LogError> {
         .map_err(mcap(output))?;
     let mut found = Recovered {
         messages: 0,
+        attachments: 0,
+        metadata: 0,
         cut: None,
     };
     for message in stream {
@@ -58,6 +64,33 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, LogError> {
                 found.cut = Some(e.to_string());
                 break;
             }
+        }
+    }
+    // Attachments and metadata are records of their own, outside the chunks:
+    // each one read whole before the cut is kept.
+    let records = mcap::read::LinearReader::new_with_options(
+        &bytes,
+        mcap::read::Options::IgnoreEndMagic.into(),
+    )
+    .map_err(mcap(input))?;
+    for record in records.map_while(Result::ok) {
+        match record {
+            mcap::records::Record::Attachment { header, data, .. } => {
+                let attachment = mcap::Attachment {
+                    log_time: header.log_time,
+                    create_time: header.create_time,
+                    name: header.name,
+                    media_type: header.media_type,
+                    data,
+                };
+                writer.attach(&attachment).map_err(mcap(output))?;
+                found.attachments += 1;
+            }
+            mcap::records::Record::Metadata(m) => {
+                writer.write_metadata(&m).map_err(mcap(output))?;
+                found.metadata += 1;
+            }
+            _ => {}
         }
     }
     // A writer that was killed between two records leaves a file that reads to
@@ -84,6 +117,8 @@ mod tests {
         let ch = log
             .channel("/x", "x", r#"{"type": "object"}"#)
             .expect("channel");
+        log.attach("robot.urdf", "application/xml", b"<robot name=\"r\"/>", 0)
+            .expect("attach");
         for k in 0..5000u64 {
             log.write(ch, k * 1_000_000, br#"{"v": 1}"#).expect("write");
         }
@@ -98,7 +133,15 @@ mod tests {
         let summary = mcap::Summary::read(&out_bytes)
             .expect("indexed")
             .expect("summary");
-        assert_eq!(summary.stats.expect("stats").message_count, 5000);
+        let stats = summary.stats.expect("stats");
+        assert_eq!((stats.message_count, stats.attachment_count), (5000, 1));
+        assert_eq!((found.attachments, found.metadata), (1, 0));
+        let attachment = mcap::read::attachment(&out_bytes, &summary.attachment_indexes[0])
+            .expect("the attachment");
+        assert_eq!(
+            (attachment.name.as_str(), &attachment.data[..]),
+            ("robot.urdf", &b"<robot name=\"r\"/>"[..])
+        );
         assert_eq!(
             mcap::MessageStream::new(&out_bytes)
                 .expect("strict")
@@ -119,7 +162,10 @@ mod tests {
         assert!(found.cut.is_some(), "{found:?}");
         // The whole file is complete.
         let found = recover(&whole, &out).expect("recover");
-        assert_eq!((found.messages, found.cut), (5000, None));
+        assert_eq!(
+            (found.messages, found.attachments, found.cut),
+            (5000, 1, None)
+        );
         // Not an MCAP file at all: a clear error naming it.
         std::fs::write(&cut, b"not a log").expect("write");
         let e = recover(&cut, &out).expect_err("refused");
