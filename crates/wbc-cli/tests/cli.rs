@@ -834,3 +834,20 @@ fn what_the_config_asks_of_the_model_is_checked_before_the_run() -> TestResult {
     }
     Ok(())
 }
+
+/// A negative rate or duration is refused by its range, naming the value,
+/// not taken for an unknown flag.
+#[test]
+fn negative_bench_numbers_are_refused_by_their_range() -> TestResult {
+    for (flag, value, says) in [
+        ("--rate", "-5", "the rate must be"),
+        ("--duration", "-1s", "above zero"),
+    ] {
+        let o = wbc(&["bench", flag, value])?;
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(value) && err.contains(says), "{err}");
+        assert!(!err.contains("unexpected argument"), "{err}");
+    }
+    Ok(())
+}

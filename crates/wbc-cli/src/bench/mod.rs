@@ -40,10 +40,11 @@ pub struct BenchArgs {
     #[arg(long)]
     pub no_stabilizer: bool,
     /// Loop rate, Hz.
-    #[arg(long, default_value = "1000", value_parser = parse_rate, value_name = "HZ")]
+    // A negative value is one the parsers refuse by name, not an unknown flag.
+    #[arg(long, default_value = "1000", value_parser = parse_rate, value_name = "HZ", allow_hyphen_values = true)]
     pub rate: f64,
     /// How long to run: 500ms, 1s, 60s, 2m...
-    #[arg(long, default_value = "60s", value_parser = parse_duration, value_name = "TIME")]
+    #[arg(long, default_value = "60s", value_parser = parse_duration, value_name = "TIME", allow_hyphen_values = true)]
     pub duration: Duration,
     /// Reference to track, with its default parameters.
     #[arg(long, value_enum, default_value_t = ReferenceKind::Stance)]
@@ -104,9 +105,12 @@ fn parse_rate(s: &str) -> Result<f64, String> {
 
 /// Parses 500ms, 1s, 60s, 2m, 1m30s...; a bare number is seconds.
 pub fn parse_duration(s: &str) -> Result<Duration, String> {
+    if s.trim().starts_with('-') {
+        return Err(format!("'{s}' is not a duration: it must be above zero"));
+    }
     let d = match s.trim().parse::<f64>() {
         Ok(secs) if secs.is_finite() && secs >= 0.0 => Duration::from_secs_f64(secs),
-        Ok(_) => return Err(format!("'{s}' is not a duration")),
+        Ok(_) => return Err(format!("'{s}' is not a duration: it must be above zero")),
         Err(_) => humantime::parse_duration(s).map_err(|e| format!("'{s}': {e}"))?,
     };
     if d.is_zero() {
