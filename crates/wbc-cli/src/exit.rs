@@ -18,6 +18,9 @@ pub enum Exit {
     BadInput = 3,
     /// A runtime error: I/O on outputs or logs, a thread that died.
     Runtime = 4,
+    /// `wbc run` stopped by SIGINT or SIGTERM (128 + SIGINT's 2, as shells
+    /// and `wbc-sim` report it); what ran is written.
+    Interrupted = 130,
 }
 
 impl From<Exit> for ExitCode {

@@ -648,8 +648,8 @@ fn sigterm_stops_capped_workers_and_finishes_the_table() -> TestResult {
         .status()?;
     assert!(kill.success());
     let o = child.wait_with_output()?;
-    // Interrupted runs are not ok (exit 1), and every one is in the table.
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // Interrupted: exit 130, as wbc-sim's, and every run is in the table.
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     let table = std::fs::read_to_string(out.join("summary.csv"))?;
     assert_eq!(table.matches(",interrupted,").count(), 3, "{table}");
     Ok(())

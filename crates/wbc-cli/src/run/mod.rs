@@ -40,7 +40,8 @@ Exit codes:
   1  a run failed or the robot fell
   2  usage error (bad command line)
   3  bad input file (scenario, model or config): unreadable, malformed, or a bad field
-  4  runtime error (I/O on outputs or logs)";
+  4  runtime error (I/O on outputs or logs)
+  130  interrupted (SIGINT or SIGTERM): the table holds every run, as far as it went";
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -185,9 +186,12 @@ pub fn run(args: &RunArgs) -> Result<Exit, CliError> {
                     Status::Fell => "fell",
                     Status::Interrupted => "interrupted",
                 };
-                if r.status != Status::Ok && exit == Exit::Ok {
-                    exit = Exit::RunFailed;
-                }
+                exit = match (r.status, exit) {
+                    (_, Exit::Runtime) | (Status::Ok, _) => exit,
+                    (Status::Interrupted, _) => Exit::Interrupted,
+                    (Status::Fell, Exit::Ok) => Exit::RunFailed,
+                    (Status::Fell, _) => exit,
+                };
                 let fall_t = r.fall.as_ref().map_or(String::new(), |f| f.t.to_string());
                 let _ = writeln!(
                     csv,
