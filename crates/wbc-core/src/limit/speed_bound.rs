@@ -22,7 +22,20 @@ impl SpeedBound {
     /// within it): the whole displacement is scaled, so its direction, and
     /// the priorities it meets, are kept.
     pub fn scale(&self, dq: &[f64]) -> f64 {
-        let largest = dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        // Four running maxima rather than one chain of them: a maximum of
+        // magnitudes is the same in any order.
+        let chunks = dq.chunks_exact(4);
+        let rest = chunks
+            .remainder()
+            .iter()
+            .fold(0.0f64, |a, x| a.max(x.abs()));
+        let mut lanes = [0.0f64; 4];
+        for c in chunks {
+            for k in 0..4 {
+                lanes[k] = lanes[k].max(c[k].abs());
+            }
+        }
+        let largest = lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3])).max(rest);
         if largest > self.max_step {
             self.max_step / largest
         } else {
