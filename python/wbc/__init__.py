@@ -24,12 +24,14 @@ import importlib
 import importlib.util
 
 from ._wbc import (
+    ArgumentError,
     ConfigError,
     Controller,
     ControllerConfig,
     Error,
     FrameClock,
     InternalError,
+    LogFileError,
     McapLogger,
     Model,
     ModelError,
@@ -42,12 +44,14 @@ from ._wbc import (
 )
 
 __all__ = [
+    "ArgumentError",
     "ConfigError",
     "Controller",
     "ControllerConfig",
     "Error",
     "FrameClock",
     "InternalError",
+    "LogFileError",
     "McapLogger",
     "Model",
     "ModelError",

@@ -9,6 +9,8 @@ import numpy.typing as npt
 from typing_extensions import Self, TypeAlias
 
 __all__ = [
+    "REFERENCE_BOUNDS",
+    "ArgumentError",
     "ConfigError",
     "Controller",
     "ControllerConfig",
@@ -17,6 +19,7 @@ __all__ = [
     "FootEdgeCore",
     "FrameClock",
     "InternalError",
+    "LogFileError",
     "McapLogger",
     "Model",
     "ModelError",
@@ -31,11 +34,19 @@ __all__ = [
 
 __version__: str
 
+REFERENCE_BOUNDS: dict[str, tuple[float, float, bool, str]]
+"""The bounds of a scenario file's reference parameters (``amplitude``, ``period``,
+``growth`` of a sine; ``step_length``, ``step_height``, ``period``,
+``double_support``, ``start_ramp``, ``com_sway``, ``com_drop`` of a walk), by name:
+``(lowest, highest, highest included, the range as errors write it)``.
+:meth:`Controller.set_reference_walk` refuses a walk outside them, as ``wbc run``
+and :mod:`wbc.scenario` refuse such a file."""
+
 _Configuration: TypeAlias = npt.ArrayLike
 """A joint configuration: any 1-D array-like of ``nq`` real numbers, in the order of
 ``Model.joint_names``. A float64 array is read as it is; lists, tuples, integer and
 float32 arrays are converted to float64. Booleans, complex numbers and strings raise
-``TypeError``; another shape or length, or a non-finite entry, raises ``ValueError``."""
+``TypeError``; another shape or length, or a non-finite entry, raises ``ArgumentError``."""
 
 _F64Array: TypeAlias = npt.NDArray[np.float64]
 
@@ -47,6 +58,17 @@ class InternalError(Error, RuntimeError):
     boundary. The controller stays usable; ``command`` is its last safe command."""
 
     command: _F64Array | None
+
+class ArgumentError(Error, ValueError):
+    """An argument of the right type with a value that is refused: an array of
+    another shape or length, a non-finite entry (``Model.com`` at a ``q`` with a
+    NaN), a value out of range, a joint layout that is not the controller's
+    (:class:`McapLogger`), or a call on a closed log. The message names the
+    argument. Subclass of ``wbc.Error`` and ``ValueError``."""
+
+class LogFileError(Error, OSError):
+    """A log file that cannot be created or written (:class:`McapLogger`); the
+    message names the file. Subclass of ``wbc.Error`` and ``OSError``."""
 
 class ModelError(Error, ValueError):
     """A robot description (URDF) that cannot become a model.
@@ -303,11 +325,17 @@ class Controller:
         [N], shape ``(8,)`` (left sole channels 0-3, then right 0-3) or ``(2, 4)``
         (row 0 left, row 1 right). ``t``: time [s].
 
+        ``measured``: the plant's joint positions, shape ``(nq,)``; when given, the
+        task errors come from them while the command integrates from ``q``, so the
+        servos' deflection under load is corrected (``wbc-sim --joint-state
+        feedback``).
+
         Raises ``StepError`` (carrying ``.command``) for a wrong shape or length or a
-        non-finite or out-of-range entry of ``q``, ``forces`` or ``t``; ``TypeError``
-        for values that are not real numbers (strings, booleans, complex). A measured
-        ``q`` outside the limits is brought back inside (``telemetry()
-        ["q_outside_limits"]`` counts those joints). The GIL is released meanwhile.
+        non-finite or out-of-range entry of ``q``, ``forces``, ``t`` or
+        ``measured``; ``TypeError`` naming the argument for values that are not real
+        numbers (strings, booleans, complex). A measured ``q`` outside the limits is
+        brought back inside (``telemetry()["q_outside_limits"]`` counts those
+        joints). The GIL is released meanwhile.
         """
 
     @property
@@ -360,7 +388,7 @@ class Controller:
 
         Raises:
             TypeError: ``out`` is not a float64 numpy array.
-            ValueError: ``out`` has another shape, or is not writable or not
+            ArgumentError: ``out`` has another shape, or is not writable or not
                 C-contiguous.
             IndexError: ``row`` is not below ``n``.
             OverflowError: ``row`` is negative.
@@ -368,7 +396,8 @@ class Controller:
 
     def levels(self) -> list[dict[str, Any]]:
         """The stack's levels, highest priority first: ``{"name", "dim", "tasks"}``
-        per level (``dim`` its rows, ``tasks`` the names of its tasks)."""
+        per level (``dim`` its rows, ``nq`` for the closing joint-space level;
+        ``tasks`` the names of its tasks)."""
 
     def tasks(self) -> list[dict[str, Any]]:
         """The stack's tasks in stack order (that of the telemetry and the logs):
@@ -392,7 +421,7 @@ class Controller:
     @property
     def stance(self) -> dict[str, _F64Array] | None:
         """The stance captured at the first step (``None`` before): ``left_in_right``
-        (4, 4), ``com`` (3,), ``body`` (3, 3)."""
+        (4, 4), ``com`` (3,), ``body`` (3, 3), all in the right-foot frame."""
 
     @property
     def joint_names(self) -> list[str]:
@@ -417,7 +446,8 @@ class Controller:
     ) -> None:
         """Experiment 1: the captured stance with the CoM moved along x by
         ``A(t) sin(2 pi t / period)``, ``A(t) = a0 + growth t`` [m, m/s, s].
-        Raises ``ConfigError`` for a refused value."""
+        Raises ``ConfigError`` for a refused value, ``TypeError`` naming the argument
+        for one that is not a real number."""
 
     def set_reference_walk(
         self,
@@ -438,14 +468,22 @@ class Controller:
         captured stance; give both to set them (one alone raises ``ConfigError``).
         ``com_height`` is the height at the start; the CoM comes down by ``com_drop``
         over the start ramp so that the knees stay bent through the sway.
-        Raises ``ConfigError`` for a refused value.
+
+        The parameters a scenario file's ``[reference]`` takes obey its bounds
+        (:data:`REFERENCE_BOUNDS`): ``step_length`` -0.2 to 0.2 m, ``step_height``
+        0 to 0.1 m, ``period`` 1 ms to 1e6 s, ``double_support`` 0 to below 1,
+        ``start_ramp`` 0 to 1e6 s, ``com_sway`` 0 to 2, ``com_drop`` 0 to 0.2 m.
+        Raises ``ConfigError`` naming the field (``reference.step_length``) for a
+        value outside them or otherwise refused, ``TypeError`` naming the argument
+        for one that is not a real number.
         """
 
     def set_reference_pose(
         self, left_in_right: npt.ArrayLike, com: npt.ArrayLike, body: npt.ArrayLike
     ) -> None:
-        """A constant stance given whole, right-foot frame: the left-foot placement
-        (4, 4), the CoM (3,), the body orientation (3, 3). Raises ``ConfigError``
+        """A constant stance given whole, right-foot frame: ``left_in_right`` the
+        left-foot placement (4, 4), ``com`` the CoM (3,), ``body`` the body
+        orientation (3, 3). Raises ``ConfigError``
         for a wrong shape, a non-finite value or a position beyond 1e6 m, or a
         matrix that is not a rotation."""
 
@@ -493,8 +531,9 @@ class Controller:
         target: npt.ArrayLike | None = None,
         gain: float = 0.05,
     ) -> TaskHandle:
-        """``insert_task`` of kind ``frame_<kind>``: ``target`` the (4, 4)
-        placement of ``frame`` in the right-foot frame (required)."""
+        """``insert_task`` of kind ``frame_<kind>``: ``kind`` ``"pose"`` (6 rows),
+        ``"position"`` or ``"orientation"`` (3 rows); ``target`` the (4, 4) placement
+        of ``frame`` in the right-foot frame (required)."""
 
     def set_frame_task_target(self, name: str, target: npt.ArrayLike) -> None:
         """Changes the (4, 4) target of the frame task ``name``; ``KeyError`` when
@@ -558,16 +597,18 @@ class McapLogger:
         now when ``None``] plus the controller time, so Foxglove shows the run at the
         date it ran. A thread of the logger's own encodes and writes the file; the
         steps :meth:`log` hands it (32 at a time) wait in a queue of about ``queue``
-        steps at most, beyond which :meth:`log` waits for it. Raises ``OSError`` when the file cannot be
-        created, ``ValueError`` for a negative, non-finite or too late (past 2554)
+        steps at most, beyond which :meth:`log` waits for it. Raises
+        ``LogFileError`` when the file cannot be created, ``ArgumentError`` for a negative, non-finite or too late (past 2554)
         ``start_time`` or a ``queue`` outside 1 to 2**20."""
 
     def log(self, ctrl: Controller, t: float | None = None) -> None:
         """Hands the last step of ``ctrl`` at time ``t`` [s] (the step's own when
         ``None``) to the writer thread and returns. The task layout is fixed at the
-        first call. Raises ``ValueError`` before the controller's first accepted
-        step, for another joint or task layout, after ``close()``, or for a negative
-        or non-finite time; ``OSError`` naming the file when the writer thread could
+        first call. Raises ``ArgumentError`` before the controller's first accepted
+        step, for another joint or task layout (``joint_names`` not the controller's
+        ``joint_names``, in its order: the first that differs is named), after
+        ``close()``, or for a negative
+        or non-finite time; ``LogFileError`` naming the file when the writer thread could
         not write it (this step's data or an earlier one's)."""
 
     def add_3d(
@@ -586,7 +627,7 @@ class McapLogger:
         child)`` of ``joints`` from ``model``'s kinematics) and ``/scene`` on channel
         ``scene`` (CoM, ZMPs, the soles of ``sole`` (length, width) and the support
         polygon in the right foot's frame ``frames[0]``; ``frames[1]`` is the left
-        foot). Raises ``ValueError`` for a frame ``model`` lacks, a channel not
+        foot). Raises ``ArgumentError`` for a frame ``model`` lacks, a channel not
         given by :meth:`add_channel`, or a sole that is not positive and finite."""
 
     def log_frames(
@@ -600,7 +641,7 @@ class McapLogger:
         """Hands ``/tf`` and ``/scene`` (see :meth:`add_3d`) at controller time ``t``
         [s] to the writer thread: the robot at joint positions ``q`` (model order)
         with its root at ``root_position`` (3,) and ``root_rotation`` (3, 3), the
-        scene of the last step of ``ctrl``. Raises ``ValueError`` before
+        scene of the last step of ``ctrl``. Raises ``ArgumentError`` before
         :meth:`add_3d`, for a wrong shape, a non-finite entry or time, and as
         :meth:`log` does."""
 
@@ -618,7 +659,7 @@ class McapLogger:
 
     def write(self, channel: int, t: float, data: bytes) -> None:
         """Writes one encoded message on a channel of :meth:`add_channel` at
-        controller time ``t`` [s]. Raises ``ValueError`` for an unknown channel, a
+        controller time ``t`` [s]. Raises ``ArgumentError`` for an unknown channel, a
         negative or non-finite time, or after ``close()``."""
 
     def attach(self, name: str, media_type: str, data: bytes) -> None:
@@ -635,7 +676,7 @@ class McapLogger:
 
     def flush(self) -> None:
         """Hands the data logged so far to the operating system, once the writer
-        thread has written it; raises the writer's ``OSError`` if it failed."""
+        thread has written it; raises the writer's ``LogFileError`` if it failed."""
 
     def close(self) -> None:
         """Finishes the file (summary, indexes) and syncs it. Idempotent."""
@@ -676,13 +717,13 @@ class FootEdgeCore:
     (lo_x, lo_y, hi_x, hi_y); ``dt`` the time per update [s], ``min_load`` the load
     below which a foot is not loaded [N], ``tolerance`` the distance to the edge that
     counts as on it [m], ``debounce`` the gap below which leaving and re-entering a
-    state is one event [s]. Raises ``ValueError`` or ``IndexError`` for inconsistent
+    state is one event [s]. Raises ``ArgumentError`` or ``IndexError`` for inconsistent
     arguments.
 
     The arrays of the methods: ``geom`` the active contacts' geom pairs (n, 2) int32
     (``data.contact.geom``), ``dist`` their distances (n,) float64
     (``data.contact.dist``), ``forces`` the FSR readings (2, pads) float64. Another
-    dtype or number of dimensions raises ``TypeError``, other shapes ``ValueError``, a
+    dtype or number of dimensions raises ``TypeError``, other shapes ``ArgumentError``, a
     geom id out of range ``IndexError``.
     """
 
@@ -720,7 +761,7 @@ class FallCore:
 
     ``waist`` is the body whose height and tilt are checked, ``robot`` per geom whether
     it is the robot's, ``allowed`` per geom whether it may touch the world (as long as
-    ``robot``, else ``ValueError``).
+    ``robot``, else ``ArgumentError``).
     """
 
     def __new__(cls, waist: int, robot: Sequence[bool], allowed: Sequence[bool]) -> Self: ...
@@ -768,7 +809,7 @@ class ReducedPlant:
 
     Raises ``ConfigError`` naming the argument (an unknown frame or
     ``payload_link``, a value not finite or out of range, an array of another
-    shape), ``ValueError`` for a ``q0`` of another length or not finite,
+    shape), ``ArgumentError`` for a ``q0`` of another length or not finite,
     ``TypeError`` for a bool where a number is expected.
     """
 
@@ -804,7 +845,7 @@ class ReducedPlant:
         """``q0`` after ``steps`` periods of the stance reference on ideal servos
         (stabilizer off, the weight spread evenly): ``wbc run``'s start posture,
         with ``wbc run``'s 1000 periods when ``steps`` is ``None``.
-        Raises ``ValueError`` for a ``q0`` of another length, ``StepError`` for one
+        Raises ``ArgumentError`` for a ``q0`` of another length, ``StepError`` for one
         the controller refuses."""
 
     @property
@@ -836,7 +877,7 @@ class ReducedPlant:
 
     def set_command(self, q_cmd: _Configuration) -> None:
         """Takes the command for this period: the next period's measured ``q``.
-        Raises ``ValueError`` for another length or a non-finite entry (the command
+        Raises ``ArgumentError`` for another length or a non-finite entry (the command
         is then unchanged)."""
 
     def step(self) -> None:
@@ -856,7 +897,7 @@ def centre_of_pressure(forces: npt.ArrayLike, positions: npt.ArrayLike) -> _F64A
     """Centre of pressure (2,) of normal forces (n,) [N] measured at ``positions`` (n, 2)
     [m]: their force-weighted mean in the positions' frame, ``None`` when no force acts.
     Negative or non-finite readings count as zero, as in the controller's estimate of
-    each foot's ZMP. Raises ``ValueError`` for other shapes."""
+    each foot's ZMP. Raises ``ArgumentError`` for other shapes."""
 
 @final
 class FrameClock:
@@ -864,7 +905,7 @@ class FrameClock:
     simulated time: frames at k / ``rate`` from ``next``, due at the first time
     t with t + 1 ns at or past the next instant. One clock is shared by the
     Python loop and the compiled one, so both emit at the same instants.
-    Raises ``ValueError`` unless ``rate`` is in (0, 1e9] per second and ``next``
+    Raises ``ArgumentError`` unless ``rate`` is in (0, 1e9] per second and ``next``
     is finite."""
 
     def __new__(cls, rate: float, next: float = 0.0) -> Self: ...
@@ -876,7 +917,7 @@ class FrameClock:
         """When the next frame is due [s]."""
     def due(self, t: float) -> bool:
         """Whether a frame is due at ``t`` [s]; if so, the clock moves to the next
-        instant past ``t``. Raises ``ValueError`` for a time that is not finite."""
+        instant past ``t``. Raises ``ArgumentError`` for a time that is not finite."""
 
 @final
 class MujocoLoop:
@@ -893,7 +934,7 @@ class MujocoLoop:
     test's (ground height, minimum waist height, maximum tilt); ``joint_state`` as in
     :func:`wbc.sim.run_experiment`, ``q0`` the first input in ``"command"`` mode.
     ``logger`` and ``frames`` (a :class:`FrameClock` and the root body id) are the log
-    and its 3D messages, ``trace`` whether to keep the trace's rows. Raises ``ValueError`` or
+    and its 3D messages, ``trace`` whether to keep the trace's rows. Raises ``ArgumentError`` or
     ``IndexError`` for what does not fit.
     """
 

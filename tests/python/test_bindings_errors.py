@@ -389,3 +389,120 @@ def test_stubs_describe_the_compiled_module():
     public = {n for n in dir(wbc.Model) if not n.startswith("_")}
     assert stubbed == public
     assert set(wbc.__all__) >= {"Model", "ModelError"}
+
+
+# --- every refusal is a wbc.Error ---------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def hoap3_pair() -> tuple[wbc.Model, wbc.ControllerConfig]:
+    import wbc.models
+
+    model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
+    return model, wbc.ControllerConfig.from_toml(wbc.models.path("hoap3.toml"))
+
+
+def test_a_refused_value_is_a_wbc_error_and_a_value_error(
+    hoap3_pair: tuple[wbc.Model, wbc.ControllerConfig], tmp_path: Path
+) -> None:
+    model, config = hoap3_pair
+    nan = np.full(model.nq, np.nan)
+    q0 = np.zeros(model.nq)
+    plant = wbc.ReducedPlant(model, config, q0)
+    cases = [
+        (lambda: model.com(nan), r"^q\[0\] \('WAIST_CHEST_joint'\) is not finite$"),
+        (lambda: model.com(np.zeros(3)), r"^q has 3 entries, the model has 26 joints$"),
+        (lambda: model.frame_placement(nan, "WAIST"), r"is not finite"),
+        (lambda: model.frame_placement(np.zeros(3), "WAIST"), r"q has 3 entries"),
+        (lambda: wbc.ReducedPlant(model, config, nan), r"joint positions: not finite"),
+        (lambda: plant.set_command(nan), r"joint positions: not finite"),
+        (lambda: wbc.McapLogger(tmp_path / "q.mcap", model.joint_names, queue=0), r"queue"),
+    ]
+    for call, pattern in cases:
+        with pytest.raises(wbc.ArgumentError, match=pattern) as caught:
+            call()
+        assert isinstance(caught.value, wbc.Error) and isinstance(caught.value, ValueError)
+
+
+def test_a_log_file_that_cannot_be_made_is_a_wbc_error_and_an_os_error(tmp_path: Path) -> None:
+    path = tmp_path / "no" / "such" / "dir.mcap"
+    with pytest.raises(wbc.LogFileError, match=f"log file {re.escape(str(path))}:") as caught:
+        wbc.McapLogger(path, ["j1"])
+    assert isinstance(caught.value, wbc.Error) and isinstance(caught.value, OSError)
+    assert wbc.ArgumentError.__module__ == wbc.LogFileError.__module__ == "wbc"
+
+
+# --- messages that name the argument ------------------------------------------------
+
+
+def test_messages_name_the_argument_and_what_was_expected(
+    hoap3_pair: tuple[wbc.Model, wbc.ControllerConfig],
+) -> None:
+    model, config = hoap3_pair
+    ctrl = wbc.Controller(model, config)
+    q, forces = np.zeros(model.nq), np.full((2, 4), 10.8)
+    typed = [
+        (lambda: ctrl.step(q, forces, "0"), "t must be a real number (float or int), got str"),
+        (lambda: ctrl.step(q, forces, True), "t must be a real number (float or int), got a bool"),
+        (
+            lambda: ctrl.set_reference_walk(com_offset=(0.0, "a")),
+            "com_offset[1] must be a real number (float or int), got str",
+        ),
+        (
+            lambda: ctrl.set_task_gain("com", None),
+            "gain must be a real number (float or int), got NoneType",
+        ),
+        (
+            lambda: wbc.ReducedPlant(model, config, q, noise_seed=1.5),
+            "noise_seed must be an integer in [0, 2^64), got float",
+        ),
+    ]
+    for call, message in typed:
+        with pytest.raises(TypeError) as caught:
+            call()
+        assert str(caught.value) == message
+
+    c = config.to_toml()
+    fresh = wbc.ControllerConfig.from_toml_string(c)
+
+    def set_gains() -> None:
+        fresh.gains = {"com": "x"}
+
+    def set_solver() -> None:
+        fresh.solver = {"active_set_refresh": 2**70}
+
+    def set_stack() -> None:
+        fresh.stack = [{"name": "c", "tasks": [{"kind": "com", "gian": 0.1}]}]
+
+    refused = [
+        (
+            set_solver,
+            (
+                "config field 'solver.active_set_refresh': must be an integer >= 1 "
+                "(at most 4294967295), got 1180591620717411303424"
+            ),
+        ),
+        (
+            set_stack,
+            (
+                "config field 'stack[0].tasks[0]': unknown field `gian`, expected one of `kind`, "
+                "`name`, `frame`, `gain`, `weight`, `joints`, `target`"
+            ),
+        ),
+        (
+            lambda: wbc.ReducedPlant(model, config, q, noise_seed=-1),
+            "config field 'noise_seed': must be an integer in [0, 2^64), got -1",
+        ),
+        (
+            lambda: wbc.ReducedPlant.settled_posture(model, config, q, -1),
+            "config field 'steps': must be an integer in [0, 2^64), got -1",
+        ),
+    ]
+    with pytest.raises(TypeError) as typed_gain:
+        set_gains()
+    assert str(typed_gain.value) == "gains.com must be a real number (float or int), got str"
+    for call, message in refused:
+        with pytest.raises(wbc.ConfigError) as caught:
+            call()
+        assert str(caught.value) == message
+    assert fresh.to_toml() == c

@@ -599,7 +599,7 @@ def test_stack_is_read_and_declared_from_python(
         ([], "needs at least one level"),
         ([{"name": "x"}], "missing field `tasks`"),
         ([{"name": "x", "tasks": [{"kind": "com", "colour": 1}]}], "unknown field `colour`"),
-        ("relative_feet_pose", "a list of levels was expected"),
+        ("relative_feet_pose", 'a list of levels {"name": str, "tasks": [{"kind": str, ...}]} was'),
         ([{"name": "x", "tasks": [{"kind": "com", "gain": 2.0}]}], "stack[0].tasks[0].gain"),
         ([{"name": "x", "tasks": [{"kind": "com", "gain": float("nan")}]}], "not JSON-like"),
     ],

@@ -83,19 +83,21 @@ def test_a_knee_beyond_its_limit_is_brought_back(hoap3: wbc.Model) -> None:
 def test_booleans_are_not_numbers(hoap3: wbc.Model) -> None:
     ctrl = controller(hoap3)
     q = list(middle(hoap3))
-    with pytest.raises(TypeError, match=r"must be a real number, got a bool(.|\n)*'t'"):
+    with pytest.raises(TypeError, match=r"^t must be a real number \(float or int\), got a bool"):
         ctrl.step(q, FORCES, True)
     with pytest.raises(TypeError, match="q must hold real numbers, got a bool"):
         ctrl.step([True] + q[1:], FORCES, 0.0)
     with pytest.raises(TypeError, match="forces must hold real numbers"):
         ctrl.step(q, [[10.0, np.bool_(True), 1.0, 1.0], [1.0] * 4], 0.0)
     assert ctrl.command is None
-    with pytest.raises(TypeError, match=r"must be a real number, got a bool(.|\n)*'a0'"):
+    with pytest.raises(TypeError, match=r"^a0 must be a real number \(float or int\), got a bool"):
         ctrl.set_reference_sine(a0=True)
     with pytest.raises(TypeError, match="got a bool"):
         ctrl.set_task_gain("com", np.bool_(False))
     config = wbc.ControllerConfig.from_toml_string(TOML)
-    with pytest.raises(TypeError, match="got a bool"):
+    with pytest.raises(
+        TypeError, match=r"^gains\.com must be a real number \(float or int\), got a bool"
+    ):
         config.gains = {"com": True}
 
 

@@ -133,8 +133,8 @@ def test_calls_refused_by_the_logger(tmp_path: Path, ctrl: wbc.Controller) -> No
 
 def test_a_write_error_of_the_thread_is_raised_naming_the_file(tmp_path: Path) -> None:
     """The file may not grow past 64 KiB: the writer thread's error comes out of
-    a later ``log()`` or ``close()`` as an ``OSError`` naming the file, and the
-    process neither panics nor hangs."""
+    a later ``log()`` or ``close()`` as a ``wbc.LogFileError`` (an ``OSError``) naming
+    the file, and the process neither panics nor hangs."""
     path = tmp_path / "full.mcap"
     script = textwrap.dedent(
         f"""
@@ -170,7 +170,7 @@ def test_a_write_error_of_the_thread_is_raised_naming_the_file(tmp_path: Path) -
     assert done.returncode == 0, done.stderr
     first, again = done.stdout.strip().splitlines()
     assert first.startswith("raised log") and str(path) in first, first
-    assert again in ("again OSError", "again ValueError"), again
+    assert again in ("again LogFileError", "again ArgumentError"), again
     assert "panicked" not in done.stderr
 
 
@@ -396,3 +396,42 @@ def test_mujoco_loop_refuses_a_read_only_ctrl_before_the_controller_steps(
     assert fresh.accepted_telemetry() is not None
     assert kernel.rows().shape == (1, 29)
     assert np.any(data.ctrl != 0.0)
+
+
+@pytest.mark.parametrize(
+    ("names", "message"),
+    [
+        (
+            [f"bogus{i}" for i in range(26)],
+            (
+                "joint_names[0] is 'bogus0', the controller's joint 0 is 'WAIST_CHEST_joint' "
+                "(the controller has no joint of that name)"
+            ),
+        ),
+        (
+            "reversed",
+            (
+                "joint_names[0] is 'L_AFE_L_AAA_joint', the controller's joint 0 is "
+                "'WAIST_CHEST_joint' (it is the controller's joint 25: the log's joints must "
+                "be in the controller's order)"
+            ),
+        ),
+    ],
+    ids=["unknown", "reversed"],
+)
+def test_a_log_of_other_joints_is_refused_naming_the_first(
+    tmp_path: Path, ctrl: wbc.Controller, names: Any, message: str
+) -> None:
+    joints = list(reversed(ctrl.joint_names)) if names == "reversed" else names
+    assert (
+        ctrl.joint_names[-1] == "L_AFE_L_AAA_joint" and ctrl.joint_names[0] == "WAIST_CHEST_joint"
+    )
+    logger = wbc.McapLogger(tmp_path / "j.mcap", joints)
+    with pytest.raises(wbc.ArgumentError) as caught:
+        logger.log(ctrl, 0.0)
+    assert str(caught.value) == message
+    with pytest.raises(wbc.ArgumentError) as caught:
+        logger.log_frames(ctrl, 0.0, np.zeros(ctrl.nq), np.zeros(3), np.eye(3))
+    assert str(caught.value) == message
+    logger.close()
+    assert _count(tmp_path / "j.mcap") == 0

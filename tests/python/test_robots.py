@@ -283,7 +283,7 @@ def test_the_video_camera_frames_each_robot_whole(name: str) -> None:
         (
             "step_length = 0.03\n",
             "step_length = 2e6\n",
-            r":105: field `sim.walk.step_length`: must be finite, within ±1e6 m$",
+            r":105: field `sim.walk.step_length`: 2000000 is out of range: -0.2 to 0.2 m$",
         ),
         (
             "step_length = 0.03\n",
@@ -291,7 +291,11 @@ def test_the_video_camera_frames_each_robot_whole(name: str) -> None:
             r":105: field `sim.walk.stepp_length`: unknown key",
         ),
         # A known key of the wrong kind: the walk's table, and what is wrong.
-        ("step_length = 0.03\n", "com_offset = 1.0\n", r":104: field `sim.walk`: 'float' object"),
+        (
+            "step_length = 0.03\n",
+            "com_offset = 1.0\n",
+            r":104: field `sim.walk`: com_offset must be a pair of real numbers \(x, y\)$",
+        ),
         # The second [[sim.servos]] table's own kp, not the first's.
         ("kp = 1.0", "kp = -1.0", r":74: field `sim.servos\[1\].kp`: must be >= 0$"),
         # After an array written one row per line (three lines more), the key's

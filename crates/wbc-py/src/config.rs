@@ -7,7 +7,7 @@ use pyo3::types::{PyDict, PyMapping};
 use wbc_core::config::{Gains, SolverConfig};
 use wbc_core::ControllerConfig;
 
-use crate::convert::Real;
+use crate::convert::{real, Real};
 use crate::errors::{config_error, detached, invalid};
 
 const GAIN_NAMES: [&str; 4] = [
@@ -125,7 +125,8 @@ impl PyControllerConfig {
     fn set_gains(&mut self, gains: &Bound<'_, PyMapping>) -> PyResult<()> {
         let mut new = self.inner.gains.clone();
         for item in gains.items()?.iter() {
-            let (key, Real(value)): (String, Real) = item.extract()?;
+            let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
+            let Real(value) = real(&value, &format!("gains.{key}"))?;
             let slot = gain_mut(&mut new, &key).ok_or_else(|| {
                 invalid(
                     &format!("gains.{key}"),
@@ -159,8 +160,7 @@ impl PyControllerConfig {
             .call_method("dumps", (levels,), Some(&strict))
             .map_err(|e| invalid("stack", format!("not JSON-like data: {e}")))?
             .extract()?;
-        let levels: Vec<wbc_core::config::LevelConfig> = serde_json::from_str(&text)
-            .map_err(|e| invalid("stack", format!("a list of levels was expected: {e}")))?;
+        let levels = stack_levels(&text)?;
         if levels.is_empty() {
             return Err(invalid("stack", "needs at least one level"));
         }
@@ -254,8 +254,9 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_damping(&mut self, value: Real) -> PyResult<()> {
-        self.update(|c| c.solver.damping = value.0)
+    fn set_damping(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Real(x) = real(value, "damping")?;
+        self.update(|c| c.solver.damping = x)
     }
 
     /// Squared singular values below this leave the projectors
@@ -266,8 +267,9 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_rank_tolerance(&mut self, value: Real) -> PyResult<()> {
-        self.update(|c| c.solver.rank_tolerance = value.0)
+    fn set_rank_tolerance(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Real(x) = real(value, "rank_tolerance")?;
+        self.update(|c| c.solver.rank_tolerance = x)
     }
 
     /// Bound on every joint's speed in the command [rad/s]
@@ -278,8 +280,9 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_max_joint_velocity(&mut self, value: Real) -> PyResult<()> {
-        self.update(|c| c.solver.max_joint_velocity = value.0)
+    fn set_max_joint_velocity(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Real(x) = real(value, "max_joint_velocity")?;
+        self.update(|c| c.solver.max_joint_velocity = x)
     }
 
     /// How far inside each joint's limits the command stays [rad or m]
@@ -290,8 +293,9 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_limit_margin(&mut self, value: Real) -> PyResult<()> {
-        self.update(|c| c.solver.limit_margin = value.0)
+    fn set_limit_margin(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Real(x) = real(value, "limit_margin")?;
+        self.update(|c| c.solver.limit_margin = x)
     }
 
     /// Time constant of the approach to a limit [s] (`solver.limit_time`, > 0).
@@ -301,8 +305,9 @@ impl PyControllerConfig {
     }
 
     #[setter]
-    fn set_limit_time(&mut self, value: Real) -> PyResult<()> {
-        self.update(|c| c.solver.limit_time = value.0)
+    fn set_limit_time(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Real(x) = real(value, "limit_time")?;
+        self.update(|c| c.solver.limit_time = x)
     }
 
     /// Whether each task adds its reference's displacement over the next period
@@ -348,23 +353,59 @@ impl PyControllerConfig {
     }
 }
 
-/// The Python type name of `v`, for messages.
+/// The levels of `stack` from its JSON `text`; an error names the level or task
+/// at fault (`stack[0].tasks[1]`) and what is wrong with it.
+fn stack_levels(text: &str) -> PyResult<Vec<wbc_core::config::LevelConfig>> {
+    use serde_json::Value;
+    use wbc_core::config::{LevelConfig, TaskConfig};
+    let expected =
+        "a list of levels {\"name\": str, \"tasks\": [{\"kind\": str, ...}]} was expected";
+    let value: Value = serde_json::from_str(text).map_err(|e| invalid("stack", e.to_string()))?;
+    let Value::Array(raw) = value else {
+        return Err(invalid("stack", expected));
+    };
+    let mut levels = Vec::with_capacity(raw.len());
+    for (i, level) in raw.into_iter().enumerate() {
+        let at = format!("stack[{i}]");
+        if let Some(Value::Array(tasks)) = level.get("tasks") {
+            for (j, task) in tasks.iter().enumerate() {
+                if let Err(e) = serde_json::from_value::<TaskConfig>(task.clone()) {
+                    return Err(invalid(&format!("{at}.tasks[{j}]"), e.to_string()));
+                }
+            }
+        }
+        let level = serde_json::from_value::<LevelConfig>(level)
+            .map_err(|e| invalid(&at, e.to_string()))?;
+        levels.push(level);
+    }
+    Ok(levels)
+}
+
 /// `solver.active_set_refresh` from Python: an int (not a bool) that fits;
 /// the configuration's validation refuses 0.
 fn periods(value: &Bound<'_, PyAny>) -> PyResult<u32> {
     let field = "solver.active_set_refresh";
+    let expected = format!("must be an integer >= 1 (at most {})", u32::MAX);
     if value.is_instance_of::<pyo3::types::PyBool>() {
         return Err(invalid(field, "must be an integer >= 1, got bool"));
     }
-    let n: i64 = value.extract().map_err(|_| {
-        invalid(
-            field,
-            format!("must be an integer >= 1, got {}", type_name(value)),
-        )
-    })?;
-    u32::try_from(n).map_err(|_| invalid(field, format!("must be an integer >= 1, got {n}")))
+    let n: i64 = match value.extract() {
+        Ok(n) => n,
+        // An int beyond 64 bits: named by its value, not its type.
+        Err(_) if value.is_instance_of::<pyo3::types::PyInt>() => {
+            return Err(invalid(field, format!("{expected}, got {}", value.str()?)))
+        }
+        Err(_) => {
+            return Err(invalid(
+                field,
+                format!("must be an integer >= 1, got {}", type_name(value)),
+            ))
+        }
+    };
+    u32::try_from(n).map_err(|_| invalid(field, format!("{expected}, got {n}")))
 }
 
+/// The Python type name of `v`, for messages.
 fn type_name(v: &Bound<'_, PyAny>) -> String {
     v.get_type()
         .name()

@@ -19,7 +19,7 @@ use wbc_core::task::{BuildContext, TaskRegistry};
 use wbc_core::{Controller, ReferenceRequest, Telemetry};
 
 use crate::config::PyControllerConfig;
-use crate::convert::{fixed, matrix, real_array, shape_string, vector, LevelIndex, Real};
+use crate::convert::{arg, fixed, matrix, real_array, shape_string, vector, LevelIndex, Real};
 use crate::errors::{config_error, detached, guarded, internal_error, invalid, step_error};
 use crate::model::PyModel;
 use crate::task::{set_target, PyTaskHandle, Typed};
@@ -50,6 +50,11 @@ impl PyController {
     /// The controller; a poisoned lock is harmless, no core call panics.
     pub(crate) fn lock(&self) -> MutexGuard<'_, Inner> {
         self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The controller's joints, in the order of q and of the command.
+    pub(crate) fn joints(&self) -> &[String] {
+        &self.joint_names
     }
 
     fn command_array<'py>(py: Python<'py>, inner: &Inner) -> Option<Bound<'py, PyAny>> {
@@ -279,7 +284,7 @@ fn write_row(out: &Bound<'_, PyAny>, row: usize, write: impl FnOnce(&mut [f64]))
     }
     let shape = untyped.shape();
     if shape.len() != 2 || shape[1] != TRACE_ROW_LEN {
-        return Err(PyValueError::new_err(format!(
+        return Err(crate::errors::argument_error(format!(
             "out must have shape (n, {TRACE_ROW_LEN}), got {}",
             shape_string(shape)
         )));
@@ -291,24 +296,26 @@ fn write_row(out: &Bound<'_, PyAny>, row: usize, write: impl FnOnce(&mut [f64]))
         )));
     }
     if !untyped.is_c_contiguous() {
-        return Err(PyValueError::new_err("out must be C-contiguous"));
+        return Err(crate::errors::argument_error("out must be C-contiguous"));
     }
     let array = out
         .cast::<PyArray2<f64>>()
         .map_err(|_| PyTypeError::new_err("out must be a numpy.ndarray of float64"))?;
-    let mut rw = array
-        .try_readwrite()
-        .map_err(|_| PyValueError::new_err("out must be writable (and not borrowed elsewhere)"))?;
+    let mut rw = array.try_readwrite().map_err(|_| {
+        crate::errors::argument_error("out must be writable (and not borrowed elsewhere)")
+    })?;
     let flat = rw
         .as_slice_mut()
-        .map_err(|_| PyValueError::new_err("out must be C-contiguous"))?;
+        .map_err(|_| crate::errors::argument_error("out must be C-contiguous"))?;
     let start = row * TRACE_ROW_LEN;
     match flat.get_mut(start..start + TRACE_ROW_LEN) {
         Some(dst) => {
             write(dst);
             Ok(())
         }
-        None => Err(PyValueError::new_err("out is smaller than its shape")),
+        None => Err(crate::errors::argument_error(
+            "out is smaller than its shape",
+        )),
     }
 }
 
@@ -365,7 +372,7 @@ impl PyController {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         forces: &Bound<'py, PyAny>,
-        t: Real,
+        #[pyo3(from_py_with = arg::t)] t: Real,
         measured: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = t.0;
@@ -565,7 +572,12 @@ impl PyController {
         signature = (a0=Real(0.0), growth=Real(0.002), period=Real(1.5)),
         text_signature = "($self, a0=0.0, growth=0.002, period=1.5)"
     )]
-    fn set_reference_sine(&self, a0: Real, growth: Real, period: Real) -> PyResult<()> {
+    fn set_reference_sine(
+        &self,
+        #[pyo3(from_py_with = arg::a0)] a0: Real,
+        #[pyo3(from_py_with = arg::growth)] growth: Real,
+        #[pyo3(from_py_with = arg::period)] period: Real,
+    ) -> PyResult<()> {
         self.set_reference(ReferenceRequest::Sine {
             a0: a0.0,
             growth: growth.0,
@@ -575,7 +587,10 @@ impl PyController {
 
     /// Cyclic walking (sections 3.4-3.5), left foot first. With `step_width` and
     /// `com_height` both None they are taken from the captured stance; give both
-    /// to set them. The CoM comes down by `com_drop` over the start ramp.
+    /// to set them. The CoM comes down by `com_drop` over the start ramp. The
+    /// parameters of a scenario file's `[reference]` obey its bounds
+    /// (`REFERENCE_BOUNDS`: `step_length` -0.2 to 0.2 m, `step_height` 0 to
+    /// 0.1 m, ...); `wbc.ConfigError` naming `reference.<name>` otherwise.
     #[pyo3(signature = (
         step_length=Real(WalkParams::default().step_length),
         step_height=Real(WalkParams::default().step_height),
@@ -596,16 +611,16 @@ impl PyController {
     #[allow(clippy::too_many_arguments)]
     fn set_reference_walk(
         &self,
-        step_length: Real,
-        step_height: Real,
-        period: Real,
-        double_support: Real,
-        com_sway: Real,
-        start_ramp: Real,
-        com_drop: Real,
-        step_width: Option<Real>,
-        com_height: Option<Real>,
-        com_offset: (Real, Real),
+        #[pyo3(from_py_with = arg::step_length)] step_length: Real,
+        #[pyo3(from_py_with = arg::step_height)] step_height: Real,
+        #[pyo3(from_py_with = arg::period)] period: Real,
+        #[pyo3(from_py_with = arg::double_support)] double_support: Real,
+        #[pyo3(from_py_with = arg::com_sway)] com_sway: Real,
+        #[pyo3(from_py_with = arg::start_ramp)] start_ramp: Real,
+        #[pyo3(from_py_with = arg::com_drop)] com_drop: Real,
+        #[pyo3(from_py_with = arg::step_width)] step_width: Option<Real>,
+        #[pyo3(from_py_with = arg::com_height)] com_height: Option<Real>,
+        #[pyo3(from_py_with = arg::com_offset)] com_offset: (Real, Real),
     ) -> PyResult<()> {
         let defaults = WalkParams::default();
         let (from_stance, step_width, com_height) = match (step_width, com_height) {
@@ -618,17 +633,19 @@ impl PyController {
                 ))
             }
         };
+        // A scenario file's bounds, so that Python asks for no walk a file may not.
+        let bounded = crate::bounds::check;
         let params = WalkParams {
-            step_length: step_length.0,
+            step_length: bounded("step_length", step_length.0)?,
             step_width,
-            step_height: step_height.0,
-            period: period.0,
-            double_support: double_support.0,
+            step_height: bounded("step_height", step_height.0)?,
+            period: bounded("period", period.0)?,
+            double_support: bounded("double_support", double_support.0)?,
             com_height,
-            com_drop: com_drop.0,
-            com_sway: com_sway.0,
+            com_drop: bounded("com_drop", com_drop.0)?,
+            com_sway: bounded("com_sway", com_sway.0)?,
             com_offset: [com_offset.0 .0, com_offset.1 .0],
-            start_ramp: start_ramp.0,
+            start_ramp: bounded("start_ramp", start_ramp.0)?,
             ..defaults
         };
         self.set_reference(ReferenceRequest::Walk {
@@ -681,8 +698,8 @@ impl PyController {
         frame: Option<String>,
         joints: Option<Vec<String>>,
         target: Option<&Bound<'_, PyAny>>,
-        gain: Real,
-        weight: Real,
+        #[pyo3(from_py_with = arg::gain)] gain: Real,
+        #[pyo3(from_py_with = arg::weight)] weight: Real,
     ) -> PyResult<PyTaskHandle> {
         let py = slf.py();
         // A level's place, not a list's: no counting from the end.
@@ -754,7 +771,7 @@ impl PyController {
         frame: &str,
         kind: &str,
         target: Option<&Bound<'_, PyAny>>,
-        gain: Real,
+        #[pyo3(from_py_with = arg::gain)] gain: Real,
     ) -> PyResult<PyTaskHandle> {
         if !["pose", "position", "orientation"].contains(&kind) {
             return Err(invalid(
@@ -795,7 +812,11 @@ impl PyController {
     }
 
     /// Changes the gain (in [0, 1]) of the task `name`; `KeyError` for an unknown name.
-    fn set_task_gain(&self, name: &str, gain: Real) -> PyResult<()> {
+    fn set_task_gain(
+        &self,
+        name: &str,
+        #[pyo3(from_py_with = arg::gain)] gain: Real,
+    ) -> PyResult<()> {
         let mut inner = self.lock();
         let id = inner
             .ctrl

@@ -6,7 +6,7 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
     PyUntypedArray, PyUntypedArrayMethods,
 };
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
 /// Reads a joint configuration `q` of `nq` entries into a new vector.
@@ -25,7 +25,7 @@ pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64
     let py = q.py();
     let asarray = py.import("numpy")?.getattr("asarray")?;
     let arr = asarray.call1((q,)).map_err(|e| {
-        PyValueError::new_err(format!("q cannot be read as an array: {}", e.value(py)))
+        crate::errors::argument_error(format!("q cannot be read as an array: {}", e.value(py)))
     })?;
     let untyped = arr
         .cast::<PyUntypedArray>()
@@ -95,7 +95,7 @@ pub(crate) fn configuration(q: &Bound<'_, PyAny>, nq: usize) -> PyResult<Vec<f64
 fn check_shape(shape: &[usize], nq: usize) -> PyResult<()> {
     match shape {
         [n] => check_length(*n, nq),
-        _ => Err(PyValueError::new_err(format!(
+        _ => Err(crate::errors::argument_error(format!(
             "q must be 1-D, got an array of shape {}",
             shape_text(shape)
         ))),
@@ -119,7 +119,7 @@ fn values(a: &Bound<'_, PyArrayDyn<f64>>, what: &str) -> PyResult<Vec<f64>> {
     }
     let view = a
         .try_readonly()
-        .map_err(|e| PyValueError::new_err(format!("{what} cannot be read: {e}")))?;
+        .map_err(|e| crate::errors::argument_error(format!("{what} cannot be read: {e}")))?;
     Ok(view.as_array().iter().copied().collect())
 }
 
@@ -136,7 +136,7 @@ fn shape_text(shape: &[usize]) -> String {
 
 fn check_length(got: usize, nq: usize) -> PyResult<()> {
     if got != nq {
-        return Err(PyValueError::new_err(format!(
+        return Err(crate::errors::argument_error(format!(
             "q has {got} entries, the model has {nq} joints"
         )));
     }
@@ -177,7 +177,7 @@ pub(crate) fn real_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f6
     }
     let asarray = py.import("numpy")?.getattr("asarray")?;
     let arr = asarray.call1((obj,)).map_err(|e| {
-        PyValueError::new_err(format!(
+        crate::errors::argument_error(format!(
             "{what} cannot be read as an array: {}",
             e.value(py)
         ))
@@ -293,10 +293,129 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Real {
     type Error = PyErr;
 
     fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        if is_bool(&obj) {
-            return Err(PyTypeError::new_err("must be a real number, got a bool"));
+        real(&obj, "the value")
+    }
+}
+
+/// `obj` as a real number (a float, an int or anything with `__float__`, not a
+/// bool); the `TypeError` names it `what` and its type.
+pub(crate) fn real(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Real> {
+    let got = || {
+        let type_name = obj
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_else(|_| "object".to_owned());
+        PyTypeError::new_err(format!(
+            "{what} must be a real number (float or int), got {type_name}"
+        ))
+    };
+    if is_bool(obj) {
+        return Err(PyTypeError::new_err(format!(
+            "{what} must be a real number (float or int), got a bool"
+        )));
+    }
+    obj.extract::<f64>().map(Real).map_err(|_| got())
+}
+
+/// `obj` as an integer in [0, 2^64): a `TypeError` naming it `what` for another
+/// type (a bool included), a `wbc.ConfigError` naming it for an int out of range.
+pub(crate) fn unsigned(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<u64> {
+    let expected = "must be an integer in [0, 2^64)";
+    if is_bool(obj) || !obj.is_instance_of::<pyo3::types::PyInt>() {
+        let type_name = obj
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_else(|_| "object".to_owned());
+        return Err(PyTypeError::new_err(format!(
+            "{what} {expected}, got {type_name}"
+        )));
+    }
+    obj.extract::<u64>().map_err(|_| {
+        let value = obj.str().map_or_else(|_| "?".into(), |s| s.to_string());
+        crate::errors::invalid(what, format!("{expected}, got {value}"))
+    })
+}
+
+/// Extractors of real arguments for `#[pyo3(from_py_with = arg::NAME)]`: their
+/// `TypeError` names the argument (`t must be a real number (float or int), got
+/// str`), which pyo3's own extraction does not.
+pub(crate) mod arg {
+    use pyo3::prelude::*;
+
+    use super::{real, Real};
+
+    macro_rules! named {
+        ($($name:ident),* $(,)?) => {
+            $(
+                pub(crate) fn $name(obj: &Bound<'_, PyAny>) -> PyResult<Real> {
+                    real(obj, stringify!($name))
+                }
+            )*
+        };
+    }
+
+    macro_rules! optional {
+        ($($fn_name:ident => $name:literal),* $(,)?) => {
+            $(
+                pub(crate) fn $fn_name(obj: &Bound<'_, PyAny>) -> PyResult<Option<Real>> {
+                    if obj.is_none() {
+                        Ok(None)
+                    } else {
+                        real(obj, $name).map(Some)
+                    }
+                }
+            )*
+        };
+    }
+
+    named!(
+        t,
+        a0,
+        growth,
+        period,
+        step_length,
+        step_height,
+        double_support,
+        com_sway,
+        start_ramp,
+        com_drop,
+        gain,
+        weight,
+        payload_mass,
+        tilt_start,
+        tilt_ramp,
+        noise_std,
+    );
+
+    optional!(
+        optional_t => "t",
+        step_width => "step_width",
+        com_height => "com_height",
+    );
+
+    /// `noise_seed`, an integer in [0, 2^64).
+    pub(crate) fn noise_seed(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+        super::unsigned(obj, "noise_seed")
+    }
+
+    /// `steps`, an integer in [0, 2^64), or None.
+    pub(crate) fn steps(obj: &Bound<'_, PyAny>) -> PyResult<Option<u64>> {
+        if obj.is_none() {
+            return Ok(None);
         }
-        obj.extract::<f64>().map(Real)
+        super::unsigned(obj, "steps").map(Some)
+    }
+
+    /// `com_offset`, a pair of real numbers (x, y).
+    pub(crate) fn com_offset(obj: &Bound<'_, PyAny>) -> PyResult<(Real, Real)> {
+        let (x, y): (Bound<'_, PyAny>, Bound<'_, PyAny>) = obj.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(
+                "com_offset must be a pair of real numbers (x, y)",
+            )
+        })?;
+        Ok((real(&x, "com_offset[0]")?, real(&y, "com_offset[1]")?))
     }
 }
 
@@ -305,14 +424,16 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Real {
 pub(crate) fn fixed(obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
     let (values, got) = real_array(obj, what)?;
     if got != shape {
-        return Err(PyValueError::new_err(format!(
+        return Err(crate::errors::argument_error(format!(
             "{what} must have shape {}, got {}",
             shape_text(shape),
             shape_text(&got)
         )));
     }
     if values.iter().any(|x| !x.is_finite()) {
-        return Err(PyValueError::new_err(format!("{what} must be finite")));
+        return Err(crate::errors::argument_error(format!(
+            "{what} must be finite"
+        )));
     }
     Ok(values)
 }

@@ -9,13 +9,24 @@
 //! - a panic of the core, which no input should cause: `wbc.InternalError`, also a
 //!   `RuntimeError`; the controller stays usable and its last safe command held;
 //! - a frame name the model does not know: `KeyError` naming it;
-//! - a configuration of the wrong length or with a non-finite entry: `ValueError`.
+//! - an argument of the right type with a refused value (a configuration of the
+//!   wrong length or with a non-finite entry, an array of another shape, a value
+//!   out of range, a call on a closed log): `wbc.ArgumentError`, also a
+//!   `ValueError`;
+//! - a log file that cannot be created or written: `wbc.LogFileError`, also an
+//!   `OSError`.
+//!
+//! The bindings raise `ArgumentError` and `LogFileError` through
+//! [`argument_error`] and [`log_file_error`], which need no GIL (the error is
+//! made when Python sees it), so that code running detached can raise them.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use pyo3::exceptions::{PyException, PyKeyError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyException, PyKeyError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
+use pyo3::type_object::PyTypeInfo;
 use pyo3::types::{PyDict, PyTuple, PyType};
 use wbc_core::{KinematicsError, ModelError as CoreModelError, UnknownFrame};
 
@@ -26,6 +37,8 @@ pub(crate) struct Classes {
     pub(crate) config: Py<PyType>,
     pub(crate) step: Py<PyType>,
     pub(crate) internal: Py<PyType>,
+    pub(crate) argument: Py<PyType>,
+    pub(crate) log_file: Py<PyType>,
 }
 
 static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
@@ -56,6 +69,7 @@ pub(crate) fn classes(py: Python<'_>) -> PyResult<&Classes> {
         let e = error.bind(py);
         let value = py.get_type::<PyValueError>();
         let runtime = py.get_type::<PyRuntimeError>();
+        let os = py.get_type::<PyOSError>();
         Ok(Classes {
             model: class(
                 py,
@@ -89,6 +103,22 @@ pub(crate) fn classes(py: Python<'_>) -> PyResult<&Classes> {
                  binding boundary. The controller stays usable; `command` is the last safe \
                  command. Subclass of wbc.Error and RuntimeError.",
             )?,
+            argument: class(
+                py,
+                "ArgumentError",
+                &[e, &value],
+                "An argument of the right type with a value that is refused: an array of \
+                 another shape or length, a non-finite entry, a value out of range, a joint \
+                 layout that is not the controller's, or a call on a closed log. The message \
+                 names the argument. Subclass of wbc.Error and ValueError.",
+            )?,
+            log_file: class(
+                py,
+                "LogFileError",
+                &[e, &os],
+                "A log file that cannot be created or written; the message names the file. \
+                 Subclass of wbc.Error and OSError.",
+            )?,
             error,
         })
     })
@@ -100,6 +130,50 @@ fn raise(py: Python<'_>, pick: fn(&Classes) -> &Py<PyType>, message: String) -> 
         Ok(c) => PyErr::from_type(pick(c).bind(py).clone(), message),
         Err(e) => e,
     }
+}
+
+/// The type of `wbc.ArgumentError`, made when an error of it reaches Python.
+struct ArgumentErrorType;
+
+/// The type of `wbc.LogFileError`, made when an error of it reaches Python.
+struct LogFileErrorType;
+
+/// The class `pick` of `classes`, or the standard class `fallback` when they
+/// could not be made.
+fn class_ptr(
+    py: Python<'_>,
+    pick: fn(&Classes) -> &Py<PyType>,
+    fallback: *mut ffi::PyTypeObject,
+) -> *mut ffi::PyTypeObject {
+    match classes(py) {
+        Ok(c) => pick(c).as_ptr().cast(),
+        Err(_) => fallback,
+    }
+}
+
+// SAFETY: the pointers are type objects kept alive by `CLASSES` (a static that is
+// never cleared) or the interpreter's own exception types.
+unsafe impl PyTypeInfo for ArgumentErrorType {
+    fn type_object_raw(py: Python<'_>) -> *mut ffi::PyTypeObject {
+        class_ptr(py, |c| &c.argument, PyValueError::type_object_raw(py))
+    }
+}
+
+// SAFETY: as for `ArgumentErrorType`.
+unsafe impl PyTypeInfo for LogFileErrorType {
+    fn type_object_raw(py: Python<'_>) -> *mut ffi::PyTypeObject {
+        class_ptr(py, |c| &c.log_file, PyOSError::type_object_raw(py))
+    }
+}
+
+/// A `wbc.ArgumentError` (also a `ValueError`) with `message`; needs no GIL.
+pub(crate) fn argument_error(message: impl Into<String>) -> PyErr {
+    PyErr::new::<ArgumentErrorType, String>(message.into())
+}
+
+/// A `wbc.LogFileError` (also an `OSError`) with `message`; needs no GIL.
+pub(crate) fn log_file_error(message: impl Into<String>) -> PyErr {
+    PyErr::new::<LogFileErrorType, String>(message.into())
 }
 
 /// Runs `f`, turning a panic into the panic's message, so none crosses into Python.
@@ -143,7 +217,7 @@ pub(crate) fn unknown_frame(e: UnknownFrame) -> PyErr {
 pub(crate) fn kinematics_error(e: KinematicsError) -> PyErr {
     match e {
         KinematicsError::ConfigurationLength { .. } | KinematicsError::NonFinite { .. } => {
-            PyValueError::new_err(e.to_string())
+            argument_error(e.to_string())
         }
         // The bindings size every output and workspace, and take every frame
         // from the model by name, themselves: reaching this is a bug of theirs.
@@ -153,7 +227,7 @@ pub(crate) fn kinematics_error(e: KinematicsError) -> PyErr {
             PyRuntimeError::new_err(format!("internal error in wbc bindings: {e}"))
         }
         // A refusal the core adds later: of the caller's input, as the first two.
-        _ => PyValueError::new_err(e.to_string()),
+        _ => argument_error(e.to_string()),
     }
 }
 
@@ -204,10 +278,8 @@ fn with_command(py: Python<'_>, err: PyErr, command: Option<Bound<'_, PyAny>>) -
 pub(crate) fn log_error(e: wbc_core::log::LogError) -> PyErr {
     use wbc_core::log::LogError;
     match e {
-        LogError::Io { .. } | LogError::Mcap { .. } => {
-            pyo3::exceptions::PyOSError::new_err(e.to_string())
-        }
-        _ => PyValueError::new_err(e.to_string()),
+        LogError::Io { .. } | LogError::Mcap { .. } => log_file_error(e.to_string()),
+        _ => argument_error(e.to_string()),
     }
 }
 

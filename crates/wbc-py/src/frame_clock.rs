@@ -2,7 +2,6 @@
 //! redraws) is due in simulated time, shared by the Python loop and the
 //! compiled one so that both emit at the same instants.
 
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 /// Frames at k / rate (a fixed rate, not one that drifts to the next control
@@ -50,7 +49,7 @@ impl PyFrameClock {
     #[pyo3(signature = (rate, next=0.0))]
     fn new(rate: f64, next: f64) -> PyResult<Self> {
         if !(rate.is_finite() && rate > 0.0 && rate <= 1e9 && next.is_finite()) {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::argument_error(format!(
                 "a frame clock needs a rate in (0, 1e9] per s and a finite next time, got {rate} and {next}"
             )));
         }
@@ -74,7 +73,9 @@ impl PyFrameClock {
     #[pyo3(name = "due")]
     fn py_due(&mut self, t: f64) -> PyResult<bool> {
         if !t.is_finite() {
-            return Err(PyValueError::new_err(format!("t must be finite, got {t}")));
+            return Err(crate::errors::argument_error(format!(
+                "t must be finite, got {t}"
+            )));
         }
         Ok(self.due(t))
     }

@@ -2,6 +2,7 @@
 //! `wbc` package. numpy arrays in and out; every core error becomes a Python exception
 //! (see `errors.rs`); a panic of the core is caught at the boundary.
 
+mod bounds;
 mod config;
 mod controller;
 mod convert;
@@ -29,6 +30,8 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
         ("ConfigError", &c.config),
         ("StepError", &c.step),
         ("InternalError", &c.internal),
+        ("ArgumentError", &c.argument),
+        ("LogFileError", &c.log_file),
     ] {
         m.add(name, class.bind(py))?;
     }
@@ -47,6 +50,7 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mujoco_loop::PyMujocoLoop>()?;
     m.add_class::<frame_clock::PyFrameClock>()?;
     m.add_function(wrap_pyfunction!(zmp::centre_of_pressure, m)?)?;
+    m.add("REFERENCE_BOUNDS", bounds::as_dict(py)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use wbc_core::log::{log_time, unix_now_ns, ChannelId, LogError, McapLog};
@@ -79,16 +79,16 @@ const MAX_QUEUE: usize = 1 << 20;
 
 fn raise(f: Failure) -> PyErr {
     if f.os {
-        PyOSError::new_err(f.message)
+        crate::errors::log_file_error(f.message)
     } else if f.message.starts_with("internal error") {
         PyRuntimeError::new_err(f.message)
     } else {
-        PyValueError::new_err(f.message)
+        crate::errors::argument_error(f.message)
     }
 }
 
 fn closed() -> PyErr {
-    PyValueError::new_err("the log is closed")
+    crate::errors::argument_error("the log is closed")
 }
 
 impl PyMcapLogger {
@@ -167,7 +167,7 @@ impl PyMcapLogger {
         let c = &inner.ctrl;
         let command = c.command();
         if command.is_empty() {
-            return Err(PyValueError::new_err(
+            return Err(crate::errors::argument_error(
                 "the controller has not run an accepted step yet",
             ));
         }
@@ -185,6 +185,7 @@ impl PyMcapLogger {
                 }));
             }
         }
+        self.check_joints(ctrl)?;
         let current = || {
             c.stack()
                 .task_names()
@@ -194,7 +195,7 @@ impl PyMcapLogger {
         let names = match opened {
             Some(tasks) if tasks.iter().map(String::as_str).eq(c.stack().task_names()) => None,
             Some(tasks) => {
-                return Err(PyValueError::new_err(format!(
+                return Err(crate::errors::argument_error(format!(
                     "the controller's stack {:?} is not the one this log was opened with {tasks:?}",
                     current()
                 )))
@@ -208,6 +209,39 @@ impl PyMcapLogger {
             tel,
         };
         Ok((record, names))
+    }
+
+    /// The log's joints must be the controller's, in its order: the first that is
+    /// not is named (the lengths are checked before, naming the channel).
+    fn check_joints(&self, ctrl: &PyController) -> PyResult<()> {
+        let theirs = ctrl.joints();
+        let first = self
+            .joint_names
+            .iter()
+            .zip(theirs)
+            .position(|(mine, theirs)| mine != theirs);
+        match first {
+            None if self.joint_names.len() == theirs.len() => Ok(()),
+            None => Err(crate::errors::argument_error(format!(
+                "joint_names has {} joints, the controller {}",
+                self.joint_names.len(),
+                theirs.len()
+            ))),
+            Some(i) => {
+                let place = theirs.iter().position(|n| *n == self.joint_names[i]);
+                let hint = match place {
+                    Some(k) => format!(
+                        " (it is the controller's joint {k}: the log's joints must be in \
+                         the controller's order)"
+                    ),
+                    None => " (the controller has no joint of that name)".to_owned(),
+                };
+                Err(crate::errors::argument_error(format!(
+                    "joint_names[{i}] is '{}', the controller's joint {i} is '{}'{hint}",
+                    self.joint_names[i], theirs[i]
+                )))
+            }
+        }
     }
 
     /// `log` of the controller's last step.
@@ -261,12 +295,13 @@ impl PyMcapLogger {
             let inner = ctrl.lock();
             // As `log`: a controller that never stepped has no scene to draw.
             if inner.ctrl.command().is_empty() {
-                return Err(PyValueError::new_err(
+                return Err(crate::errors::argument_error(
                     "the controller has not run an accepted step yet",
                 ));
             }
             *inner.ctrl.telemetry()
         };
+        self.check_joints(ctrl)?;
         let input = FrameInput {
             t,
             time_ns,
@@ -277,7 +312,9 @@ impl PyMcapLogger {
         };
         self.with_writer(py, move |front| {
             if !front.frames {
-                return Err(PyValueError::new_err("no 3D messages set up (add_3d)"));
+                return Err(crate::errors::argument_error(
+                    "no 3D messages set up (add_3d)",
+                ));
             }
             Self::queue(front, Job::Frame(Box::new(input)))
         })
@@ -310,20 +347,20 @@ impl PyMcapLogger {
                 (s * 1e9).round() as u64
             }
             Some(s) => {
-                return Err(PyValueError::new_err(format!(
+                return Err(crate::errors::argument_error(format!(
                     "start_time {s} is negative, not finite or past the year 2554"
                 )))
             }
         };
         if !(1..=MAX_QUEUE as i64).contains(&queue) {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::argument_error(format!(
                 "queue must be 1 to {MAX_QUEUE} steps, got {queue}"
             )));
         }
         let queue = queue as usize;
         let mut seen = std::collections::HashSet::new();
         if let Some(d) = joint_names.iter().find(|n| !seen.insert(n.as_str())) {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::argument_error(format!(
                 "joint name {d:?} appears twice"
             )));
         }
@@ -331,7 +368,10 @@ impl PyMcapLogger {
         // Steps go to the writer in batches of up to BATCH, `queue` steps in all.
         let batch = queue.min(BATCH);
         let writer = Writer::start(log, queue / batch).map_err(|e| {
-            PyOSError::new_err(format!("log file {}: writer thread: {e}", path.display()))
+            crate::errors::log_file_error(format!(
+                "log file {}: writer thread: {e}",
+                path.display()
+            ))
         })?;
         Ok(PyMcapLogger {
             state: Mutex::new(Front {
@@ -348,12 +388,18 @@ impl PyMcapLogger {
     }
 
     /// Writes the last step of `ctrl` on every channel at time `t` [s] (the step's
-    /// own time when None). Raises `ValueError` before the controller's first
-    /// accepted step, for a controller of other joints, after `close()`, or for a
-    /// negative or non-finite time; `OSError` when the file could not be written
-    /// (by this step or an earlier one).
+    /// own time when None). Raises `wbc.ArgumentError` (a `ValueError`) before the
+    /// controller's first accepted step, for a controller of other joints or of
+    /// these in another order (naming the first that differs), after `close()`,
+    /// or for a negative or non-finite time; `wbc.LogFileError` (an `OSError`)
+    /// when the file could not be written (by this step or an earlier one).
     #[pyo3(signature = (ctrl, t=None))]
-    fn log(&self, py: Python<'_>, ctrl: PyRef<'_, PyController>, t: Option<Real>) -> PyResult<()> {
+    fn log(
+        &self,
+        py: Python<'_>,
+        ctrl: PyRef<'_, PyController>,
+        #[pyo3(from_py_with = crate::convert::arg::optional_t)] t: Option<Real>,
+    ) -> PyResult<()> {
         self.log_step(py, &ctrl, t.map(|t| t.0))
     }
 
@@ -378,7 +424,7 @@ impl PyMcapLogger {
         world: &str,
     ) -> PyResult<()> {
         if !(sole.0.is_finite() && sole.1.is_finite() && sole.0 > 0.0 && sole.1 > 0.0) {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::argument_error(format!(
                 "sole (length, width) must be positive and finite, got {sole:?}"
             )));
         }
@@ -396,7 +442,7 @@ impl PyMcapLogger {
             sole,
             (ChannelId::from_raw(tf), ChannelId::from_raw(scene)),
         )
-        .map_err(PyValueError::new_err)?;
+        .map_err(crate::errors::argument_error)?;
         self.call(py, move |r| Job::Frames3d(Box::new(builder), r))?;
         self.lock().frames = true;
         Ok(())

@@ -7,7 +7,7 @@
 
 use numpy::ndarray::{ArrayView1, ArrayView2};
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 use wbc_core::stabilizer::centre_of_pressure;
 
@@ -40,7 +40,7 @@ pub(crate) fn contacts(
     let d = dist.as_array();
     let shape = g.shape();
     if shape[1] != 2 || shape[0] != d.len() {
-        return Err(PyValueError::new_err(format!(
+        return Err(crate::errors::argument_error(format!(
             "contact geom (n, 2) and dist (n,) expected, got ({}, {}) and ({},)",
             shape[0],
             shape[1],
@@ -144,7 +144,7 @@ impl PyFootEdgeCore {
         let f = forces.as_array();
         let n = self.pads[0].len();
         if f.shape() != [2, n] {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::argument_error(format!(
                 "forces of shape (2, {n}) expected, got ({}, {})",
                 f.shape()[0],
                 f.shape()[1]
@@ -228,7 +228,9 @@ impl PyFootEdgeCore {
     ) -> PyResult<Self> {
         let mut plate_bits = vec![0u8; robot.len()];
         if plates.len() > 2 {
-            return Err(PyValueError::new_err("at most one plate per foot (2)"));
+            return Err(crate::errors::argument_error(
+                "at most one plate per foot (2)",
+            ));
         }
         for (row, &g) in plates.iter().enumerate() {
             let bits = plate_bits.get_mut(g).ok_or_else(|| {
@@ -240,12 +242,12 @@ impl PyFootEdgeCore {
             <[Vec<Pad>; 2]>::try_from(pads),
             <[[f64; 4]; 2]>::try_from(bounds),
         ) else {
-            return Err(PyValueError::new_err(
+            return Err(crate::errors::argument_error(
                 "pads and bounds of two feet expected",
             ));
         };
         if pads[0].len() != pads[1].len() {
-            return Err(PyValueError::new_err("both feet need as many pads"));
+            return Err(crate::errors::argument_error("both feet need as many pads"));
         }
         let pads = pads.map(|foot| {
             foot.into_iter()
@@ -393,7 +395,7 @@ impl PyFallCore {
     #[new]
     fn new(waist: usize, robot: Vec<bool>, allowed: Vec<bool>) -> PyResult<Self> {
         if robot.len() != allowed.len() {
-            return Err(PyValueError::new_err(
+            return Err(crate::errors::argument_error(
                 "robot and allowed need one entry per geom",
             ));
         }

@@ -9,7 +9,7 @@
 //! and with the same arithmetic.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 
 use crate::controller::{trace_values, PyController, TRACE_ROW_LEN};
@@ -67,7 +67,7 @@ fn array<'py, T: numpy::ndarray::Dimension>(
 ) -> PyResult<Bound<'py, numpy::PyArray<f64, T>>> {
     data.getattr(name)?
         .cast_into::<numpy::PyArray<f64, T>>()
-        .map_err(|_| PyValueError::new_err(format!("data.{name} is not a float64 array")))
+        .map_err(|_| crate::errors::argument_error(format!("data.{name} is not a float64 array")))
 }
 
 fn check(what: &str, ids: &[usize], len: usize) -> PyResult<()> {
@@ -115,14 +115,14 @@ impl PyMujocoLoop {
             "measured" => JointState::Measured,
             "feedback" => JointState::Feedback,
             other => {
-                return Err(PyValueError::new_err(format!(
+                return Err(crate::errors::argument_error(format!(
                     "joint_state must be command, measured or feedback, not {other:?}"
                 )))
             }
         };
         let nq = controller.get().joint_count();
         if qadr.len() != nq || act.len() != nq || q0.len() != nq {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::argument_error(format!(
                 "qadr, act and q0 need one entry per joint ({nq}), got {}, {} and {}",
                 qadr.len(),
                 act.len(),
@@ -131,7 +131,7 @@ impl PyMujocoLoop {
         }
         let pads = foot.borrow(py).pads_per_foot();
         if fsr_adr.len() != 2 * pads {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::argument_error(format!(
                 "fsr_adr needs {} entries (two feet of {pads} pads), got {}",
                 2 * pads,
                 fsr_adr.len()
@@ -161,7 +161,7 @@ impl PyMujocoLoop {
             ("subtree_com", subtree_com.shape(), 3),
         ] {
             if got != [nbody, width] {
-                return Err(PyValueError::new_err(format!(
+                return Err(crate::errors::argument_error(format!(
                     "data.{name} has shape {got:?}, not ({nbody}, {width})"
                 )));
             }
@@ -224,7 +224,7 @@ impl PyMujocoLoop {
         };
         controller.step_into(py, q_in, extra, &self.forces, t, &mut self.cmd)?;
         if !self.cmd.iter().all(|v| v.is_finite()) {
-            return Err(PyValueError::new_err("q_cmd must be finite"));
+            return Err(crate::errors::argument_error("q_cmd must be finite"));
         }
         let out = ctrl.as_slice_mut()?;
         for (&a, &v) in self.act.iter().zip(&self.cmd) {
@@ -304,7 +304,7 @@ fn rows_array<'py>(
     if rows.is_empty() {
         return Ok(PyArray2::zeros(py, [0, width], false));
     }
-    PyArray2::from_vec2(py, rows).map_err(|e| PyValueError::new_err(e.to_string()))
+    PyArray2::from_vec2(py, rows).map_err(|e| crate::errors::argument_error(e.to_string()))
 }
 
 impl PyMujocoLoop {

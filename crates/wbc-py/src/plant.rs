@@ -5,7 +5,6 @@ use std::sync::{Mutex, MutexGuard};
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use wbc_core::plant::{
     settled_posture, GroundTilt, Noise, Plant, PlantDisturbances, ReducedError, ReducedPlant,
@@ -13,7 +12,7 @@ use wbc_core::plant::{
 };
 
 use crate::config::PyControllerConfig;
-use crate::convert::{configuration, fixed, vector, Real};
+use crate::convert::{arg, configuration, fixed, vector, Real};
 use crate::errors::{config_error, config_message, detached, invalid, model_message, step_error};
 use crate::model::PyModel;
 
@@ -73,7 +72,7 @@ fn plant_error(e: ReducedError) -> PyErr {
             },
             reason,
         ),
-        other => PyValueError::new_err(format!("reduced plant: {other}")),
+        other => crate::errors::argument_error(format!("reduced plant: {other}")),
     }
 }
 
@@ -124,14 +123,14 @@ impl PyReducedPlant {
         config: PyRef<'_, PyControllerConfig>,
         q0: &Bound<'_, PyAny>,
         com_offset: Option<&Bound<'_, PyAny>>,
-        payload_mass: Real,
+        #[pyo3(from_py_with = arg::payload_mass)] payload_mass: Real,
         payload_position: Option<&Bound<'_, PyAny>>,
         payload_link: Option<String>,
         ground_tilt_deg: Option<&Bound<'_, PyAny>>,
-        tilt_start: Real,
-        tilt_ramp: Real,
-        noise_std: Real,
-        noise_seed: u64,
+        #[pyo3(from_py_with = arg::tilt_start)] tilt_start: Real,
+        #[pyo3(from_py_with = arg::tilt_ramp)] tilt_ramp: Real,
+        #[pyo3(from_py_with = arg::noise_std)] noise_std: Real,
+        #[pyo3(from_py_with = arg::noise_seed)] noise_seed: u64,
     ) -> PyResult<PyReducedPlant> {
         let model = model.shared();
         let q0 = configuration(q0, model.nq())?;
@@ -189,7 +188,7 @@ impl PyReducedPlant {
         model: PyRef<'_, PyModel>,
         config: PyRef<'_, PyControllerConfig>,
         q0: &Bound<'_, PyAny>,
-        steps: Option<u64>,
+        #[pyo3(from_py_with = arg::steps)] steps: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let steps = steps.unwrap_or(SETTLE_STEPS);
         let model = model.shared();

@@ -9,7 +9,7 @@ use wbc_core::task::{
 use wbc_core::{Controller, TaskHandle, TaskId};
 
 use crate::controller::{bounded_target, placement, rotation, to_config, PyController};
-use crate::convert::{fixed, matrix, real_array, vector, Real};
+use crate::convert::{fixed, matrix, real, real_array, vector, Real};
 use crate::errors::{config_error, invalid};
 
 /// A task reached by its own type: what its target is follows from it.
@@ -88,11 +88,12 @@ impl PyTaskHandle {
     }
 
     #[setter]
-    fn set_gain(&self, gain: Real) -> PyResult<()> {
+    fn set_gain(&self, gain: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Real(gain) = real(gain, "gain")?;
         let mut c = self.ctrl.get().lock();
         c.ctrl
             .stack_mut()
-            .set_gain(self.id, gain.0)
+            .set_gain(self.id, gain)
             .map_err(config_error)
     }
 

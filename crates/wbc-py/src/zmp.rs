@@ -1,7 +1,6 @@
 //! `wbc.centre_of_pressure`: the core's centre of pressure of force-sensor readings.
 
 use numpy::PyArray1;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use wbc_core::stabilizer::centre_of_pressure as core_cop;
 
@@ -22,7 +21,7 @@ pub(crate) fn centre_of_pressure<'py>(
     let (f, fshape) = real_array(forces, "forces")?;
     let (p, pshape) = real_array(positions, "positions")?;
     if fshape.len() != 1 || pshape != [f.len(), 2] {
-        return Err(PyValueError::new_err(format!(
+        return Err(crate::errors::argument_error(format!(
             "forces (n,) and positions (n, 2) expected, got {} and {}",
             shape_string(&fshape),
             shape_string(&pshape)
