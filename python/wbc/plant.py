@@ -47,7 +47,7 @@ from ._wbc import FrameClock, MujocoLoop
 from .fall import FallDetector, FallEvent, tilt_of
 from .foot_events import FootEdgeMonitor
 from .robot import PACKAGE_URI as _PACKAGE_URI
-from .robot import Robot, ServoGains, load, package_folder
+from .robot import Robot, ServoGains, load, package_folder, token_mass_split
 from .scenes import ROBOT_CONAFFINITY, ROBOT_CONTYPE, FlatScene, Scene
 
 __all__ = [
@@ -86,11 +86,6 @@ def fsr_zmp(forces: np.ndarray, positions: np.ndarray) -> np.ndarray | None:
     return centre_of_pressure(forces, positions)
 
 
-def _skew_inertia(d: np.ndarray) -> np.ndarray:
-    """Inertia of a unit point mass at ``d`` about the origin: |d|^2 E - d d^T."""
-    return float(d @ d) * np.eye(3) - np.outer(d, d)
-
-
 def _full_inertia(v: np.ndarray) -> np.ndarray:
     ixx, iyy, izz, ixy, ixz, iyz = v
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
@@ -103,7 +98,7 @@ def _move_token_mass(
 
     The two bodies are parent and child, with parallel frames. The donor's CoM
     and inertia are corrected so the pair has the same mass, CoM and inertia
-    about that CoM as before.
+    about that CoM as before (:func:`wbc.robot.token_mass_split`).
     """
     d, r = spec.body(donor), spec.body(receiver)
     if d is None or r is None:
@@ -114,18 +109,14 @@ def _move_token_mass(
         p = -np.array(d.pos, dtype=float)
     else:
         raise ValueError(f"{donor} and {receiver} are not parent and child")
-    total, c = float(d.mass), np.array(d.ipos, dtype=float)
     full = _full_inertia(np.array(d.fullinertia, dtype=float))
-    m, it = mass, inertia * np.eye(3)
-    m2 = total - m
-    c2 = (total * c - m * p) / m2
-    i2 = full - m2 * _skew_inertia(c2 - c) - m * _skew_inertia(p - c) - it
-    if np.min(np.linalg.eigvalsh(i2)) <= 0.0:
-        raise ValueError(f"token mass leaves {donor} without a valid inertia")
+    m2, c2, i2 = token_mass_split(
+        donor, float(d.mass), np.array(d.ipos, dtype=float), full, p, mass, inertia
+    )
     d.mass, d.ipos = m2, c2
     d.fullinertia = [i2[0, 0], i2[1, 1], i2[2, 2], i2[0, 1], i2[0, 2], i2[1, 2]]
     r.explicitinertial = True
-    r.mass, r.ipos = m, (0.0, 0.0, 0.0)
+    r.mass, r.ipos = mass, (0.0, 0.0, 0.0)
     r.fullinertia = [math.nan, 0.0, 0.0, 0.0, 0.0, 0.0]
     r.inertia = (inertia,) * 3
 

@@ -296,6 +296,7 @@ class Robot:
                     )
         for joint in model.joint_names:
             self.servo_gains(joint)
+        self._check_urdf(where)
         if self.sim.walk:
             self._check_walk(model, where)
         # The plant resolves package:// mesh paths from the URDF's folders; one that
@@ -308,6 +309,41 @@ class Robot:
                     f"{where} `urdf`: {e} (a copied URDF: make its mesh paths absolute "
                     f"or relative to it)"
                 ) from None
+
+    def _check_urdf(self, where: str) -> None:
+        """``[sim]``'s sole plates and token masses against the URDF, which the MuJoCo
+        plant edits, so that the file is refused, not the plant."""
+        facts = _UrdfFacts.read(self.urdf)
+        if facts is None:
+            return
+        for name in self.sim.sole_plates:
+            if name not in facts.collisions:
+                near = difflib.get_close_matches(name, sorted(facts.collisions), 1)
+                hint = f"; did you mean {near[0]!r}?" if near else ""
+                raise RobotError(
+                    f"{where} `sim.sole_plates`: the URDF {self.urdf} has no collision geom "
+                    f"named {name!r}{hint}"
+                )
+        for donor, receiver in self.sim.token_masses:
+            if donor not in facts.inertials:
+                continue  # a frame of the configuration's, massless
+            if (donor, receiver) in facts.origins:
+                offset = facts.origins[(donor, receiver)]
+            elif (receiver, donor) in facts.origins:
+                offset = -facts.origins[(receiver, donor)]
+            else:
+                raise RobotError(
+                    f"{where} `sim.token_masses`: {donor!r} and {receiver!r} are not parent "
+                    f"and child in the URDF {self.urdf}"
+                )
+            total, com, inertia = facts.inertials[donor]
+            try:
+                token_mass_split(
+                    donor, total, com, inertia, offset, self.sim.token_mass, self.sim.token_inertia
+                )
+            except ValueError as e:
+                key = "sim.token_inertia" if "inertia must" in str(e) else "sim.token_mass"
+                raise RobotError(f"{where} `{key}`: {e}") from None
 
     def _check_walk(self, model: Any, where: str) -> None:
         """``[sim.walk]`` against the walk's own rules (the controller's, so that the
@@ -336,6 +372,131 @@ class Robot:
         import wbc
 
         return wbc.ControllerConfig.from_toml(str(self.config))
+
+
+def token_mass_split(
+    donor: str,
+    total: float,
+    com: np.ndarray,
+    inertia: np.ndarray,
+    offset: np.ndarray,
+    mass: float,
+    token_inertia: float,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """The donor link's mass, CoM and inertia (about that CoM, 3 x 3) after it gives
+    ``mass`` [kg] with ``token_inertia`` [kg m^2] to a point at ``offset`` (the
+    receiver's origin in the donor's frame), so that the pair keeps the donor's
+    mass, CoM and inertia; ``total``, ``com`` and ``inertia`` are the donor's.
+
+    Raises:
+        ValueError: the token mass is not positive and below the donor's mass, or
+            leaves the donor without a positive-definite inertia.
+    """
+    if not 0.0 < mass < total:
+        raise ValueError(
+            f"{mass:g} kg must be above 0 and below the mass of the donor {donor!r} ({total:g} kg)"
+        )
+    if not token_inertia > 0.0:
+        raise ValueError(f"the token inertia must be above 0, got {token_inertia:g} kg m^2")
+    rest = total - mass
+    com2 = (total * com - mass * offset) / rest
+    i2 = (
+        inertia
+        - rest * _point_inertia(com2 - com)
+        - mass * _point_inertia(offset - com)
+        - token_inertia * np.eye(3)
+    )
+    if np.min(np.linalg.eigvalsh(i2)) <= 0.0:
+        raise ValueError(
+            f"{mass:g} kg with {token_inertia:g} kg m^2 leaves the donor {donor!r} "
+            f"without a valid inertia"
+        )
+    return rest, com2, i2
+
+
+def _point_inertia(d: np.ndarray) -> np.ndarray:
+    """Inertia of a unit point mass at ``d`` about the origin: |d|^2 E - d d^T."""
+    return float(d @ d) * np.eye(3) - np.outer(d, d)
+
+
+def _rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
+    """The rotation of URDF's roll-pitch-yaw (about fixed x, then y, then z)."""
+    r, p, y = (float(a) for a in rpy)
+    cx, sx, cy, sy, cz, sz = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
+    ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
+    rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ ry @ rx
+
+
+@dataclass(frozen=True)
+class _UrdfFacts:
+    """What the plant takes from a URDF besides the model: collision geom names,
+    each link's inertial (mass, CoM, inertia about the CoM in the link frame) and
+    each joint's (parent, child) origin."""
+
+    collisions: frozenset[str]
+    inertials: Mapping[str, tuple[float, np.ndarray, np.ndarray]]
+    origins: Mapping[tuple[str, str], np.ndarray]
+
+    @staticmethod
+    def read(urdf: Path) -> _UrdfFacts | None:
+        """The facts of ``urdf``; ``None`` when it cannot be read (its model
+        reports that)."""
+        import xml.etree.ElementTree as ET
+
+        def floats(text: str | None, n: int) -> np.ndarray:
+            values = [float(x) for x in (text or "").split()] or [0.0] * n
+            return np.array(values[:n] + [0.0] * (n - len(values)))
+
+        try:
+            root = ET.fromstring(urdf.read_text())
+        except (OSError, UnicodeDecodeError, ET.ParseError):
+            return None
+        collisions = frozenset(c.get("name", "") for c in root.iter("collision") if c.get("name"))
+        inertials: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}
+        origins: dict[tuple[str, str], np.ndarray] = {}
+        try:
+            for link in root.iter("link"):
+                inertial = link.find("inertial")
+                if inertial is None:
+                    continue
+                mass = inertial.find("mass")
+                origin = inertial.find("origin")
+                tensor = inertial.find("inertia")
+                com = floats(origin.get("xyz") if origin is not None else None, 3)
+                rpy = floats(origin.get("rpy") if origin is not None else None, 3)
+                k = {
+                    key: float(tensor.get(key, "0")) if tensor is not None else 0.0
+                    for key in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+                }
+                full = np.array(
+                    [
+                        [k["ixx"], k["ixy"], k["ixz"]],
+                        [k["ixy"], k["iyy"], k["iyz"]],
+                        [k["ixz"], k["iyz"], k["izz"]],
+                    ]
+                )
+                rot = _rpy_matrix(rpy)
+                total = float(mass.get("value", "0")) if mass is not None else 0.0
+                inertials[link.get("name", "")] = (total, com, rot @ full @ rot.T)
+            for joint in root.iter("joint"):
+                parent, child = joint.find("parent"), joint.find("child")
+                if parent is None or child is None:
+                    continue
+                origin = joint.find("origin")
+                xyz = floats(origin.get("xyz") if origin is not None else None, 3)
+                origins[(parent.get("link", ""), child.get("link", ""))] = xyz
+        except ValueError:
+            return None
+        return _UrdfFacts(collisions, inertials, origins)
 
 
 PACKAGE_URI = re.compile(r"package://([^/\"']+)/")

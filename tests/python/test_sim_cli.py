@@ -221,3 +221,115 @@ def test_a_refused_step_is_not_reported_as_staying_up() -> None:
     state = _run_state(summary)
     assert state.startswith("STOPPED after 0.000 s (controller refused the step: force"), state
     assert _run_state({**summary, "fall_cause": None}) == "stayed up"
+
+
+def _robot_copy(tmp_path: Path, old: str, new: str, name: str = "hoap3.robot.toml") -> int:
+    """HOAP-3's description, configuration and URDF copied into ``tmp_path``, with
+    ``old`` replaced by ``new`` in the file ``name``; the 1-based line of the change."""
+    for file in ("hoap3.robot.toml", "hoap3.toml", "hoap3.urdf"):
+        (tmp_path / file).write_text(wbc.models.path(file).read_text())
+    path = tmp_path / name
+    text = path.read_text()
+    assert text.count(old) == 1, old
+    path.write_text(text.replace(old, new))
+    return text[: text.index(old)].count("\n") + 1
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        (
+            '"L_SOLE_geom"',
+            '"L_SOLE_geomX"',
+            (
+                "field `sim.sole_plates`: the URDF hoap3.urdf has no collision geom named "
+                "'L_SOLE_geomX'; did you mean 'L_SOLE_geom'?"
+            ),
+        ),
+        (
+            "token_mass = 0.005",
+            "token_mass = 50.0",
+            (
+                "field `sim.token_mass`: 50 kg must be above 0 and below the mass of the donor "
+                "'H_ROLL' (0.412 kg)"
+            ),
+        ),
+    ],
+    ids=["sole plate", "token mass"],
+)
+def test_a_bad_sim_table_exits_3_naming_file_line_and_field(
+    tmp_path: Path, old: str, new: str, message: str
+) -> None:
+    line = _robot_copy(tmp_path, old, new)
+    r = wbc_sim(
+        tmp_path,
+        *("stand", "--robot", "hoap3.robot.toml", "--no-video", "--quiet", "--duration", "0.05"),
+    )
+    assert r.returncode == 3, r.stderr
+    assert one_line(r.stderr) == f"wbc-sim: robot hoap3.robot.toml:{line}: {message}"
+    assert not (tmp_path / "wbc-sim-out").exists()
+
+
+def test_a_payload_on_an_unknown_link_exits_3(tmp_path: Path) -> None:
+    for file in ("hoap3.robot.toml", "hoap3.toml", "hoap3.urdf"):
+        (tmp_path / file).write_text(wbc.models.path(file).read_text())
+    (tmp_path / "s.toml").write_text(
+        'name = "p"\nduration = 0.05\nrobot = "hoap3.robot.toml"\n\n'
+        '[disturbances.payload]\nmass = 0.5\nposition = [0.0, 0.0, 0.0]\nlink = "R_HANDX"\n'
+    )
+    r = wbc_sim(tmp_path, "--scenario", "s.toml", "--no-video", "--quiet")
+    assert r.returncode == 3, r.stderr
+    assert one_line(r.stderr) == (
+        "wbc-sim: scenario s.toml:8: field `disturbances.payload.link`: the model "
+        "hoap3.urdf has no link 'R_HANDX'"
+    )
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field", "reason"),
+    [
+        (
+            'tasks = [{ kind = "relative_frame_pose", frame = "L_FOOT" }]',
+            'tasks = [{ kind = "relative_frame_pose", frame = "L_FOOTX" }]',
+            "stack[0].tasks[0].frame",
+            "unknown frame 'L_FOOTX'; did you mean 'L_FOOT' or 'R_FOOT'?",
+        ),
+        (
+            'tasks = [{ kind = "com" }]',
+            'tasks = [{ kind = "com", gain = 3.0 }]',
+            "stack[1].tasks[0].gain",
+            "must be in [0, 1] (share of the error closed per period)",
+        ),
+        (
+            'tasks = [{ kind = "com" }]',
+            'tasks = [\n  { kind = "com", name = "c1" },\n  { kind = "com", gain = 3.0 },\n]',
+            "stack[1].tasks[1].gain",
+            "must be in [0, 1] (share of the error closed per period)",
+        ),
+    ],
+    ids=["frame", "gain", "second task of a multi-line array"],
+)
+def test_an_error_in_a_stack_task_names_its_line(
+    tmp_path: Path, old: str, new: str, field: str, reason: str
+) -> None:
+    _robot_copy(tmp_path, old, new, name="hoap3.toml")
+    lines = (tmp_path / "hoap3.toml").read_text().splitlines()
+    line = next(i for i, text in enumerate(lines, 1) if "3.0 }" in text or "L_FOOTX" in text)
+    r = wbc_sim(tmp_path, "stand", "--config", "hoap3.toml", "--no-video", "--quiet")
+    assert r.returncode == 3, r.stderr
+    assert one_line(r.stderr) == f"wbc-sim: config hoap3.toml:{line}: field `{field}`: {reason}"
+
+
+def test_an_error_in_an_extra_frame_names_its_line(tmp_path: Path) -> None:
+    text = wbc.models.path("g1.toml").read_text()
+    old = 'parent = "left_ankle_roll_link"'
+    assert text.count(old) == 1
+    (tmp_path / "g1.toml").write_text(text.replace(old, 'parent = "left_ankle_roll_linkX"'))
+    line = text[: text.index(old)].count("\n") + 1
+    r = wbc_sim(tmp_path, "stand", "--robot", "g1", "--config", "g1.toml", "--no-video", "--quiet")
+    assert r.returncode == 3, r.stderr
+    err = one_line(r.stderr)
+    assert err.startswith(
+        f"wbc-sim: config g1.toml:{line}: field `frames.extra[1].parent`: unknown frame "
+        "'left_ankle_roll_linkX'"
+    ), err

@@ -67,16 +67,128 @@ def toml_key_lines(text: str, indexed: bool = False) -> list[tuple[int, str]]:
     return _statements(text, indexed)[0]
 
 
+_STEP = re.compile(r"\[(?P<index>\d+)\]|\.?(?P<key>[A-Za-z0-9_-]+|\"[^\"]*\"|'[^']*')")
+
+
+def _steps(path: str) -> list[int | str] | None:
+    """``[0].frame`` as ``[0, "frame"]``; ``None`` if it does not read so."""
+    steps: list[int | str] = []
+    at = 0
+    while at < len(path):
+        m = _STEP.match(path, at)
+        if m is None or m.end() == at:
+            return None
+        steps.append(int(m["index"]) if m["index"] is not None else m["key"].strip("\"'"))
+        at = m.end()
+    return steps
+
+
+def _skip_space(text: str, i: int) -> int:
+    """The offset of the next character of a value, past blanks, line ends and comments."""
+    while i < len(text):
+        if text[i] in " \t\r\n,":
+            i += 1
+        elif text[i] == "#":
+            end = text.find("\n", i)
+            i = len(text) if end < 0 else end
+        else:
+            break
+    return i
+
+
+def _skip_value(text: str, i: int) -> int:
+    """The offset just past the TOML value that starts at ``i``."""
+    if text.startswith(('"""', "'''"), i):
+        end = text.find(text[i : i + 3], i + 3)
+        return len(text) if end < 0 else end + 3
+    if text[i] in "\"'":
+        j = i + 1
+        while j < len(text) and text[j] != text[i] and text[j] != "\n":
+            j += 2 if text[i] == '"' and text[j] == "\\" else 1
+        return j + 1
+    if text[i] in "[{":
+        close = "]" if text[i] == "[" else "}"
+        j = _skip_space(text, i + 1)
+        while j < len(text) and text[j] != close:
+            if text[i] == "{":
+                j = _skip_value(text, j)  # the key
+                j = _skip_space(text, j)
+                if j < len(text) and text[j] == "=":
+                    j = _skip_space(text, j + 1)
+            if j < len(text) and text[j] != close:
+                j = _skip_value(text, j)
+            j = _skip_space(text, j)
+        return j + 1
+    j = i
+    while j < len(text) and text[j] not in ",]}\n#= \t":
+        j += 1
+    return max(j, i + 1)
+
+
+def _find_in_value(text: str, i: int, steps: list[int | str]) -> int | None:
+    """The offset of the element or key ``steps`` leads to inside the value at ``i``
+    (an array's element by index, an inline table's key by name)."""
+    if not steps:
+        return i
+    step, rest = steps[0], steps[1:]
+    if i >= len(text):
+        return None
+    if isinstance(step, int) and text[i] == "[":
+        j = _skip_space(text, i + 1)
+        for _ in range(step):
+            if j >= len(text) or text[j] == "]":
+                return None
+            j = _skip_space(text, _skip_value(text, j))
+        if j >= len(text) or text[j] == "]":
+            return None
+        return _find_in_value(text, j, rest)
+    if isinstance(step, str) and text[i] == "{":
+        j = _skip_space(text, i + 1)
+        while j < len(text) and text[j] != "}":
+            start = j
+            j = _skip_value(text, j)
+            key = text[start:j].strip().strip("\"'")
+            j = _skip_space(text, j)
+            if j < len(text) and text[j] == "=":
+                j = _skip_space(text, j + 1)
+            if key == step:
+                return start if not rest else _find_in_value(text, j, rest)
+            j = _skip_space(text, _skip_value(text, j))
+        return None
+    return None
+
+
+def _line_inside(text: str, line: int, rest: str) -> int | None:
+    """The line of ``rest`` (``[0].frame``) inside the value set on ``line``."""
+    steps = _steps(rest)
+    starts = [0]
+    for piece in text.splitlines(keepends=True):
+        starts.append(starts[-1] + len(piece))
+    if steps is None or line > len(starts) - 1:
+        return None
+    begin = starts[line - 1]
+    equals = text.find("=", begin)
+    if equals < 0:
+        return None
+    at = _find_in_value(text, _skip_space(text, equals + 1), steps)
+    return None if at is None else text.count("\n", 0, at) + 1
+
+
 def toml_field_line(text: str, field: str, indexed: bool = False) -> int | None:
     """The line of the statement that sets ``field`` (dotted, ``*`` allowed), if any;
     ``indexed`` as for :func:`toml_key_lines`, and then a field that no statement
-    sets is found at the header of its closest table (a key left out)."""
+    sets is found at the header of its closest table (a key left out). A field
+    inside an inline value is found at its own line: ``stack[1].tasks[0].gain``
+    in ``tasks = [{ kind = "com", gain = 3.0 }]`` of the second ``[[stack]]``."""
     keys, headers = _statements(text, indexed)
     # An index's brackets are themselves, not a set of characters.
     pattern = field.replace("[", "[[]")
     for number, key in keys:
-        if fnmatch.fnmatchcase(key, pattern) or field.startswith((key + ".", key + "[")):
+        if fnmatch.fnmatchcase(key, pattern):
             return number
+        if field.startswith((key + ".", key + "[")):
+            inside = _line_inside(text, number, field[len(key) :])
+            return inside if inside is not None else number
     if indexed:
         tables = {key: number for number, key in reversed(headers)}
         parts = field.split(".")
@@ -89,13 +201,28 @@ def toml_field_line(text: str, field: str, indexed: bool = False) -> int | None:
     return None
 
 
-def toml_line_field(text: str, line: int) -> str | None:
-    """The dotted key set on ``line`` (or the closest statement above it), if any."""
+def toml_line_field(text: str, line: int, indexed: bool = False) -> str | None:
+    """The dotted key set on ``line`` (or the closest statement above it), if any;
+    ``indexed`` as for :func:`toml_key_lines`."""
     best = None
-    for number, key in toml_key_lines(text):
+    for number, key in toml_key_lines(text, indexed):
         if number <= line:
             best = key
     return best
+
+
+def _set_line(text: str, field: str) -> int | None:
+    """The line where the file sets ``field`` (``stack[1].tasks[0].gain``,
+    ``frames.extra[0].parent``), ``None`` when the file leaves it to its default:
+    no table's header stands for a key the file does not write."""
+    keys, _ = _statements(text, True)
+    pattern = field.replace("[", "[[]")
+    for number, key in keys:
+        if fnmatch.fnmatchcase(key, pattern):
+            return number
+        if field.startswith((key + ".", key + "[")):
+            return _line_inside(text, number, field[len(key) :])
+    return None
 
 
 def config_error_message(path: Path, error: Exception) -> str:
@@ -109,14 +236,14 @@ def config_error_message(path: Path, error: Exception) -> str:
     if parse:
         line = int(parse["line"])
         named = _NAMED.search(parse["message"])
-        field = toml_line_field(text, line)
+        field = toml_line_field(text, line, indexed=True)
         if named is None and field is not None:
             return f"config {path}:{line}: field `{field}`: {parse['message']}"
         return f"config {path}:{line}: {parse['message']}"
     invalid = _FIELD.match(message)
     if invalid:
         field = invalid["field"]
-        line = toml_field_line(text, field)
+        line = _set_line(text, field)
         where = f"{path}:{line}" if line is not None else f"{path} (default value)"
         return f"config {where}: field `{field}`: {invalid['message']}"
     return f"config {path}: {message}"
