@@ -366,6 +366,7 @@ def parse(text: str, file: str | Path, *, robot: Any = None) -> Scenario:
                 raise c.fail("solver.feedforward", f"{s['feedforward']!r} is not a bool")
             solver["feedforward"] = s["feedforward"]
     disturbances = _disturbances(c, doc.get("disturbances", {}))
+    _check_payload_link(c, model, disturbances.payload)
     return Scenario(
         name=name,
         title=title,
@@ -431,6 +432,21 @@ def _stabilizer(c: _Checker, value: Any) -> str:
     )
 
 
+def _reference_ranges() -> dict[str, tuple[Any, str]]:
+    """Each reference parameter's test and range as the error writes it: the bounds
+    of the compiled core (``REFERENCE_BOUNDS``), which ``Controller.set_reference_walk``
+    applies too."""
+    from ._wbc import REFERENCE_BOUNDS
+
+    def within(lo: float, hi: float, closed: bool) -> Any:
+        return lambda x: lo <= x <= hi if closed else lo <= x < hi
+
+    return {
+        name: (within(lo, hi, closed), expected)
+        for name, (lo, hi, closed, expected) in REFERENCE_BOUNDS.items()
+    }
+
+
 def _reference(c: _Checker, raw: Any, walk: Mapping[str, float]) -> Reference:
     if raw is None:
         return Reference("stance", {})
@@ -449,17 +465,7 @@ def _reference(c: _Checker, raw: Any, walk: Mapping[str, float]) -> Reference:
                 f"its parameters are {', '.join(allowed)}" if allowed else "it takes no parameters"
             )
             raise c.fail(f"reference.{key}", f'not a parameter of kind "{kind}": {expected}')
-    ranges: dict[str, tuple[Any, str]] = {
-        "amplitude": (lambda x: 0.0 <= x <= 0.2, "0 to 0.2 m"),
-        "period": (lambda x: 1e-3 <= x <= 1e6, "1 ms to 1e6 s"),
-        "growth": (lambda x: 0.0 <= x <= 0.1, "0 to 0.1 m/s"),
-        "step_length": (lambda x: abs(x) <= 0.2, "-0.2 to 0.2 m"),
-        "step_height": (lambda x: 0.0 <= x <= 0.1, "0 to 0.1 m"),
-        "double_support": (lambda x: 0.0 <= x < 1.0, "0 to below 1"),
-        "start_ramp": (lambda x: 0.0 <= x <= 1e6, "0 to 1e6 s"),
-        "com_sway": (lambda x: 0.0 <= x <= 2.0, "0 to 2"),
-        "com_drop": (lambda x: 0.0 <= x <= 0.2, "0 to 0.2 m"),
-    }
+    ranges = _reference_ranges()
     defaults = {
         "stance": {},
         "sine": {"amplitude": 0.01, "period": 1.5, "growth": 0.0},
@@ -554,6 +560,21 @@ def _disturbances(c: _Checker, raw: Any) -> Disturbances:
         )
         out["slope"] = Slope(deg, start_x)
     return Disturbances(**out)
+
+
+def _check_payload_link(c: _Checker, model: Path, payload: Payload | None) -> None:
+    """A payload's link must be a link of the model (its URDF), as ``wbc run`` checks;
+    a URDF that cannot be read is left to the model's own error."""
+    if payload is None or payload.link is None:
+        return
+    from . import _wbc
+
+    try:
+        frames = _wbc.Model.from_urdf(str(model)).frame_names
+    except _wbc.Error:
+        return
+    if payload.link not in frames:
+        raise c.fail("disturbances.payload.link", f"the model {model} has no link '{payload.link}'")
 
 
 def experiment_files(robot: str) -> dict[str, Path]:

@@ -428,3 +428,48 @@ def test_a_walk_default_of_the_robot_out_of_range_is_refused(tmp_path: Path) -> 
     assert "0.5 (the robot description's [sim.walk] default) is out of range: -0.2 to 0.2 m" in str(
         e.value
     )
+
+
+def test_a_payload_on_a_link_the_model_lacks_is_refused_by_load(tmp_path: Path) -> None:
+    body = '[disturbances.payload]\nmass = 0.5\nposition = [0.0, 0.0, 0.0]\nlink = "R_HANDX"\n'
+    path = _scenario(tmp_path, body)
+    with pytest.raises(scenarios.ScenarioError) as e:
+        scenarios.load(path)
+    assert (e.value.field, e.value.line) == ("disturbances.payload.link", 7)
+    urdf = REPO / "models" / "hoap3.urdf"
+    assert str(e.value) == (
+        f"scenario {path}:7: field `disturbances.payload.link`: the model {urdf} has no "
+        "link 'R_HANDX'"
+    )
+    ok = scenarios.load(_scenario(tmp_path, body.replace("R_HANDX", "R_HAND")))
+    assert ok.disturbances.payload == scenarios.Payload(0.5, (0.0, 0.0, 0.0), "R_HAND")
+
+
+def test_a_walk_set_from_python_obeys_the_scenario_files_bounds(tmp_path: Path) -> None:
+    """The same bounds and words as a scenario file's ``[reference]``."""
+    import wbc
+    import wbc.models
+
+    model = wbc.Model.from_urdf(wbc.models.path("hoap3.urdf"))
+    ctrl = wbc.Controller(model, wbc.ControllerConfig.from_toml(wbc.models.path("hoap3.toml")))
+    cases = [
+        ("step_length", 10.0, "10 is out of range: -0.2 to 0.2 m"),
+        ("step_length", -0.25, "-0.25 is out of range: -0.2 to 0.2 m"),
+        ("step_height", 1.0, "1 is out of range: 0 to 0.1 m"),
+        ("com_sway", 2.5, "2.5 is out of range: 0 to 2"),
+        ("com_drop", 0.3, "0.3 is out of range: 0 to 0.2 m"),
+    ]
+    for key, value, reason in cases:
+        with pytest.raises(wbc.ConfigError) as e:
+            ctrl.set_reference_walk(**{key: value})
+        assert str(e.value) == f"config field 'reference.{key}': {reason}"
+        path = _scenario(tmp_path, f"[reference]\nkind = 'walk'\n{key} = {value!r}\n")
+        with pytest.raises(scenarios.ScenarioError) as f:
+            scenarios.load(path)
+        assert (f.value.field, f.value.message) == (f"reference.{key}", reason)
+    # The bounds themselves are accepted by both.
+    ctrl.set_reference_walk(step_length=0.2, step_height=0.1)
+    path = _scenario(
+        tmp_path, "[reference]\nkind = 'walk'\nstep_length = -0.2\nstep_height = 0.1\n"
+    )
+    assert scenarios.load(path).reference.params["step_length"] == -0.2
