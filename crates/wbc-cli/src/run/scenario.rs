@@ -56,6 +56,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
+use wbc_core::reference::bounds::reference_bound;
 use wbc_core::reference::WalkParams;
 use wbc_core::robot::{RobotDescription, UrdfSource};
 
@@ -892,99 +893,42 @@ impl Checker<'_> {
                 ));
             }
         }
-        let num = |v: &Option<Spanned<f64>>,
-                   field: &str,
-                   default: f64,
-                   ok: fn(f64) -> bool,
-                   expected: &str| match v {
-            // A default from the robot description's [sim.walk] obeys the same
-            // bounds: refused here, at the reference, not by the run.
-            None if ok(default) => Ok(default),
-            None => Err(self.error(
-                r.kind.span().start,
-                &format!("reference.{field}"),
-                format!(
+        // Each parameter within the core's table of reference bounds, the one
+        // the Python bindings apply too.
+        let num = |v: &Option<Spanned<f64>>, field: &str, default: f64| {
+            let bound = reference_bound(field);
+            let ok = |x: f64| bound.is_none_or(|b| b.contains(x));
+            let expected = bound.map_or("", |b| b.expected);
+            match v {
+                // A default from the robot description's [sim.walk] obeys the same
+                // bounds: refused here, at the reference, not by the run.
+                None if ok(default) => Ok(default),
+                None => Err(self.error(
+                    r.kind.span().start,
+                    &format!("reference.{field}"),
+                    format!(
                     "{} (the robot description's [sim.walk] default) is out of range: {expected}",
                     shortest(default)
                 ),
-            )),
-            Some(v) => self.number(v, &format!("reference.{field}"), ok, expected),
+                )),
+                Some(v) => self.number(v, &format!("reference.{field}"), ok, expected),
+            }
         };
         Ok(match r.kind.get_ref() {
             KindName::Stance => Reference::Stance,
             KindName::Sine => Reference::Sine {
-                amplitude: num(
-                    &r.amplitude,
-                    "amplitude",
-                    0.01,
-                    |x| (0.0..=0.2).contains(&x),
-                    "0 to 0.2 m",
-                )?,
-                period: num(
-                    &r.period,
-                    "period",
-                    1.5,
-                    |x| (1e-3..=1e6).contains(&x),
-                    "1 ms to 1e6 s",
-                )?,
-                growth: num(
-                    &r.growth,
-                    "growth",
-                    0.0,
-                    |x| (0.0..=0.1).contains(&x),
-                    "0 to 0.1 m/s",
-                )?,
+                amplitude: num(&r.amplitude, "amplitude", 0.01)?,
+                period: num(&r.period, "period", 1.5)?,
+                growth: num(&r.growth, "growth", 0.0)?,
             },
             KindName::Walk => Reference::Walk {
-                step_length: num(
-                    &r.step_length,
-                    "step_length",
-                    walk.step_length,
-                    |x| x.abs() <= 0.2,
-                    "-0.2 to 0.2 m",
-                )?,
-                step_height: num(
-                    &r.step_height,
-                    "step_height",
-                    walk.step_height,
-                    |x| (0.0..=0.1).contains(&x),
-                    "0 to 0.1 m",
-                )?,
-                period: num(
-                    &r.period,
-                    "period",
-                    walk.period,
-                    |x| (1e-3..=1e6).contains(&x),
-                    "1 ms to 1e6 s",
-                )?,
-                double_support: num(
-                    &r.double_support,
-                    "double_support",
-                    walk.double_support,
-                    |x| (0.0..1.0).contains(&x),
-                    "0 to below 1",
-                )?,
-                start_ramp: num(
-                    &r.start_ramp,
-                    "start_ramp",
-                    walk.start_ramp,
-                    |x| (0.0..=1e6).contains(&x),
-                    "0 to 1e6 s",
-                )?,
-                com_sway: num(
-                    &r.com_sway,
-                    "com_sway",
-                    walk.com_sway,
-                    |x| (0.0..=2.0).contains(&x),
-                    "0 to 2",
-                )?,
-                com_drop: num(
-                    &r.com_drop,
-                    "com_drop",
-                    walk.com_drop,
-                    |x| (0.0..=0.2).contains(&x),
-                    "0 to 0.2 m",
-                )?,
+                step_length: num(&r.step_length, "step_length", walk.step_length)?,
+                step_height: num(&r.step_height, "step_height", walk.step_height)?,
+                period: num(&r.period, "period", walk.period)?,
+                double_support: num(&r.double_support, "double_support", walk.double_support)?,
+                start_ramp: num(&r.start_ramp, "start_ramp", walk.start_ramp)?,
+                com_sway: num(&r.com_sway, "com_sway", walk.com_sway)?,
+                com_drop: num(&r.com_drop, "com_drop", walk.com_drop)?,
             },
         })
     }

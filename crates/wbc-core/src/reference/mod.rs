@@ -3,6 +3,7 @@
 //! frame: a constant stance, the growing sine of experiment 1 (section 3.2)
 //! and a switching-free walking pattern (sections 3.4-3.5).
 
+pub mod bounds;
 pub mod request;
 pub mod sine;
 pub mod stance;
