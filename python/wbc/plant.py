@@ -47,7 +47,14 @@ from ._wbc import FrameClock, MujocoLoop
 from .fall import FallDetector, FallEvent, tilt_of
 from .foot_events import FootEdgeMonitor
 from .robot import PACKAGE_URI as _PACKAGE_URI
-from .robot import Robot, ServoGains, load, package_folder, token_mass_split
+from .robot import (
+    Robot,
+    ServoGains,
+    load,
+    package_folder,
+    quaternion_of_rpy,
+    token_mass_split,
+)
 from .scenes import ROBOT_CONAFFINITY, ROBOT_CONTYPE, FlatScene, Scene
 
 __all__ = [
@@ -137,25 +144,6 @@ def _urdf_spec(urdf_path: Path) -> mujoco.MjSpec:
         r"(<robot\b[^>]*>)", r'\1<mujoco><compiler strippath="false"/></mujoco>', text, count=1
     )
     return mujoco.MjSpec.from_string(text)
-
-
-def quaternion_of_rpy(rpy: Sequence[float]) -> tuple[float, float, float, float]:
-    """(w, x, y, z) of URDF's roll-pitch-yaw (about fixed x, then y, then z)."""
-    r, p, y = (0.5 * float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    return (
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    )
 
 
 def build_spec(

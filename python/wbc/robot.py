@@ -419,10 +419,10 @@ def _point_inertia(d: np.ndarray) -> np.ndarray:
     return float(d @ d) * np.eye(3) - np.outer(d, d)
 
 
-def _rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """The rotation of URDF's roll-pitch-yaw (about fixed x, then y, then z)."""
-    r, p, y = (float(a) for a in rpy)
-    cx, sx, cy, sy, cz, sz = (
+def quaternion_of_rpy(rpy: Sequence[float]) -> tuple[float, float, float, float]:
+    """(w, x, y, z) of URDF's roll-pitch-yaw (about fixed x, then y, then z)."""
+    r, p, y = (0.5 * float(a) for a in rpy)
+    cr, sr, cp, sp, cy, sy = (
         math.cos(r),
         math.sin(r),
         math.cos(p),
@@ -430,10 +430,24 @@ def _rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
         math.cos(y),
         math.sin(y),
     )
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
-    ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
-    rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
-    return rz @ ry @ rx
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
+
+
+def _rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
+    """The rotation matrix of URDF's roll-pitch-yaw, from its quaternion."""
+    w, x, y, z = quaternion_of_rpy(rpy)
+    return np.array(
+        [
+            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+            [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+            [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+        ]
+    )
 
 
 @dataclass(frozen=True)

@@ -180,15 +180,10 @@ def toml_field_line(text: str, field: str, indexed: bool = False) -> int | None:
     sets is found at the header of its closest table (a key left out). A field
     inside an inline value is found at its own line: ``stack[1].tasks[0].gain``
     in ``tasks = [{ kind = "com", gain = 3.0 }]`` of the second ``[[stack]]``."""
-    keys, headers = _statements(text, indexed)
-    # An index's brackets are themselves, not a set of characters.
-    pattern = field.replace("[", "[[]")
-    for number, key in keys:
-        if fnmatch.fnmatchcase(key, pattern):
-            return number
-        if field.startswith((key + ".", key + "[")):
-            inside = _line_inside(text, number, field[len(key) :])
-            return inside if inside is not None else number
+    found, headers = _statement_line(text, field, indexed)
+    if found is not None:
+        line, statement = found
+        return line if line is not None else statement
     if indexed:
         tables = {key: number for number, key in reversed(headers)}
         parts = field.split(".")
@@ -211,18 +206,29 @@ def toml_line_field(text: str, line: int, indexed: bool = False) -> str | None:
     return best
 
 
+def _statement_line(
+    text: str, field: str, indexed: bool
+) -> tuple[tuple[int | None, int] | None, list[tuple[int, str]]]:
+    """The statement that sets ``field`` or the value holding it, as (the line of
+    ``field`` itself inside that value, if found, and the statement's line), with
+    the file's table headers; ``None`` for no such statement."""
+    keys, headers = _statements(text, indexed)
+    # An index's brackets are themselves, not a set of characters.
+    pattern = field.replace("[", "[[]")
+    for number, key in keys:
+        if fnmatch.fnmatchcase(key, pattern):
+            return (number, number), headers
+        if field.startswith((key + ".", key + "[")):
+            return (_line_inside(text, number, field[len(key) :]), number), headers
+    return None, headers
+
+
 def _set_line(text: str, field: str) -> int | None:
     """The line where the file sets ``field`` (``stack[1].tasks[0].gain``,
     ``frames.extra[0].parent``), ``None`` when the file leaves it to its default:
     no table's header stands for a key the file does not write."""
-    keys, _ = _statements(text, True)
-    pattern = field.replace("[", "[[]")
-    for number, key in keys:
-        if fnmatch.fnmatchcase(key, pattern):
-            return number
-        if field.startswith((key + ".", key + "[")):
-            return _line_inside(text, number, field[len(key) :])
-    return None
+    found, _ = _statement_line(text, field, True)
+    return None if found is None else found[0]
 
 
 def config_error_message(path: Path, error: Exception) -> str:
